@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.22)
+project(retarget VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RETARGET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RETARGET_TESTS "Build the tests" ON)
+
+# Every dependency comes from Debian's packages (scripts/common.sh lists them).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d photo)
+find_package(Ceres 2 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(dlib REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET
+  libavformat libavcodec libavutil libswscale libswresample)
+
+set(RETARGET_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversion
+  -Wno-sign-conversion -Werror=return-type)
+if(RETARGET_SANITIZE)
+  set(RETARGET_SAN_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_compile_options(${RETARGET_SAN_FLAGS})
+  add_link_options(${RETARGET_SAN_FLAGS})
+endif()
+
+# retarget_target(NAME): the project's compile settings on one target.
+function(retarget_target name)
+  target_compile_options(${name} PRIVATE ${RETARGET_WARNINGS})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+configure_file(pipeline/version.h.in ${PROJECT_BINARY_DIR}/generated/pipeline/version.h @ONLY)
+
+add_subdirectory(pipeline)
+add_subdirectory(stages)
+add_subdirectory(app)
+
+if(RETARGET_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

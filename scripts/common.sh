@@ -1,0 +1,37 @@
+# Shared by the scripts in this folder: the Debian packages the project needs, and the build.
+# Source it; it defines functions and changes nothing by itself.
+
+RETARGET_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+# Everything the build, the tests and the tool need, by Debian package name.
+RETARGET_PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libopencv-dev libceres-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev catch2
+  libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libswresample-dev
+  libdlib-dev libdlib-data
+  ffmpeg   # ffmpeg/ffprobe: test fixtures and the reference the tests compare against
+)
+
+# Installs the packages that are missing; quiet and quick when all are present.
+ensure_packages() {
+  local missing=() p
+  for p in "${RETARGET_PACKAGES[@]}" "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "setup: installing ${missing[*]}" >&2
+  local sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq >&2
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+}
+
+# build DIR [cmake options...]: configures (once) and builds the project in DIR.
+build_tree() {
+  local dir="$1"; shift
+  if [ ! -f "$dir/build.ninja" ]; then
+    cmake -S "$RETARGET_ROOT" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  fi
+  cmake --build "$dir" -j"$(nproc)"
+}
