@@ -41,7 +41,7 @@ configure_file(pipeline/version.h.in ${PROJECT_BINARY_DIR}/generated/pipeline/ve
 
 add_subdirectory(pipeline)
 add_subdirectory(stages)
-add_subdirectory(app)
+add_subdirectory(pipeline/app)
 
 if(RETARGET_TESTS)
   enable_testing()

@@ -1,0 +1,10 @@
+# The application: the configuration of all stages, the job, the command line, main().
+add_library(retarget_app config.cc job.cc cli.cc libav_log.cc)
+retarget_target(retarget_app)
+target_link_libraries(retarget_app PUBLIC retarget_framework retarget_decode retarget_encode
+  PRIVATE CLI11::CLI11 PkgConfig::LIBAV)
+
+add_executable(retarget main.cc)
+retarget_target(retarget)
+target_link_libraries(retarget PRIVATE retarget_app)
+set_target_properties(retarget PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

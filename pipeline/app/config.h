@@ -1,0 +1,31 @@
+// The whole stage configuration: one options struct per section, in pipeline order. This
+// is the one table that names every section (config/default.yaml is its Dump()).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "pipeline/config_loader.h"
+#include "pipeline/runner.h"
+#include "stages/decode/decode_stage.h"
+#include "stages/encode/encode_stage.h"
+
+namespace retarget {
+
+struct Config {
+  RunOptions run;
+  DecodeOptions decode;
+  EncodeOptions encode;
+
+  // The sections bound to this object's fields (valid while it lives).
+  std::vector<OptionSection> Sections();
+};
+
+// Builds the configuration from defaults, `config_file` (if not empty) and `sets`, checked.
+// ConfigError on any problem.
+Config LoadConfig(const std::string& config_file, const std::vector<std::string>& sets);
+
+// The defaults as commented YAML (what config/default.yaml holds).
+std::string DefaultConfigYaml();
+
+}  // namespace retarget

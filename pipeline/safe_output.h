@@ -1,0 +1,46 @@
+// An output file that appears only when complete.
+//
+// The data is written to a temporary file in the destination folder (same file system, so
+// the final rename is atomic); Commit() fsyncs it, renames it over the final path (refusing
+// to replace an existing file unless overwrite was asked for) and fsyncs the folder. A
+// SafeOutput destroyed without Commit() removes its temporary file, so a failed run leaves
+// nothing behind and never touches an existing file at the final path.
+#pragma once
+
+#include <atomic>
+#include <string>
+
+namespace retarget {
+
+class SafeOutput {
+ public:
+  // Fails (RunError) if `final_path` exists and !overwrite, or its folder is not writable.
+  SafeOutput(std::string final_path, bool overwrite);
+  ~SafeOutput();
+  SafeOutput(const SafeOutput&) = delete;
+  SafeOutput& operator=(const SafeOutput&) = delete;
+
+  const std::string& final_path() const { return final_path_; }
+  // Where to write: ".<name>.retarget-tmp-<pid>-<n><ext>" beside the final path. The file
+  // is created empty (mode 0644 less umask) by the constructor.
+  const std::string& temp_path() const { return temp_path_; }
+
+  void Commit();
+  // Removes the temporary file now (also done by the destructor).
+  void Discard();
+
+ private:
+  std::string final_path_;
+  std::string temp_path_;
+  bool overwrite_;
+  bool done_ = false;
+  int slot_ = -1;  // in the signal handler's list of files to remove
+};
+
+// Stop signals. SIGINT and SIGTERM set the flag (the run stops between frames and cleans
+// up); a second signal removes every live temporary output and exits at once.
+const std::atomic<bool>& InstallStopSignals();
+// The flag, for tests and for code that asks without installing handlers.
+std::atomic<bool>& StopRequested();
+
+}  // namespace retarget

@@ -1,0 +1,23 @@
+// Small string helpers shared by the configuration and the command line.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace retarget {
+
+// Levenshtein distance between a and b (case-sensitive).
+int EditDistance(std::string_view a, std::string_view b);
+
+// The candidate nearest to `word` if it is a plausible misspelling (distance <= 2, or
+// <= a third of its length), else "".
+std::string ClosestMatch(std::string_view word, const std::vector<std::string>& candidates);
+
+// " (did you mean 'x'?)" for the closest candidate, or "" when none is close.
+std::string DidYouMean(std::string_view word, const std::vector<std::string>& candidates);
+
+// Joins items with sep.
+std::string Join(const std::vector<std::string>& items, std::string_view sep);
+
+}  // namespace retarget

@@ -1,0 +1,13 @@
+# One library per stage folder: pure algorithm files plus a thin *_stage adapter.
+add_library(retarget_av av/av_util.cc)
+retarget_target(retarget_av)
+target_link_libraries(retarget_av PUBLIC retarget_framework PkgConfig::LIBAV)
+
+add_library(retarget_decode decode/video_reader.cc decode/decode_stage.cc)
+retarget_target(retarget_decode)
+target_link_libraries(retarget_decode PUBLIC retarget_framework retarget_av opencv_core
+  PRIVATE opencv_imgproc)
+
+add_library(retarget_encode encode/video_writer.cc encode/audio_remux.cc encode/encode_stage.cc)
+retarget_target(retarget_encode)
+target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_av opencv_core)

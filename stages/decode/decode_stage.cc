@@ -1,0 +1,61 @@
+#include "stages/decode/decode_stage.h"
+
+namespace retarget {
+
+const OptionTable<DecodeOptions>& DecodeOptions::Table() {
+  static const auto table =
+      OptionTable<DecodeOptions>("decode")
+          .Int("threads", &DecodeOptions::threads, 0, 64, "decoder threads, 0 = automatic")
+          .Real("max_megapixels", &DecodeOptions::max_megapixels, 0.01, 1000.0,
+                "frames larger than this are refused")
+          .Bool("strict", &DecodeOptions::strict,
+                "stop at the first decode error instead of concealing it")
+          .Real("max_error_rate", &DecodeOptions::max_error_rate, 0.0, 1.0,
+                "share of damaged frames above which the run fails");
+  return table;
+}
+
+StreamInfo DecodeSource::open(StageContext& ctx) {
+  reader_ = std::make_unique<VideoReader>(path_, options_);
+  const StreamInfo& s = reader_->info();
+  ctx.log->info("{}: {} {}x{}, {}/{} fps, {} frames{}", s.path, s.codec, s.width, s.height,
+                s.frame_rate.num, s.frame_rate.den, s.frames_expected,
+                s.rotation_deg ? fmt::format(", rotated {} degrees", s.rotation_deg) : "");
+  if (!reader_->stats().rotation_note.empty())
+    ctx.log->warn("{}: {}", path_, reader_->stats().rotation_note);
+  return s;
+}
+
+bool DecodeSource::next(Frame& frame, StageContext&) {
+  DecodedFrame decoded;
+  if (!reader_->Read(&decoded)) return false;
+  frame.image = std::move(decoded.bgr);
+  frame.pts = decoded.pts;
+  frame.duration = decoded.duration;
+  frame.corrupt = decoded.corrupt;
+  return true;
+}
+
+StageSummary DecodeSource::close(StageContext& ctx) {
+  const DecodeStats& st = reader_->stats();
+  StageSummary summary;
+  summary.counts = {{"frames", st.frames},          {"corrupt", st.corrupt},
+                    {"repeated", st.repeated},      {"decode errors", st.decode_errors},
+                    {"timestamps fixed", st.pts_fixed}, {"resized", st.resized}};
+  if (st.corrupt)
+    summary.warnings.push_back(fmt::format("{} damaged frames were concealed ({} repeated)",
+                                           st.corrupt, st.repeated));
+  if (st.ended_early) summary.warnings.push_back("input ended early: " + st.end_note);
+  if (st.pts_fixed)
+    summary.warnings.push_back(
+        fmt::format("{} missing or repeated timestamps were synthesized", st.pts_fixed));
+  if (st.resized)
+    summary.warnings.push_back(
+        fmt::format("{} frames changed size mid-stream and were fitted to {}x{}", st.resized,
+                    reader_->info().width, reader_->info().height));
+  for (const auto& w : summary.warnings) ctx.log->warn("{}", w);
+  reader_->CheckErrorRate();
+  return summary;
+}
+
+}  // namespace retarget

@@ -1,0 +1,32 @@
+// The decode source: VideoReader behind the FrameSource interface.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "pipeline/options.h"
+#include "pipeline/stage.h"
+#include "stages/decode/video_reader.h"
+
+namespace retarget {
+
+struct DecodeOptions : VideoReaderOptions {
+  static const OptionTable<DecodeOptions>& Table();
+};
+
+class DecodeSource : public FrameSource {
+ public:
+  DecodeSource(std::string path, DecodeOptions options)
+      : path_(std::move(path)), options_(options) {}
+  std::string_view name() const override { return "decode"; }
+  StreamInfo open(StageContext& ctx) override;
+  bool next(Frame& frame, StageContext& ctx) override;
+  StageSummary close(StageContext& ctx) override;
+
+ private:
+  std::string path_;
+  DecodeOptions options_;
+  std::unique_ptr<VideoReader> reader_;
+};
+
+}  // namespace retarget

@@ -1,0 +1,43 @@
+// The encode stage: VideoWriter behind the FrameStage interface. It writes a SafeOutput's
+// temporary file, created in open() (so after the input has been opened and checked); the
+// caller calls Commit() once the whole run has succeeded, and a run that fails or is
+// destroyed uncommitted leaves nothing behind.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "pipeline/options.h"
+#include "pipeline/safe_output.h"
+#include "pipeline/stage.h"
+#include "stages/encode/video_writer.h"
+
+namespace retarget {
+
+struct EncodeOptions : VideoWriterOptions {
+  static const OptionTable<EncodeOptions>& Table();
+};
+
+class EncodeStage : public FrameStage {
+ public:
+  // Writes `final_path` (container chosen by its extension) through a temporary file.
+  EncodeStage(std::string final_path, bool overwrite, EncodeOptions options)
+      : final_path_(std::move(final_path)), overwrite_(overwrite), options_(options) {}
+  std::string_view name() const override { return "encode"; }
+  Contract contract() const override { return {{Slot::kImage}, {}}; }
+  void open(const StreamInfo& stream, StageContext& ctx) override;
+  void process(Frame& frame, StageContext& ctx) override;
+  StageSummary close(StageContext& ctx) override;
+  // Moves the finished file into place (after close()).
+  void Commit();
+
+ private:
+  std::string final_path_;
+  bool overwrite_;
+  std::unique_ptr<SafeOutput> output_;
+  EncodeOptions options_;
+  std::unique_ptr<VideoWriter> writer_;
+  std::vector<std::string> warnings_;
+};
+
+}  // namespace retarget
