@@ -54,7 +54,8 @@ void ConfigLoader::ApplySet(const std::string& assignment) {
   const std::string value = assignment.substr(eq + 1);
   YAML::Node parsed = ParseYaml(value.empty() ? "~" : value, origin);
   YAML::Node node(YAML::NodeType::Map);
-  node[key] = parsed;
+  // A scalar without its position: "line 1, column 1" says nothing about a --set value.
+  node[key] = parsed.IsScalar() ? YAML::Node(parsed.Scalar()) : parsed;
   try {
     Section(section, origin).load(node);
   } catch (const ConfigError& e) {

@@ -1,1 +1,25 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
 
+add_library(retarget_testing testing/helpers.cc)
+retarget_target(retarget_testing)
+target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 opencv_core opencv_imgproc
+  opencv_imgcodecs)
+target_compile_definitions(retarget_testing PRIVATE
+  RETARGET_BINARY="$<TARGET_FILE:retarget>" RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(retarget_testing retarget)
+
+# retarget_test(NAME LABEL source...): one Catch2 executable, its cases registered with CTest
+# under LABEL (unit: algorithms and framework, no video; video: the binary on clips).
+function(retarget_test name label)
+  add_executable(${name} ${ARGN})
+  retarget_target(${name})
+  target_link_libraries(${name} PRIVATE retarget_testing retarget_app Catch2::Catch2WithMain)
+  target_compile_definitions(${name} PRIVATE RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catch_discover_tests(${name} PROPERTIES LABELS ${label})
+endfunction()
+
+retarget_test(pipeline_test unit
+  pipeline/options_test.cc pipeline/config_test.cc pipeline/runner_test.cc
+  pipeline/safe_output_test.cc pipeline/text_test.cc)
+retarget_test(video_io_test video stages/video_io_test.cc stages/video_reader_test.cc)

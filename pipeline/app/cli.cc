@@ -86,8 +86,9 @@ int RunCommandLine(int argc, char** argv) {
   BridgeLibavLog();
   status_line::Enable(!quiet && isatty(STDERR_FILENO));
 
-  if (print_config) {
-    std::cout << ConfigLoader(Config().Sections()).Dump();  // defaults...
+  if (print_config) {  // the defaults with --config and --set applied
+    Config config = LoadConfig(config_file, top_sets);
+    std::cout << ConfigLoader(config.Sections()).Dump();
     return 0;
   }
   if (transcode->parsed()) {
@@ -105,8 +106,9 @@ int RunCommandLine(int argc, char** argv) {
     job.overwrite = transcode_args.overwrite;
     job.quiet = quiet;
     InstallStopSignals();
+    const std::string output = job.output;
     const RunSummary summary = RunJob(std::move(job));
-    if (!quiet) fmt::print(stderr, "retarget: {}\n", SummaryLine(summary, transcode_args.output.empty() ? DefaultOutputPath(transcode_args.input) : transcode_args.output));
+    if (!quiet) fmt::print(stderr, "retarget: {}\n", SummaryLine(summary, output));
     return 0;
   }
   std::cout << app.help();

@@ -93,8 +93,12 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
   audio_ = std::make_unique<AudioRemux>(input.path, output_, options_.audio,
                                         options_.audio_bitrate_kbps, warn_);
 
+  // swscale's unscaled BGR->yuv420p shortcut always writes limited range: full range takes
+  // the general path (SWS_ACCURATE_RND avoids the shortcut).
+  const int sws_flags =
+      SWS_BILINEAR | (!lossless && e->color_range == AVCOL_RANGE_JPEG ? SWS_ACCURATE_RND : 0);
   sws_.reset(sws_getContext(input.width, input.height, AV_PIX_FMT_BGR24, input.width,
-                            input.height, pix_fmt, SWS_BILINEAR, nullptr, nullptr, nullptr));
+                            input.height, pix_fmt, sws_flags, nullptr, nullptr, nullptr));
   if (!sws_) throw RunError("sws_getContext: cannot convert BGR to the encoder's format");
   if (!lossless) {
     const int matrix =
