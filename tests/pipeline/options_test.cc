@@ -124,7 +124,7 @@ TEST_CASE("Range rules and cross-field rules are checked", "[options]") {
   CHECK(ErrorOf([&] { f.loader.Check(); }) == "sample.low: must not exceed sample.high");
 }
 
-TEST_CASE("--set overrides one key, parsed as YAML, and names itself in errors", "[options]") {
+TEST_CASE("A --set override changes one key, is parsed as YAML and names itself in errors", "[options]") {
   Fixture f;
   f.loader.ApplySet("sample.window_px=15");
   f.loader.ApplySet("sample.on_lost=passthrough");
