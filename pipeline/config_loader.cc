@@ -46,8 +46,7 @@ void ConfigLoader::ApplySet(const std::string& assignment) {
   const std::string origin = "--set " + assignment;
   const size_t eq = assignment.find('=');
   const size_t dot = assignment.find('.');
-  if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 ||
-      dot + 1 == eq)
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq)
     throw ConfigError(origin + ": expected section.key=value, e.g. --set encode.crf=20");
   const std::string section = assignment.substr(0, dot);
   const std::string key = assignment.substr(dot + 1, eq - dot - 1);
@@ -84,8 +83,8 @@ std::string ConfigLoader::Dump() const {
       width = std::max(width, lines.back().size());
     }
     for (size_t i = 0; i < lines.size(); ++i) {
-      out += lines[i] + std::string(width - lines[i].size() + 2, ' ') + "# " +
-             s.keys[i].second + "\n";
+      out +=
+          lines[i] + std::string(width - lines[i].size() + 2, ' ') + "# " + s.keys[i].second + "\n";
     }
   }
   return out;

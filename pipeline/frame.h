@@ -20,11 +20,11 @@ enum class FrameStatus {
 const char* ToString(FrameStatus status);
 
 struct Frame {
-  int64_t index = 0;      // 0-based, in decode order of presentation
-  cv::Mat image;          // 8-bit BGR, upright
-  int64_t pts = 0;        // presentation time in StreamInfo::time_base
-  int64_t duration = 0;   // in StreamInfo::time_base, 0 when unknown
-  bool corrupt = false;   // the decoder reported damage (concealed or repeated frame)
+  int64_t index = 0;     // 0-based, in decode order of presentation
+  cv::Mat image;         // 8-bit BGR, upright
+  int64_t pts = 0;       // presentation time in StreamInfo::time_base
+  int64_t duration = 0;  // in StreamInfo::time_base, 0 when unknown
+  bool corrupt = false;  // the decoder reported damage (concealed or repeated frame)
   FrameStatus status = FrameStatus::kPassthrough;
 
   // Milliseconds each stage spent on this frame, in pipeline order.

@@ -26,18 +26,18 @@ struct ColorTags {
 
 // What the decoder tells the rest of the pipeline about the video it will deliver.
 struct StreamInfo {
-  std::string path;                // the input file
-  int width = 0;                   // of the delivered (upright) frames
+  std::string path;  // the input file
+  int width = 0;     // of the delivered (upright) frames
   int height = 0;
-  Rational time_base;              // of every Frame::pts
-  Rational frame_rate;             // average rate as the container states it (may be 0/1)
-  Rational sample_aspect{1, 1};    // of the delivered frames
-  int rotation_deg = 0;            // display rotation that was applied to the pixels
-  int64_t frames_expected = 0;     // from the container, 0 when unknown
-  double duration_s = 0;           // from the container, 0 when unknown
-  int64_t start_pts = 0;           // first pts, in time_base
+  Rational time_base;            // of every Frame::pts
+  Rational frame_rate;           // average rate as the container states it (may be 0/1)
+  Rational sample_aspect{1, 1};  // of the delivered frames
+  int rotation_deg = 0;          // display rotation that was applied to the pixels
+  int64_t frames_expected = 0;   // from the container, 0 when unknown
+  double duration_s = 0;         // from the container, 0 when unknown
+  int64_t start_pts = 0;         // first pts, in time_base
   ColorTags color;
-  std::string codec;               // e.g. "h264"
+  std::string codec;  // e.g. "h264"
 };
 
 }  // namespace retarget

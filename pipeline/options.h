@@ -22,8 +22,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <functional>
-#include <type_traits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -67,61 +67,63 @@ class OptionTable {
   const std::vector<Field>& fields() const { return fields_; }
 
   OptionTable& Int(std::string key, int T::*member, int min, int max, std::string comment) {
-    return Add(std::move(key), std::move(comment),
-               [member](const YAML::Node& n, const std::string& path, T& out) {
-                 long long v = 0;
-                 if (!yaml_scalar::ParseInt(n, &v) || v < INT32_MIN || v > INT32_MAX)
-                   ThrowTypeError(n, path, "an integer");
-                 out.*member = static_cast<int>(v);
-               },
-               [member](const T& in) { return YAML::Node(in.*member); },
-               [member, min, max](const T& in) {
-                 const int v = in.*member;
-                 return v < min || v > max ? std::to_string(v) + " is out of range [" +
-                                                 std::to_string(min) + ", " +
-                                                 std::to_string(max) + "]"
-                                           : std::string();
-               });
+    return Add(
+        std::move(key), std::move(comment),
+        [member](const YAML::Node& n, const std::string& path, T& out) {
+          long long v = 0;
+          if (!yaml_scalar::ParseInt(n, &v) || v < INT32_MIN || v > INT32_MAX)
+            ThrowTypeError(n, path, "an integer");
+          out.*member = static_cast<int>(v);
+        },
+        [member](const T& in) { return YAML::Node(in.*member); },
+        [member, min, max](const T& in) {
+          const int v = in.*member;
+          return v < min || v > max ? std::to_string(v) + " is out of range [" +
+                                          std::to_string(min) + ", " + std::to_string(max) + "]"
+                                    : std::string();
+        });
   }
 
   OptionTable& Real(std::string key, double T::*member, double min, double max,
                     std::string comment) {
-    return Add(std::move(key), std::move(comment),
-               [member](const YAML::Node& n, const std::string& path, T& out) {
-                 double v = 0;
-                 if (!yaml_scalar::ParseReal(n, &v)) ThrowTypeError(n, path, "a number");
-                 out.*member = v;
-               },
-               [member](const T& in) { return YAML::Node(yaml_scalar::FormatReal(in.*member)); },
-               [member, min, max](const T& in) {
-                 const double v = in.*member;
-                 return !(v >= min && v <= max)
-                            ? yaml_scalar::FormatReal(v) + " is out of range [" +
-                                  yaml_scalar::FormatReal(min) + ", " +
-                                  yaml_scalar::FormatReal(max) + "]"
-                            : std::string();
-               });
+    return Add(
+        std::move(key), std::move(comment),
+        [member](const YAML::Node& n, const std::string& path, T& out) {
+          double v = 0;
+          if (!yaml_scalar::ParseReal(n, &v)) ThrowTypeError(n, path, "a number");
+          out.*member = v;
+        },
+        [member](const T& in) { return YAML::Node(yaml_scalar::FormatReal(in.*member)); },
+        [member, min, max](const T& in) {
+          const double v = in.*member;
+          return !(v >= min && v <= max)
+                     ? yaml_scalar::FormatReal(v) + " is out of range [" +
+                           yaml_scalar::FormatReal(min) + ", " + yaml_scalar::FormatReal(max) + "]"
+                     : std::string();
+        });
   }
 
   OptionTable& Bool(std::string key, bool T::*member, std::string comment) {
-    return Add(std::move(key), std::move(comment),
-               [member](const YAML::Node& n, const std::string& path, T& out) {
-                 bool v = false;
-                 if (!yaml_scalar::ParseBool(n, &v)) ThrowTypeError(n, path, "true or false");
-                 out.*member = v;
-               },
-               [member](const T& in) { return YAML::Node(in.*member ? "true" : "false"); },
-               [](const T&) { return std::string(); });
+    return Add(
+        std::move(key), std::move(comment),
+        [member](const YAML::Node& n, const std::string& path, T& out) {
+          bool v = false;
+          if (!yaml_scalar::ParseBool(n, &v)) ThrowTypeError(n, path, "true or false");
+          out.*member = v;
+        },
+        [member](const T& in) { return YAML::Node(in.*member ? "true" : "false"); },
+        [](const T&) { return std::string(); });
   }
 
   OptionTable& Text(std::string key, std::string T::*member, std::string comment) {
-    return Add(std::move(key), std::move(comment),
-               [member](const YAML::Node& n, const std::string& path, T& out) {
-                 if (!n.IsScalar()) ThrowTypeError(n, path, "a string");
-                 out.*member = n.Scalar();
-               },
-               [member](const T& in) { return YAML::Node(in.*member); },
-               [](const T&) { return std::string(); });
+    return Add(
+        std::move(key), std::move(comment),
+        [member](const YAML::Node& n, const std::string& path, T& out) {
+          if (!n.IsScalar()) ThrowTypeError(n, path, "a string");
+          out.*member = n.Scalar();
+        },
+        [member](const T& in) { return YAML::Node(in.*member); },
+        [](const T&) { return std::string(); });
   }
 
   // A field that takes one of a fixed set of names, stored as E (an enum or a string).
@@ -145,8 +147,8 @@ class OptionTable {
               return;
             }
           }
-          throw ConfigError(yaml_scalar::Where(n) + path + ": '" + n.Scalar() +
-                            "' is not one of " + JoinNames(keys) + Suggest(n.Scalar(), keys));
+          throw ConfigError(yaml_scalar::Where(n) + path + ": '" + n.Scalar() + "' is not one of " +
+                            JoinNames(keys) + Suggest(n.Scalar(), keys));
         },
         [member, names](const T& in) {
           for (const auto& [name, value] : names)
@@ -166,9 +168,8 @@ class OptionTable {
       const std::string key = item.first.IsScalar() ? item.first.Scalar() : "?";
       const Field* field = Find(key);
       if (!field) {
-        throw ConfigError(yaml_scalar::Where(item.first) + section_ + "." + key +
-                          ": unknown key" + Suggest(key, keys) +
-                          "; known keys: " + JoinNames(keys));
+        throw ConfigError(yaml_scalar::Where(item.first) + section_ + "." + key + ": unknown key" +
+                          Suggest(key, keys) + "; known keys: " + JoinNames(keys));
       }
       field->load(item.second, section_ + "." + key, out);
     }
@@ -198,8 +199,8 @@ class OptionTable {
  private:
   template <class L, class S, class C>
   OptionTable& Add(std::string key, std::string comment, L load, S save, C check) {
-    fields_.push_back({std::move(key), std::move(comment), std::move(load), std::move(save),
-                       std::move(check)});
+    fields_.push_back(
+        {std::move(key), std::move(comment), std::move(load), std::move(save), std::move(check)});
     return *this;
   }
   static std::string JoinNames(const std::vector<std::string>& names);

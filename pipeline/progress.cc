@@ -20,8 +20,8 @@ std::string FormatProgress(int64_t done, int64_t total, double elapsed_s) {
   if (total <= 0 || done > total) return fmt::format("frame {}  {:.1f} fps", done, fps);
   const double share = static_cast<double>(done) / static_cast<double>(total);
   std::string eta = fps > 0 ? FormatDuration(static_cast<double>(total - done) / fps) : "?";
-  return fmt::format("frame {}/{}  {:3.0f}%  {:.1f} fps  ETA {}", done, total, share * 100.0,
-                     fps, eta);
+  return fmt::format("frame {}/{}  {:3.0f}%  {:.1f} fps  ETA {}", done, total, share * 100.0, fps,
+                     eta);
 }
 
 void Progress::Update(int64_t done) {

@@ -66,8 +66,8 @@ class FirstError {
 
 }  // namespace
 
-Runner::Runner(std::unique_ptr<FrameSource> source,
-               std::vector<std::unique_ptr<FrameStage>> stages, RunOptions options)
+Runner::Runner(std::unique_ptr<FrameSource> source, std::vector<std::unique_ptr<FrameStage>> stages,
+               RunOptions options)
     : source_(std::move(source)), stages_(std::move(stages)), options_(options) {
   contexts_.resize(stages_.size() + 1);
   timings_.resize(stages_.size() + 1);

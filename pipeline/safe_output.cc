@@ -96,8 +96,8 @@ SafeOutput::SafeOutput(std::string final_path, bool overwrite)
       return;
     }
     if (errno != EEXIST)
-      throw RunError(fmt::format("{}: cannot write in {}: {}", final_path_, folder.string(),
-                                 Errno()));
+      throw RunError(
+          fmt::format("{}: cannot write in {}: {}", final_path_, folder.string(), Errno()));
   }
   throw RunError(final_path_ + ": cannot create a temporary file beside it");
 }

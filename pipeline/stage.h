@@ -34,8 +34,8 @@ struct Contract {
 
 // What a stage gets to work with. One per stage.
 struct StageContext {
-  std::shared_ptr<spdlog::logger> log;  // the stage's own logger
-  const StreamInfo* stream = nullptr;   // set before FrameStage::open()
+  std::shared_ptr<spdlog::logger> log;        // the stage's own logger
+  const StreamInfo* stream = nullptr;         // set before FrameStage::open()
   const std::atomic<bool>* cancel = nullptr;  // set when the run is being stopped
 };
 
@@ -65,9 +65,7 @@ class FrameStage {
   virtual ~FrameStage() = default;
   virtual std::string_view name() const = 0;
   virtual Contract contract() const = 0;
-  virtual void open(const StreamInfo& stream, StageContext& ctx) {
-    (void)stream, (void)ctx;
-  }
+  virtual void open(const StreamInfo& stream, StageContext& ctx) { (void)stream, (void)ctx; }
   virtual void process(Frame& frame, StageContext& ctx) = 0;
   virtual StageSummary close(StageContext& ctx) {
     (void)ctx;

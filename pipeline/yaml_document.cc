@@ -68,11 +68,12 @@ YAML::Node ParseYaml(const std::string& text, const std::string& origin, YamlLim
 YAML::Node LoadYamlFile(const std::string& path, YamlLimits limits) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw ConfigError(path + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path + ": is a folder, not a file");
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError(path + ": is a folder, not a file");
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > limits.max_bytes)
-    throw ConfigError(fmt::format("{}: too large ({} bytes, at most {})", path, size,
-                                  limits.max_bytes));
+    throw ConfigError(
+        fmt::format("{}: too large ({} bytes, at most {})", path, size, limits.max_bytes));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot be read");
   std::stringstream buffer;

@@ -1,8 +1,8 @@
 #include "pipeline/app/cli.h"
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <iostream>
@@ -79,7 +79,7 @@ int RunCommandLine(int argc, char** argv) {
     throw ConfigError(std::string(e.what()) + " (see retarget --help)");
   }
 
-  SetLogLevel(quiet ? spdlog::level::err
+  SetLogLevel(quiet          ? spdlog::level::err
               : verbose >= 2 ? spdlog::level::trace
               : verbose == 1 ? spdlog::level::debug
                              : spdlog::level::info);
@@ -94,15 +94,15 @@ int RunCommandLine(int argc, char** argv) {
   if (transcode->parsed()) {
     std::vector<std::string> sets = top_sets;
     sets.insert(sets.end(), transcode_args.sets.begin(), transcode_args.sets.end());
-    const std::string file = transcode_args.config_file.empty() ? config_file
-                                                                : transcode_args.config_file;
+    const std::string file =
+        transcode_args.config_file.empty() ? config_file : transcode_args.config_file;
     JobRequest job;
     job.config = LoadConfig(file, sets);
     StageLogger("config")->debug("effective configuration:\n{}",
                                  ConfigLoader(job.config.Sections()).Dump());
     job.input = transcode_args.input;
-    job.output = transcode_args.output.empty() ? DefaultOutputPath(job.input)
-                                               : transcode_args.output;
+    job.output =
+        transcode_args.output.empty() ? DefaultOutputPath(job.input) : transcode_args.output;
     job.overwrite = transcode_args.overwrite;
     job.quiet = quiet;
     InstallStopSignals();

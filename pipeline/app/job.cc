@@ -22,11 +22,12 @@ std::string SummaryLine(const RunSummary& summary, const std::string& output) {
   std::vector<std::string> statuses;
   for (size_t i = 0; i < summary.status_counts.size(); ++i)
     if (summary.status_counts[i])
-      statuses.push_back(fmt::format("{} {}", summary.status_counts[i],
-                                     ToString(static_cast<FrameStatus>(i))));
+      statuses.push_back(
+          fmt::format("{} {}", summary.status_counts[i], ToString(static_cast<FrameStatus>(i))));
   const double fps = summary.wall_s > 0 ? double(summary.frames) / summary.wall_s : 0;
   std::vector<std::string> stage_ms;
-  for (const auto& t : summary.timings) stage_ms.push_back(fmt::format("{} {:.1f}", t.name, t.mean_ms()));
+  for (const auto& t : summary.timings)
+    stage_ms.push_back(fmt::format("{} {:.1f}", t.name, t.mean_ms()));
   return fmt::format("{} frames ({}) in {:.1f} s, {:.1f} fps; ms/frame: {} -> {}", summary.frames,
                      Join(statuses, ", "), summary.wall_s, fps, Join(stage_ms, ", "), output);
 }
@@ -40,8 +41,8 @@ RunSummary RunJob(JobRequest request) {
     throw RunError(request.output + ": already exists (use --overwrite to replace it)");
 
   auto source = std::make_unique<DecodeSource>(request.input, request.config.decode);
-  auto encode = std::make_unique<EncodeStage>(request.output, request.overwrite,
-                                              request.config.encode);
+  auto encode =
+      std::make_unique<EncodeStage>(request.output, request.overwrite, request.config.encode);
   EncodeStage* encoder = encode.get();
   std::vector<std::unique_ptr<FrameStage>> stages = std::move(request.stages);
   stages.push_back(std::move(encode));

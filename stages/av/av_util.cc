@@ -84,8 +84,9 @@ InputPtr OpenInput(const std::string& path) {
   const int rc = avformat_open_input(&raw, path.c_str(), nullptr, nullptr);
   if (rc < 0) {
     if (layout.is_mp4 && !layout.has_moov && !layout.fragmented)
-      throw RunError(path + ": truncated or unfinished file (the MP4 index, the moov box, is "
-                            "missing)");
+      throw RunError(path +
+                     ": truncated or unfinished file (the MP4 index, the moov box, is "
+                     "missing)");
     if (rc == AVERROR_INVALIDDATA)
       throw RunError(path + ": not a media file FFmpeg can read (" + ErrorText(rc) + ")");
     throw RunError(path + ": cannot open: " + ErrorText(rc));

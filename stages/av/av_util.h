@@ -54,7 +54,7 @@ InputPtr OpenInput(const std::string& path);
 // The top-level boxes of an ISO-BMFF (MP4/MOV) file, to tell an unfinished file from a
 // damaged one before FFmpeg's "moov atom not found".
 struct Mp4Layout {
-  bool is_mp4 = false;      // starts with an ftyp box
+  bool is_mp4 = false;  // starts with an ftyp box
   bool has_moov = false;
   bool fragmented = false;  // has moof boxes
   bool truncated = false;   // a box runs past the end of the file

@@ -39,12 +39,15 @@ bool DecodeSource::next(Frame& frame, StageContext&) {
 StageSummary DecodeSource::close(StageContext& ctx) {
   const DecodeStats& st = reader_->stats();
   StageSummary summary;
-  summary.counts = {{"frames", st.frames},          {"corrupt", st.corrupt},
-                    {"repeated", st.repeated},      {"decode errors", st.decode_errors},
-                    {"timestamps fixed", st.pts_fixed}, {"resized", st.resized}};
+  summary.counts = {{"frames", st.frames},
+                    {"corrupt", st.corrupt},
+                    {"repeated", st.repeated},
+                    {"decode errors", st.decode_errors},
+                    {"timestamps fixed", st.pts_fixed},
+                    {"resized", st.resized}};
   if (st.corrupt)
-    summary.warnings.push_back(fmt::format("{} damaged frames were concealed ({} repeated)",
-                                           st.corrupt, st.repeated));
+    summary.warnings.push_back(
+        fmt::format("{} damaged frames were concealed ({} repeated)", st.corrupt, st.repeated));
   if (st.ended_early) summary.warnings.push_back("input ended early: " + st.end_note);
   if (st.pts_fixed)
     summary.warnings.push_back(

@@ -101,8 +101,8 @@ VideoReader::~VideoReader() = default;
 void VideoReader::Fail(int rc, const std::string& what) {
   ++stats_.decode_errors;
   if (options_.strict)
-    throw RunError(fmt::format("{}: {} at frame {} (decode.strict): {}", path_, what,
-                               stats_.frames, av::ErrorText(rc)));
+    throw RunError(fmt::format("{}: {} at frame {} (decode.strict): {}", path_, what, stats_.frames,
+                               av::ErrorText(rc)));
 }
 
 bool VideoReader::Read(DecodedFrame* out) {
@@ -223,25 +223,22 @@ cv::Mat VideoReader::Convert(const AVFrame* frame) {
     throw RunError(fmt::format("{}: frame {} is {}x{}, larger than decode.max_megapixels", path_,
                                stats_.frames, frame->width, frame->height));
   if (!sws_ || frame->width != sws_w_ || frame->height != sws_h_ || frame->format != sws_fmt_) {
-    sws_.reset(sws_getContext(frame->width, frame->height,
-                              static_cast<AVPixelFormat>(frame->format), frame->width,
-                              frame->height, AV_PIX_FMT_BGR24, SWS_BILINEAR, nullptr, nullptr,
-                              nullptr));
+    sws_.reset(sws_getContext(
+        frame->width, frame->height, static_cast<AVPixelFormat>(frame->format), frame->width,
+        frame->height, AV_PIX_FMT_BGR24, SWS_BILINEAR, nullptr, nullptr, nullptr));
     if (!sws_)
       throw RunError(fmt::format("{}: cannot convert pixel format {}", path_,
                                  av_get_pix_fmt_name(static_cast<AVPixelFormat>(frame->format))));
-    const AVPixFmtDescriptor* desc =
-        av_pix_fmt_desc_get(static_cast<AVPixelFormat>(frame->format));
+    const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(frame->format));
     const bool is_rgb = desc && (desc->flags & AV_PIX_FMT_FLAG_RGB);
     if (!is_rgb) {
-      const int matrix = frame->colorspace == AVCOL_SPC_UNSPECIFIED ||
-                                 frame->colorspace == AVCOL_SPC_RGB
-                             ? SWS_CS_DEFAULT
-                             : frame->colorspace;
-      const int full_range = frame->color_range == AVCOL_RANGE_JPEG ||
-                             frame->format == AV_PIX_FMT_YUVJ420P ||
-                             frame->format == AV_PIX_FMT_YUVJ422P ||
-                             frame->format == AV_PIX_FMT_YUVJ444P;
+      const int matrix =
+          frame->colorspace == AVCOL_SPC_UNSPECIFIED || frame->colorspace == AVCOL_SPC_RGB
+              ? SWS_CS_DEFAULT
+              : frame->colorspace;
+      const int full_range =
+          frame->color_range == AVCOL_RANGE_JPEG || frame->format == AV_PIX_FMT_YUVJ420P ||
+          frame->format == AV_PIX_FMT_YUVJ422P || frame->format == AV_PIX_FMT_YUVJ444P;
       sws_setColorspaceDetails(sws_.get(), sws_getCoefficients(matrix), full_range,
                                sws_getCoefficients(SWS_CS_DEFAULT), 1, 0, 1 << 16, 1 << 16);
     }
@@ -262,8 +259,8 @@ cv::Mat VideoReader::Convert(const AVFrame* frame) {
                         std::max(1, int(std::lround(bgr.rows * scale)))),
                0, 0, cv::INTER_AREA);
     cv::Mat boxed(info_.height, info_.width, CV_8UC3, cv::Scalar::all(0));
-    scaled.copyTo(boxed(cv::Rect((info_.width - scaled.cols) / 2,
-                                 (info_.height - scaled.rows) / 2, scaled.cols, scaled.rows)));
+    scaled.copyTo(boxed(cv::Rect((info_.width - scaled.cols) / 2, (info_.height - scaled.rows) / 2,
+                                 scaled.cols, scaled.rows)));
     bgr = boxed;
   }
   return bgr;
@@ -274,8 +271,8 @@ void VideoReader::CheckErrorRate() const {
   const double rate = double(stats_.corrupt) / double(stats_.frames);
   if (rate > options_.max_error_rate)
     throw RunError(fmt::format(
-        "{}: {} of {} frames are damaged ({:.0f}%), more than decode.max_error_rate = {}",
-        path_, stats_.corrupt, stats_.frames, rate * 100, options_.max_error_rate));
+        "{}: {} of {} frames are damaged ({:.0f}%), more than decode.max_error_rate = {}", path_,
+        stats_.corrupt, stats_.frames, rate * 100, options_.max_error_rate));
 }
 
 }  // namespace retarget

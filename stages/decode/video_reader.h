@@ -45,14 +45,14 @@ struct DecodedFrame {
 
 struct DecodeStats {
   int64_t frames = 0;
-  int64_t corrupt = 0;          // includes the repeats
-  int64_t repeated = 0;         // lost frames replaced by the previous picture
-  int64_t decode_errors = 0;    // packets or frames the decoder rejected
-  int64_t pts_fixed = 0;        // timestamps synthesized or moved to keep them increasing
-  int64_t resized = 0;          // frames of another size fitted to the first frame's size
+  int64_t corrupt = 0;        // includes the repeats
+  int64_t repeated = 0;       // lost frames replaced by the previous picture
+  int64_t decode_errors = 0;  // packets or frames the decoder rejected
+  int64_t pts_fixed = 0;      // timestamps synthesized or moved to keep them increasing
+  int64_t resized = 0;        // frames of another size fitted to the first frame's size
   bool ended_early = false;
-  std::string end_note;         // why the input is considered to have ended early
-  std::string rotation_note;    // set when the display matrix could not be applied
+  std::string end_note;       // why the input is considered to have ended early
+  std::string rotation_note;  // set when the display matrix could not be applied
 };
 
 class VideoReader {

@@ -61,8 +61,8 @@ AudioRemux::AudioRemux(const std::string& input_path, AVFormatContext* output, A
     try {
       const bool fits =
           avformat_query_codec(output->oformat, in->codecpar->codec_id, FF_COMPLIANCE_NORMAL) == 1;
-      track->transcode = mode == AudioMode::kAac ? in->codecpar->codec_id != AV_CODEC_ID_AAC
-                                                 : !fits;
+      track->transcode =
+          mode == AudioMode::kAac ? in->codecpar->codec_id != AV_CODEC_ID_AAC : !fits;
       track->out = avformat_new_stream(output, nullptr);
       if (!track->out) throw RunError("avformat_new_stream: out of memory");
       if (!track->transcode) {
@@ -129,8 +129,8 @@ std::string AudioRemux::Describe() const {
   if (tracks_.empty()) return "no audio";
   std::vector<std::string> parts;
   for (const auto& t : tracks_) parts.push_back(t->description);
-  std::string out = fmt::format("{} audio stream{}: ", tracks_.size(),
-                                tracks_.size() == 1 ? "" : "s");
+  std::string out =
+      fmt::format("{} audio stream{}: ", tracks_.size(), tracks_.size() == 1 ? "" : "s");
   for (size_t i = 0; i < parts.size(); ++i) out += (i ? ", " : "") + parts[i];
   return out;
 }
@@ -166,9 +166,8 @@ void EncodeAudio(AVCodecContext* encoder, AVFrame* frame, AVPacket* packet, AVSt
 }
 
 // Moves whole encoder frames from the fifo to the encoder (all of it when `drain`).
-void DrainFifo(AVAudioFifo* fifo, AVCodecContext* encoder,
-               int64_t* next_pts, AVPacket* packet, AVStream* out, AVFormatContext* output,
-               bool drain) {
+void DrainFifo(AVAudioFifo* fifo, AVCodecContext* encoder, int64_t* next_pts, AVPacket* packet,
+               AVStream* out, AVFormatContext* output, bool drain) {
   const int frame_size = encoder->frame_size > 0 ? encoder->frame_size : 1024;
   while (av_audio_fifo_size(fifo) >= frame_size || (drain && av_audio_fifo_size(fifo) > 0)) {
     const int n = std::min(frame_size, av_audio_fifo_size(fifo));
@@ -195,9 +194,9 @@ void Resample(SwrContext* swr, AVFrame* decoded, AVCodecContext* encoder, AVAudi
   av::Check(av_samples_alloc_array_and_samples(&buffer, nullptr, encoder->ch_layout.nb_channels,
                                                capacity, encoder->sample_fmt, 0),
             "av_samples_alloc");
-  const int got = swr_convert(swr, buffer, capacity,
-                              decoded ? const_cast<const uint8_t**>(decoded->extended_data) : nullptr,
-                              in_samples);
+  const int got = swr_convert(
+      swr, buffer, capacity,
+      decoded ? const_cast<const uint8_t**>(decoded->extended_data) : nullptr, in_samples);
   int rc = got;
   if (got > 0) rc = av_audio_fifo_write(fifo, reinterpret_cast<void**>(buffer), got);
   av_freep(&buffer[0]);
@@ -247,8 +246,8 @@ void AudioRemux::Pump(double limit_s) {
       }
       Resample(track.resampler.get(), track.decoded.get(), track.encoder.get(), track.fifo);
       av_frame_unref(track.decoded.get());
-      DrainFifo(track.fifo, track.encoder.get(), &track.next_pts, track.encoded.get(),
-                track.out, output_, false);
+      DrainFifo(track.fifo, track.encoder.get(), &track.next_pts, track.encoded.get(), track.out,
+                output_, false);
     }
   }
 }
@@ -266,8 +265,7 @@ void AudioRemux::Finish() {
       }
       Resample(t->resampler.get(), nullptr, t->encoder.get(), t->fifo);
       if (t->next_pts == AV_NOPTS_VALUE) t->next_pts = 0;
-      DrainFifo(t->fifo, t->encoder.get(), &t->next_pts, t->encoded.get(), t->out, output_,
-                true);
+      DrainFifo(t->fifo, t->encoder.get(), &t->next_pts, t->encoded.get(), t->out, output_, true);
       EncodeAudio(t->encoder.get(), nullptr, t->encoded.get(), t->out, output_);
     }
   } catch (const std::exception& e) {

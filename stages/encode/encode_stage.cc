@@ -24,9 +24,10 @@ const OptionTable<EncodeOptions>& EncodeOptions::Table() {
                    {"veryslow", "veryslow"}},
                   "x264 speed/size trade-off")
           .Int("threads", &EncodeOptions::threads, 0, 64, "encoder threads, 0 = automatic")
-          .Choice("audio", &EncodeOptions::audio,
-                  {{"copy", AudioMode::kCopy}, {"aac", AudioMode::kAac}, {"none", AudioMode::kNone}},
-                  "audio streams: copied (AAC where the container needs it), all AAC, or none")
+          .Choice(
+              "audio", &EncodeOptions::audio,
+              {{"copy", AudioMode::kCopy}, {"aac", AudioMode::kAac}, {"none", AudioMode::kNone}},
+              "audio streams: copied (AAC where the container needs it), all AAC, or none")
           .Int("audio_bitrate_kbps", &EncodeOptions::audio_bitrate_kbps, 32, 512,
                "AAC bit rate when audio is re-encoded")
           .Bool("faststart", &EncodeOptions::faststart,

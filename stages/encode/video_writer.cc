@@ -40,8 +40,8 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
                                output_->oformat->name, codec_name));
   const AVPixelFormat pix_fmt = lossless ? AV_PIX_FMT_BGR0 : AV_PIX_FMT_YUV420P;
   if (!Supports(codec, pix_fmt))
-    throw RunError(fmt::format("encoder {} does not take {}", codec_name,
-                               av_get_pix_fmt_name(pix_fmt)));
+    throw RunError(
+        fmt::format("encoder {} does not take {}", codec_name, av_get_pix_fmt_name(pix_fmt)));
 
   width_ = lossless ? input.width : input.width & ~1;
   height_ = lossless ? input.height : input.height & ~1;
@@ -97,8 +97,8 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
   // the general path (SWS_ACCURATE_RND avoids the shortcut).
   const int sws_flags =
       SWS_BILINEAR | (!lossless && e->color_range == AVCOL_RANGE_JPEG ? SWS_ACCURATE_RND : 0);
-  sws_.reset(sws_getContext(input.width, input.height, AV_PIX_FMT_BGR24, input.width,
-                            input.height, pix_fmt, sws_flags, nullptr, nullptr, nullptr));
+  sws_.reset(sws_getContext(input.width, input.height, AV_PIX_FMT_BGR24, input.width, input.height,
+                            pix_fmt, sws_flags, nullptr, nullptr, nullptr));
   if (!sws_) throw RunError("sws_getContext: cannot convert BGR to the encoder's format");
   if (!lossless) {
     const int matrix =

@@ -45,8 +45,8 @@ class VideoWriter {
   // Writes to `path`; the container is the one `name_for_format`'s extension names (pass
   // the final name when `path` is a temporary file). `input` describes the frames to come
   // and names the file whose audio is carried over.
-  VideoWriter(const std::string& path, const std::string& name_for_format,
-              const StreamInfo& input, VideoWriterOptions options, Warn warn);
+  VideoWriter(const std::string& path, const std::string& name_for_format, const StreamInfo& input,
+              VideoWriterOptions options, Warn warn);
   ~VideoWriter();
 
   // Encodes one frame of the input's size; pts and duration in input.time_base.

@@ -43,12 +43,15 @@ class CountingSource : public FrameSource {
 class AddStage : public FrameStage {
  public:
   AddStage(std::string name, int amount, Contract contract, int fail_at = -1)
-      : name_(std::move(name)), amount_(amount), contract_(std::move(contract)),
+      : name_(std::move(name)),
+        amount_(amount),
+        contract_(std::move(contract)),
         fail_at_(fail_at) {}
   std::string_view name() const override { return name_; }
   Contract contract() const override { return contract_; }
   void process(Frame& frame, StageContext&) override {
-    if (frame.index == fail_at_) throw RunError(name_ + " failed at frame " + std::to_string(fail_at_));
+    if (frame.index == fail_at_)
+      throw RunError(name_ + " failed at frame " + std::to_string(fail_at_));
     frame.image += cv::Scalar::all(amount_);
     frame.status = FrameStatus::kOk;
   }
@@ -113,8 +116,7 @@ TEST_CASE("Frames pass every stage in order, threaded or not", "[runner]") {
   }
 }
 
-TEST_CASE("A stage whose needs no earlier stage provides is refused before frame 0",
-          "[runner]") {
+TEST_CASE("A stage whose needs no earlier stage provides is refused before frame 0", "[runner]") {
   Chain chain;
   chain.Add("fit", 0, kTrackToFit);
   chain.Add("track", 0, kImageToTrack);
@@ -129,8 +131,7 @@ TEST_CASE("A stage whose needs no earlier stage provides is refused before frame
   CHECK(produced == 0);
 }
 
-TEST_CASE("The first failure stops the run, is rethrown once and skips the flushes",
-          "[runner]") {
+TEST_CASE("The first failure stops the run, is rethrown once and skips the flushes", "[runner]") {
   for (bool threaded : {true, false}) {
     INFO("threaded " << threaded);
     Chain chain;

@@ -69,8 +69,7 @@ TEST_CASE("An existing file is never replaced without overwrite", "[safe_output]
 
 TEST_CASE("A missing destination folder is refused", "[safe_output]") {
   TempDir dir;
-  CHECK_THROWS_WITH(SafeOutput(dir / "no/such/out.mp4", false),
-                    Catch::Contains("does not exist"));
+  CHECK_THROWS_WITH(SafeOutput(dir / "no/such/out.mp4", false), Catch::Contains("does not exist"));
   CHECK_THROWS_WITH(SafeOutput(dir.path().string(), false), Catch::Contains("is a folder"));
 }
 

@@ -2,10 +2,10 @@
 // encode through the runner) on tiny clips made at test time: frame count, pts, rate,
 // audio, orientation against `ffmpeg -autorotate`, and the error cases' message, exit code
 // and what is left on disk.
-#include <catch2/catch.hpp>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <catch2/catch.hpp>
 
 #include <chrono>
 #include <fstream>
@@ -19,11 +19,11 @@ using namespace testing;
 namespace {
 
 // Tolerances.
-constexpr double kPtsToleranceS = 1e-4;      // output times vs input times
+constexpr double kPtsToleranceS = 1e-4;  // output times vs input times
 // Mean |diff| of 8-bit values after one more x264 pass and a 4:2:0 -> BGR -> 4:2:0 round
 // trip of a saturated test pattern (ffmpeg itself, converting through BGR, is as far off).
 constexpr double kPixelTolerance = 5.0;
-constexpr double kWrongOrientation = 20.0;   // what a misrotated testsrc2 frame differs by
+constexpr double kWrongOrientation = 20.0;  // what a misrotated testsrc2 frame differs by
 
 const std::vector<std::string> kVideo25 = {"-f", "lavfi", "-i", "testsrc2=size=160x120:rate=25"};
 const std::vector<std::string> kTone = {"-f", "lavfi", "-i",
@@ -53,9 +53,9 @@ void RequireSameTimes(const VideoProbe& in, const VideoProbe& out) {
 }
 
 double FrameDuration(const VideoProbe& p) {
-  return p.frame_times.size() > 1 ? (p.frame_times.back() - p.frame_times.front()) /
-                                        double(p.frame_times.size() - 1)
-                                  : 0.04;
+  return p.frame_times.size() > 1
+             ? (p.frame_times.back() - p.frame_times.front()) / double(p.frame_times.size() - 1)
+             : 0.04;
 }
 
 }  // namespace
@@ -117,14 +117,14 @@ TEST_CASE("Variable frame rate stays variable: same count, same times", "[video]
 TEST_CASE("Rotated input comes out upright, agreeing with ffmpeg -autorotate", "[video]") {
   TempDir dir;
   const std::string plain = dir / "plain.mp4";
-  Ffmpeg(Cat({{"-f", "lavfi", "-i", "testsrc2=size=160x96:rate=25", "-t", "0.4", "-c:v",
-               "libx264", "-crf", "10", plain}}));
+  Ffmpeg(Cat({{"-f", "lavfi", "-i", "testsrc2=size=160x96:rate=25", "-t", "0.4", "-c:v", "libx264",
+               "-crf", "10", plain}}));
   for (int rotation : {90, 180, 270}) {
     INFO("rotation " << rotation);
     const std::string in = dir / ("rot" + std::to_string(rotation) + ".mp4");
     const std::string out = dir / ("out" + std::to_string(rotation) + ".mp4");
-    Ffmpeg({"-i", plain, "-c", "copy", "-metadata:s:v:0", "rotate=" + std::to_string(rotation),
-            in});
+    Ffmpeg(
+        {"-i", plain, "-c", "copy", "-metadata:s:v:0", "rotate=" + std::to_string(rotation), in});
     REQUIRE_FALSE(Probe(in).rotation.empty());
     const CommandResult r = Transcode(in, out, {"--set", "encode.crf=10"});
     INFO(r.err);
@@ -170,16 +170,19 @@ TEST_CASE("10-bit 4:2:2 and full-range inputs decode to the right colours", "[vi
   };
   const std::vector<Case> cases = {
       {"p10.mkv", {"-pix_fmt", "yuv422p10le", "-c:v", "ffv1"}, false},
-      {"full.mkv", {"-vf", "scale=out_range=full", "-pix_fmt", "yuv420p", "-color_range", "pc",
-                    "-c:v", "ffv1"}, true},
-      {"bt709.mp4", {"-vf", "scale=out_color_matrix=bt709", "-colorspace", "bt709",
-                     "-c:v", "libx264", "-crf", "8"}, false},
+      {"full.mkv",
+       {"-vf", "scale=out_range=full", "-pix_fmt", "yuv420p", "-color_range", "pc", "-c:v", "ffv1"},
+       true},
+      {"bt709.mp4",
+       {"-vf", "scale=out_color_matrix=bt709", "-colorspace", "bt709", "-c:v", "libx264", "-crf",
+        "8"},
+       false},
   };
   for (const auto& c : cases) {
     INFO(c.name);
     const std::string in = dir / c.name, out = dir / (c.name + ".out.mp4");
-    Ffmpeg(Cat({{"-f", "lavfi", "-i", "testsrc2=size=160x120:rate=25", "-t", "0.2"}, c.encode,
-                {in}}));
+    Ffmpeg(
+        Cat({{"-f", "lavfi", "-i", "testsrc2=size=160x120:rate=25", "-t", "0.2"}, c.encode, {in}}));
     const CommandResult r = Transcode(in, out, {"--set", "encode.crf=8"});
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
@@ -206,9 +209,11 @@ TEST_CASE("Audio: none, two tracks, a codec MP4 cannot hold, a start offset", "[
   }
   SECTION("two audio tracks are both copied") {
     const std::string in = dir / "two.mp4", out = dir / "out.mp4";
-    Ffmpeg(Cat({kVideo25, kTone, {"-f", "lavfi", "-i", "sine=frequency=880:sample_rate=44100"},
-                {"-map", "0", "-map", "1", "-map", "2", "-t", "1", "-c:v", "libx264", "-c:a",
-                 "aac", in}}));
+    Ffmpeg(Cat({kVideo25,
+                kTone,
+                {"-f", "lavfi", "-i", "sine=frequency=880:sample_rate=44100"},
+                {"-map", "0", "-map", "1", "-map", "2", "-t", "1", "-c:v", "libx264", "-c:a", "aac",
+                 in}}));
     const CommandResult r = Transcode(in, out);
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
@@ -231,7 +236,9 @@ TEST_CASE("Audio: none, two tracks, a codec MP4 cannot hold, a start offset", "[
   }
   SECTION("audio starting at +0.5 s keeps its offset") {
     const std::string in = dir / "late.mp4", out = dir / "out.mp4";
-    Ffmpeg(Cat({kVideo25, {"-itsoffset", "0.5"}, kTone,
+    Ffmpeg(Cat({kVideo25,
+                {"-itsoffset", "0.5"},
+                kTone,
                 {"-t", "2", "-c:v", "libx264", "-c:a", "aac", in}}));
     const VideoProbe pin = Probe(in);
     REQUIRE(pin.audio_starts[0] - pin.video_start == Approx(0.5).margin(0.03));
@@ -292,8 +299,9 @@ TEST_CASE("A truncated fragmented MP4 gives every decodable frame and a warning"
           "[video][bad_input]") {
   TempDir dir;
   const std::string in = dir / "frag.mp4", out = dir / "out.mp4";
-  Ffmpeg(Cat({kVideo25, {"-t", "4", "-c:v", "libx264", "-g", "10", "-movflags",
-                         "frag_keyframe+empty_moov", in}}));
+  Ffmpeg(Cat(
+      {kVideo25,
+       {"-t", "4", "-c:v", "libx264", "-g", "10", "-movflags", "frag_keyframe+empty_moov", in}}));
   TruncateFile(in, 0.6);
   const CommandResult r = Transcode(in, out);
   INFO(r.err);
@@ -360,8 +368,8 @@ TEST_CASE("SIGINT mid-run removes the partial output and keeps the old one", "[v
               {"-t", "20", "-c:v", "libx264", "-preset", "ultrafast", in}}));
   std::ofstream(out) << "precious";
   const std::string binary = RetargetBinary();
-  std::vector<std::string> argv{binary, "-q", "transcode", "-i", in, "-o", out, "--overwrite",
-                                "--set", "encode.preset=slow"};
+  std::vector<std::string> argv{binary, "-q", "transcode",   "-i",    in,
+                                "-o",   out,  "--overwrite", "--set", "encode.preset=slow"};
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);

@@ -1,10 +1,10 @@
 #include "tests/testing/helpers.h"
 
-#include <catch2/catch.hpp>
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <catch2/catch.hpp>
 
 #include <fstream>
 #include <random>
@@ -35,9 +35,9 @@ std::vector<std::string> Lines(const std::string& text) {
 TempDir::TempDir() {
   static int counter = 0;
   std::random_device rd;
-  path_ = fs::temp_directory_path() /
-          ("retarget-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" +
-           std::to_string(rd() % 100000));
+  path_ =
+      fs::temp_directory_path() / ("retarget-test-" + std::to_string(::getpid()) + "-" +
+                                   std::to_string(counter++) + "-" + std::to_string(rd() % 100000));
   fs::create_directories(path_);
 }
 
@@ -100,12 +100,12 @@ void Ffmpeg(const std::vector<std::string>& args) {
 
 VideoProbe Probe(const std::string& path) {
   VideoProbe p;
-  const auto stream = RunCommand({"ffprobe", "-v", "error", "-select_streams", "v:0",
-                                  "-show_entries",
-                                  "stream=width,height,codec_name,pix_fmt,r_frame_rate,avg_frame_"
-                                  "rate,color_range,color_space,start_time:stream_side_data="
-                                  "rotation",
-                                  "-of", "default=noprint_wrappers=1", path});
+  const auto stream =
+      RunCommand({"ffprobe", "-v", "error", "-select_streams", "v:0", "-show_entries",
+                  "stream=width,height,codec_name,pix_fmt,r_frame_rate,avg_frame_"
+                  "rate,color_range,color_space,start_time:stream_side_data="
+                  "rotation",
+                  "-of", "default=noprint_wrappers=1", path});
   for (const auto& line : Lines(stream.out)) {
     const auto eq = line.find('=');
     if (eq == std::string::npos) continue;
@@ -121,9 +121,9 @@ VideoProbe Probe(const std::string& path) {
     if (k == "rotation") p.rotation = v;
     if (k == "start_time" && v != "N/A") p.video_start = std::stod(v);
   }
-  const auto frames = RunCommand({"ffprobe", "-v", "error", "-select_streams", "v:0",
-                                  "-show_entries", "frame=best_effort_timestamp_time", "-of",
-                                  "csv=p=0", path});
+  const auto frames =
+      RunCommand({"ffprobe", "-v", "error", "-select_streams", "v:0", "-show_entries",
+                  "frame=best_effort_timestamp_time", "-of", "csv=p=0", path});
   for (const auto& line : Lines(frames.out))
     if (line != "N/A") p.frame_times.push_back(std::stod(line));
   const auto audio = RunCommand({"ffprobe", "-v", "error", "-select_streams", "a", "-show_entries",
@@ -146,8 +146,9 @@ std::vector<cv::Mat> DecodeWithFfmpeg(const std::string& path, int max_frames) {
   const VideoProbe probe = Probe(path);
   TempDir dir;
   const std::string raw = dir / "frames.bgr";
-  std::vector<std::string> args{"-i", path, "-frames:v", std::to_string(max_frames),
-                                "-f",  "rawvideo", "-pix_fmt", "bgr24", raw};
+  std::vector<std::string> args{"-i", path,       "-frames:v", std::to_string(max_frames),
+                                "-f", "rawvideo", "-pix_fmt",  "bgr24",
+                                raw};
   Ffmpeg(args);
   const std::string bytes = ReadAll(raw);
   // ffmpeg rotates: the frame size is the upright one.
@@ -178,14 +179,16 @@ void DamageFile(const std::string& path, double from, double to, int every, int 
   std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
   const auto size = static_cast<double>(fs::file_size(path));
   std::mt19937 rng(7);
-  for (auto pos = static_cast<std::streamoff>(size * from); static_cast<double>(pos) < size * to; pos += every) {
+  for (auto pos = static_cast<std::streamoff>(size * from); static_cast<double>(pos) < size * to;
+       pos += every) {
     f.seekp(pos);
     for (int i = 0; i < count; ++i) f.put(static_cast<char>(rng() & 0xff));
   }
 }
 
 void TruncateFile(const std::string& path, double fraction) {
-  fs::resize_file(path, static_cast<uintmax_t>(static_cast<double>(fs::file_size(path)) * fraction));
+  fs::resize_file(path,
+                  static_cast<uintmax_t>(static_cast<double>(fs::file_size(path)) * fraction));
 }
 
 }  // namespace retarget::testing

@@ -46,12 +46,12 @@ void Ffmpeg(const std::vector<std::string>& args);
 struct VideoProbe {
   int width = 0, height = 0;
   std::string codec, pix_fmt, r_frame_rate, avg_frame_rate, color_range, color_space;
-  std::string rotation;              // "" when the stream has no display matrix
-  std::vector<double> frame_times;   // pts of every video frame, seconds, presentation order
+  std::string rotation;             // "" when the stream has no display matrix
+  std::vector<double> frame_times;  // pts of every video frame, seconds, presentation order
   int audio_streams = 0;
   std::vector<std::string> audio_codecs;
-  std::vector<double> audio_durations;   // seconds, per audio stream
-  std::vector<double> audio_starts;      // start_time, per audio stream
+  std::vector<double> audio_durations;  // seconds, per audio stream
+  std::vector<double> audio_starts;     // start_time, per audio stream
   double video_start = 0;
 };
 VideoProbe Probe(const std::string& path);
