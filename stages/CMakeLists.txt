@@ -11,3 +11,9 @@ target_link_libraries(retarget_decode PUBLIC retarget_framework retarget_av open
 add_library(retarget_encode encode/video_writer.cc encode/audio_remux.cc encode/encode_stage.cc)
 retarget_target(retarget_encode)
 target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_av opencv_core)
+
+# The subject rig: .pts I/O, pose bases, head angles (shared by render, fit, orient and
+# synthesize).
+add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/head_pose.cc)
+retarget_target(retarget_rig)
+target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core)

@@ -1,0 +1,96 @@
+// The rig's geometry on synthetic rigid scenes with known answers.
+#include <catch2/catch.hpp>
+
+#include <random>
+
+#include "stages/rig/head_pose.h"
+#include "stages/rig/pose_basis.h"
+
+namespace retarget {
+namespace {
+
+constexpr double kExactPx = 0.05;  // SPEC 7: rigid orthographic rig, exact points
+
+// A rigid face-like point cloud (mm, head frame), nose tips forward (negative z).
+std::vector<cv::Point3d> Cloud(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<cv::Point3d> pts;
+  for (int i = 0; i < n; ++i) pts.emplace_back(70 * u(rng), 90 * u(rng), 30 * u(rng) - 10);
+  return pts;
+}
+
+// Scaled orthographic projection at `angles`, `scale` px/mm, centred at `centre`.
+Points Project(const std::vector<cv::Point3d>& cloud, const HeadAngles& angles, double scale,
+               cv::Point2d centre) {
+  const cv::Matx33d r = RotationFromAngles(angles);
+  Points out;
+  for (const auto& p : cloud) {
+    const cv::Vec3d c = r * cv::Vec3d(p.x, p.y, p.z);
+    out.emplace_back(scale * c[0] + centre.x, scale * c[1] + centre.y);
+  }
+  return out;
+}
+
+double MaxError(const Points& a, const Points& b) {
+  double worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, cv::norm(a[i] - b[i]));
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("Angle signs follow SPEC section 4", "[rig][angles]") {
+  const cv::Vec3d nose(0, 0, -50);  // nose tip of a frontal face
+  const cv::Vec3d right_eye(30, -30, -20);
+  const cv::Vec3d yawed = RotationFromAngles({20, 0, 0}) * nose;
+  CHECK(yawed[0] > 10);  // positive yaw: nose toward image right
+  const cv::Vec3d pitched = RotationFromAngles({0, 20, 0}) * nose;
+  CHECK(pitched[1] < -10);  // positive pitch: nose toward image top (y down)
+  const cv::Vec3d rolled = RotationFromAngles({0, 0, 20}) * right_eye;
+  // Clockwise in an image with y down: the right eye (x > 0) moves down.
+  CHECK(rolled[1] > right_eye[1] + 5);
+  const HeadAngles back = AnglesFromRotation(RotationFromAngles({31, -12, 7}));
+  CHECK(back.yaw_deg == Approx(31).margin(1e-9));
+  CHECK(back.pitch_deg == Approx(-12).margin(1e-9));
+  CHECK(back.roll_deg == Approx(7).margin(1e-9));
+  CHECK(AngleBetween(RotationFromAngles({10, 0, 0}), RotationFromAngles({-20, 0, 0})) ==
+        Approx(30).margin(1e-9));
+}
+
+TEST_CASE("Two views linearly combine into a third to within 0.05 px", "[rig][basis]") {
+  const auto cloud = Cloud(68, 1);
+  const Points left = Project(cloud, {-25, 5, 2}, 2.1, {300, 240});
+  const Points right = Project(cloud, {20, -4, -3}, 1.9, {340, 250});
+  const PoseBasis basis({left, right});
+  CHECK(basis.conditioning() > 0.05);
+  CHECK(basis.singular_values().size() == 4);
+  CHECK(basis.singular_values()[3] < 1e-9 * basis.singular_values()[0]);  // rank 3: rigid
+  for (const HeadAngles& a : {HeadAngles{0, 0, 0}, HeadAngles{35, 10, -5},
+                              HeadAngles{-40, -15, 12}, HeadAngles{5, 25, 30}}) {
+    INFO("yaw " << a.yaw_deg << " pitch " << a.pitch_deg << " roll " << a.roll_deg);
+    const Points truth = Project(cloud, a, 2.4, {500, 120});
+    SECTION("from every point") { CHECK(MaxError(basis.Synthesize(basis.Fit(truth)), truth) < kExactPx); }
+    SECTION("from four representative points") {
+      Points few(truth.size(), cv::Point2d(NAN, NAN));
+      for (int k : {3, 17, 40, 61}) few[k] = truth[k];
+      CHECK(MaxError(basis.Synthesize(basis.Fit(few)), truth) < kExactPx);
+    }
+  }
+  CHECK(MaxError(basis.Synthesize(basis.PhotoCoefficients(0)), left) < 1e-9);
+}
+
+TEST_CASE("Fitting refuses too few or degenerate points", "[rig][basis]") {
+  const auto cloud = Cloud(20, 2);
+  const PoseBasis basis({Project(cloud, {-20, 0, 0}, 2, {0, 0}), Project(cloud, {20, 0, 0}, 2, {0, 0})});
+  Points three(20, cv::Point2d(NAN, NAN));
+  for (int k : {1, 2, 3}) three[k] = {1.0 * k, 2.0 * k};
+  CHECK_THROWS_WITH(basis.Fit(three), "3 known points; fitting a pose needs at least 4");
+  CHECK_THROWS_WITH(basis.Fit(Points(5)), "5 points given where the rig has 20");
+  // Two views of the same pose span only two directions: the basis says so.
+  const Points same = Project(cloud, {10, 0, 0}, 2, {0, 0});
+  const PoseBasis flat({same, same});
+  CHECK(flat.conditioning() < 1e-9);
+}
+
+}  // namespace retarget
