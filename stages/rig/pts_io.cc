@@ -57,8 +57,7 @@ Points ParsePts(const std::string& text, const std::string& name, int origin) {
       if (line.rfind("version:", 0) == 0) continue;
       if (line.rfind("n_points:", 0) == 0) {
         double n = 0;
-        if (!ParseNumber(Trim(line.substr(9)), &n) || n != std::floor(n) || n < 1 ||
-            n > kMaxPoints)
+        if (!ParseNumber(Trim(line.substr(9)), &n) || n != std::floor(n) || n < 1 || n > kMaxPoints)
           fail("n_points must be a whole number from 1 to " + std::to_string(kMaxPoints));
         expected = static_cast<long>(n);
         continue;
@@ -91,8 +90,8 @@ Points ParsePts(const std::string& text, const std::string& name, int origin) {
   if (!in_block) throw RunError(name + ": no '{' block of points");
   if (!closed) throw RunError(name + ": the block of points is not closed with '}'");
   if (static_cast<long>(points.size()) != expected)
-    throw RunError(fmt::format("{}: n_points is {} but {} points are listed", name, expected,
-                               points.size()));
+    throw RunError(
+        fmt::format("{}: n_points is {} but {} points are listed", name, expected, points.size()));
   return points;
 }
 

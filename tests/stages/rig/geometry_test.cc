@@ -3,6 +3,7 @@
 
 #include <random>
 
+#include "stages/rig/factorization.h"
 #include "stages/rig/head_pose.h"
 #include "stages/rig/pose_basis.h"
 
@@ -66,11 +67,13 @@ TEST_CASE("Two views linearly combine into a third to within 0.05 px", "[rig][ba
   CHECK(basis.conditioning() > 0.05);
   CHECK(basis.singular_values().size() == 4);
   CHECK(basis.singular_values()[3] < 1e-9 * basis.singular_values()[0]);  // rank 3: rigid
-  for (const HeadAngles& a : {HeadAngles{0, 0, 0}, HeadAngles{35, 10, -5},
-                              HeadAngles{-40, -15, 12}, HeadAngles{5, 25, 30}}) {
+  for (const HeadAngles& a : {HeadAngles{0, 0, 0}, HeadAngles{35, 10, -5}, HeadAngles{-40, -15, 12},
+                              HeadAngles{5, 25, 30}}) {
     INFO("yaw " << a.yaw_deg << " pitch " << a.pitch_deg << " roll " << a.roll_deg);
     const Points truth = Project(cloud, a, 2.4, {500, 120});
-    SECTION("from every point") { CHECK(MaxError(basis.Synthesize(basis.Fit(truth)), truth) < kExactPx); }
+    SECTION("from every point") {
+      CHECK(MaxError(basis.Synthesize(basis.Fit(truth)), truth) < kExactPx);
+    }
     SECTION("from four representative points") {
       Points few(truth.size(), cv::Point2d(NAN, NAN));
       for (int k : {3, 17, 40, 61}) few[k] = truth[k];
@@ -82,7 +85,8 @@ TEST_CASE("Two views linearly combine into a third to within 0.05 px", "[rig][ba
 
 TEST_CASE("Fitting refuses too few or degenerate points", "[rig][basis]") {
   const auto cloud = Cloud(20, 2);
-  const PoseBasis basis({Project(cloud, {-20, 0, 0}, 2, {0, 0}), Project(cloud, {20, 0, 0}, 2, {0, 0})});
+  const PoseBasis basis(
+      {Project(cloud, {-20, 0, 0}, 2, {0, 0}), Project(cloud, {20, 0, 0}, 2, {0, 0})});
   Points three(20, cv::Point2d(NAN, NAN));
   for (int k : {1, 2, 3}) three[k] = {1.0 * k, 2.0 * k};
   CHECK_THROWS_WITH(basis.Fit(three), "3 known points; fitting a pose needs at least 4");
@@ -91,6 +95,49 @@ TEST_CASE("Fitting refuses too few or degenerate points", "[rig][basis]") {
   const Points same = Project(cloud, {10, 0, 0}, 2, {0, 0});
   const PoseBasis flat({same, same});
   CHECK(flat.conditioning() < 1e-9);
+}
+
+}  // namespace retarget
+
+namespace retarget {
+
+TEST_CASE("Factorization recovers relative rotations to within 0.5 degrees",
+          "[rig][factorization]") {
+  constexpr double kRotationTolDeg = 0.5;
+  auto cloud = Cloud(12, 3);
+  cloud[0] = {0, 0, -60};  // a nose tip: the point nearest the camera
+  const std::vector<HeadAngles> poses = {{-5, 3, 1}, {-30, 0, 4}, {25, -8, -2}, {10, 20, 6}};
+  std::vector<Points> photos;
+  for (int i = 0; i < static_cast<int>(poses.size()); ++i)
+    photos.push_back(Project(cloud, poses[i], 2.0 + 0.1 * i, {320.0 + 10 * i, 240.0}));
+  const Factorization f = Factorize(photos, {0, 0});
+  CHECK(f.determined);
+  CHECK(f.residual_px < 1e-6);
+  CHECK(f.shape[0].z < 0);
+  const cv::Matx33d ref = RotationFromAngles(poses[0]);
+  for (int i = 0; i < static_cast<int>(poses.size()); ++i) {
+    INFO("photo " << i);
+    const cv::Matx33d truth = RotationFromAngles(poses[i]) * ref.t();
+    CHECK(AngleBetween(f.rotations[i], truth) < kRotationTolDeg);
+    CHECK(f.scales[i] == Approx((2.0 + 0.1 * i) / 2.0).epsilon(1e-6));
+  }
+  // With pixel noise the answer degrades gracefully.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.3);
+  for (auto& photo : photos)
+    for (auto& p : photo) p += cv::Point2d(noise(rng), noise(rng));
+  const Factorization noisy = Factorize(photos, {0, 0});
+  for (size_t i = 0; i < poses.size(); ++i)
+    CHECK(AngleBetween(noisy.rotations[i], RotationFromAngles(poses[i]) * ref.t()) < 3.0);
+}
+
+TEST_CASE("Two distinct poses do not determine the factorization, and it says so",
+          "[rig][factorization]") {
+  const auto cloud = Cloud(12, 4);
+  const std::vector<Points> photos = {Project(cloud, {-20, 0, 0}, 2, {0, 0}),
+                                      Project(cloud, {20, 0, 0}, 2, {0, 0}),
+                                      Project(cloud, {20, 0, 0}, 2, {5, 5})};
+  CHECK_FALSE(Factorize(photos).determined);
 }
 
 }  // namespace retarget

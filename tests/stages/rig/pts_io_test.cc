@@ -29,14 +29,20 @@ TEST_CASE("Malformed .pts files are refused naming the file and line", "[pts]") 
     }
     return std::string();
   };
-  CHECK(error("version: 1\nn_points: 2\n{\n1 2\n}\n") == "x.pts: n_points is 2 but 1 points are listed");
-  CHECK(error("version: 1\nn_points: 1\n{\n1 2\n3 4\n}\n") == "x.pts: line 5: more points than n_points = 1");
-  CHECK(error("version: 1\nn_points: 1\n{\n1 two\n}\n") == "x.pts: line 4: expected two numbers 'x y', got '1 two'");
-  CHECK(error("version: 1\nn_points: 1\n{\n1 2\n") == "x.pts: the block of points is not closed with '}'");
+  CHECK(error("version: 1\nn_points: 2\n{\n1 2\n}\n") ==
+        "x.pts: n_points is 2 but 1 points are listed");
+  CHECK(error("version: 1\nn_points: 1\n{\n1 2\n3 4\n}\n") ==
+        "x.pts: line 5: more points than n_points = 1");
+  CHECK(error("version: 1\nn_points: 1\n{\n1 two\n}\n") ==
+        "x.pts: line 4: expected two numbers 'x y', got '1 two'");
+  CHECK(error("version: 1\nn_points: 1\n{\n1 2\n") ==
+        "x.pts: the block of points is not closed with '}'");
   CHECK(error("hello") == "x.pts: line 1: expected 'version:', 'n_points:' or '{', got 'hello'");
-  CHECK(error("n_points: -3\n") == "x.pts: line 1: n_points must be a whole number from 1 to 100000");
+  CHECK(error("n_points: -3\n") ==
+        "x.pts: line 1: n_points must be a whole number from 1 to 100000");
   CHECK(error("") == "x.pts: not a .pts file (no n_points)");
-  CHECK(error("version: 1\nn_points: 1\n{\nnan 2\n}\n").find("expected two numbers") != std::string::npos);
+  CHECK(error("version: 1\nn_points: 1\n{\nnan 2\n}\n").find("expected two numbers") !=
+        std::string::npos);
 }
 
 TEST_CASE("The shared real annotations read as 68 points inside their images", "[pts]") {

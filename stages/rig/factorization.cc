@@ -1,0 +1,146 @@
+#include "stages/rig/factorization.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "pipeline/error.h"
+
+namespace retarget {
+namespace {
+
+// Coefficients of a^T L b in the six unknowns of a symmetric L.
+cv::Vec<double, 6> Quadratic(const cv::Vec3d& a, const cv::Vec3d& b) {
+  return {a[0] * b[0],
+          a[0] * b[1] + a[1] * b[0],
+          a[0] * b[2] + a[2] * b[0],
+          a[1] * b[1],
+          a[1] * b[2] + a[2] * b[1],
+          a[2] * b[2]};
+}
+
+cv::Matx33d Symmetric(const double* l) {
+  return {l[0], l[1], l[2], l[1], l[3], l[4], l[2], l[4], l[5]};
+}
+
+// The rotation whose first two rows are closest to a and b (scaled), and the scale.
+cv::Matx33d RotationFromRows(const cv::Vec3d& a, const cv::Vec3d& b, double* scale) {
+  *scale = (cv::norm(a) + cv::norm(b)) / 2.0;
+  // Polar decomposition of the 2x3 rows via SVD: nearest matrix with orthonormal rows.
+  cv::Matx23d rows(a[0], a[1], a[2], b[0], b[1], b[2]);
+  cv::Mat w, u, vt;
+  cv::SVD::compute(cv::Mat(rows), w, u, vt);
+  cv::Mat ortho = u * vt.rowRange(0, 2);
+  const cv::Vec3d r1(ortho.at<double>(0, 0), ortho.at<double>(0, 1), ortho.at<double>(0, 2));
+  const cv::Vec3d r2(ortho.at<double>(1, 0), ortho.at<double>(1, 1), ortho.at<double>(1, 2));
+  const cv::Vec3d r3 = r1.cross(r2);
+  return {r1[0], r1[1], r1[2], r2[0], r2[1], r2[2], r3[0], r3[1], r3[2]};
+}
+
+}  // namespace
+
+Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions options) {
+  const int f_count = static_cast<int>(photos.size());
+  if (f_count < 2) throw RunError("factorization needs two or more photos");
+  const int r_count = static_cast<int>(photos[0].size());
+  if (r_count < 4) throw RunError("factorization needs four or more rigid points");
+  if (options.reference_photo < 0 || options.reference_photo >= f_count)
+    throw RunError("factorization: reference photo out of range");
+
+  Factorization out;
+  cv::Mat w(2 * f_count, r_count, CV_64F);
+  for (int f = 0; f < f_count; ++f) {
+    if (static_cast<int>(photos[f].size()) != r_count)
+      throw RunError("factorization: photos with different numbers of rigid points");
+    cv::Point2d centre(0, 0);
+    for (const auto& p : photos[f]) {
+      if (!IsKnown(p)) throw RunError("factorization needs every rigid point of every photo");
+      centre += p;
+    }
+    centre *= 1.0 / r_count;
+    out.centres.push_back(centre);
+    for (int k = 0; k < r_count; ++k) {
+      w.at<double>(2 * f, k) = photos[f][k].x - centre.x;
+      w.at<double>(2 * f + 1, k) = photos[f][k].y - centre.y;
+    }
+  }
+  cv::SVD svd(w);
+  cv::Mat root = cv::Mat::zeros(3, 3, CV_64F);
+  for (int i = 0; i < 3 && i < svd.w.rows; ++i)
+    root.at<double>(i, i) = std::sqrt(svd.w.at<double>(i));
+  const cv::Mat motion = svd.u.colRange(0, 3) * root;  // 2F x 3
+  const cv::Mat shape = root * svd.vt.rowRange(0, 3);  // 3 x R
+
+  // Metric constraints: per photo, |a|^2 - |b|^2 = 0 and a.b = 0 under L.
+  cv::Mat constraints(2 * f_count, 6, CV_64F);
+  for (int f = 0; f < f_count; ++f) {
+    const cv::Vec3d a(motion.ptr<double>(2 * f)), b(motion.ptr<double>(2 * f + 1));
+    const cv::Vec<double, 6> equal = Quadratic(a, a) - Quadratic(b, b);
+    const cv::Vec<double, 6> ortho = Quadratic(a, b);
+    for (int j = 0; j < 6; ++j) {
+      constraints.at<double>(2 * f, j) = equal[j];
+      constraints.at<double>(2 * f + 1, j) = ortho[j];
+    }
+  }
+  cv::SVD metric(constraints, cv::SVD::FULL_UV);
+  // Determined when the null space is one-dimensional: the fifth singular value is clearly
+  // above the sixth (zero for exact data).
+  const int n_sv = metric.w.rows;
+  const double s_max = metric.w.at<double>(0);
+  const double s5 = n_sv >= 5 ? metric.w.at<double>(4) : 0.0;
+  out.determined = n_sv >= 6 && s5 > 1e-6 * s_max;
+  const cv::Mat l_vec = metric.vt.row(5).clone();
+  cv::Matx33d l = Symmetric(l_vec.ptr<double>());
+  if (cv::trace(l) < 0) l = -l;
+  // L must be positive definite: clamp its eigenvalues (noise, or an undetermined L).
+  cv::Mat eval, evec;
+  cv::eigen(cv::Mat(l), eval, evec);  // rows of evec are eigenvectors
+  const double largest = std::max(eval.at<double>(0), 1e-12);
+  cv::Mat q = cv::Mat::zeros(3, 3, CV_64F);
+  for (int i = 0; i < 3; ++i) {
+    const double e = std::max(eval.at<double>(i), 1e-6 * largest);
+    for (int j = 0; j < 3; ++j) q.at<double>(j, i) = evec.at<double>(i, j) * std::sqrt(e);
+  }
+  const cv::Mat m = motion * q;          // metric motion
+  const cv::Mat s = q.inv() * shape;     // metric shape
+
+  std::vector<cv::Matx33d> rotations(f_count);
+  std::vector<double> scales(f_count);
+  for (int f = 0; f < f_count; ++f)
+    rotations[f] = RotationFromRows(cv::Vec3d(m.ptr<double>(2 * f)),
+                                    cv::Vec3d(m.ptr<double>(2 * f + 1)), &scales[f]);
+  // Head frame = the reference photo's camera frame; its scale becomes the shape's unit.
+  const cv::Matx33d ref = rotations[options.reference_photo];
+  const double ref_scale = scales[options.reference_photo];
+  std::vector<cv::Point3d> points(r_count);
+  for (int k = 0; k < r_count; ++k) {
+    const cv::Vec3d p = ref * cv::Vec3d(s.at<double>(0, k), s.at<double>(1, k), s.at<double>(2, k));
+    points[k] = cv::Point3d(p[0], p[1], p[2]) * ref_scale;
+  }
+  for (int f = 0; f < f_count; ++f) {
+    rotations[f] = rotations[f] * ref.t();
+    scales[f] /= ref_scale;
+  }
+  // The depth mirror: z -> -z in the head frame with R -> D R D (D = diag(1, 1, -1)).
+  if (options.forward_point >= 0 && options.forward_point < r_count &&
+      points[options.forward_point].z > 0) {
+    const cv::Matx33d d(1, 0, 0, 0, 1, 0, 0, 0, -1);
+    for (auto& p : points) p.z = -p.z;
+    for (auto& r : rotations) r = d * r * d;
+  }
+  out.rotations = rotations;
+  out.scales = scales;
+  out.shape = points;
+  double sum = 0;
+  for (int f = 0; f < f_count; ++f)
+    for (int k = 0; k < r_count; ++k) {
+      const cv::Vec3d c = rotations[f] * cv::Vec3d(points[k].x, points[k].y, points[k].z);
+      const cv::Point2d proj(scales[f] * c[0] + out.centres[f].x, scales[f] * c[1] + out.centres[f].y);
+      const cv::Point2d d = proj - photos[f][k];
+      sum += d.dot(d);
+    }
+  out.residual_px = std::sqrt(sum / (f_count * r_count));
+  return out;
+}
+
+}  // namespace retarget

@@ -1,0 +1,40 @@
+// Tomasi-Kanade factorization of the rig's rigid points (paper section 4.1) with the metric
+// (orthonormality) upgrade, under scaled orthographic projection.
+//
+// The centred 2F x R measurement matrix of F photos and R rigid points has rank 3; its SVD
+// gives motion M^ and shape S^ up to an invertible Q. Each photo's two rows must be
+// orthogonal and of equal length after Q: linear constraints on the symmetric L = Q Q^T,
+// determined (up to scale) by three or more photos in distinct poses. Two distinct poses
+// leave a one-parameter family (the bas-relief ambiguity): then `determined` is false and the
+// caller must bring 3-D knowledge (control points). What remains is a rotation, fixed by
+// expressing everything in the head frame of the reference photo (its rotation is I), and a
+// mirror in depth, fixed by a point known to face the camera (z < 0, e.g. the nose tip).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+#include "stages/rig/pts_io.h"
+
+namespace retarget {
+
+struct Factorization {
+  bool determined = false;              // false: fewer than 3 distinct poses
+  std::vector<cv::Matx33d> rotations;   // per photo: camera point = R * head point
+  std::vector<double> scales;           // per photo: pixels per shape unit
+  std::vector<cv::Point2d> centres;     // per photo: image position of the shape's centroid
+  std::vector<cv::Point3d> shape;       // the rigid points in the head frame, centred
+  double residual_px = 0;               // RMS reprojection error over all photos and points
+};
+
+struct FactorizationOptions {
+  int reference_photo = 0;   // its camera frame becomes the head frame
+  int forward_point = -1;    // index (within the rigid points) of a point with z < 0, or -1
+};
+
+// `photos[f][k]`: rigid point k in photo f, all known. RunError with fewer than 2 photos or
+// 4 points.
+Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions options = {});
+
+}  // namespace retarget
