@@ -11,12 +11,8 @@ namespace {
 
 // Coefficients of a^T L b in the six unknowns of a symmetric L.
 cv::Vec<double, 6> Quadratic(const cv::Vec3d& a, const cv::Vec3d& b) {
-  return {a[0] * b[0],
-          a[0] * b[1] + a[1] * b[0],
-          a[0] * b[2] + a[2] * b[0],
-          a[1] * b[1],
-          a[1] * b[2] + a[2] * b[1],
-          a[2] * b[2]};
+  return {a[0] * b[0], a[0] * b[1] + a[1] * b[0], a[0] * b[2] + a[2] * b[0],
+          a[1] * b[1], a[1] * b[2] + a[2] * b[1], a[2] * b[2]};
 }
 
 cv::Matx33d Symmetric(const double* l) {
@@ -101,8 +97,8 @@ Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions 
     const double e = std::max(eval.at<double>(i), 1e-6 * largest);
     for (int j = 0; j < 3; ++j) q.at<double>(j, i) = evec.at<double>(i, j) * std::sqrt(e);
   }
-  const cv::Mat m = motion * q;          // metric motion
-  const cv::Mat s = q.inv() * shape;     // metric shape
+  const cv::Mat m = motion * q;       // metric motion
+  const cv::Mat s = q.inv() * shape;  // metric shape
 
   std::vector<cv::Matx33d> rotations(f_count);
   std::vector<double> scales(f_count);
@@ -135,7 +131,8 @@ Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions 
   for (int f = 0; f < f_count; ++f)
     for (int k = 0; k < r_count; ++k) {
       const cv::Vec3d c = rotations[f] * cv::Vec3d(points[k].x, points[k].y, points[k].z);
-      const cv::Point2d proj(scales[f] * c[0] + out.centres[f].x, scales[f] * c[1] + out.centres[f].y);
+      const cv::Point2d proj(scales[f] * c[0] + out.centres[f].x,
+                             scales[f] * c[1] + out.centres[f].y);
       const cv::Point2d d = proj - photos[f][k];
       sum += d.dot(d);
     }

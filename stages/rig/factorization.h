@@ -20,17 +20,17 @@
 namespace retarget {
 
 struct Factorization {
-  bool determined = false;              // false: fewer than 3 distinct poses
-  std::vector<cv::Matx33d> rotations;   // per photo: camera point = R * head point
-  std::vector<double> scales;           // per photo: pixels per shape unit
-  std::vector<cv::Point2d> centres;     // per photo: image position of the shape's centroid
-  std::vector<cv::Point3d> shape;       // the rigid points in the head frame, centred
-  double residual_px = 0;               // RMS reprojection error over all photos and points
+  bool determined = false;             // false: fewer than 3 distinct poses
+  std::vector<cv::Matx33d> rotations;  // per photo: camera point = R * head point
+  std::vector<double> scales;          // per photo: pixels per shape unit
+  std::vector<cv::Point2d> centres;    // per photo: image position of the shape's centroid
+  std::vector<cv::Point3d> shape;      // the rigid points in the head frame, centred
+  double residual_px = 0;              // RMS reprojection error over all photos and points
 };
 
 struct FactorizationOptions {
-  int reference_photo = 0;   // its camera frame becomes the head frame
-  int forward_point = -1;    // index (within the rigid points) of a point with z < 0, or -1
+  int reference_photo = 0;  // its camera frame becomes the head frame
+  int forward_point = -1;   // index (within the rigid points) of a point with z < 0, or -1
 };
 
 // `photos[f][k]`: rigid point k in photo f, all known. RunError with fewer than 2 photos or
