@@ -1,0 +1,42 @@
+// The triangle mesh of a rig: Delaunay triangulation of a mean shape, cleaned, or triangles
+// from a file; and the checks every mesh must pass.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#include "stages/rig/pts_io.h"
+
+namespace retarget {
+
+using Triangle = cv::Vec3i;  // point indices, counter-clockwise on screen (y down: area < 0)
+
+// Signed area of triangle t in `points` (positive: clockwise on screen, i.e. counter-
+// clockwise in x-right/y-up terms).
+double SignedArea(const Points& points, const Triangle& t);
+
+// The mean of several views after aligning each to the first by a similarity transform.
+Points MeanShape(const std::vector<Points>& views);
+
+// Delaunay on `shape`, without slivers on the border (smallest angle below
+// `min_border_angle_deg`) and, when `outline` is not empty, without triangles whose centroid
+// lies outside that polygon (point indices in order). Every triangle is oriented like the
+// first one's majority so that all have the same sign of SignedArea in `shape`.
+std::vector<Triangle> AutoTriangles(const Points& shape, const std::vector<int>& outline,
+                                    double min_border_angle_deg = 12.0);
+
+// "i j k" lines, 0-based; RunError "<name>: line L: ..." when malformed or out of range.
+std::vector<Triangle> ParseTriangles(const std::string& text, const std::string& name,
+                                     int n_points);
+
+// The problems of a mesh on `shape`: degenerate (area below min_area) and inverted triangles
+// (sign opposite to the majority), one message each ("triangle 12 (3 4 5): degenerate").
+std::vector<std::string> CheckTriangles(const Points& shape, const std::vector<Triangle>& mesh,
+                                        double min_area = 1e-3);
+
+// The ibug68 face outline: jaw 0..16, then the brows' top from 26 back to 17.
+std::vector<int> Ibug68Outline();
+
+}  // namespace retarget

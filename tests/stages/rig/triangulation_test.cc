@@ -1,0 +1,59 @@
+#include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "pipeline/error.h"
+#include "stages/rig/triangulation.h"
+#include "tests/testing/helpers.h"
+
+namespace retarget {
+
+TEST_CASE("Auto triangles on real 68-point faces: one orientation, inside the outline, no slivers",
+          "[rig][triangles]") {
+  const std::string dir = testing::SharedDir() + "/data/faces/";
+  for (const char* name : {"einstein", "breakingbad", "image_0010"}) {
+    INFO(name);
+    const Points shape = ReadPts(dir + name + ".pts", 1);
+    const auto mesh = AutoTriangles(shape, Ibug68Outline());
+    CHECK(mesh.size() > 90);  // 68 points with 17 + 10 on the outline: ~100 triangles
+    CHECK(mesh.size() < 120);
+    CHECK(CheckTriangles(shape, mesh).empty());
+    for (const auto& t : mesh) CHECK(SignedArea(shape, t) < 0);
+    if (std::string(name) == "einstein" && std::getenv("RETARGET_TEST_PICTURES")) {
+      cv::Mat image = cv::imread(dir + name + ".jpg");
+      for (const auto& t : mesh)
+        for (int i = 0; i < 3; ++i)
+          cv::line(image, shape[t[i]], shape[t[(i + 1) % 3]], {0, 255, 0}, 1, cv::LINE_AA);
+      cv::imwrite(std::string(std::getenv("RETARGET_TEST_PICTURES")) + "/mesh.png", image);
+    }
+  }
+}
+
+TEST_CASE("The mean shape of similar views is the shape", "[rig][triangles]") {
+  const Points a = {{0, 0}, {10, 0}, {0, 10}, {10, 12}};
+  Points b;
+  for (const auto& p : a)
+    b.emplace_back(2 * (0.8 * p.x - 0.6 * p.y) + 5, 2 * (0.6 * p.x + 0.8 * p.y) - 3);
+  const Points mean = MeanShape({a, b});
+  for (size_t k = 0; k < a.size(); ++k) CHECK(cv::norm(mean[k] - a[k]) < 1e-9);
+}
+
+TEST_CASE("Triangle files and mesh checks name what is wrong", "[rig][triangles]") {
+  CHECK(ParseTriangles("0 1 2\n# comment\n1 2 3  # tail\n", "t.txt", 4).size() == 2);
+  CHECK_THROWS_WITH(ParseTriangles("0 1 9\n", "t.txt", 4),
+                    "t.txt: line 1: point 9 does not exist (the rig has 4 points)");
+  CHECK_THROWS_WITH(ParseTriangles("0 1\n", "t.txt", 4),
+                    "t.txt: line 1: expected three point indices 'i j k'");
+  CHECK_THROWS_WITH(ParseTriangles("0 x 1\n", "t.txt", 4),
+                    "t.txt: line 1: 'x' is not a point index");
+  CHECK_THROWS_WITH(ParseTriangles("1 1 2\n", "t.txt", 4),
+                    "t.txt: line 1: a triangle needs three different points");
+  CHECK_THROWS_WITH(ParseTriangles("\n", "t.txt", 4), "t.txt: no triangles");
+  const Points shape = {{0, 0}, {10, 0}, {0, 10}, {10, 10}, {5, 0}};
+  const auto problems = CheckTriangles(shape, {{0, 2, 1}, {1, 2, 3}, {3, 2, 1}, {0, 4, 1}});
+  REQUIRE(problems.size() == 2);
+  CHECK(problems[0] == "triangle 2 (3 2 1): inverted (its points go round the other way)");
+  CHECK(problems[1] == "triangle 3 (0 4 1): degenerate (no area)");
+}
+
+}  // namespace retarget
