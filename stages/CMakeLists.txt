@@ -6,7 +6,7 @@ target_link_libraries(retarget_av PUBLIC retarget_framework PkgConfig::LIBAV)
 add_library(retarget_decode decode/video_reader.cc decode/decode_stage.cc)
 retarget_target(retarget_decode)
 target_link_libraries(retarget_decode PUBLIC retarget_framework retarget_av opencv_core
-  PRIVATE opencv_imgproc)
+  PRIVATE opencv_imgproc opencv_imgcodecs)
 
 add_library(retarget_encode encode/video_writer.cc encode/audio_remux.cc encode/encode_stage.cc)
 retarget_target(retarget_encode)
@@ -14,6 +14,6 @@ target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_av open
 
 # The subject rig: .pts I/O, pose bases, head angles (shared by render, fit, orient and
 # synthesize).
-add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/head_pose.cc rig/factorization.cc rig/triangulation.cc)
+add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/head_pose.cc rig/factorization.cc rig/triangulation.cc rig/rig.cc rig/mean_face.cc)
 retarget_target(retarget_rig)
-target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core PRIVATE opencv_imgproc)
+target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core PRIVATE opencv_imgproc opencv_imgcodecs)

@@ -1,9 +1,9 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-add_library(retarget_testing testing/helpers.cc)
+add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc)
 retarget_target(retarget_testing)
-target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 opencv_core opencv_imgproc
+target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig opencv_core opencv_imgproc
   opencv_imgcodecs)
 target_compile_definitions(retarget_testing PRIVATE
   RETARGET_BINARY="$<TARGET_FILE:retarget>" RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -24,5 +24,5 @@ retarget_test(pipeline_test unit
   pipeline/safe_output_test.cc pipeline/text_test.cc)
 retarget_test(video_io_test video stages/video_io_test.cc stages/video_reader_test.cc)
 retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.cc
-  stages/rig/triangulation_test.cc)
+  stages/rig/triangulation_test.cc stages/rig/rig_test.cc)
 target_link_libraries(rig_test PRIVATE retarget_rig)

@@ -1,0 +1,315 @@
+#include "stages/rig/rig.h"
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "pipeline/error.h"
+#include "pipeline/options.h"
+#include "pipeline/text.h"
+#include "pipeline/yaml_document.h"
+#include "stages/rig/pose_basis.h"
+
+namespace retarget {
+namespace fs = std::filesystem;
+
+std::vector<int> Rig::PhotosOf(int expression) const {
+  std::vector<int> out;
+  for (size_t i = 0; i < photos.size(); ++i)
+    if (photos[i].expression == expression) out.push_back(static_cast<int>(i));
+  return out;
+}
+
+std::vector<int> DefaultRigidPoints(PointScheme scheme, int n_points) {
+  if (scheme == PointScheme::kIbug68) return {27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
+  std::vector<int> all(n_points);
+  for (int i = 0; i < n_points; ++i) all[i] = i;
+  return all;
+}
+
+namespace {
+
+constexpr double kMaxImageMegapixels = 100;
+// PoseBasis::conditioning() of an expression's photos: below the first they are one pose
+// (the third basis vector is noise), below the second the basis is weak.
+constexpr double kMinPoseConditioning = 0.01;
+constexpr double kGoodPoseConditioning = 0.03;
+
+// Reads rig.yaml's keys with messages naming the file and key.
+class RigYaml {
+ public:
+  explicit RigYaml(std::string path) : path_(std::move(path)) {}
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& why) const {
+    throw ConfigError(path_ + ": " + (key.empty() ? "" : key + ": ") + why);
+  }
+  void CheckKeys(const YAML::Node& map, const std::string& where,
+                 const std::vector<std::string>& known) const {
+    if (!map.IsMap()) Fail(where, "expected a mapping");
+    for (const auto& item : map) {
+      const std::string key = item.first.IsScalar() ? item.first.Scalar() : "?";
+      if (std::find(known.begin(), known.end(), key) == known.end())
+        Fail(where.empty() ? key : where + "." + key,
+             "unknown key" + DidYouMean(key, known) + "; known keys: " + Join(known, ", "));
+    }
+  }
+  std::string Text(const YAML::Node& node, const std::string& key) const {
+    if (!node || !node.IsScalar() || node.Scalar().empty()) Fail(key, "expected a text value");
+    return node.Scalar();
+  }
+  long Int(const YAML::Node& node, const std::string& key, long min, long max) const {
+    long long v = 0;
+    if (!node || !yaml_scalar::ParseInt(node, &v)) Fail(key, "expected a whole number");
+    if (v < min || v > max) Fail(key, fmt::format("{} is out of range [{}, {}]", v, min, max));
+    return static_cast<long>(v);
+  }
+  double Real(const YAML::Node& node, const std::string& key) const {
+    double v = 0;
+    if (!node || !yaml_scalar::ParseReal(node, &v)) Fail(key, "expected a number");
+    return v;
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+cv::Mat ReadImage(const std::string& path, cv::Size* size, bool load) {
+  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  if (image.empty()) throw RunError("cannot be read as an image");
+  if (double(image.total()) / 1e6 > kMaxImageMegapixels) throw RunError("the image is too large");
+  *size = image.size();
+  return load ? image : cv::Mat();
+}
+
+}  // namespace
+
+Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
+  std::error_code ec;
+  std::string folder = folder_arg;
+  while (folder.size() > 1 && folder.back() == '/') folder.pop_back();
+  if (!fs::exists(folder, ec)) throw ConfigError(folder + ": no such rig folder");
+  if (!fs::is_directory(folder, ec))
+    throw ConfigError(folder + ": a rig is a folder holding rig.yaml and the photos");
+  Rig rig;
+  rig.folder = folder;
+  const RigYaml y(rig.yaml_path());
+  if (!fs::exists(rig.yaml_path(), ec)) throw ConfigError(rig.yaml_path() + ": no such file");
+  const YAML::Node root = LoadYamlFile(rig.yaml_path());
+  if (!root.IsMap()) y.Fail("", "expected a mapping of keys (version, scheme, images, ...)");
+  y.CheckKeys(root, "",
+              {"version", "scheme", "points_origin", "triangles", "expressions", "images",
+               "rigid_points", "control_points"});
+
+  if (root["version"] && y.Int(root["version"], "version", 1, 1000) != 1)
+    y.Fail("version", "only version 1 is known");
+  if (root["scheme"]) {
+    const std::string scheme = y.Text(root["scheme"], "scheme");
+    if (scheme == "ibug68")
+      rig.scheme = PointScheme::kIbug68;
+    else if (scheme == "custom")
+      rig.scheme = PointScheme::kCustom;
+    else
+      y.Fail("scheme", "'" + scheme + "' is not one of ibug68, custom" +
+                           DidYouMean(scheme, {"ibug68", "custom"}));
+  }
+  if (root["points_origin"])
+    rig.points_origin = static_cast<int>(y.Int(root["points_origin"], "points_origin", 0, 1));
+
+  const YAML::Node expressions = root["expressions"];
+  if (!expressions || !expressions.IsSequence() || expressions.size() == 0)
+    y.Fail("expressions", "expected a list of expression names, e.g. [neutral, smile]");
+  for (size_t i = 0; i < expressions.size(); ++i) {
+    const std::string name = y.Text(expressions[i], fmt::format("expressions[{}]", i));
+    if (std::find(rig.expressions.begin(), rig.expressions.end(), name) != rig.expressions.end())
+      y.Fail(fmt::format("expressions[{}]", i), "'" + name + "' is listed twice");
+    rig.expressions.push_back(name);
+  }
+
+  const YAML::Node images = root["images"];
+  if (!images || !images.IsSequence() || images.size() < 2)
+    y.Fail("images", "expected a list of two or more photos: {file: ..., expression: ...}");
+  if (images.size() > 1000) y.Fail("images", "more than 1000 photos");
+  for (size_t i = 0; i < images.size(); ++i) {
+    const std::string key = fmt::format("images[{}]", i);
+    y.CheckKeys(images[i], key, {"file", "expression", "points"});
+    RigPhoto photo;
+    photo.file = y.Text(images[i]["file"], key + ".file");
+    const std::string expression = y.Text(images[i]["expression"], key + ".expression");
+    const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), expression);
+    if (it == rig.expressions.end())
+      y.Fail(key + ".expression", "'" + expression + "' is not in expressions (" +
+                                      Join(rig.expressions, ", ") + ")" +
+                                      DidYouMean(expression, rig.expressions));
+    photo.expression = static_cast<int>(it - rig.expressions.begin());
+    photo.points_file = images[i]["points"] ? y.Text(images[i]["points"], key + ".points")
+                                            : fs::path(photo.file).stem().string() + ".pts";
+    const std::string image_path = folder + "/" + photo.file;
+    if (!fs::is_regular_file(image_path, ec)) y.Fail(key + ".file", photo.file + ": no such file");
+    try {
+      photo.image = ReadImage(image_path, &photo.size, options.load_images);
+    } catch (const RunError& e) {
+      y.Fail(key + ".file", photo.file + ": " + e.what());
+    }
+    const std::string points_path = folder + "/" + photo.points_file;
+    if (fs::exists(points_path, ec)) {
+      try {
+        photo.points = ReadPts(points_path, rig.points_origin);
+      } catch (const RunError& e) {
+        throw ConfigError(y.path() + ": " + key + ".points: " + e.what());
+      }
+    } else if (images[i]["points"]) {
+      y.Fail(key + ".points", photo.points_file + ": no such file");
+    } else if (rig.scheme != PointScheme::kIbug68) {
+      y.Fail(key, photo.points_file +
+                      ": no such file (scheme custom needs a points file for "
+                      "every photo)");
+    } else if (!options.detector) {
+      y.Fail(key, photo.points_file + ": no such file (run 'retarget rig landmarks " + folder +
+                      "' to detect the points)");
+    } else {
+      const cv::Mat image = options.load_images ? photo.image : cv::imread(image_path);
+      try {
+        photo.points = options.detector(image);
+      } catch (const std::exception& e) {
+        y.Fail(key + ".file", photo.file + ": no points file and " + e.what());
+      }
+      photo.points_detected = true;
+    }
+    rig.photos.push_back(std::move(photo));
+  }
+
+  // Point counts.
+  rig.n_points = static_cast<int>(rig.photos[0].points.size());
+  if (rig.scheme == PointScheme::kIbug68 && rig.n_points != 68)
+    y.Fail("images[0]", fmt::format("{} has {} points; scheme ibug68 has 68 (use scheme: custom "
+                                    "for other markups)",
+                                    rig.photos[0].points_file, rig.n_points));
+  if (rig.n_points < 8)
+    y.Fail("images[0]", fmt::format("{} has {} points; a rig needs at least 8",
+                                    rig.photos[0].points_file, rig.n_points));
+  for (size_t i = 0; i < rig.photos.size(); ++i) {
+    const RigPhoto& p = rig.photos[i];
+    const std::string key = fmt::format("images[{}]", i);
+    if (static_cast<int>(p.points.size()) != rig.n_points)
+      y.Fail(key,
+             fmt::format("{} has {} points, {} has {}: every photo needs the same points",
+                         p.points_file, p.points.size(), rig.photos[0].points_file, rig.n_points));
+    for (int k = 0; k < rig.n_points; ++k) {
+      const cv::Point2d& q = p.points[k];
+      if (!IsKnown(q))
+        y.Fail(key, fmt::format("{}: point {} is unknown (-1 -1); rig photos need every point",
+                                p.points_file, k));
+      if (q.x < -0.5 || q.y < -0.5 || q.x > p.size.width - 0.5 || q.y > p.size.height - 0.5)
+        y.Fail(key,
+               fmt::format("{}: point {} ({:.1f}, {:.1f}) is outside the {}x{} image{}",
+                           p.points_file, k, q.x, q.y, p.size.width, p.size.height,
+                           rig.points_origin == 0 ? " (1-based file? set points_origin: 1)" : ""));
+    }
+  }
+
+  // Expressions: photos in distinct poses (the rank of their coordinates, paper 3.1).
+  for (size_t e = 0; e < rig.expressions.size(); ++e) {
+    const auto photos = rig.PhotosOf(static_cast<int>(e));
+    const std::string& name = rig.expressions[e];
+    if (photos.empty()) y.Fail("expressions", "'" + name + "' has no photo in images");
+    if (photos.size() == 1) {
+      rig.warnings.push_back("expression '" + name +
+                             "' has one photo: its other poses are derived from the rig's 3-D "
+                             "shape (a second photo in another pose is better)");
+      continue;
+    }
+    std::vector<Points> views;
+    for (int i : photos) views.push_back(rig.photos[i].points);
+    const double conditioning = PoseBasis(views).conditioning();
+    if (conditioning < kMinPoseConditioning)
+      y.Fail("expressions", fmt::format("'{}': its photos are all in one pose (they must show the "
+                                        "head turned differently; spread {:.4f}, at least {})",
+                                        name, conditioning, kMinPoseConditioning));
+    if (conditioning < kGoodPoseConditioning)
+      rig.warnings.push_back(fmt::format(
+          "expression '{}': its poses are close together (spread {:.3f}); poses beyond them "
+          "will be extrapolated and may look distorted",
+          name, conditioning));
+  }
+
+  // Rigid points.
+  if (root["rigid_points"]) {
+    const YAML::Node list = root["rigid_points"];
+    if (!list.IsSequence()) y.Fail("rigid_points", "expected a list of point indices");
+    std::set<int> seen;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const int k =
+          static_cast<int>(y.Int(list[i], fmt::format("rigid_points[{}]", i), 0, rig.n_points - 1));
+      if (!seen.insert(k).second) y.Fail(fmt::format("rigid_points[{}]", i), "listed twice");
+      rig.rigid_points.push_back(k);
+    }
+  } else {
+    rig.rigid_points = DefaultRigidPoints(rig.scheme, rig.n_points);
+  }
+  if (rig.rigid_points.size() < 4)
+    y.Fail("rigid_points", "at least 4 points that do not move with expression are needed");
+
+  // Control points.
+  if (const YAML::Node cp = root["control_points"]) {
+    y.CheckKeys(cp, "control_points", {"indices", "xyz"});
+    const YAML::Node idx = cp["indices"], xyz = cp["xyz"];
+    if (!idx || !idx.IsSequence() || !xyz || !xyz.IsSequence())
+      y.Fail("control_points", "expected indices: [...] and xyz: [[x, y, z], ...]");
+    if (idx.size() != xyz.size())
+      y.Fail("control_points",
+             fmt::format("{} indices but {} xyz triples", idx.size(), xyz.size()));
+    if (idx.size() < 4) y.Fail("control_points", "at least 4 control points are needed");
+    ControlPoints control;
+    for (size_t i = 0; i < idx.size(); ++i) {
+      control.indices.push_back(static_cast<int>(
+          y.Int(idx[i], fmt::format("control_points.indices[{}]", i), 0, rig.n_points - 1)));
+      const std::string key = fmt::format("control_points.xyz[{}]", i);
+      if (!xyz[i].IsSequence() || xyz[i].size() != 3) y.Fail(key, "expected [x, y, z]");
+      control.xyz.emplace_back(y.Real(xyz[i][0], key), y.Real(xyz[i][1], key),
+                               y.Real(xyz[i][2], key));
+    }
+    rig.control_points = control;
+  }
+
+  // Triangles.
+  const Points mean = MeanShape([&] {
+    std::vector<Points> all;
+    for (const auto& p : rig.photos) all.push_back(p.points);
+    return all;
+  }());
+  const std::string triangles =
+      root["triangles"] ? y.Text(root["triangles"], "triangles") : std::string("auto");
+  if (triangles == "auto") {
+    rig.auto_triangles = true;
+    rig.triangles = AutoTriangles(
+        mean, rig.scheme == PointScheme::kIbug68 ? Ibug68Outline() : std::vector<int>{});
+    if (rig.triangles.empty()) y.Fail("triangles", "the points do not make any triangle");
+  } else {
+    rig.auto_triangles = false;
+    const std::string path = folder + "/" + triangles;
+    std::ifstream in(path);
+    if (!in) y.Fail("triangles", triangles + ": no such file (or 'auto')");
+    std::stringstream text;
+    text << in.rdbuf();
+    try {
+      rig.triangles = ParseTriangles(text.str(), triangles, rig.n_points);
+    } catch (const RunError& e) {
+      y.Fail("triangles", e.what());
+    }
+  }
+  // A triangle may face away in a photo (self-occlusion), but on the mean shape the mesh
+  // must be clean: degenerate or inverted triangles there are mistakes in the file.
+  const auto problems = CheckTriangles(mean, rig.triangles);
+  if (!problems.empty())
+    y.Fail("triangles",
+           (rig.auto_triangles ? std::string("auto: ") : triangles + ": ") + problems[0] +
+               (problems.size() > 1 ? fmt::format(" (and {} more)", problems.size() - 1) : ""));
+  return rig;
+}
+
+}  // namespace retarget

@@ -1,0 +1,70 @@
+// The subject rig folder (SPEC section 3): rig.yaml, the photos and their points.
+//
+// LoadRig reads and validates everything before any frame is touched: every problem is a
+// ConfigError naming the file, the key and the index ("subject/rig.yaml: images[2].file:
+// smile_left.jpg: no such file"). Photos without a points file get their points from the
+// landmark detector passed in (scheme ibug68 only).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stages/rig/pts_io.h"
+#include "stages/rig/triangulation.h"
+
+namespace retarget {
+
+enum class PointScheme { kIbug68, kCustom };
+
+struct RigPhoto {
+  std::string file;              // as rig.yaml names it, relative to the folder
+  std::string points_file;       // relative to the folder
+  int expression = 0;            // index into Rig::expressions
+  cv::Mat image;                 // 8-bit BGR (empty when images were not loaded)
+  cv::Size size;                 // of the image
+  Points points;                 // N points, pixel centres at integers, NaN = unknown
+  bool points_detected = false;  // from the detector, not a file
+};
+
+struct ControlPoints {
+  std::vector<int> indices;
+  std::vector<cv::Point3d> xyz;  // head frame (SPEC section 4)
+};
+
+struct Rig {
+  std::string folder;
+  PointScheme scheme = PointScheme::kIbug68;
+  int points_origin = 0;
+  int n_points = 0;
+  std::vector<std::string> expressions;
+  std::vector<RigPhoto> photos;
+  std::vector<Triangle> triangles;
+  bool auto_triangles = true;
+  std::vector<int> rigid_points;
+  std::optional<ControlPoints> control_points;
+  std::vector<std::string> warnings;  // accepted, but worth saying ("'smile' has one pose")
+
+  std::string yaml_path() const { return folder + "/rig.yaml"; }
+  std::vector<int> PhotosOf(int expression) const;
+};
+
+// Detects the points of a photo (ibug68 order); throws RunError when it finds no face.
+using LandmarkDetector = std::function<Points(const cv::Mat& image)>;
+
+struct RigLoadOptions {
+  LandmarkDetector detector;  // for photos without a points file; none: they are an error
+  bool load_images = true;    // false: read only sizes (rig landmarks, quick checks)
+};
+
+Rig LoadRig(const std::string& folder, const RigLoadOptions& options = {});
+
+// The default rigid points of a scheme: ibug68 the nose bridge and base and the eye corners
+// (jaw points slide along the silhouette as the head turns and are never rigid); custom:
+// every point.
+std::vector<int> DefaultRigidPoints(PointScheme scheme, int n_points);
+
+}  // namespace retarget

@@ -1,0 +1,40 @@
+// Synthetic rigs with exact points: the ibug68 mean face, deformed per expression, seen
+// under scaled orthographic projection at known poses, written as a rig folder.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "stages/rig/head_pose.h"
+#include "stages/rig/pts_io.h"
+
+namespace retarget::testing {
+
+// The mean face with an expression applied: "neutral", "smile" (mouth corners out and up),
+// "open" (jaw and lower lip down), "brows" (brows up).
+std::vector<cv::Point3d> ExpressionFace(const std::string& expression);
+
+// Scaled orthographic projection: scale px per mm, the head centre at `centre`.
+Points ProjectFace(const std::vector<cv::Point3d>& face, const HeadAngles& pose, double scale,
+                   cv::Point2d centre);
+
+struct SyntheticPhoto {
+  std::string file;        // e.g. "neutral_left.png"
+  std::string expression;  // one of ExpressionFace's
+  HeadAngles pose;
+};
+
+// Writes rig.yaml (with `extra_yaml` appended), each photo as an image of `size` with the
+// face drawn and its .pts (points_origin 0). Returns the points written, per photo.
+std::vector<Points> WriteSyntheticRig(const std::filesystem::path& folder,
+                                      const std::vector<SyntheticPhoto>& photos,
+                                      const std::string& extra_yaml = "",
+                                      cv::Size size = {320, 320}, double scale = 1.6);
+
+// A two-poses-per-expression rig of neutral and smile at yaw -20 and +20.
+std::vector<SyntheticPhoto> TwoPoseRig();
+
+}  // namespace retarget::testing
