@@ -14,6 +14,6 @@ target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_av open
 
 # The subject rig: .pts I/O, pose bases, head angles (shared by render, fit, orient and
 # synthesize).
-add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/head_pose.cc rig/factorization.cc rig/triangulation.cc rig/rig.cc rig/mean_face.cc)
+add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/head_pose.cc rig/factorization.cc rig/triangulation.cc rig/rig.cc rig/mean_face.cc rig/rig_model.cc)
 retarget_target(retarget_rig)
 target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core PRIVATE opencv_imgproc opencv_imgcodecs)

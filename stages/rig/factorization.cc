@@ -19,7 +19,8 @@ cv::Matx33d Symmetric(const double* l) {
   return {l[0], l[1], l[2], l[1], l[3], l[4], l[2], l[4], l[5]};
 }
 
-// The rotation whose first two rows are closest to a and b (scaled), and the scale.
+}  // namespace
+
 cv::Matx33d RotationFromRows(const cv::Vec3d& a, const cv::Vec3d& b, double* scale) {
   *scale = (cv::norm(a) + cv::norm(b)) / 2.0;
   // Polar decomposition of the 2x3 rows via SVD: nearest matrix with orthonormal rows.
@@ -33,7 +34,74 @@ cv::Matx33d RotationFromRows(const cv::Vec3d& a, const cv::Vec3d& b, double* sca
   return {r1[0], r1[1], r1[2], r2[0], r2[1], r2[2], r3[0], r3[1], r3[2]};
 }
 
-}  // namespace
+cv::Point2d OrthoCamera::Project(const cv::Point3d& x) const {
+  const cv::Vec3d c = rotation * cv::Vec3d(x.x, x.y, x.z);
+  return {scale * c[0] + centre.x, scale * c[1] + centre.y};
+}
+
+OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& image) {
+  std::vector<int> use;
+  for (size_t k = 0; k < world.size() && k < image.size(); ++k)
+    if (IsKnown(image[k])) use.push_back(static_cast<int>(k));
+  if (use.size() < 4) throw RunError("a camera fit needs four or more known points");
+  cv::Mat a(static_cast<int>(use.size()), 4, CV_64F), b(static_cast<int>(use.size()), 2, CV_64F);
+  for (int r = 0; r < a.rows; ++r) {
+    const cv::Point3d& x = world[use[r]];
+    a.at<double>(r, 0) = x.x, a.at<double>(r, 1) = x.y, a.at<double>(r, 2) = x.z;
+    a.at<double>(r, 3) = 1;
+    b.at<double>(r, 0) = image[use[r]].x, b.at<double>(r, 1) = image[use[r]].y;
+  }
+  cv::SVD svd(a);
+  if (svd.w.at<double>(3) <= 1e-9 * svd.w.at<double>(0))
+    throw RunError("a camera fit needs points that are not all in one plane");
+  cv::Mat sol;
+  svd.backSubst(b, sol);  // 4 x 2
+  OrthoCamera camera;
+  camera.rotation = RotationFromRows(
+      {sol.at<double>(0, 0), sol.at<double>(1, 0), sol.at<double>(2, 0)},
+      {sol.at<double>(0, 1), sol.at<double>(1, 1), sol.at<double>(2, 1)}, &camera.scale);
+  // The centre that fits best with the orthonormal rows.
+  cv::Point2d sum(0, 0);
+  for (int k : use) {
+    const cv::Vec3d c = camera.rotation * cv::Vec3d(world[k].x, world[k].y, world[k].z);
+    sum += image[k] - cv::Point2d(camera.scale * c[0], camera.scale * c[1]);
+  }
+  camera.centre = sum * (1.0 / static_cast<double>(use.size()));
+  return camera;
+}
+
+Similarity3 AlignSimilarity(const std::vector<cv::Point3d>& src,
+                            const std::vector<cv::Point3d>& dst) {
+  const size_t n = std::min(src.size(), dst.size());
+  cv::Point3d ms(0, 0, 0), md(0, 0, 0);
+  for (size_t k = 0; k < n; ++k) ms += src[k], md += dst[k];
+  ms *= 1.0 / static_cast<double>(n), md *= 1.0 / static_cast<double>(n);
+  cv::Matx33d cov = cv::Matx33d::zeros();
+  double var = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const cv::Vec3d s(src[k] - ms), d(dst[k] - md);
+    cov += d * s.t();
+    var += s.dot(s);
+  }
+  cv::Mat w, u, vt;
+  cv::SVD::compute(cv::Mat(cov), w, u, vt);
+  const double det = cv::determinant(u * vt);
+  cv::Mat d = cv::Mat::eye(3, 3, CV_64F);
+  d.at<double>(2, 2) = det < 0 ? -1 : 1;
+  Similarity3 out;
+  out.rotation = cv::Matx33d(cv::Mat(u * d * vt));
+  const double trace = w.at<double>(0) + w.at<double>(1) + d.at<double>(2, 2) * w.at<double>(2);
+  out.scale = var > 0 ? trace / var : 1.0;
+  out.translation = cv::Vec3d(md) - out.scale * (out.rotation * cv::Vec3d(ms));
+  double sum = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const cv::Vec3d e =
+        out.scale * (out.rotation * cv::Vec3d(src[k])) + out.translation - cv::Vec3d(dst[k]);
+    sum += e.dot(e);
+  }
+  out.residual = std::sqrt(sum / static_cast<double>(n));
+  return out;
+}
 
 Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions options) {
   const int f_count = static_cast<int>(photos.size());

@@ -33,6 +33,32 @@ struct FactorizationOptions {
   int forward_point = -1;   // index (within the rigid points) of a point with z < 0, or -1
 };
 
+// A scaled orthographic camera: image point = scale * (R * X)[0..1] + centre.
+struct OrthoCamera {
+  cv::Matx33d rotation = cv::Matx33d::eye();
+  double scale = 1;
+  cv::Point2d centre;
+  cv::Point2d Project(const cv::Point3d& x) const;
+};
+
+// The rotation whose first two rows are closest to a and b (their mean length is `scale`).
+cv::Matx33d RotationFromRows(const cv::Vec3d& a, const cv::Vec3d& b, double* scale);
+
+// The camera that best maps 3-D points to their images (least squares affine camera made
+// orthonormal); needs 4 or more points not in one plane (RunError otherwise). NaN image
+// points are skipped.
+OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& image);
+
+// dst ~ scale * R * src + t, least squares (Umeyama). `residual` gets the RMS distance.
+struct Similarity3 {
+  cv::Matx33d rotation = cv::Matx33d::eye();
+  double scale = 1;
+  cv::Vec3d translation;
+  double residual = 0;
+};
+Similarity3 AlignSimilarity(const std::vector<cv::Point3d>& src,
+                            const std::vector<cv::Point3d>& dst);
+
 // `photos[f][k]`: rigid point k in photo f, all known. RunError with fewer than 2 photos or
 // 4 points.
 Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions options = {});

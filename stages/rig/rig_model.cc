@@ -1,0 +1,258 @@
+#include "stages/rig/rig_model.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "pipeline/error.h"
+#include "stages/rig/mean_face.h"
+
+namespace retarget {
+
+const char* ToString(OrientationSource source) {
+  switch (source) {
+    case OrientationSource::kControlPoints:
+      return "control points";
+    case OrientationSource::kFactorization:
+      return "factorization";
+    case OrientationSource::kMeanFace:
+      return "mean face";
+  }
+  return "?";
+}
+
+cv::Point3d Triangulate(const std::vector<OrthoCamera>& cameras,
+                        const std::vector<cv::Point2d>& image, double fallback_depth) {
+  std::vector<double> rows;  // a 3 coefficients + rhs per equation
+  for (size_t f = 0; f < cameras.size(); ++f) {
+    if (!IsKnown(image[f])) continue;
+    const OrthoCamera& c = cameras[f];
+    for (int axis = 0; axis < 2; ++axis) {
+      rows.push_back(c.scale * c.rotation(axis, 0));
+      rows.push_back(c.scale * c.rotation(axis, 1));
+      rows.push_back(c.scale * c.rotation(axis, 2));
+      rows.push_back((axis == 0 ? image[f].x - c.centre.x : image[f].y - c.centre.y));
+    }
+  }
+  const int m = static_cast<int>(rows.size() / 4);
+  const bool fix_z = std::isfinite(fallback_depth);
+  const int unknowns = fix_z ? 2 : 3;
+  cv::Mat a(m, unknowns, CV_64F), b(m, 1, CV_64F);
+  for (int r = 0; r < m; ++r) {
+    for (int j = 0; j < unknowns; ++j) a.at<double>(r, j) = rows[4 * r + j];
+    b.at<double>(r) = rows[4 * r + 3] - (fix_z ? rows[4 * r + 2] * fallback_depth : 0.0);
+  }
+  cv::Mat x;
+  cv::solve(a, b, x, cv::DECOMP_SVD);
+  return {x.at<double>(0), x.at<double>(1), fix_z ? fallback_depth : x.at<double>(2)};
+}
+
+namespace {
+
+std::vector<cv::Point3d> Pick(const std::vector<cv::Point3d>& all, const std::vector<int>& idx) {
+  std::vector<cv::Point3d> out;
+  for (int i : idx) out.push_back(all[i]);
+  return out;
+}
+
+Points PickPoints(const Points& all, const std::vector<int>& idx) {
+  Points out;
+  for (int i : idx) out.push_back(all[i]);
+  return out;
+}
+
+// Cameras from the factorization, expressed in the head frame defined by `frame`: the head
+// point X maps to factorization point F with F = s R X + t for the similarity that aligns the
+// factorization's shape to the reference shape (mean face or the shape itself).
+std::vector<OrthoCamera> CamerasFromFactorization(const Factorization& f,
+                                                  const Similarity3& to_head) {
+  // Factorization: image = scale_f * R_f * F + centre_f, F in the factorization frame.
+  // Head:          X = s R F + t  =>  F = R^T (X - t) / s.
+  std::vector<OrthoCamera> cameras;
+  for (size_t i = 0; i < f.rotations.size(); ++i) {
+    OrthoCamera c;
+    c.rotation = f.rotations[i] * to_head.rotation.t();
+    c.scale = f.scales[i] / to_head.scale;
+    const cv::Vec3d shift = c.rotation * to_head.translation;
+    c.centre = f.centres[i] - cv::Point2d(c.scale * shift[0], c.scale * shift[1]);
+    cameras.push_back(c);
+  }
+  return cameras;
+}
+
+}  // namespace
+
+RigModel PrepareRig(const Rig& rig) {
+  RigModel model;
+  const int n_photos = static_cast<int>(rig.photos.size());
+  const bool ibug = rig.scheme == PointScheme::kIbug68;
+
+  // 1. Cameras.
+  if (rig.control_points) {
+    model.orientation_source = OrientationSource::kControlPoints;
+    for (const auto& photo : rig.photos) {
+      try {
+        model.cameras.push_back(FitOrthoCamera(
+            rig.control_points->xyz, PickPoints(photo.points, rig.control_points->indices)));
+      } catch (const RunError& e) {
+        throw ConfigError(rig.yaml_path() + ": control_points: " + e.what());
+      }
+    }
+  } else {
+    std::vector<Points> rigid;
+    for (const auto& photo : rig.photos)
+      rigid.push_back(PickPoints(photo.points, rig.rigid_points));
+    const Factorization f = Factorize(rigid);
+    if (f.determined) {
+      model.orientation_source = OrientationSource::kFactorization;
+      Similarity3 to_head;
+      if (ibug) {
+        // Align to the mean face; try the depth mirror too and keep the better fit.
+        const auto prior = Pick(Ibug68MeanFace(), rig.rigid_points);
+        to_head = AlignSimilarity(f.shape, prior);
+        std::vector<cv::Point3d> mirrored = f.shape;
+        for (auto& p : mirrored) p.z = -p.z;
+        const Similarity3 flipped = AlignSimilarity(mirrored, prior);
+        if (flipped.residual < to_head.residual) {
+          Factorization g = f;
+          const cv::Matx33d d(1, 0, 0, 0, 1, 0, 0, 0, -1);
+          for (auto& r : g.rotations) r = d * r * d;
+          g.shape = mirrored;  // (D R D)(D F) projects like R F: the images are unchanged
+          model.cameras = CamerasFromFactorization(g, flipped);
+        } else {
+          model.cameras = CamerasFromFactorization(f, to_head);
+        }
+      } else {
+        // Custom scheme: the head frame of the middle photo (smallest total angle to others).
+        int middle = 0;
+        double best = 1e300;
+        for (int i = 0; i < n_photos; ++i) {
+          double sum = 0;
+          for (int j = 0; j < n_photos; ++j) sum += AngleBetween(f.rotations[i], f.rotations[j]);
+          if (sum < best) best = sum, middle = i;
+        }
+        Similarity3 frame;
+        frame.rotation = f.rotations[middle];
+        model.cameras = CamerasFromFactorization(f, frame);
+      }
+    } else if (ibug) {
+      model.orientation_source = OrientationSource::kMeanFace;
+      const auto prior = Pick(Ibug68MeanFace(), rig.rigid_points);
+      for (const auto& photo : rig.photos)
+        model.cameras.push_back(FitOrthoCamera(prior, PickPoints(photo.points, rig.rigid_points)));
+      model.warnings.push_back(
+          "the rig's photos show only two distinct poses, which do not fix the 3-D shape: head "
+          "angles come from a mean face and are approximate (a photo in a third pose, or "
+          "control_points, makes them exact)");
+    } else {
+      throw ConfigError(rig.yaml_path() +
+                        ": the photos show fewer than three distinct poses, which do not fix "
+                        "the 3-D shape of a custom scheme: add control_points or a third pose");
+    }
+  }
+  for (const auto& c : model.cameras) model.angles.push_back(AnglesFromRotation(c.rotation));
+  std::vector<double> scales;
+  for (const auto& c : model.cameras) scales.push_back(c.scale);
+  std::nth_element(scales.begin(), scales.begin() + scales.size() / 2, scales.end());
+  model.median_scale = scales[scales.size() / 2];
+
+  // 2. 3-D shapes per expression.
+  const int n_expr = static_cast<int>(rig.expressions.size());
+  model.shapes.assign(n_expr, std::vector<cv::Point3d>(rig.n_points));
+  std::vector<int> order;  // multi-photo expressions first: one-photo ones borrow their depth
+  for (int e = 0; e < n_expr; ++e)
+    if (rig.PhotosOf(e).size() > 1) order.push_back(e);
+  const int depth_source = order.empty() ? -1 : order.front();
+  for (int e = 0; e < n_expr; ++e)
+    if (rig.PhotosOf(e).size() == 1) order.push_back(e);
+  for (int e : order) {
+    const auto photos = rig.PhotosOf(e);
+    std::vector<OrthoCamera> cams;
+    for (int i : photos) cams.push_back(model.cameras[i]);
+    for (int k = 0; k < rig.n_points; ++k) {
+      std::vector<cv::Point2d> image;
+      for (int i : photos) image.push_back(rig.photos[i].points[k]);
+      const double fallback =
+          photos.size() == 1
+              ? (depth_source >= 0 ? model.shapes[depth_source][k].z : Ibug68MeanFace()[k].z)
+              : NAN;
+      model.shapes[e][k] = Triangulate(cams, image, fallback);
+    }
+  }
+  double sum = 0;
+  int count = 0;
+  for (int i = 0; i < n_photos; ++i)
+    for (int k : rig.rigid_points) {
+      const cv::Point2d d = model.cameras[i].Project(model.shapes[rig.photos[i].expression][k]) -
+                            rig.photos[i].points[k];
+      sum += d.dot(d), ++count;
+    }
+  model.reprojection_px = std::sqrt(sum / std::max(1, count));
+
+  // 3. Bases; a one-photo expression gets a virtual view from the camera most unlike its own.
+  for (int e = 0; e < n_expr; ++e) {
+    const auto photos = rig.PhotosOf(e);
+    std::vector<Points> views;
+    for (int i : photos) views.push_back(rig.photos[i].points);
+    if (photos.size() == 1) {
+      int other = -1;
+      double farthest = -1;
+      for (int i = 0; i < n_photos; ++i) {
+        const double a = AngleBetween(model.cameras[i].rotation, model.cameras[photos[0]].rotation);
+        if (a > farthest) farthest = a, other = i;
+      }
+      Points virtual_view;
+      for (const auto& x : model.shapes[e]) virtual_view.push_back(model.cameras[other].Project(x));
+      views.push_back(virtual_view);
+    }
+    model.bases.emplace_back(views);
+  }
+
+  // 4. Control points for angle requests: the given ones, else the rigid points' 3-D.
+  if (rig.control_points) {
+    model.control_indices = rig.control_points->indices;
+    model.control_xyz = rig.control_points->xyz;
+  } else {
+    model.control_indices = rig.rigid_points;
+    model.control_xyz = Pick(model.shapes[std::max(0, depth_source)], rig.rigid_points);
+  }
+  return model;
+}
+
+}  // namespace retarget
+
+namespace retarget {
+
+std::vector<PoseCoefficients> FitPoses(const RigModel& model, const Points& target,
+                                       const std::vector<double>& weights) {
+  std::vector<PoseCoefficients> out;
+  for (const auto& basis : model.bases) out.push_back(basis.Fit(target, weights));
+  return out;
+}
+
+Points MixExpressions(const RigModel& model, const std::vector<PoseCoefficients>& poses,
+                      const std::vector<double>& expression_weights) {
+  const int n = model.bases.front().points();
+  Points out(n, cv::Point2d(0, 0));
+  for (size_t e = 0; e < model.bases.size(); ++e) {
+    if (expression_weights[e] == 0) continue;
+    const Points view = model.bases[e].Synthesize(poses[e]);
+    for (int k = 0; k < n; ++k) out[k] += expression_weights[e] * view[k];
+  }
+  return out;
+}
+
+Points ControlPointsAt(const RigModel& model, int n_points, const HeadAngles& angles, double scale,
+                       cv::Point2d centre) {
+  OrthoCamera camera;
+  camera.rotation = RotationFromAngles(angles);
+  camera.scale = scale;
+  camera.centre = centre;
+  Points target(n_points, cv::Point2d(NAN, NAN));
+  for (size_t i = 0; i < model.control_indices.size(); ++i)
+    target[model.control_indices[i]] = camera.Project(model.control_xyz[i]);
+  return target;
+}
+
+}  // namespace retarget

@@ -1,0 +1,112 @@
+// The prepared rig on synthetic rigs with known poses and shapes.
+#include <catch2/catch.hpp>
+
+#include "stages/rig/mean_face.h"
+#include "stages/rig/rig_model.h"
+#include "tests/testing/helpers.h"
+#include "tests/testing/synthetic_rig.h"
+
+namespace retarget {
+using namespace testing;
+
+namespace {
+
+constexpr double kAngleTolDeg = 0.5;  // exact points, orthographic: the bar
+constexpr double kExactPx = 0.05;
+
+double MaxError(const Points& a, const Points& b) {
+  double worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, cv::norm(a[i] - b[i]));
+  return worst;
+}
+
+void CheckAngles(const HeadAngles& got, const HeadAngles& want, double tol) {
+  CHECK(got.yaw_deg == Approx(want.yaw_deg).margin(tol));
+  CHECK(got.pitch_deg == Approx(want.pitch_deg).margin(tol));
+  CHECK(got.roll_deg == Approx(want.roll_deg).margin(tol));
+}
+
+}  // namespace
+
+TEST_CASE("Three poses: factorization gives every photo's angles and the 3-D shape",
+          "[rig][model]") {
+  TempDir dir;
+  const std::vector<SyntheticPhoto> photos = {{"n1.png", "neutral", {-25, 0, 3}},
+                                              {"n2.png", "neutral", {5, 12, 0}},
+                                              {"n3.png", "neutral", {28, -4, -2}},
+                                              {"s1.png", "smile", {-20, 3, 0}},
+                                              {"s2.png", "smile", {22, 0, 0}}};
+  WriteSyntheticRig(dir.path() / "r", photos);
+  const Rig rig = LoadRig((dir.path() / "r").string());
+  const RigModel model = PrepareRig(rig);
+  CHECK(model.orientation_source == OrientationSource::kFactorization);
+  CHECK(model.warnings.empty());
+  CHECK(model.reprojection_px < 0.01);
+  for (size_t i = 0; i < photos.size(); ++i) {
+    INFO("photo " << i);
+    CheckAngles(model.angles[i], photos[i].pose, kAngleTolDeg);
+    CHECK(model.cameras[i].scale == Approx(1.6).epsilon(1e-3));
+  }
+  const Similarity3 fit = AlignSimilarity(model.shapes[0], Ibug68MeanFace());
+  CHECK(fit.residual < 0.01);
+  CHECK(fit.scale == Approx(1).epsilon(1e-3));
+}
+
+TEST_CASE("Two poses: angles from the mean face, with a warning", "[rig][model]") {
+  TempDir dir;
+  WriteSyntheticRig(dir.path() / "r", TwoPoseRig());
+  const RigModel model = PrepareRig(LoadRig((dir.path() / "r").string()));
+  CHECK(model.orientation_source == OrientationSource::kMeanFace);
+  REQUIRE(model.warnings.size() == 1);
+  CheckAngles(model.angles[0], {-20, 0, 0}, kAngleTolDeg);  // the subject is the mean face
+  CheckAngles(model.angles[3], {20, 0, 0}, kAngleTolDeg);
+}
+
+TEST_CASE("Any pose and expression mix synthesizes to within 0.05 px", "[rig][model]") {
+  TempDir dir;
+  WriteSyntheticRig(dir.path() / "r", TwoPoseRig());
+  const RigModel model = PrepareRig(LoadRig((dir.path() / "r").string()));
+  for (const HeadAngles& a :
+       {HeadAngles{0, 0, 0}, HeadAngles{30, 8, -6}, HeadAngles{-30, -5, 10}}) {
+    INFO("yaw " << a.yaw_deg);
+    // Truth: the smile/neutral mix is linear in the 3-D points.
+    const auto neutral = ExpressionFace("neutral"), smile = ExpressionFace("smile");
+    std::vector<cv::Point3d> mixed;
+    for (size_t k = 0; k < neutral.size(); ++k) mixed.push_back(0.3 * neutral[k] + 0.7 * smile[k]);
+    const Points truth = ProjectFace(mixed, a, 2.0, {400, 300});
+    // From the reference's points (all of them, as a tracker would give).
+    const Points n_truth = ProjectFace(neutral, a, 2.0, {400, 300});
+    const Points s_truth = ProjectFace(smile, a, 2.0, {400, 300});
+    std::vector<PoseCoefficients> poses = {model.bases[0].Fit(n_truth),
+                                           model.bases[1].Fit(s_truth)};
+    CHECK(MaxError(MixExpressions(model, poses, {0.3, 0.7}), truth) < kExactPx);
+    // From the control points rotated to the angles ("directly specifying the orientation").
+    const Points control = ControlPointsAt(model, 68, a, 2.0, {400, 300});
+    const auto by_angles = FitPoses(model, control);
+    CHECK(MaxError(MixExpressions(model, by_angles, {0.3, 0.7}), truth) < kExactPx);
+  }
+}
+
+TEST_CASE("A one-photo expression is carried to other poses through the 3-D shape",
+          "[rig][model]") {
+  TempDir dir;
+  WriteSyntheticRig(dir.path() / "r", {{"n1.png", "neutral", {-20, 0, 0}},
+                                       {"n2.png", "neutral", {20, 0, 0}},
+                                       {"b.png", "brows", {-20, 0, 0}},
+                                       {"s.png", "smile", {-20, 0, 0}}});
+  const RigModel model = PrepareRig(LoadRig((dir.path() / "r").string()));
+  const Points control = ControlPointsAt(model, 68, {25, 0, 0}, 1.6, {160, 160});
+  // Brows up move in the face's plane: derived views are exact.
+  const Points brows = model.bases[1].Synthesize(model.bases[1].Fit(control));
+  CHECK(MaxError(brows, ProjectFace(ExpressionFace("brows"), {25, 0, 0}, 1.6, {160, 160})) <
+        kExactPx);
+  // One photo cannot show how an expression changes depth (the smile brings the mouth
+  // corners 2 mm forward): the derived views keep the neutral depth, off by what that
+  // depth shows between the photo's yaw and the requested one.
+  const Points smile = model.bases[2].Synthesize(model.bases[2].Fit(control));
+  const double unseen_px = 1.6 * 2.0 * (std::sin(25 * M_PI / 180) + std::sin(20 * M_PI / 180));
+  CHECK(MaxError(smile, ProjectFace(ExpressionFace("smile"), {25, 0, 0}, 1.6, {160, 160})) <
+        unseen_px);
+}
+
+}  // namespace retarget
