@@ -17,3 +17,8 @@ target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_av open
 add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/head_pose.cc rig/factorization.cc rig/triangulation.cc rig/rig.cc rig/mean_face.cc rig/rig_model.cc)
 retarget_target(retarget_rig)
 target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core PRIVATE opencv_imgproc opencv_imgcodecs)
+
+# Synthesis: blending weights and the blended triangle-wise texture mapping.
+add_library(retarget_synthesize synthesize/blend_weights.cc synthesize/texture_mapper.cc)
+retarget_target(retarget_synthesize)
+target_link_libraries(retarget_synthesize PUBLIC retarget_rig opencv_core PRIVATE opencv_imgproc)

@@ -26,3 +26,10 @@ retarget_test(video_io_test video stages/video_io_test.cc stages/video_reader_te
 retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.cc
   stages/rig/triangulation_test.cc stages/rig/rig_test.cc stages/rig/rig_model_test.cc)
 target_link_libraries(rig_test PRIVATE retarget_rig)
+retarget_test(synthesize_test unit stages/synthesize/texture_mapper_test.cc)
+target_link_libraries(synthesize_test PRIVATE retarget_synthesize)
+
+# Benchmarks (not tests): scripts/bench-* run them.
+add_executable(synthesize_bench bench/synthesize_bench.cc)
+retarget_target(synthesize_bench)
+target_link_libraries(synthesize_bench PRIVATE retarget_synthesize retarget_testing)

@@ -1,0 +1,32 @@
+// Texture blending weights (paper section 4.1): photos in a similar pose and expression
+// weigh more. A photo's pose weight is 1 / (angle^2 + floor^2), the angle being between its
+// orientation and the target's; each expression's share of the total is its mixing weight
+// b_j (negative weights give no texture), split among its photos by pose weight. The
+// `max_sources` heaviest photos are kept and renormalised.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <utility>
+#include <vector>
+
+namespace retarget {
+
+struct BlendSource {
+  int photo = 0;
+  double weight = 0;
+};
+
+struct BlendOptions {
+  int max_sources = 4;
+  double floor_deg = 2.0;  // keeps an exact pose match from dividing by zero
+  double power = 2.0;      // the paper's inverse square
+};
+
+std::vector<BlendSource> BlendWeights(const std::vector<cv::Matx33d>& photo_rotations,
+                                      const std::vector<int>& photo_expressions,
+                                      const cv::Matx33d& target_rotation,
+                                      const std::vector<double>& expression_weights,
+                                      const BlendOptions& options);
+
+}  // namespace retarget
