@@ -11,6 +11,18 @@ decode:
   strict: false          # stop at the first decode error instead of concealing it
   max_error_rate: 0.667  # share of damaged frames above which the run fails
 
+synthesize:
+  max_sources: 4        # rig photos blended into each face
+  cull_backfaces: true  # leave out triangles turned away from the camera
+  pose_floor_deg: 2.0   # pose weights are 1 / (angle^power + floor^power)
+  pose_power: 2.0       # how fast a photo's weight falls with its angle to the target (paper: 2)
+
+composite:
+  mode: feather           # how the face edge blends: soft alpha edge, or Poisson (gradient) blending (feather, poisson)
+  feather_px: 12          # width of the soft edge inside the face outline
+  color_correct: true     # match the face's low-frequency colour to the reference face under it
+  color_sigma_frac: 0.12  # colour-matching blur, as a share of the face size
+
 encode:
   codec: libx264           # video encoder: H.264 that plays everywhere, or lossless FFV1 (.mkv) (libx264, ffv1)
   crf: 18                  # x264 constant rate factor: lower is better and larger, 0 = lossless

@@ -19,6 +19,13 @@ retarget_target(retarget_rig)
 target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core PRIVATE opencv_imgproc opencv_imgcodecs)
 
 # Synthesis: blending weights and the blended triangle-wise texture mapping.
-add_library(retarget_synthesize synthesize/blend_weights.cc synthesize/texture_mapper.cc)
+add_library(retarget_synthesize synthesize/blend_weights.cc synthesize/texture_mapper.cc
+  synthesize/face_synthesizer.cc)
 retarget_target(retarget_synthesize)
 target_link_libraries(retarget_synthesize PUBLIC retarget_rig opencv_core PRIVATE opencv_imgproc)
+
+# Compositing the synthesized face into a reference image.
+add_library(retarget_composite composite/compositor.cc)
+retarget_target(retarget_composite)
+target_link_libraries(retarget_composite PUBLIC retarget_synthesize opencv_core
+  PRIVATE opencv_imgproc opencv_photo)

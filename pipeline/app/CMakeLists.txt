@@ -2,6 +2,7 @@
 add_library(retarget_app config.cc job.cc cli.cc libav_log.cc)
 retarget_target(retarget_app)
 target_link_libraries(retarget_app PUBLIC retarget_framework retarget_decode retarget_encode
+  retarget_rig retarget_synthesize retarget_composite
   PRIVATE CLI11::CLI11 PkgConfig::LIBAV)
 
 add_executable(retarget main.cc)

@@ -7,14 +7,18 @@
 
 #include "pipeline/config_loader.h"
 #include "pipeline/runner.h"
+#include "stages/composite/compositor.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/encode/encode_stage.h"
+#include "stages/synthesize/face_synthesizer.h"
 
 namespace retarget {
 
 struct Config {
   RunOptions run;
   DecodeOptions decode;
+  SynthesizeOptions synthesize;
+  CompositeOptions composite;
   EncodeOptions encode;
 
   // The sections bound to this object's fields (valid while it lives).

@@ -47,7 +47,7 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
   // Visible triangles, far to near.
   std::vector<int> order;
   for (size_t t = 0; t < triangles_.size(); ++t) {
-    if (FrontFacing(target, triangles_[t]))
+    if (!request.cull || FrontFacing(target, triangles_[t]))
       order.push_back(static_cast<int>(t));
     else
       ++out.culled;
@@ -83,7 +83,7 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
       throw RunError("synthesize: source photo out of range");
     const Points& src = photos_[photo].points;
     for (int t : order) {
-      if (!front_[photo][t]) continue;
+      if (request.cull && !front_[photo][t]) continue;
       const Triangle& tri = triangles_[t];
       const cv::Point2f from[3] = {cv::Point2f(target[tri[0]] - origin),
                                    cv::Point2f(target[tri[1]] - origin),

@@ -28,6 +28,7 @@ struct FaceRequest {
   std::vector<double> depth;         // per point, camera-space z (larger = farther)
   std::vector<BlendSource> sources;  // photos and weights (sum 1)
   cv::Size canvas;                   // the target image size
+  bool cull = true;                  // false: draw reverse triangles and use every source
 };
 
 struct SynthesizedFace {

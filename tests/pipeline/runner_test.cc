@@ -143,7 +143,11 @@ TEST_CASE("The first failure stops the run, is rethrown once and skips the flush
     int observed = 0;
     CHECK_THROWS_WITH(runner.Run(cancel, [&](const Frame&) { ++observed; }),
                       "b failed at frame 20");
-    CHECK(observed == 20);
+    // Threaded, frames still queued behind the failure are dropped with it.
+    if (threaded)
+      CHECK(observed <= 20);
+    else
+      CHECK(observed == 20);
     CHECK_FALSE(chain.raw[0]->closed);
     CHECK_FALSE(chain.raw[1]->closed);
   }

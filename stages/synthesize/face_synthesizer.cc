@@ -1,0 +1,92 @@
+#include "stages/synthesize/face_synthesizer.h"
+
+#include "pipeline/error.h"
+
+namespace retarget {
+
+const OptionTable<SynthesizeOptions>& SynthesizeOptions::Table() {
+  static const auto table =
+      OptionTable<SynthesizeOptions>("synthesize")
+          .Int("max_sources", &SynthesizeOptions::max_sources, 1, 16,
+               "rig photos blended into each face")
+          .Bool("cull_backfaces", &SynthesizeOptions::cull_backfaces,
+                "leave out triangles turned away from the camera")
+          .Real("pose_floor_deg", &SynthesizeOptions::pose_floor_deg, 0.1, 90.0,
+                "pose weights are 1 / (angle^power + floor^power)")
+          .Real("pose_power", &SynthesizeOptions::pose_power, 0.5, 8.0,
+                "how fast a photo's weight falls with its angle to the target (paper: 2)");
+  return table;
+}
+
+namespace {
+
+std::vector<TexturePhoto> Photos(const Rig& rig) {
+  std::vector<TexturePhoto> photos;
+  for (const auto& p : rig.photos) {
+    if (p.image.empty()) throw RunError(rig.folder + ": " + p.file + ": image not loaded");
+    photos.push_back({p.image, p.points});
+  }
+  return photos;
+}
+
+}  // namespace
+
+FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options)
+    : rig_(rig), model_(model), options_(options), mapper_(Photos(rig), rig.triangles) {}
+
+Points FaceSynthesizer::PointsFor(const Points& target,
+                                  const std::vector<double>& expression_weights,
+                                  const std::vector<double>& point_weights) const {
+  return MixExpressions(model_, FitPoses(model_, target, point_weights), expression_weights);
+}
+
+Points FaceSynthesizer::PointsAt(const HeadAngles& angles,
+                                 const std::vector<double>& expression_weights, double scale,
+                                 cv::Point2d centre) const {
+  return PointsFor(ControlPointsAt(model_, rig_.n_points, angles, scale, centre),
+                   expression_weights);
+}
+
+SynthesisResult FaceSynthesizer::Render(const Points& points,
+                                        const std::vector<double>& expression_weights,
+                                        cv::Size canvas) const {
+  SynthesisResult result;
+  // The 3-D shape at this expression mix, and the orientation that best explains the
+  // rigid points.
+  std::vector<cv::Point3d> shape(rig_.n_points, cv::Point3d(0, 0, 0));
+  double total = 0;
+  for (size_t e = 0; e < model_.shapes.size(); ++e) total += expression_weights[e];
+  for (size_t e = 0; e < model_.shapes.size(); ++e) {
+    const double w = total != 0 ? expression_weights[e] / total
+                                : 1.0 / static_cast<double>(model_.shapes.size());
+    for (int k = 0; k < rig_.n_points; ++k) shape[k] += w * model_.shapes[e][k];
+  }
+  std::vector<cv::Point3d> rigid_shape;
+  Points rigid_points;
+  for (int k : rig_.rigid_points)
+    rigid_shape.push_back(shape[k]), rigid_points.push_back(points[k]);
+  OrthoCamera camera;
+  try {
+    camera = FitOrthoCamera(rigid_shape, rigid_points);
+  } catch (const RunError&) {
+    return result;  // degenerate points: nothing to draw
+  }
+  result.rotation = camera.rotation;
+  result.angles = AnglesFromRotation(camera.rotation);
+  std::vector<double> depth;
+  for (const auto& x : shape) depth.push_back((camera.rotation * cv::Vec3d(x.x, x.y, x.z))[2]);
+  std::vector<cv::Matx33d> rotations;
+  std::vector<int> expressions;
+  for (size_t i = 0; i < rig_.photos.size(); ++i) {
+    rotations.push_back(model_.cameras[i].rotation);
+    expressions.push_back(rig_.photos[i].expression);
+  }
+  result.sources =
+      BlendWeights(rotations, expressions, camera.rotation, expression_weights,
+                   {options_.max_sources, options_.pose_floor_deg, options_.pose_power});
+  result.face =
+      mapper_.Synthesize({points, depth, result.sources, canvas, options_.cull_backfaces});
+  return result;
+}
+
+}  // namespace retarget

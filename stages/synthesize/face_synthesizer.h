@@ -1,0 +1,60 @@
+// The subject's face for given points and expression weights: orientation by aligning the
+// rig's 3-D rigid shape to the points (for blending weights, culling and depth order),
+// blending weights, and the texture mapping. Prepared once per rig, used per frame or still.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+#include "pipeline/options.h"
+#include "stages/rig/rig.h"
+#include "stages/rig/rig_model.h"
+#include "stages/synthesize/blend_weights.h"
+#include "stages/synthesize/texture_mapper.h"
+
+namespace retarget {
+
+struct SynthesizeOptions {
+  int max_sources = 4;          // photos blended per frame
+  bool cull_backfaces = true;   // reverse triangles are not drawn (paper 4.2)
+  double pose_floor_deg = 2.0;  // pose weight 1 / (angle^power + floor^power)
+  double pose_power = 2.0;
+
+  static const OptionTable<SynthesizeOptions>& Table();
+};
+
+struct SynthesisResult {
+  SynthesizedFace face;
+  cv::Matx33d rotation = cv::Matx33d::eye();  // of the target head
+  HeadAngles angles;
+  std::vector<BlendSource> sources;
+};
+
+class FaceSynthesizer {
+ public:
+  FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options);
+
+  // The subject's points for a target: each expression's pose fitted to `target`'s known
+  // points (weights per point, may be empty), mixed by `expression_weights` (eqs. 12-14).
+  Points PointsFor(const Points& target, const std::vector<double>& expression_weights,
+                   const std::vector<double>& point_weights = {}) const;
+  // The subject's points at angles, at `scale` px per head unit, centred at `centre`.
+  Points PointsAt(const HeadAngles& angles, const std::vector<double>& expression_weights,
+                  double scale, cv::Point2d centre) const;
+
+  // The face drawn at `points` on a canvas of `canvas` size.
+  SynthesisResult Render(const Points& points, const std::vector<double>& expression_weights,
+                         cv::Size canvas) const;
+
+  const RigModel& model() const { return model_; }
+  const Rig& rig() const { return rig_; }
+
+ private:
+  const Rig& rig_;
+  const RigModel& model_;
+  SynthesizeOptions options_;
+  TextureMapper mapper_;
+};
+
+}  // namespace retarget
