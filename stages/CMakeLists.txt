@@ -29,3 +29,8 @@ add_library(retarget_composite composite/compositor.cc)
 retarget_target(retarget_composite)
 target_link_libraries(retarget_composite PUBLIC retarget_synthesize opencv_core
   PRIVATE opencv_imgproc opencv_photo)
+
+# Tracking: dlib's face detector and 68-point predictor (and, later, the tracker).
+add_library(retarget_track track/landmark_detector.cc)
+retarget_target(retarget_track)
+target_link_libraries(retarget_track PUBLIC retarget_rig opencv_core PRIVATE dlib::dlib opencv_imgproc)

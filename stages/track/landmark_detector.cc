@@ -1,0 +1,97 @@
+#include "stages/track/landmark_detector.h"
+
+#include <dlib/image_processing.h>
+#include <dlib/image_processing/frontal_face_detector.h>
+#include <dlib/opencv.h>
+#include <opencv2/imgproc.hpp>
+
+#include <filesystem>
+#include <mutex>
+
+#include "pipeline/error.h"
+
+namespace retarget {
+
+struct LandmarkDetector68::Impl {
+  // dlib's detector keeps scratch state: one caller at a time.
+  mutable std::mutex mutex;
+  mutable dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  dlib::shape_predictor predictor;
+};
+
+LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(new Impl) {
+  std::error_code ec;
+  if (!std::filesystem::exists(model_path, ec))
+    throw RunError(model_path +
+                   ": the 68-point landmark model is missing (Debian package "
+                   "libdlib-data installs it)");
+  try {
+    dlib::deserialize(model_path) >> impl_->predictor;
+  } catch (const std::exception& e) {
+    throw RunError(model_path + ": not a usable landmark model: " + e.what());
+  }
+  if (impl_->predictor.num_parts() != 68)
+    throw RunError(model_path + ": the landmark model has " +
+                   std::to_string(impl_->predictor.num_parts()) + " points, not 68");
+}
+
+LandmarkDetector68::~LandmarkDetector68() = default;
+
+std::vector<cv::Rect> LandmarkDetector68::DetectFaces(const cv::Mat& bgr, int max_side,
+                                                      bool try_harder) const {
+  if (bgr.empty()) return {};
+  cv::Mat gray;
+  cv::cvtColor(bgr, gray, bgr.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  const double first = std::min(1.0, double(max_side) / std::max(gray.cols, gray.rows));
+  std::vector<double> scales{first};
+  if (try_harder) {
+    if (first < 1.0) scales.push_back(1.0);
+    if (std::max(gray.cols, gray.rows) <= 2000) scales.push_back(2.0);  // small faces
+  }
+  const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
+  for (const double scale : scales) {
+    cv::Mat scaled;
+    if (scale == 1.0)
+      scaled = gray;
+    else
+      cv::resize(gray, scaled, {}, scale, scale, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    std::vector<dlib::rectangle> found;
+    {
+      std::lock_guard lock(impl_->mutex);
+      found = impl_->detector(dlib::cv_image<unsigned char>(scaled));
+    }
+    std::vector<cv::Rect> boxes;
+    for (const auto& r : found) {
+      const cv::Rect box(cvRound(static_cast<double>(r.left()) / scale),
+                         cvRound(static_cast<double>(r.top()) / scale),
+                         cvRound(static_cast<double>(r.width()) / scale),
+                         cvRound(static_cast<double>(r.height()) / scale));
+      if (!(box & frame).empty()) boxes.push_back(box);
+    }
+    if (boxes.empty()) continue;
+    std::sort(boxes.begin(), boxes.end(),
+              [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
+    return boxes;
+  }
+  return {};
+}
+
+Points LandmarkDetector68::Landmarks(const cv::Mat& bgr, const cv::Rect& box) const {
+  cv::Mat gray;
+  cv::cvtColor(bgr, gray, bgr.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  const dlib::rectangle r(box.x, box.y, box.x + box.width - 1, box.y + box.height - 1);
+  const dlib::full_object_detection shape =
+      impl_->predictor(dlib::cv_image<unsigned char>(gray), r);
+  Points points;
+  for (unsigned i = 0; i < shape.num_parts(); ++i)
+    points.emplace_back(double(shape.part(i).x()), double(shape.part(i).y()));
+  return points;
+}
+
+Points LandmarkDetector68::DetectLargest(const cv::Mat& bgr) const {
+  const auto boxes = DetectFaces(bgr, 800, true);
+  if (boxes.empty()) throw RunError("no face found");
+  return Landmarks(bgr, boxes.front());
+}
+
+}  // namespace retarget

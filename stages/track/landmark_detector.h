@@ -1,0 +1,42 @@
+// dlib's HOG face detector and 68-point shape predictor (the iBUG 300-W markup), on OpenCV
+// images. The model file comes from Debian's libdlib-data; nothing is downloaded.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stages/rig/pts_io.h"
+
+namespace retarget {
+
+inline constexpr const char* kDefaultLandmarkModel =
+    "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+
+class LandmarkDetector68 {
+ public:
+  // RunError naming the file when the model is missing or unreadable.
+  explicit LandmarkDetector68(const std::string& model_path = kDefaultLandmarkModel);
+  ~LandmarkDetector68();
+  LandmarkDetector68(const LandmarkDetector68&) = delete;
+  LandmarkDetector68& operator=(const LandmarkDetector68&) = delete;
+
+  // Face boxes, largest first, in the image's pixels. Detection runs on the image scaled so
+  // its longer side is at most `max_side` px (HOG finds faces of ~80 px and more); with
+  // `try_harder`, when that finds nothing, again at full size and at twice the size.
+  std::vector<cv::Rect> DetectFaces(const cv::Mat& bgr, int max_side = 800,
+                                    bool try_harder = false) const;
+  // The 68 points of the face in `box` (pixel centres at integers).
+  Points Landmarks(const cv::Mat& bgr, const cv::Rect& box) const;
+  // The 68 points of the largest face, trying harder; RunError "no face found" when there is
+  // none.
+  Points DetectLargest(const cv::Mat& bgr) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace retarget
