@@ -18,10 +18,10 @@ synthesize:
   pose_power: 2.0       # how fast a photo's weight falls with its angle to the target (paper: 2)
 
 composite:
-  mode: feather           # how the face edge blends: soft alpha edge, or Poisson (gradient) blending (feather, poisson)
-  feather_px: 12          # width of the soft edge inside the face outline
-  color_correct: true     # match the face's low-frequency colour to the reference face under it
-  color_sigma_frac: 0.12  # colour-matching blur, as a share of the face size
+  mode: feather          # how the face edge blends: soft alpha edge, or Poisson (gradient) blending (feather, poisson)
+  feather_px: 12         # width of the soft edge inside the face outline
+  color_correct: true    # match the face's low-frequency colour to the reference face under it
+  color_sigma_frac: 0.2  # blur of the lighting match, as a share of the face size
 
 encode:
   codec: libx264           # video encoder: H.264 that plays everywhere, or lossless FFV1 (.mkv) (libx264, ffv1)

@@ -10,6 +10,7 @@
 #include "pipeline/app/config.h"
 #include "pipeline/app/job.h"
 #include "pipeline/app/libav_log.h"
+#include "pipeline/app/rig_commands.h"
 #include "pipeline/error.h"
 #include "pipeline/logging.h"
 #include "pipeline/safe_output.h"
@@ -67,6 +68,56 @@ int RunCommandLine(int argc, char** argv) {
   CLI::App* transcode = app.add_subcommand("transcode", "decode and encode only")->group("");
   AddPipelineOptions(transcode, transcode_args);
 
+  // retarget render: the subject as a still, at angles or at a reference photo's pose.
+  RenderRequest render;
+  std::string render_config, render_size;
+  std::vector<std::string> render_sets;
+  double yaw = 0, pitch = 0, roll = 0;
+  CLI::App* render_cmd = app.add_subcommand(
+      "render", "render the subject as a still: at angles, or onto a reference photo");
+  render_cmd->add_option("--rig", render.rig_folder, "the subject's rig folder")->required();
+  CLI::Option* yaw_opt =
+      render_cmd->add_option("--yaw", yaw, "degrees, positive: nose to image right");
+  CLI::Option* pitch_opt = render_cmd->add_option("--pitch", pitch, "degrees, positive: chin up");
+  CLI::Option* roll_opt = render_cmd->add_option("--roll", roll, "degrees, positive: clockwise");
+  CLI::Option* ref_opt = render_cmd->add_option("--reference", render.reference,
+                                                "a photo to render onto, at its pose");
+  CLI::Option* ref_pts_opt = render_cmd->add_option(
+      "--reference-points", render.reference_points,
+      "the reference photo's points (.pts, the rig's markup, -1 -1 where unknown; 4 or more)");
+  render_cmd
+      ->add_option("--points-origin", render.points_origin,
+                   "coordinate of the first pixel's centre in .pts files read and written "
+                   "here: 1 (300-W files, the default) or 0")
+      ->check(CLI::Range(0, 1));
+  render_cmd->add_option("--expression", render.expression,
+                         "expression weights, e.g. smile=0.7,neutral=0.3 (default: the first)");
+  render_cmd->add_option("--size", render_size,
+                         "canvas WxH for angles (default: the rig's photos)");
+  render_cmd->add_option("-o,--output", render.output, "the image to write (.png keeps alpha)")
+      ->required();
+  render_cmd->add_option("--points-out", render.points_out, "also write the face's points (.pts)");
+  render_cmd->add_flag("--overwrite", render.overwrite, "replace existing files");
+  render_cmd->add_option("--config", render_config, "stage configuration YAML");
+  render_cmd->add_option("--set", render_sets, "override one configuration key: section.key=value")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+
+  // retarget rig check | landmarks
+  CLI::App* rig_cmd = app.add_subcommand("rig", "check a rig folder, or detect its points");
+  rig_cmd->require_subcommand(1);
+  std::string rig_folder, preview;
+  bool preview_overwrite = false;
+  CLI::App* check_cmd =
+      rig_cmd->add_subcommand("check", "validate the rig and print each photo's head angles");
+  check_cmd->add_option("folder", rig_folder, "the rig folder")->required();
+  check_cmd->add_option("--preview", preview,
+                        "draw a contact sheet (photos, points, mesh, angles)");
+  check_cmd->add_flag("--overwrite", preview_overwrite, "replace an existing contact sheet");
+  CLI::App* landmarks_cmd = rig_cmd->add_subcommand(
+      "landmarks", "detect the 68 points of rig photos that have no .pts file, and write them");
+  landmarks_cmd->add_option("folder", rig_folder, "the rig folder")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -89,6 +140,39 @@ int RunCommandLine(int argc, char** argv) {
   if (print_config) {  // the defaults with --config and --set applied
     Config config = LoadConfig(config_file, top_sets);
     std::cout << ConfigLoader(config.Sections()).Dump();
+    return 0;
+  }
+  if (render_cmd->parsed()) {
+    const bool by_angles = yaw_opt->count() || pitch_opt->count() || roll_opt->count();
+    const bool by_reference = ref_opt->count() || ref_pts_opt->count();
+    if (by_angles == by_reference)
+      throw ConfigError(
+          "render: give either --yaw/--pitch/--roll or --reference with "
+          "--reference-points");
+    if (by_reference && !(ref_opt->count() && ref_pts_opt->count()))
+      throw ConfigError("render: --reference and --reference-points go together");
+    if (by_angles) render.angles = HeadAngles{yaw, pitch, roll};
+    if (!render_size.empty()) {
+      int w = 0, h = 0;
+      char x = 0, extra = 0;
+      if (std::sscanf(render_size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' ||
+          w < 16 || h < 16 || w > 16384 || h > 16384)
+        throw ConfigError("--size " + render_size + ": expected WxH from 16x16 to 16384x16384");
+      render.size = {w, h};
+    }
+    std::vector<std::string> sets = top_sets;
+    sets.insert(sets.end(), render_sets.begin(), render_sets.end());
+    render.config = LoadConfig(render_config.empty() ? config_file : render_config, sets);
+    RunRender(render);
+    if (!quiet) fmt::print(stderr, "retarget: wrote {}\n", render.output);
+    return 0;
+  }
+  if (check_cmd->parsed()) {
+    RunRigCheck(rig_folder, preview, preview_overwrite);
+    return 0;
+  }
+  if (landmarks_cmd->parsed()) {
+    RunRigLandmarks(rig_folder);
     return 0;
   }
   if (transcode->parsed()) {

@@ -19,7 +19,7 @@ const OptionTable<CompositeOptions>& CompositeOptions::Table() {
           .Bool("color_correct", &CompositeOptions::color_correct,
                 "match the face's low-frequency colour to the reference face under it")
           .Real("color_sigma_frac", &CompositeOptions::color_sigma_frac, 0.01, 1.0,
-                "colour-matching blur, as a share of the face size");
+                "blur of the lighting match, as a share of the face size");
   return table;
 }
 
@@ -41,15 +41,12 @@ cv::Mat OutlineMask(const Points& points, const std::vector<int>& outline, const
   return mask;
 }
 
-// Gaussian-weighted mean of `image` over `mask` (float, 3 channels).
+// Gaussian-weighted mean of a one-channel float image over `mask`.
 cv::Mat MaskedLowPass(const cv::Mat& image, const cv::Mat& mask, double sigma) {
-  cv::Mat f, m, num, den;
-  image.convertTo(f, CV_32FC3);
+  cv::Mat m, num, den;
   mask.convertTo(m, CV_32F, 1.0 / 255);
-  cv::Mat m3;
-  cv::merge(std::vector<cv::Mat>{m, m, m}, m3);
-  cv::GaussianBlur(f.mul(m3), num, {0, 0}, sigma);
-  cv::GaussianBlur(m3, den, {0, 0}, sigma);
+  cv::GaussianBlur(image.mul(m), num, {0, 0}, sigma);
+  cv::GaussianBlur(m, den, {0, 0}, sigma);
   cv::max(den, 1e-3, den);
   return num / den;
 }
@@ -78,16 +75,32 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   cv::Mat target = image(roi);
 
   if (options.color_correct) {
+    // In Lab: lighting varies across a face, skin colour should not. Luminance follows the
+    // reference locally (ratio of low-passed L, bounded); chroma moves by one shift, the
+    // mean difference over the face, so no local colour blotches appear.
+    cv::Mat core_for_stats;
+    cv::erode(mask, core_for_stats, cv::Mat(), {-1, -1}, 2);
+    if (cv::countNonZero(core_for_stats) == 0) core_for_stats = mask;
+    cv::Mat syn_f, ref_f, syn_lab, ref_lab;
+    synthesized.convertTo(syn_f, CV_32FC3, 1.0 / 255);
+    target.convertTo(ref_f, CV_32FC3, 1.0 / 255);
+    cv::cvtColor(syn_f, syn_lab, cv::COLOR_BGR2Lab);
+    cv::cvtColor(ref_f, ref_lab, cv::COLOR_BGR2Lab);
+    std::vector<cv::Mat> syn_ch, ref_ch;
+    cv::split(syn_lab, syn_ch);
+    cv::split(ref_lab, ref_ch);
     const cv::Rect box = cv::boundingRect(mask);
     const double sigma = std::max(3.0, options.color_sigma_frac * std::max(box.width, box.height));
-    const cv::Mat low_ref = MaskedLowPass(target, mask, sigma);
-    const cv::Mat low_syn = MaskedLowPass(synthesized, mask, sigma);
-    cv::Mat ratio = low_ref / (low_syn + 1.0);
-    cv::min(cv::max(ratio, 0.5), 2.0, ratio);
-    cv::Mat f;
-    synthesized.convertTo(f, CV_32FC3);
-    f = f.mul(ratio);
-    f.convertTo(synthesized, CV_8UC3);
+    const cv::Mat low_ref = MaskedLowPass(ref_ch[0], mask, sigma);
+    const cv::Mat low_syn = MaskedLowPass(syn_ch[0], mask, sigma);
+    cv::Mat ratio = (low_ref + 1.0) / (low_syn + 1.0);
+    cv::min(cv::max(ratio, 0.6), 1.6, ratio);
+    syn_ch[0] = syn_ch[0].mul(ratio);
+    for (int c = 1; c < 3; ++c)
+      syn_ch[c] += cv::mean(ref_ch[c], core_for_stats)[0] - cv::mean(syn_ch[c], core_for_stats)[0];
+    cv::merge(syn_ch, syn_lab);
+    cv::cvtColor(syn_lab, syn_f, cv::COLOR_Lab2BGR);
+    syn_f.convertTo(synthesized, CV_8UC3, 255.0);
   }
 
   if (options.mode == BlendMode::kPoisson) {

@@ -4,9 +4,11 @@
 // The mask is the face outline polygon of the synthesized points (ibug68: jaw and brows),
 // intersected with what was textured, eroded by feather_px and blurred by as much, so alpha
 // falls to zero at the mask's edge and every pixel outside the mask is left exactly as it
-// was. Colour correction matches the synthesized face's low-frequency colour (Gaussian,
-// sigma a fraction of the face size) to the reference face under it, channel by channel, so
-// lighting and skin tone agree; Poisson blending (cv::seamlessClone) is the alternative.
+// was. Colour correction matches the synthesized face's low-frequency colour to the
+// reference face under it, in Lab: luminance locally (a Gaussian of sigma a share of the face
+// size, ratio bounded), so the reference's lighting falls on the face; chroma by one shift of
+// the mean, so the skin tone agrees without blotches. Poisson blending (cv::seamlessClone)
+// is the alternative.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -23,9 +25,9 @@ enum class BlendMode { kFeather, kPoisson };
 
 struct CompositeOptions {
   BlendMode mode = BlendMode::kFeather;
-  int feather_px = 12;             // width of the soft edge, inside the mask
-  bool color_correct = true;       // match the reference's low-frequency colour
-  double color_sigma_frac = 0.12;  // colour-matching blur, as a share of the face size
+  int feather_px = 12;            // width of the soft edge, inside the mask
+  bool color_correct = true;      // match the reference's low-frequency colour
+  double color_sigma_frac = 0.2;  // lighting-matching blur, as a share of the face size
 
   static const OptionTable<CompositeOptions>& Table();
 };

@@ -34,10 +34,22 @@ std::vector<TexturePhoto> Photos(const Rig& rig) {
 FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options)
     : rig_(rig), model_(model), options_(options), mapper_(Photos(rig), rig.triangles) {}
 
+std::vector<double> DefaultPointWeights(const Rig& rig) {
+  std::vector<double> w(rig.n_points, 1.0);
+  // The jaw line follows the silhouette, not fixed skin points: it slides as the head
+  // turns, so it says little about the pose.
+  if (rig.scheme == PointScheme::kIbug68)
+    for (int k = 0; k <= 16; ++k) w[k] = kJawWeight;
+  return w;
+}
+
 Points FaceSynthesizer::PointsFor(const Points& target,
                                   const std::vector<double>& expression_weights,
                                   const std::vector<double>& point_weights) const {
-  return MixExpressions(model_, FitPoses(model_, target, point_weights), expression_weights);
+  return MixExpressions(
+      model_,
+      FitPoses(model_, target, point_weights.empty() ? DefaultPointWeights(rig_) : point_weights),
+      expression_weights);
 }
 
 Points FaceSynthesizer::PointsAt(const HeadAngles& angles,

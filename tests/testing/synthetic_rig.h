@@ -38,3 +38,16 @@ std::vector<Points> WriteSyntheticRig(const std::filesystem::path& folder,
 std::vector<SyntheticPhoto> TwoPoseRig();
 
 }  // namespace retarget::testing
+
+namespace retarget::testing {
+
+// The ibug68 points of the horizontally mirrored image (width `width`): left and right
+// swap, so each index takes its mirror partner's point.
+Points MirrorIbug68(const Points& points, int width);
+
+// A two-photo, one-expression ("neutral") rig made from one real annotated photo of
+// ../shared/data/faces (e.g. "image_0010.png"): the photo and its mirror image, a face
+// turned one way and the other. Returns the folder.
+std::filesystem::path WriteMirrorRig(const std::filesystem::path& folder, const std::string& photo);
+
+}  // namespace retarget::testing

@@ -1,0 +1,268 @@
+#include "pipeline/app/rig_commands.h"
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "pipeline/error.h"
+#include "pipeline/logging.h"
+#include "pipeline/options.h"
+#include "pipeline/safe_output.h"
+#include "pipeline/text.h"
+#include "stages/composite/compositor.h"
+#include "stages/rig/rig_model.h"
+#include "stages/synthesize/face_synthesizer.h"
+#include "stages/track/landmark_detector.h"
+
+namespace retarget {
+namespace fs = std::filesystem;
+
+Rig LoadRigWithDetector(const std::string& folder, bool load_images) {
+  auto detector = std::make_shared<std::unique_ptr<LandmarkDetector68>>();
+  RigLoadOptions options;
+  options.load_images = load_images;
+  options.detector = [detector](const cv::Mat& image) {
+    if (!*detector) *detector = std::make_unique<LandmarkDetector68>();
+    return (*detector)->DetectLargest(image);
+  };
+  return LoadRig(folder, options);
+}
+
+std::vector<double> ParseExpressionWeights(const std::string& spec,
+                                           const std::vector<std::string>& expressions) {
+  std::vector<double> weights(expressions.size(), 0.0);
+  if (spec.empty()) {
+    weights[0] = 1.0;
+    return weights;
+  }
+  std::vector<bool> named(expressions.size(), false);
+  std::stringstream in(spec);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos)
+      throw ConfigError("--expression " + spec + ": expected name=weight, e.g. smile=0.7");
+    const std::string name = item.substr(0, eq);
+    const auto it = std::find(expressions.begin(), expressions.end(), name);
+    if (it == expressions.end())
+      throw ConfigError("--expression " + spec + ": '" + name +
+                        "' is not an expression of the rig (" + Join(expressions, ", ") + ")" +
+                        DidYouMean(name, expressions));
+    YAML::Node value(item.substr(eq + 1));
+    double w = 0;
+    if (!yaml_scalar::ParseReal(value, &w) || w < -1.0 || w > 2.0)
+      throw ConfigError("--expression " + spec + ": the weight of '" + name +
+                        "' must be a number from -1 to 2");
+    weights[it - expressions.begin()] = w;
+    named[it - expressions.begin()] = true;
+  }
+  double sum = 0;
+  for (double w : weights) sum += w;
+  if (std::abs(sum - 1.0) > 1e-6) {
+    const auto free = std::find(named.begin(), named.end(), false);
+    if (free == named.end())
+      throw ConfigError(
+          fmt::format("--expression {}: the weights sum to {:.3g}; they must sum to 1", spec, sum));
+    weights[free - named.begin()] = 1.0 - sum;
+  }
+  return weights;
+}
+
+void WriteImageSafely(const std::string& path, const cv::Mat& image, bool overwrite) {
+  SafeOutput out(path, overwrite);
+  bool ok = false;
+  try {
+    ok = cv::imwrite(out.temp_path(), image);
+  } catch (const cv::Exception& e) {
+    throw RunError(path + ": cannot write the image: " + e.what());
+  }
+  if (!ok) throw RunError(path + ": cannot write an image of this type (use .png or .jpg)");
+  out.Commit();
+}
+
+namespace {
+
+std::vector<int> Outline(const Rig& rig) {
+  return rig.scheme == PointScheme::kIbug68 ? Ibug68Outline() : std::vector<int>{};
+}
+
+void LogRigWarnings(const Rig& rig, const RigModel& model, spdlog::logger& log) {
+  for (const auto& w : rig.warnings) log.warn("{}: {}", rig.folder, w);
+  for (const auto& w : model.warnings) log.warn("{}: {}", rig.folder, w);
+}
+
+}  // namespace
+
+void RunRender(const RenderRequest& request) {
+  auto log = StageLogger("render");
+  // Refuse an existing output before the slow parts.
+  if (!request.overwrite && fs::exists(request.output))
+    throw RunError(request.output + ": already exists (use --overwrite to replace it)");
+  const Rig rig = LoadRigWithDetector(request.rig_folder);
+  const RigModel model = PrepareRig(rig);
+  LogRigWarnings(rig, model, *log);
+  const std::vector<double> weights = ParseExpressionWeights(request.expression, rig.expressions);
+  const FaceSynthesizer synthesizer(rig, model, request.config.synthesize);
+
+  cv::Mat image;
+  Points points;
+  SynthesisResult result;
+  if (request.angles) {
+    cv::Size canvas = request.size;
+    if (canvas.area() == 0) {
+      std::vector<int> w, h;
+      for (const auto& p : rig.photos) w.push_back(p.size.width), h.push_back(p.size.height);
+      std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+      std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+      canvas = {w[w.size() / 2], h[h.size() / 2]};
+    }
+    points = synthesizer.PointsAt(*request.angles, weights, model.median_scale, {0, 0});
+    std::vector<cv::Point2f> as_float(points.begin(), points.end());
+    const cv::Rect2f box = cv::boundingRect(as_float);
+    const cv::Point2d shift(canvas.width / 2.0 - (box.x + box.width / 2.0),
+                            canvas.height / 2.0 - (box.y + box.height / 2.0));
+    for (auto& p : points) p += shift;
+    result = synthesizer.Render(points, weights, canvas);
+    // PNG keeps the face alone (alpha = the face); other formats get a grey ground.
+    const bool alpha = fs::path(request.output).extension() == ".png";
+    image = cv::Mat(canvas, alpha ? CV_8UC4 : CV_8UC3,
+                    alpha ? cv::Scalar::all(0) : cv::Scalar::all(128));
+    if (!result.face.roi.empty()) {
+      cv::Mat face = result.face.bgr;
+      if (alpha) {
+        std::vector<cv::Mat> channels;
+        cv::split(face, channels);
+        channels.push_back(result.face.mask);
+        cv::merge(channels, face);
+      }
+      face.copyTo(image(result.face.roi), result.face.mask);
+    }
+    log->info("rendered at yaw {:.1f}, pitch {:.1f}, roll {:.1f} (asked {:.1f}, {:.1f}, {:.1f})",
+              result.angles.yaw_deg, result.angles.pitch_deg, result.angles.roll_deg,
+              request.angles->yaw_deg, request.angles->pitch_deg, request.angles->roll_deg);
+  } else {
+    image = cv::imread(request.reference, cv::IMREAD_COLOR);
+    if (image.empty())
+      throw RunError(request.reference + (fs::exists(request.reference)
+                                              ? ": cannot be read as an image"
+                                              : ": no such file"));
+    const Points reference = ReadPts(request.reference_points, request.points_origin);
+    if (static_cast<int>(reference.size()) != rig.n_points)
+      throw RunError(
+          fmt::format("{}: {} points where the rig has {} (write -1 -1 for points not "
+                      "marked)",
+                      request.reference_points, reference.size(), rig.n_points));
+    if (CountKnown(reference) < 4)
+      throw RunError(request.reference_points + ": " + std::to_string(CountKnown(reference)) +
+                     " known points; at least 4 are needed");
+    try {
+      points = synthesizer.PointsFor(reference, weights);
+    } catch (const RunError& e) {
+      throw RunError(request.reference_points + ": " + e.what());
+    }
+    result = synthesizer.Render(points, weights, image.size());
+    CompositeFace(image, result.face, points, Outline(rig), request.config.composite);
+    log->info("reference pose: yaw {:.1f}, pitch {:.1f}, roll {:.1f}", result.angles.yaw_deg,
+              result.angles.pitch_deg, result.angles.roll_deg);
+  }
+  if (result.face.roi.empty()) log->warn("the face is outside the canvas: nothing was drawn");
+  std::vector<std::string> sources;
+  for (const auto& s : result.sources)
+    sources.push_back(fmt::format("{} {:.2f}", rig.photos[s.photo].file, s.weight));
+  log->info("texture from {}; {} triangles drawn, {} turned away", Join(sources, ", "),
+            result.face.drawn, result.face.culled);
+  if (!request.points_out.empty()) {
+    if (!request.overwrite && fs::exists(request.points_out))
+      throw RunError(request.points_out + ": already exists (use --overwrite to replace it)");
+    WritePts(request.points_out, points, request.points_origin);
+  }
+  WriteImageSafely(request.output, image, request.overwrite);
+}
+
+void RunRigCheck(const std::string& folder, const std::string& preview, bool overwrite) {
+  const Rig rig = LoadRigWithDetector(folder);
+  const RigModel model = PrepareRig(rig);
+  fmt::print("rig {}: {} photos, {} expressions ({}), {} points ({}), {} triangles{}\n", folder,
+             rig.photos.size(), rig.expressions.size(), Join(rig.expressions, ", "), rig.n_points,
+             rig.scheme == PointScheme::kIbug68 ? "ibug68" : "custom", rig.triangles.size(),
+             rig.auto_triangles ? " (auto)" : "");
+  fmt::print("head angles from {}; reprojection error {:.2f} px on the rigid points\n",
+             ToString(model.orientation_source), model.reprojection_px);
+  fmt::print("{:<28} {:<12} {:>7} {:>7} {:>7}\n", "photo", "expression", "yaw", "pitch", "roll");
+  double yaw_min = 1e9, yaw_max = -1e9, pitch_min = 1e9, pitch_max = -1e9;
+  for (size_t i = 0; i < rig.photos.size(); ++i) {
+    const HeadAngles& a = model.angles[i];
+    fmt::print("{:<28} {:<12} {:>7.1f} {:>7.1f} {:>7.1f}{}\n", rig.photos[i].file,
+               rig.expressions[rig.photos[i].expression], a.yaw_deg, a.pitch_deg, a.roll_deg,
+               rig.photos[i].points_detected ? "  (points detected)" : "");
+    yaw_min = std::min(yaw_min, a.yaw_deg), yaw_max = std::max(yaw_max, a.yaw_deg);
+    pitch_min = std::min(pitch_min, a.pitch_deg), pitch_max = std::max(pitch_max, a.pitch_deg);
+  }
+  fmt::print("poses span yaw {:.0f} to {:.0f}, pitch {:.0f} to {:.0f} degrees\n", yaw_min, yaw_max,
+             pitch_min, pitch_max);
+  for (const auto& w : rig.warnings) fmt::print("warning: {}\n", w);
+  for (const auto& w : model.warnings) fmt::print("warning: {}\n", w);
+  if (preview.empty()) return;
+  // Contact sheet: one row per expression, its photos with points, mesh and angles.
+  const int cell_h = 320;
+  std::vector<cv::Mat> rows;
+  int width = 0;
+  for (size_t e = 0; e < rig.expressions.size(); ++e) {
+    std::vector<cv::Mat> cells;
+    for (int i : rig.PhotosOf(static_cast<int>(e))) {
+      const RigPhoto& photo = rig.photos[i];
+      const double s = double(cell_h) / photo.image.rows;
+      cv::Mat cell;
+      cv::resize(photo.image, cell, {}, s, s, cv::INTER_AREA);
+      for (const auto& t : rig.triangles)
+        for (int j = 0; j < 3; ++j)
+          cv::line(cell, photo.points[t[j]] * s, photo.points[t[(j + 1) % 3]] * s, {80, 200, 80}, 1,
+                   cv::LINE_AA);
+      for (int k = 0; k < rig.n_points; ++k) {
+        const bool rigid = std::count(rig.rigid_points.begin(), rig.rigid_points.end(), k) > 0;
+        cv::circle(cell, photo.points[k] * s, 2,
+                   rigid ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 200, 0), -1, cv::LINE_AA);
+      }
+      const HeadAngles& a = model.angles[i];
+      const std::string label = fmt::format("{} y{:+.0f} p{:+.0f} r{:+.0f}", rig.expressions[e],
+                                            a.yaw_deg, a.pitch_deg, a.roll_deg);
+      cv::putText(cell, label, {6, cell_h - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 3,
+                  cv::LINE_AA);
+      cv::putText(cell, label, {6, cell_h - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1,
+                  cv::LINE_AA);
+      cells.push_back(cell);
+    }
+    cv::Mat row;
+    cv::hconcat(cells, row);
+    width = std::max(width, row.cols);
+    rows.push_back(row);
+  }
+  for (auto& row : rows)
+    if (row.cols < width)
+      cv::copyMakeBorder(row, row, 0, 0, 0, width - row.cols, cv::BORDER_CONSTANT, 0);
+  cv::Mat sheet;
+  cv::vconcat(rows, sheet);
+  WriteImageSafely(preview, sheet, overwrite);
+  fmt::print("contact sheet: {}\n", preview);
+}
+
+void RunRigLandmarks(const std::string& folder) {
+  const Rig rig = LoadRigWithDetector(folder, false);
+  int written = 0;
+  for (const auto& photo : rig.photos) {
+    if (!photo.points_detected) continue;
+    const std::string path = rig.folder + "/" + photo.points_file;
+    WritePts(path, photo.points, rig.points_origin);
+    fmt::print("{}: 68 points detected, written to {}\n", photo.file, photo.points_file);
+    ++written;
+  }
+  if (written == 0) fmt::print("{}: every photo has its points already\n", folder);
+}
+
+}  // namespace retarget

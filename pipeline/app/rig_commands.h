@@ -1,0 +1,44 @@
+// The commands that work on a rig without a video: render, rig check, rig landmarks.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/app/config.h"
+#include "stages/rig/head_pose.h"
+#include "stages/rig/rig.h"
+
+namespace retarget {
+
+// Loads a rig; photos without points get them from dlib's 68-point detector (loaded only
+// when one is needed).
+Rig LoadRigWithDetector(const std::string& folder, bool load_images = true);
+
+// "smile=0.7,neutral=0.3" -> one weight per rig expression. Expressions not named get 0,
+// except that when the named weights do not sum to 1 the first expression not named takes
+// the rest; with every expression named they must sum to 1. Empty: the first expression.
+// ConfigError naming --expression on a bad name or value.
+std::vector<double> ParseExpressionWeights(const std::string& spec,
+                                           const std::vector<std::string>& expressions);
+
+struct RenderRequest {
+  std::string rig_folder;
+  std::optional<HeadAngles> angles;         // angles mode
+  std::string reference, reference_points;  // reference mode
+  int points_origin = 1;                    // of --reference-points and --points-out
+  std::string expression;
+  cv::Size size;  // angles mode canvas; 0x0: the rig's median photo size
+  std::string output, points_out;
+  bool overwrite = false;
+  Config config;
+};
+
+void RunRender(const RenderRequest& request);
+void RunRigCheck(const std::string& folder, const std::string& preview, bool overwrite);
+void RunRigLandmarks(const std::string& folder);
+
+// Writes an image through a SafeOutput (temp file, rename): RunError when OpenCV cannot.
+void WriteImageSafely(const std::string& path, const cv::Mat& image, bool overwrite);
+
+}  // namespace retarget
