@@ -26,7 +26,8 @@ retarget_test(video_io_test video stages/video_io_test.cc stages/video_reader_te
 retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.cc
   stages/rig/triangulation_test.cc stages/rig/rig_test.cc stages/rig/rig_model_test.cc)
 target_link_libraries(rig_test PRIVATE retarget_rig)
-retarget_test(synthesize_test unit stages/synthesize/texture_mapper_test.cc)
+retarget_test(synthesize_test unit stages/synthesize/texture_mapper_test.cc
+  stages/synthesize/reference_render_test.cc)
 target_link_libraries(synthesize_test PRIVATE retarget_synthesize)
 
 # Benchmarks (not tests): scripts/bench-* run them.
