@@ -8,7 +8,7 @@ RETARGET_PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libopencv-dev libceres-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev catch2
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libswresample-dev
-  libdlib-dev libdlib-data
+  libdlib-dev libdlib-data nlohmann-json3-dev
   ffmpeg   # ffmpeg/ffprobe: test fixtures and the reference the tests compare against
 )
 

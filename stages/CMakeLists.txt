@@ -31,6 +31,7 @@ target_link_libraries(retarget_composite PUBLIC retarget_synthesize opencv_core
   PRIVATE opencv_imgproc opencv_photo)
 
 # Tracking: dlib's face detector and 68-point predictor (and, later, the tracker).
-add_library(retarget_track track/landmark_detector.cc)
+add_library(retarget_track track/landmark_detector.cc track/track_io.cc)
 retarget_target(retarget_track)
-target_link_libraries(retarget_track PUBLIC retarget_rig opencv_core PRIVATE dlib::dlib opencv_imgproc)
+target_link_libraries(retarget_track PUBLIC retarget_rig opencv_core
+  PRIVATE dlib::dlib opencv_imgproc nlohmann_json::nlohmann_json)
