@@ -31,7 +31,7 @@ target_link_libraries(retarget_composite PUBLIC retarget_synthesize opencv_core
   PRIVATE opencv_imgproc opencv_photo)
 
 # Tracking: dlib's face detector and 68-point predictor (and, later, the tracker).
-add_library(retarget_track track/landmark_detector.cc track/track_io.cc)
+add_library(retarget_track track/landmark_detector.cc track/track_io.cc track/face_tracker.cc)
 retarget_target(retarget_track)
-target_link_libraries(retarget_track PUBLIC retarget_rig opencv_core
-  PRIVATE dlib::dlib opencv_imgproc nlohmann_json::nlohmann_json)
+target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core
+  PRIVATE dlib::dlib opencv_imgproc opencv_video opencv_calib3d nlohmann_json::nlohmann_json)

@@ -1,7 +1,8 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing/mirror_rig.cc)
+add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing/mirror_rig.cc
+  testing/moving_face.cc testing/paths.cc)
 retarget_target(retarget_testing)
 target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig opencv_core opencv_imgproc
   opencv_imgcodecs)
@@ -39,3 +40,6 @@ target_link_libraries(track_test PRIVATE retarget_track)
 retarget_test(cli_test cli stages/render_test.cc)
 retarget_test(composite_test unit stages/composite/compositor_test.cc)
 target_link_libraries(composite_test PRIVATE retarget_composite)
+add_executable(track_bench bench/track_bench.cc)
+retarget_target(track_bench)
+target_link_libraries(track_bench PRIVATE retarget_track retarget_testing)

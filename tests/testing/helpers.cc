@@ -80,10 +80,6 @@ CommandResult RunCommand(const std::vector<std::string>& argv) {
   return result;
 }
 
-std::string RetargetBinary() { return RETARGET_BINARY; }
-std::string SourceDir() { return RETARGET_SOURCE_DIR; }
-std::string SharedDir() { return (fs::path(RETARGET_SOURCE_DIR) / ".." / "shared").string(); }
-
 CommandResult RunRetarget(const std::vector<std::string>& args) {
   std::vector<std::string> argv{RetargetBinary()};
   argv.insert(argv.end(), args.begin(), args.end());

@@ -1,0 +1,250 @@
+#include "stages/track/face_tracker.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "stages/rig/mean_face.h"
+
+namespace retarget {
+
+const OptionTable<TrackerOptions>& TrackerOptions::Table() {
+  static const auto table =
+      OptionTable<TrackerOptions>("track")
+          .Int("redetect_every", &TrackerOptions::redetect_every, 1, 10000,
+               "frames between face detections while a face is tracked")
+          .Int("detect_max_side", &TrackerOptions::detect_max_side, 160, 8192,
+               "frames are scaled down to this longer side to look for faces")
+          .Int("klt_window_px", &TrackerOptions::klt_window_px, 5, 101, "optical flow window")
+          .Int("klt_levels", &TrackerOptions::klt_levels, 0, 8, "optical flow pyramid levels")
+          .Real("flow_check_px", &TrackerOptions::flow_check_px, 0.05, 20.0,
+                "forward-backward flow error above which a point's flow is not trusted")
+          .Real("detector_pull", &TrackerOptions::detector_pull, 0.0, 1.0,
+                "share of the way from the flow to the landmark detector's point per frame "
+                "(lower: steadier, higher: follows the detector more closely)")
+          .Real("agree_frac", &TrackerOptions::agree_frac, 0.0, 1.0,
+                "flow and detector agree within this share of the face size")
+          .Real("max_shape_error", &TrackerOptions::max_shape_error, 0.01, 1.0,
+                "a shape further than this share of the face size from a face is lost")
+          .Choice("face", &TrackerOptions::face,
+                  {{"largest", FaceChoice::kLargest},
+                   {"centre", FaceChoice::kCentre},
+                   {"leftmost", FaceChoice::kLeftmost},
+                   {"rightmost", FaceChoice::kRightmost}},
+                  "which face a track starts on when several are seen");
+  return table;
+}
+
+namespace {
+
+double FaceSize(const Points& p) {
+  std::vector<cv::Point2f> f(p.begin(), p.end());
+  const cv::Rect2f box = cv::boundingRect(f);
+  return std::max(1.0f, std::max(box.width, box.height));
+}
+
+// A square box around the points' extent.
+cv::Rect BoxOf(const Points& p) {
+  std::vector<cv::Point2f> f(p.begin(), p.end());
+  const cv::Rect2f b = cv::boundingRect(f);
+  const float side = std::max(b.width, b.height);
+  const cv::Point2f c(b.x + b.width / 2, b.y + b.height / 2);
+  return {cvRound(c.x - side / 2), cvRound(c.y - side / 2), cvRound(side), cvRound(side)};
+}
+
+double Overlap(const cv::Rect& a, const cv::Rect& b) {
+  const double i = (a & b).area();
+  return i / std::max(1.0, double(a.area() + b.area()) - i);
+}
+
+}  // namespace
+
+FaceTracker::FaceTracker(const LandmarkDetector68& detector, TrackerOptions options)
+    : detector_(detector), options_(options) {
+  for (const auto& p : Ibug68MeanFace()) reference_.emplace_back(p.x, p.y);
+}
+
+double FaceTracker::ShapeError(const Points& points) const {
+  // Similarity-align the frontal mean face to the points; RMS residual over face size. Turned
+  // heads differ from the frontal shape too, hence a generous bound.
+  std::vector<cv::Point2f> src(reference_.begin(), reference_.end()),
+      dst(points.begin(), points.end());
+  const cv::Mat m = cv::estimateAffinePartial2D(src, dst);
+  if (m.empty()) return 1e9;
+  double sum = 0;
+  for (size_t k = 0; k < src.size(); ++k) {
+    const double x =
+        m.at<double>(0, 0) * src[k].x + m.at<double>(0, 1) * src[k].y + m.at<double>(0, 2);
+    const double y =
+        m.at<double>(1, 0) * src[k].x + m.at<double>(1, 1) * src[k].y + m.at<double>(1, 2);
+    sum += (x - dst[k].x) * (x - dst[k].x) + (y - dst[k].y) * (y - dst[k].y);
+  }
+  return std::sqrt(sum / double(src.size())) / FaceSize(points);
+}
+
+bool FaceTracker::Initialise(const cv::Mat& bgr, const cv::Mat& gray, TrackResult* out) {
+  (void)gray;
+  std::vector<cv::Rect> boxes;
+  if (!previous_.empty()) {
+    // Re-detection near the track: a crop around it, scaled so the face is ~160 px.
+    const cv::Rect around = BoxOf(previous_);
+    const int margin = around.width;
+    const cv::Rect crop = cv::Rect(around.x - margin, around.y - margin, around.width + 2 * margin,
+                                   around.height + 2 * margin) &
+                          cv::Rect(0, 0, bgr.cols, bgr.rows);
+    if (!crop.empty()) {
+      const int side = std::max(crop.width, crop.height);
+      const int max_side = std::clamp(int(side * 160.0 / std::max(1, around.width)), 160, 2000);
+      for (cv::Rect b : detector_.DetectFaces(bgr(crop), max_side)) boxes.push_back(b + crop.tl());
+    }
+    // Keep the face that overlaps the track.
+    std::sort(boxes.begin(), boxes.end(), [&](const cv::Rect& a, const cv::Rect& b) {
+      return Overlap(a, around) > Overlap(b, around);
+    });
+    if (!boxes.empty() && Overlap(boxes.front(), around) < 0.2) boxes.clear();
+  } else {
+    boxes = detector_.DetectFaces(bgr, options_.detect_max_side);
+    if (boxes.empty() && std::max(bgr.cols, bgr.rows) > options_.detect_max_side)
+      boxes = detector_.DetectFaces(bgr, std::max(bgr.cols, bgr.rows));  // small faces
+    const cv::Point2d centre(bgr.cols / 2.0, bgr.rows / 2.0);
+    auto key = [&](const cv::Rect& r) -> double {
+      switch (options_.face) {
+        case FaceChoice::kLargest:
+          return -double(r.area());
+        case FaceChoice::kCentre:
+          return cv::norm(cv::Point2d(r.x + r.width / 2.0, r.y + r.height / 2.0) - centre);
+        case FaceChoice::kLeftmost:
+          return r.x;
+        case FaceChoice::kRightmost:
+          return -double(r.x + r.width);
+      }
+      return 0;
+    };
+    std::stable_sort(boxes.begin(), boxes.end(),
+                     [&](const cv::Rect& a, const cv::Rect& b) { return key(a) < key(b); });
+  }
+  out->detected = true;
+  since_detection_ = 0;
+  if (boxes.empty()) return false;
+  out->points = detector_.Landmarks(bgr, boxes.front());
+  // Where the detector's box sits relative to the points' extent: the predictor was trained
+  // on such boxes, so later seeds from points are made the same way.
+  const cv::Rect extent = BoxOf(out->points);
+  const cv::Rect& d = boxes.front();
+  box_relation_ = {(d.x + d.width / 2.0 - (extent.x + extent.width / 2.0)) / extent.width,
+                   (d.y + d.height / 2.0 - (extent.y + extent.height / 2.0)) / extent.width,
+                   double(d.width) / extent.width};
+  return true;
+}
+
+cv::Rect FaceTracker::SeedBox(const Points& points) const {
+  const cv::Rect e = BoxOf(points);
+  const double side = box_relation_[2] * e.width;
+  const double cx = e.x + e.width / 2.0 + box_relation_[0] * e.width;
+  const double cy = e.y + e.height / 2.0 + box_relation_[1] * e.width;
+  return {cvRound(cx - side / 2), cvRound(cy - side / 2), cvRound(side), cvRound(side)};
+}
+
+TrackResult FaceTracker::Track(const cv::Mat& bgr) {
+  TrackResult out;
+  cv::Mat gray;
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  ++frame_;
+  ++since_detection_;
+  const bool tracking = !previous_.empty();
+  Points predicted;  // the predictor's points this frame
+  Points flowed;     // the previous points moved by optical flow (NaN where it failed)
+  int flow_ok = 0;
+
+  if (tracking) {
+    // Optical flow on a crop around the face (cheap pyramids), forward and back.
+    const cv::Rect box = BoxOf(previous_);
+    const int margin = box.width / 2 + options_.klt_window_px;
+    const cv::Rect crop =
+        cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+        cv::Rect(0, 0, gray.cols, gray.rows);
+    if (crop.width > 2 * options_.klt_window_px && crop.height > 2 * options_.klt_window_px) {
+      std::vector<cv::Point2f> from, to, back;
+      for (const auto& p : previous_)
+        from.emplace_back(float(p.x - double(crop.x)), float(p.y - double(crop.y)));
+      std::vector<uchar> ok1, ok2;
+      std::vector<float> err;
+      const cv::Size window(options_.klt_window_px, options_.klt_window_px);
+      const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
+      cv::calcOpticalFlowPyrLK(previous_gray_(crop), gray(crop), from, to, ok1, err, window,
+                               options_.klt_levels, stop);
+      cv::calcOpticalFlowPyrLK(gray(crop), previous_gray_(crop), to, back, ok2, err, window,
+                               options_.klt_levels, stop);
+      flowed.assign(previous_.size(), cv::Point2d(NAN, NAN));
+      for (size_t k = 0; k < from.size(); ++k) {
+        if (ok1[k] && ok2[k] && cv::norm(back[k] - from[k]) < options_.flow_check_px) {
+          flowed[k] = cv::Point2d(double(to[k].x) + crop.x, double(to[k].y) + crop.y);
+          ++flow_ok;
+        }
+      }
+    }
+    if (since_detection_ >= options_.redetect_every) {
+      TrackResult probe;
+      if (!Initialise(bgr, gray, &probe)) {
+        previous_.clear();  // the face is gone: a full search next frame
+      } else {
+        predicted = probe.points;
+      }
+      out.detected = true;
+    }
+    if (!previous_.empty() && predicted.empty()) {
+      // Seed the predictor with where the flow says the face is now.
+      Points seed = previous_;
+      if (flow_ok > int(previous_.size()) / 2) {
+        cv::Point2d shift(0, 0);
+        int n = 0;
+        for (size_t k = 0; k < seed.size(); ++k)
+          if (IsKnown(flowed[k])) shift += flowed[k] - previous_[k], ++n;
+        shift *= 1.0 / n;
+        for (auto& p : seed) p += shift;
+      }
+      predicted = detector_.Landmarks(bgr, SeedBox(seed));
+    }
+  }
+  if (previous_.empty()) {
+    if (!Initialise(bgr, gray, &out)) {
+      previous_gray_ = gray;
+      return out;  // no face
+    }
+    predicted = out.points;
+    flowed.clear();
+  }
+
+  // Fuse: where flow and predictor agree, mostly the flow; else the predictor.
+  const double size = FaceSize(predicted);
+  Points fused = predicted;
+  if (!flowed.empty()) {
+    for (size_t k = 0; k < fused.size(); ++k) {
+      if (!IsKnown(flowed[k])) continue;
+      const cv::Point2d d = predicted[k] - flowed[k];
+      if (cv::norm(d) < options_.agree_frac * size)
+        fused[k] = flowed[k] + options_.detector_pull * d;
+    }
+  }
+  const double shape_error = ShapeError(fused);
+  const bool flow_failed = tracking && !flowed.empty() && flow_ok < int(fused.size()) / 3;
+  if (shape_error > options_.max_shape_error || (flow_failed && !out.detected)) {
+    previous_.clear();
+    previous_gray_ = gray;
+    out.found = false;
+    return out;
+  }
+  out.found = true;
+  out.points = fused;
+  const double flow_share = flowed.empty() ? 1.0 : double(flow_ok) / double(fused.size());
+  out.confidence =
+      std::clamp(1.0 - shape_error / options_.max_shape_error, 0.0, 1.0) * (0.5 + 0.5 * flow_share);
+  previous_ = fused;
+  previous_gray_ = gray;
+  return out;
+}
+
+}  // namespace retarget

@@ -1,0 +1,70 @@
+// A steady face tracker: dlib's detector and 68-point predictor fused with pyramidal
+// Lucas-Kanade optical flow.
+//
+// - Detection (HOG) runs only to (re)initialise: on the first frames, after a loss, and every
+//   redetect_every frames; while a face is tracked it runs in a crop around it, so it is
+//   cheap, finds small faces and cannot jump to another person.
+// - Every frame: the predictor, seeded with the previous points' box, and optical flow of the
+//   previous points (forward-backward checked). Where both agree, the flow position pulled a
+//   little toward the predictor's (no jitter, no drift); where they disagree, the predictor.
+// - Loss: no face found, most flow failing, or a shape implausible for a face.
+// - Several faces: the largest at initialisation, then the one overlapping the track.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <vector>
+
+#include "pipeline/options.h"
+#include "stages/rig/pts_io.h"
+#include "stages/track/landmark_detector.h"
+
+namespace retarget {
+
+enum class FaceChoice { kLargest, kCentre, kLeftmost, kRightmost };
+
+struct TrackerOptions {
+  int redetect_every = 30;       // frames between detections while tracking
+  int detect_max_side = 640;     // the frame is scaled down to this for a full detection
+  int klt_window_px = 21;        // optical flow window
+  int klt_levels = 3;            // optical flow pyramid levels
+  double flow_check_px = 1.0;    // forward-backward error above which a point's flow fails
+  double detector_pull = 0.2;    // share of the way to the predictor's point, per frame
+  double agree_frac = 0.04;      // flow and predictor agree within this share of face size
+  double max_shape_error = 0.2;  // plausibility: shape error, as a share of face size
+  FaceChoice face = FaceChoice::kLargest;  // which face when several start the track
+
+  static const OptionTable<TrackerOptions>& Table();
+};
+
+struct TrackResult {
+  bool found = false;
+  Points points;          // 68, when found
+  double confidence = 0;  // 0..1
+  bool detected = false;  // a detection ran this frame
+};
+
+class FaceTracker {
+ public:
+  FaceTracker(const LandmarkDetector68& detector, TrackerOptions options);
+  // Call once per frame, in order.
+  TrackResult Track(const cv::Mat& bgr);
+
+ private:
+  bool Initialise(const cv::Mat& bgr, const cv::Mat& gray, TrackResult* out);
+  double ShapeError(const Points& points) const;
+  cv::Rect SeedBox(const Points& points) const;  // the predictor's box for these points
+
+  const LandmarkDetector68& detector_;
+  TrackerOptions options_;
+  Points reference_;  // a frontal mean face, for plausibility
+  cv::Mat previous_gray_;
+  Points previous_;  // last frame's points, empty when lost
+  int64_t frame_ = 0, since_detection_ = 0;
+  // The detector's box relative to the points' extent (centre offset x, y and side, in units
+  // of the extent's side), learnt at each detection.
+  cv::Vec3d box_relation_{0, 0.08, 0.8};
+};
+
+}  // namespace retarget

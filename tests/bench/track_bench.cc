@@ -1,0 +1,88 @@
+// Tracking benchmark: a real annotated face moved along a smooth known path (MovingFace),
+// tracked by FaceTracker and by plain dlib (detector and predictor on every frame), in the
+// same run. Prints mean point error normalised by the face box diagonal, lost frames, jitter
+// (RMS frame-to-frame change of the error) and ms per frame.
+//   track_bench [FRAMES=300] [PHOTO=image_0010.png]
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <vector>
+
+#include "stages/track/face_tracker.h"
+#include "stages/track/landmark_detector.h"
+#include "tests/testing/moving_face.h"
+
+using namespace retarget;
+
+struct Score {
+  double error_sum = 0, jitter_sum = 0, ms = 0;
+  int error_n = 0, jitter_n = 0, lost = 0;
+  Points previous_error;
+  void Add(const Points& got, const Points& truth, bool found, double frame_ms) {
+    ms += frame_ms;
+    if (!found) {
+      ++lost;
+      previous_error.clear();
+      return;
+    }
+    std::vector<cv::Point2f> t(truth.begin(), truth.end());
+    const cv::Rect2f box = cv::boundingRect(t);
+    const double diagonal = std::hypot(box.width, box.height);
+    Points error;
+    for (size_t k = 0; k < truth.size(); ++k) {
+      error.push_back((got[k] - truth[k]) * (1.0 / diagonal));
+      error_sum += cv::norm(error.back());
+      ++error_n;
+    }
+    if (!previous_error.empty())
+      for (size_t k = 0; k < error.size(); ++k) {
+        const cv::Point2d d = error[k] - previous_error[k];
+        jitter_sum += d.dot(d);
+        ++jitter_n;
+      }
+    previous_error = error;
+  }
+  double error() const { return error_n ? error_sum / error_n : NAN; }
+  double jitter() const { return jitter_n ? std::sqrt(jitter_sum / jitter_n) : NAN; }
+};
+
+int main(int argc, char** argv) {
+  const int frames = argc > 1 ? std::atoi(argv[1]) : 300;
+  testing::MovingFaceOptions options;
+  if (argc > 2) options.photo = argv[2];
+  const testing::MovingFace clip(options);
+  const LandmarkDetector68 detector;
+  FaceTracker tracker(detector, {});
+  Score ours, plain;
+  for (int t = 0; t < frames; ++t) {
+    Points truth;
+    const cv::Mat frame = clip.Frame(t, &truth);
+    auto start = std::chrono::steady_clock::now();
+    const TrackResult r = tracker.Track(frame);
+    double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    ours.Add(r.points, truth, r.found, ms);
+    start = std::chrono::steady_clock::now();
+    const auto boxes = detector.DetectFaces(frame, 640);
+    Points p;
+    if (!boxes.empty()) p = detector.Landmarks(frame, boxes.front());
+    ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    plain.Add(p, truth, !boxes.empty(), ms);
+  }
+  fmt::print("tracking {} frames of {} ({}x{}, face {} px, noise sigma {})\n", frames,
+             options.photo, options.size.width, options.size.height, options.face_px,
+             options.noise_sigma);
+  fmt::print("{:<22} {:>12} {:>6} {:>12} {:>10}\n", "", "error/diag", "lost", "jitter/diag",
+             "ms/frame");
+  for (const auto& [name, s] : {std::pair<const char*, const Score&>{"retarget tracker", ours},
+                                std::pair<const char*, const Score&>{"plain dlib", plain}})
+    fmt::print("{:<22} {:>12.4f} {:>6} {:>12.5f} {:>10.2f}\n", name, s.error(), s.lost, s.jitter(),
+               s.ms / frames);
+  fmt::print("jitter ratio plain/ours: {:.2f}  error ratio ours/plain: {:.2f}\n",
+             plain.jitter() / ours.jitter(), ours.error() / plain.error());
+  return 0;
+}

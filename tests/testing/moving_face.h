@@ -1,0 +1,38 @@
+// A real annotated face (../shared/data/faces) moved along a smooth known path: frames and
+// the true points of each, for tracking tests and benchmarks. Each frame is the photo under
+// a similarity transform (drifting position, a slow turn of the image plane, a zoom) with
+// fresh sensor noise, so a detector's per-frame jitter shows as it would on video.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+#include "stages/rig/pts_io.h"
+
+namespace retarget::testing {
+
+struct MovingFaceOptions {
+  std::string photo = "image_0010.png";
+  cv::Size size{1280, 720};
+  double face_px = 260;      // face width in the frames
+  double noise_sigma = 3.0;  // per-pixel Gaussian noise, 8-bit levels
+  double fps = 30;
+  unsigned seed = 1;
+};
+
+class MovingFace {
+ public:
+  explicit MovingFace(MovingFaceOptions options = {});
+  // Frame t (BGR) and its true points.
+  cv::Mat Frame(int t, Points* truth) const;
+
+ private:
+  MovingFaceOptions options_;
+  cv::Mat photo_;
+  Points points_;
+  cv::Point2d centre_;
+  double scale_ = 1;
+};
+
+}  // namespace retarget::testing
