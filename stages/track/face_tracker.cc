@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pipeline/error.h"
+#include "stages/rig/factorization.h"
 #include "stages/rig/mean_face.h"
 
 namespace retarget {
@@ -40,6 +42,8 @@ const OptionTable<TrackerOptions>& TrackerOptions::Table() {
 
 namespace {
 
+constexpr double kTypicalShapeError = 0.04;  // ShapeError of real faces
+
 double FaceSize(const Points& p) {
   std::vector<cv::Point2f> f(p.begin(), p.end());
   const cv::Rect2f box = cv::boundingRect(f);
@@ -63,26 +67,23 @@ double Overlap(const cv::Rect& a, const cv::Rect& b) {
 }  // namespace
 
 FaceTracker::FaceTracker(const LandmarkDetector68& detector, TrackerOptions options)
-    : detector_(detector), options_(options) {
-  for (const auto& p : Ibug68MeanFace()) reference_.emplace_back(p.x, p.y);
-}
+    : detector_(detector), options_(options) {}
 
 double FaceTracker::ShapeError(const Points& points) const {
-  // Similarity-align the frontal mean face to the points; RMS residual over face size. Turned
-  // heads differ from the frontal shape too, hence a generous bound.
-  std::vector<cv::Point2f> src(reference_.begin(), reference_.end()),
-      dst(points.begin(), points.end());
-  const cv::Mat m = cv::estimateAffinePartial2D(src, dst);
-  if (m.empty()) return 1e9;
-  double sum = 0;
-  for (size_t k = 0; k < src.size(); ++k) {
-    const double x =
-        m.at<double>(0, 0) * src[k].x + m.at<double>(0, 1) * src[k].y + m.at<double>(0, 2);
-    const double y =
-        m.at<double>(1, 0) * src[k].x + m.at<double>(1, 1) * src[k].y + m.at<double>(1, 2);
-    sum += (x - dst[k].x) * (x - dst[k].x) + (y - dst[k].y) * (y - dst[k].y);
+  // The mean 3-D face seen by the best scaled orthographic camera: RMS residual over face
+  // size. Turned heads are explained by the camera, so only shapes no face makes score high
+  // (real faces, turned or not: 0.04-0.07; a shape with swapped points: ~0.2).
+  try {
+    const OrthoCamera camera = FitOrthoCamera(Ibug68MeanFace(), points);
+    double sum = 0;
+    for (size_t k = 0; k < points.size(); ++k) {
+      const cv::Point2d d = camera.Project(Ibug68MeanFace()[k]) - points[k];
+      sum += d.dot(d);
+    }
+    return std::sqrt(sum / double(points.size())) / FaceSize(points);
+  } catch (const RunError&) {
+    return 1e9;
   }
-  return std::sqrt(sum / double(src.size())) / FaceSize(points);
 }
 
 bool FaceTracker::Initialise(const cv::Mat& bgr, const cv::Mat& gray, TrackResult* out) {

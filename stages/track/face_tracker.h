@@ -58,7 +58,6 @@ class FaceTracker {
 
   const LandmarkDetector68& detector_;
   TrackerOptions options_;
-  Points reference_;  // a frontal mean face, for plausibility
   cv::Mat previous_gray_;
   Points previous_;  // last frame's points, empty when lost
   int64_t frame_ = 0, since_detection_ = 0;
