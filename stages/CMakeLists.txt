@@ -35,3 +35,9 @@ add_library(retarget_track track/landmark_detector.cc track/track_io.cc track/fa
 retarget_target(retarget_track)
 target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core
   PRIVATE dlib::dlib opencv_imgproc opencv_video opencv_calib3d nlohmann_json::nlohmann_json)
+
+# The per-frame fit of pose coefficients and expression weights (Ceres).
+add_library(retarget_fit fit/frame_fitter.cc)
+retarget_target(retarget_fit)
+target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_framework
+  PRIVATE Ceres::ceres opencv_calib3d)

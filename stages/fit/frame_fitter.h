@@ -1,0 +1,85 @@
+// The per-frame fit (SPEC section 1 step 3): the pose coefficients of each expression's
+// basis and the expression weights that express a tracked frame, solved with Ceres.
+//
+// - Pose: per expression, the 3+3 coefficients and translation of its basis fitted to the
+//   tracked rigid points (they do not move with expression), robust loss (Huber or Cauchy)
+//   against tracker outliers.
+// - Expression: the weights b_j mixing the expressions' views at that pose (paper eqs.
+//   12-14), fitted on all points; bounded to [-max_extrapolation, 1 + max_extrapolation],
+//   summing to one (the neutral expression takes 1 - the others).
+//   mode relative (performer is not the subject): the performer's motion away from their
+//   own neutral frame, carried into the current pose, is matched by the subject's motion
+//   away from its neutral expression, so the subject keeps its own face shape. absolute
+//   (self-reenactment): the points themselves are matched.
+// - Smoothing: pose and expression are each pulled toward the previous frame's solution,
+//   after the robust solve (so real motion is never discounted as an outlier): a one-pole
+//   filter whose delay is about pose_smoothing / expression_smoothing frames.
+// - Safety: warm start from the previous frame, Ceres silent, termination and finiteness
+//   checked; a failed frame falls back to the last good solution.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/options.h"
+#include "stages/rig/pose_basis.h"
+#include "stages/rig/rig.h"
+#include "stages/rig/rig_model.h"
+
+namespace retarget {
+
+enum class FitMode { kRelative, kAbsolute };
+enum class RobustLoss { kHuber, kCauchy, kNone };
+
+struct FitOptions {
+  FitMode mode = FitMode::kRelative;
+  RobustLoss loss = RobustLoss::kHuber;
+  double loss_px = 2.0;               // where the robust loss starts to discount a point
+  double pose_smoothing = 0.5;        // temporal weight of pose; delay about this many frames
+  double expression_smoothing = 1.0;  // temporal weight of expression; delay about as many frames
+  double max_extrapolation = 0.2;     // weights may go this far beyond [0, 1]
+  double jaw_weight = 0.2;            // ibug68 jaw points' weight in the expression fit
+  int max_iterations = 25;
+
+  static const OptionTable<FitOptions>& Table();
+};
+
+struct FitResult {
+  bool ok = false;                      // false: nothing fitted yet (no good frame so far)
+  bool fell_back = false;               // this frame failed; the last good solution is returned
+  std::vector<PoseCoefficients> poses;  // per expression
+  std::vector<double> weights;          // per expression, sum 1
+  Points points;                        // the subject's N points in the frame
+  double residual_px = 0;               // RMS distance of the fitted rigid points to the tracked
+};
+
+class FrameFitter {
+ public:
+  FrameFitter(const Rig& rig, const RigModel& model, FitOptions options);
+
+  // Fits one frame's tracked points (the rig's N points, NaN unknown). In relative mode the
+  // first call with `neutral` true (or, if none, the first fitted frame) sets the performer's
+  // neutral reference.
+  FitResult Fit(const Points& tracked, bool neutral = false);
+  // Imposes expression weights (an expression track) instead of fitting them.
+  FitResult FitWithWeights(const Points& tracked, const std::vector<double>& weights);
+
+  int neutral_expression() const { return neutral_; }
+
+ private:
+  bool FitPoses(const Points& tracked, std::vector<PoseCoefficients>* poses, double* residual);
+  bool FitWeights(const Points& tracked, const std::vector<PoseCoefficients>& poses,
+                  std::vector<double>* weights);
+  void Smooth(FitResult* result) const;
+
+  const Rig& rig_;
+  const RigModel& model_;
+  FitOptions options_;
+  int neutral_ = 0;                    // the subject's neutral expression
+  std::vector<double> point_weights_;  // expression fit weights per point
+  std::optional<Points> performer_neutral_;
+  FitResult last_good_;
+};
+
+}  // namespace retarget

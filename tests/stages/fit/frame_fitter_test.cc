@@ -1,0 +1,141 @@
+// The per-frame fit on synthetic frames with known pose and expression.
+#include <catch2/catch.hpp>
+
+#include <random>
+
+#include "stages/fit/frame_fitter.h"
+#include "stages/rig/mean_face.h"
+#include "tests/testing/helpers.h"
+#include "tests/testing/synthetic_rig.h"
+
+namespace retarget {
+using namespace testing;
+
+namespace {
+
+constexpr double kExactPx = 0.05;
+
+std::vector<cv::Point3d> Mix(const std::string& a, const std::string& b, double wb) {
+  const auto fa = ExpressionFace(a), fb = ExpressionFace(b);
+  std::vector<cv::Point3d> out;
+  for (size_t k = 0; k < fa.size(); ++k) out.push_back((1 - wb) * fa[k] + wb * fb[k]);
+  return out;
+}
+
+double MaxError(const Points& a, const Points& b) {
+  double worst = 0;
+  for (size_t k = 0; k < a.size(); ++k) worst = std::max(worst, cv::norm(a[k] - b[k]));
+  return worst;
+}
+
+struct Fixture {
+  TempDir dir;
+  Rig rig;
+  RigModel model;
+  Fixture() {
+    WriteSyntheticRig(dir.path() / "r", TwoPoseRig());
+    rig = LoadRig((dir.path() / "r").string());
+    model = PrepareRig(rig);
+  }
+};
+
+FitOptions Unsmoothed(FitMode mode) {
+  FitOptions o;
+  o.mode = mode;
+  o.pose_smoothing = 0;
+  o.expression_smoothing = 0;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("Self-reenactment from exact points: points and weights recovered", "[fit]") {
+  Fixture f;
+  FrameFitter fitter(f.rig, f.model, Unsmoothed(FitMode::kAbsolute));
+  for (const auto& [angles, smile] : std::vector<std::pair<HeadAngles, double>>{
+           {{0, 0, 0}, 0.0}, {{25, 5, -3}, 0.7}, {{-30, -6, 8}, 0.3}, {{10, 10, 0}, 1.0}}) {
+    INFO("yaw " << angles.yaw_deg << " smile " << smile);
+    const Points truth = ProjectFace(Mix("neutral", "smile", smile), angles, 2.2, {640, 360});
+    const FitResult r = fitter.Fit(truth);
+    REQUIRE(r.ok);
+    CHECK_FALSE(r.fell_back);
+    CHECK(r.weights[1] == Approx(smile).margin(0.01));
+    CHECK(r.weights[0] + r.weights[1] == Approx(1.0));
+    CHECK(MaxError(r.points, truth) < kExactPx);
+    CHECK(r.residual_px < kExactPx);
+  }
+}
+
+TEST_CASE("Noise and outliers give bounded errors", "[fit]") {
+  Fixture f;
+  FrameFitter fitter(f.rig, f.model, Unsmoothed(FitMode::kAbsolute));
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.5);
+  const Points truth = ProjectFace(Mix("neutral", "smile", 0.5), {15, 0, 0}, 2.2, {640, 360});
+  Points tracked = truth;
+  for (auto& p : tracked) p += cv::Point2d(noise(rng), noise(rng));
+  tracked[36] += cv::Point2d(40, -30);  // one wild rigid point (an eye corner)
+  const FitResult r = fitter.Fit(tracked);
+  REQUIRE(r.ok);
+  double sum = 0;
+  for (size_t k = 0; k < truth.size(); ++k) sum += cv::norm(r.points[k] - truth[k]);
+  CHECK(sum / static_cast<double>(truth.size()) < 1.5);
+  CHECK(r.weights[1] == Approx(0.5).margin(0.15));
+}
+
+TEST_CASE("Relative mode moves the subject's face, not the performer's shape", "[fit]") {
+  Fixture f;
+  FrameFitter fitter(f.rig, f.model, Unsmoothed(FitMode::kRelative));
+  // A performer with a wider face and a longer nose, neutral first, then smiling.
+  auto performer = [](const std::string& expression) {
+    auto face = ExpressionFace(expression);
+    for (auto& p : face) p.x *= 1.15;
+    for (int k = 27; k <= 35; ++k) face[k].y *= 1.1;
+    return face;
+  };
+  const Points neutral = ProjectFace(performer("neutral"), {5, 0, 0}, 2.0, {640, 360});
+  FitResult r = fitter.Fit(neutral, true);
+  REQUIRE(r.ok);
+  CHECK(r.weights[0] == Approx(1.0).margin(0.02));  // their neutral is our neutral
+  const Points smiling = ProjectFace(performer("smile"), {5, 0, 0}, 2.0, {640, 360});
+  r = fitter.Fit(smiling);
+  CHECK(r.weights[1] == Approx(1.0).margin(0.2));
+  // Absolute mode would take the performer's proportions as an expression instead.
+  FrameFitter absolute(f.rig, f.model, Unsmoothed(FitMode::kAbsolute));
+  CHECK(std::abs(absolute.Fit(neutral).weights[1]) > std::abs(fitter.Fit(neutral).weights[1]));
+}
+
+TEST_CASE("A frame that cannot be fitted falls back to the last good one", "[fit]") {
+  Fixture f;
+  FrameFitter fitter(f.rig, f.model, {});
+  CHECK_FALSE(fitter.Fit(Points(68, cv::Point2d(NAN, NAN))).ok);  // nothing good yet
+  const Points truth = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {640, 360});
+  const FitResult good = fitter.Fit(truth);
+  REQUIRE(good.ok);
+  const FitResult bad = fitter.Fit(Points(68, cv::Point2d(NAN, NAN)));
+  CHECK(bad.ok);
+  CHECK(bad.fell_back);
+  CHECK(MaxError(bad.points, good.points) < 1e-9);
+  CHECK_FALSE(fitter.Fit(Points(12)).ok == false);  // wrong count: last good again
+}
+
+TEST_CASE("Pose smoothing delays a step by about its weight in frames", "[fit]") {
+  Fixture f;
+  FitOptions options = Unsmoothed(FitMode::kAbsolute);
+  options.pose_smoothing = 2.0;
+  FrameFitter fitter(f.rig, f.model, options);
+  const Points a = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {600, 360});
+  const Points b = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {640, 360});
+  for (int i = 0; i < 5; ++i) fitter.Fit(a);
+  // After the step, the nose moves part of the way each frame: half way within ~lambda frames.
+  std::vector<double> x;
+  for (int i = 0; i < 12; ++i) x.push_back(fitter.Fit(b).points[30].x - a[30].x);
+  CHECK(x[0] > 5);
+  CHECK(x[0] < 25);
+  CHECK(x[11] == Approx(40).margin(1.0));
+  int half = 0;
+  while (half < 12 && x[half] < 20) ++half;
+  CHECK(half <= 3);
+}
+
+}  // namespace retarget
