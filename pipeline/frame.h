@@ -19,6 +19,33 @@ enum class FrameStatus {
 };
 const char* ToString(FrameStatus status);
 
+// What the face stages found for a frame: plain data, filled in pipeline order.
+struct FaceTrackData {  // Slot::kTrack
+  bool found = false;
+  std::vector<cv::Point2d> points;  // the rig's N points (NaN unknown)
+  double confidence = 0;
+};
+struct FaceFitData {  // Slot::kFit
+  bool ok = false;
+  bool fell_back = false;           // the fit failed; the last good solution is used
+  std::vector<cv::Point2d> points;  // the subject's N points in the frame
+  std::vector<double> weights;      // per rig expression
+  double residual_px = 0;
+  bool extrapolating = false;  // a weight or pose beyond what the rig's photos span
+};
+struct FaceOrientationData {  // Slot::kOrientation
+  bool ok = false;
+  cv::Matx33d rotation = cv::Matx33d::eye();
+  double yaw_deg = 0, pitch_deg = 0, roll_deg = 0;
+  std::vector<double> depth;  // camera-space z per point
+};
+struct FaceImageData {  // Slot::kFace
+  cv::Rect roi;
+  cv::Mat bgr, mask;
+  int drawn = 0, culled = 0;
+  std::vector<std::pair<int, double>> sources;  // rig photo, weight
+};
+
 struct Frame {
   int64_t index = 0;     // 0-based, in decode order of presentation
   cv::Mat image;         // 8-bit BGR, upright
@@ -26,6 +53,11 @@ struct Frame {
   int64_t duration = 0;  // in StreamInfo::time_base, 0 when unknown
   bool corrupt = false;  // the decoder reported damage (concealed or repeated frame)
   FrameStatus status = FrameStatus::kPassthrough;
+
+  FaceTrackData track;
+  FaceFitData fit;
+  FaceOrientationData orientation;
+  FaceImageData face;
 
   // Milliseconds each stage spent on this frame, in pipeline order.
   std::vector<std::pair<std::string, double>> stage_ms;

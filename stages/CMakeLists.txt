@@ -20,24 +20,30 @@ target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core PRIVATE
 
 # Synthesis: blending weights and the blended triangle-wise texture mapping.
 add_library(retarget_synthesize synthesize/blend_weights.cc synthesize/texture_mapper.cc
-  synthesize/face_synthesizer.cc)
+  synthesize/face_synthesizer.cc synthesize/synthesize_stage.cc)
 retarget_target(retarget_synthesize)
 target_link_libraries(retarget_synthesize PUBLIC retarget_rig opencv_core PRIVATE opencv_imgproc)
 
 # Compositing the synthesized face into a reference image.
-add_library(retarget_composite composite/compositor.cc)
+add_library(retarget_composite composite/compositor.cc composite/composite_stage.cc)
 retarget_target(retarget_composite)
 target_link_libraries(retarget_composite PUBLIC retarget_synthesize opencv_core
   PRIVATE opencv_imgproc opencv_photo)
 
 # Tracking: dlib's face detector and 68-point predictor (and, later, the tracker).
-add_library(retarget_track track/landmark_detector.cc track/track_io.cc track/face_tracker.cc)
+add_library(retarget_track track/landmark_detector.cc track/track_io.cc track/face_tracker.cc
+  track/track_stage.cc)
 retarget_target(retarget_track)
 target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core
   PRIVATE dlib::dlib opencv_imgproc opencv_video opencv_calib3d nlohmann_json::nlohmann_json)
 
 # The per-frame fit of pose coefficients and expression weights (Ceres).
-add_library(retarget_fit fit/frame_fitter.cc)
+add_library(retarget_fit fit/frame_fitter.cc fit/expression_track.cc fit/fit_stage.cc)
 retarget_target(retarget_fit)
-target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_framework
+target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_framework retarget_track
   PRIVATE Ceres::ceres opencv_calib3d)
+
+# Orientation per frame for blending, culling, depth order and the report.
+add_library(retarget_orient orient/orient_stage.cc)
+retarget_target(retarget_orient)
+target_link_libraries(retarget_orient PUBLIC retarget_synthesize retarget_framework)

@@ -11,6 +11,7 @@
 #include "pipeline/app/job.h"
 #include "pipeline/app/libav_log.h"
 #include "pipeline/app/rig_commands.h"
+#include "pipeline/app/video_commands.h"
 #include "pipeline/error.h"
 #include "pipeline/logging.h"
 #include "pipeline/safe_output.h"
@@ -59,6 +60,29 @@ int RunCommandLine(int argc, char** argv) {
   app.add_option("--set", top_sets, "override one configuration key: section.key=value")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  // The main job: retarget --input ref.mp4 --rig subject/
+  RetargetRequest main_job;
+  int64_t neutral_frame = -1;
+  app.add_option("-i,--input", main_job.input, "the reference video (the performer)");
+  app.add_option("--rig", main_job.rig_folder, "the subject's rig folder");
+  app.add_option("-o,--output", main_job.output,
+                 "the output video (default <input>.retargeted.mp4)");
+  app.add_option("--report", main_job.report, "write a JSON line per frame (SPEC section 5)");
+  CLI::Option* track_file_opt =
+      app.add_option("--track-file", main_job.track_file,
+                     "points instead of the built-in tracker: JSON lines or an OpenFace CSV");
+  app.add_option("--track-dir", main_job.track_dir,
+                 "points from a folder of per-frame .pts (300-VW)")
+      ->excludes(track_file_opt);
+  app.add_option("--points-origin", main_job.points_origin,
+                 "first pixel centre of --track-dir .pts files: 1 (300-VW, default) or 0")
+      ->check(CLI::Range(0, 1));
+  app.add_option("--expression-track", main_job.expression_track,
+                 "impose expression weights from keyframes (YAML)");
+  app.add_option(
+      "--neutral-frame", neutral_frame,
+      "the performer's neutral frame for fit.mode relative (default: the first with a face)");
+  app.add_flag("--overwrite", main_job.overwrite, "replace existing output files");
   app.fallthrough();
   app.require_subcommand(0, 1);
 
@@ -100,6 +124,21 @@ int RunCommandLine(int argc, char** argv) {
   render_cmd->add_flag("--overwrite", render.overwrite, "replace existing files");
   render_cmd->add_option("--config", render_config, "stage configuration YAML");
   render_cmd->add_option("--set", render_sets, "override one configuration key: section.key=value")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+
+  // retarget track
+  TrackRequest track_job;
+  std::string track_config;
+  std::vector<std::string> track_sets;
+  CLI::App* track_cmd = app.add_subcommand(
+      "track", "run only the tracker and write its points as JSON lines (for --track-file)");
+  track_cmd->add_option("-i,--input", track_job.input, "the video")->required();
+  track_cmd->add_option("-o,--output", track_job.output, "the JSON lines to write")->required();
+  track_cmd->add_option("--rig", track_job.rig_folder, "check the points against this rig's");
+  track_cmd->add_flag("--overwrite", track_job.overwrite, "replace an existing file");
+  track_cmd->add_option("--config", track_config, "stage configuration YAML");
+  track_cmd->add_option("--set", track_sets, "override one configuration key: section.key=value")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
@@ -167,6 +206,16 @@ int RunCommandLine(int argc, char** argv) {
     if (!quiet) fmt::print(stderr, "retarget: wrote {}\n", render.output);
     return 0;
   }
+  if (track_cmd->parsed()) {
+    std::vector<std::string> sets = top_sets;
+    sets.insert(sets.end(), track_sets.begin(), track_sets.end());
+    track_job.config = LoadConfig(track_config.empty() ? config_file : track_config, sets);
+    track_job.quiet = quiet;
+    InstallStopSignals();
+    const RunSummary summary = RunTrackJob(track_job);
+    if (!quiet) fmt::print(stderr, "retarget: {}\n", SummaryLine(summary, track_job.output));
+    return 0;
+  }
   if (check_cmd->parsed()) {
     RunRigCheck(rig_folder, preview, preview_overwrite);
     return 0;
@@ -192,6 +241,21 @@ int RunCommandLine(int argc, char** argv) {
     InstallStopSignals();
     const std::string output = job.output;
     const RunSummary summary = RunJob(std::move(job));
+    if (!quiet) fmt::print(stderr, "retarget: {}\n", SummaryLine(summary, output));
+    return 0;
+  }
+  if (!main_job.input.empty() || !main_job.rig_folder.empty()) {
+    if (main_job.input.empty()) throw ConfigError("--input is required (the reference video)");
+    if (main_job.rig_folder.empty())
+      throw ConfigError("--rig is required (the subject's rig folder)");
+    main_job.config = LoadConfig(config_file, top_sets);
+    StageLogger("config")->debug("effective configuration:\n{}",
+                                 ConfigLoader(main_job.config.Sections()).Dump());
+    if (neutral_frame >= 0) main_job.neutral_frame = neutral_frame;
+    main_job.quiet = quiet;
+    InstallStopSignals();
+    std::string output;
+    const RunSummary summary = RunRetargetJob(main_job, &output);
     if (!quiet) fmt::print(stderr, "retarget: {}\n", SummaryLine(summary, output));
     return 0;
   }

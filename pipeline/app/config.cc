@@ -3,8 +3,8 @@
 namespace retarget {
 
 std::vector<OptionSection> Config::Sections() {
-  return {BindSection(run), BindSection(decode), BindSection(synthesize), BindSection(composite),
-          BindSection(encode)};
+  return {BindSection(run),        BindSection(decode),    BindSection(track), BindSection(fit),
+          BindSection(synthesize), BindSection(composite), BindSection(encode)};
 }
 
 Config LoadConfig(const std::string& config_file, const std::vector<std::string>& sets) {

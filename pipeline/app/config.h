@@ -10,13 +10,17 @@
 #include "stages/composite/compositor.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/encode/encode_stage.h"
+#include "stages/fit/frame_fitter.h"
 #include "stages/synthesize/face_synthesizer.h"
+#include "stages/track/face_tracker.h"
 
 namespace retarget {
 
 struct Config {
   RunOptions run;
   DecodeOptions decode;
+  TrackerOptions track;
+  FitOptions fit;
   SynthesizeOptions synthesize;
   CompositeOptions composite;
   EncodeOptions encode;

@@ -54,13 +54,20 @@ RunSummary RunJob(JobRequest request) {
   const std::atomic<bool>& cancel = StopRequested();
   RunSummary summary;
   try {
-    summary = runner.Run(cancel, [&](const Frame&) { progress.Update(++done); });
+    summary = runner.Run(cancel, [&](const Frame& frame) {
+      if (request.on_frame) request.on_frame(frame, stream);
+      progress.Update(++done);
+    });
   } catch (...) {
     progress.Finish();
     throw;
   }
   progress.Finish();
+  // What the stages have to say, once, at the end (their counts go to the summary line).
+  for (const auto& [stage, stage_summary] : summary.stages)
+    for (const auto& w : stage_summary.warnings) StageLogger(stage)->warn("{}", w);
   encoder->Commit();
+  if (request.on_success) request.on_success();
   return summary;
 }
 

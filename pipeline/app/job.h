@@ -3,6 +3,7 @@
 // run succeeded.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@ struct JobRequest {
   bool quiet = false;  // no progress line, no summary
   Config config;
   std::vector<std::unique_ptr<FrameStage>> stages;  // between decode and encode
+  // Called for every finished frame, in order (the report).
+  std::function<void(const Frame&, const StreamInfo&)> on_frame;
+  // Called after the video is in place (commits the report).
+  std::function<void()> on_success;
 };
 
 // "<folder>/<stem>.retargeted.mp4" beside the input.

@@ -36,12 +36,8 @@ Rig LoadRigWithDetector(const std::string& folder, bool load_images) {
 
 std::vector<double> ParseExpressionWeights(const std::string& spec,
                                            const std::vector<std::string>& expressions) {
-  std::vector<double> weights(expressions.size(), 0.0);
-  if (spec.empty()) {
-    weights[0] = 1.0;
-    return weights;
-  }
-  std::vector<bool> named(expressions.size(), false);
+  if (spec.empty()) return CompleteWeights({}, expressions);
+  std::vector<std::pair<std::string, double>> named;
   std::stringstream in(spec);
   std::string item;
   while (std::getline(in, item, ',')) {
@@ -49,29 +45,17 @@ std::vector<double> ParseExpressionWeights(const std::string& spec,
     if (eq == std::string::npos)
       throw ConfigError("--expression " + spec + ": expected name=weight, e.g. smile=0.7");
     const std::string name = item.substr(0, eq);
-    const auto it = std::find(expressions.begin(), expressions.end(), name);
-    if (it == expressions.end())
-      throw ConfigError("--expression " + spec + ": '" + name +
-                        "' is not an expression of the rig (" + Join(expressions, ", ") + ")" +
-                        DidYouMean(name, expressions));
-    YAML::Node value(item.substr(eq + 1));
     double w = 0;
-    if (!yaml_scalar::ParseReal(value, &w) || w < -1.0 || w > 2.0)
+    if (!yaml_scalar::ParseReal(YAML::Node(item.substr(eq + 1)), &w) || w < -1.0 || w > 2.0)
       throw ConfigError("--expression " + spec + ": the weight of '" + name +
                         "' must be a number from -1 to 2");
-    weights[it - expressions.begin()] = w;
-    named[it - expressions.begin()] = true;
+    named.emplace_back(name, w);
   }
-  double sum = 0;
-  for (double w : weights) sum += w;
-  if (std::abs(sum - 1.0) > 1e-6) {
-    const auto free = std::find(named.begin(), named.end(), false);
-    if (free == named.end())
-      throw ConfigError(
-          fmt::format("--expression {}: the weights sum to {:.3g}; they must sum to 1", spec, sum));
-    weights[free - named.begin()] = 1.0 - sum;
+  try {
+    return CompleteWeights(named, expressions);
+  } catch (const RunError& e) {
+    throw ConfigError("--expression " + spec + ": " + e.what());
   }
-  return weights;
 }
 
 void WriteImageSafely(const std::string& path, const cv::Mat& image, bool overwrite) {

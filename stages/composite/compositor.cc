@@ -19,7 +19,9 @@ const OptionTable<CompositeOptions>& CompositeOptions::Table() {
           .Bool("color_correct", &CompositeOptions::color_correct,
                 "match the face's low-frequency colour to the reference face under it")
           .Real("color_sigma_frac", &CompositeOptions::color_sigma_frac, 0.01, 1.0,
-                "blur of the lighting match, as a share of the face size");
+                "blur of the lighting match, as a share of the face size")
+          .Int("fade_frames", &CompositeOptions::fade_frames, 0, 1000,
+               "video: frames over which the face fades back in after frames without one");
   return table;
 }
 

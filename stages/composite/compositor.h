@@ -28,6 +28,7 @@ struct CompositeOptions {
   int feather_px = 12;            // width of the soft edge, inside the mask
   bool color_correct = true;      // match the reference's low-frequency colour
   double color_sigma_frac = 0.2;  // lighting-matching blur, as a share of the face size
+  int fade_frames = 6;            // video: frames over which a face fades back in after a loss
 
   static const OptionTable<CompositeOptions>& Table();
 };

@@ -36,7 +36,7 @@ bool DecodeSource::next(Frame& frame, StageContext&) {
   return true;
 }
 
-StageSummary DecodeSource::close(StageContext& ctx) {
+StageSummary DecodeSource::close(StageContext&) {
   const DecodeStats& st = reader_->stats();
   StageSummary summary;
   summary.counts = {{"frames", st.frames},
@@ -56,7 +56,6 @@ StageSummary DecodeSource::close(StageContext& ctx) {
     summary.warnings.push_back(
         fmt::format("{} frames changed size mid-stream and were fitted to {}x{}", st.resized,
                     reader_->info().width, reader_->info().height));
-  for (const auto& w : summary.warnings) ctx.log->warn("{}", w);
   reader_->CheckErrorRate();
   return summary;
 }

@@ -31,6 +31,29 @@ std::vector<int> DefaultRigidPoints(PointScheme scheme, int n_points) {
   return all;
 }
 
+std::vector<double> CompleteWeights(const std::vector<std::pair<std::string, double>>& named,
+                                    const std::vector<std::string>& expressions) {
+  std::vector<double> weights(expressions.size(), 0.0);
+  std::vector<bool> given(expressions.size(), false);
+  for (const auto& [name, w] : named) {
+    const auto it = std::find(expressions.begin(), expressions.end(), name);
+    if (it == expressions.end())
+      throw RunError("'" + name + "' is not an expression of the rig (" + Join(expressions, ", ") +
+                     ")" + DidYouMean(name, expressions));
+    weights[it - expressions.begin()] = w;
+    given[it - expressions.begin()] = true;
+  }
+  double sum = 0;
+  for (double w : weights) sum += w;
+  if (std::abs(sum - 1.0) > 1e-6) {
+    const auto free = std::find(given.begin(), given.end(), false);
+    if (free == given.end())
+      throw RunError(fmt::format("the weights sum to {:.3g}; they must sum to 1", sum));
+    weights[free - given.begin()] = 1.0 - sum;
+  }
+  return weights;
+}
+
 namespace {
 
 constexpr double kMaxImageMegapixels = 100;

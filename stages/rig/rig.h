@@ -62,6 +62,13 @@ struct RigLoadOptions {
 
 Rig LoadRig(const std::string& folder, const RigLoadOptions& options = {});
 
+// Expression weights from the named ones: expressions not named get 0, except that when the
+// named weights do not sum to 1 the first expression not named takes the rest. RunError
+// (message without context) on an unknown name, or when every expression is named and the
+// weights do not sum to 1.
+std::vector<double> CompleteWeights(const std::vector<std::pair<std::string, double>>& named,
+                                    const std::vector<std::string>& expressions);
+
 // The default rigid points of a scheme: ibug68 the nose bridge and base and the eye corners
 // (jaw points slide along the silhouette as the head turns and are never rigid); custom:
 // every point.

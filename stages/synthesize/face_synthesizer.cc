@@ -59,10 +59,9 @@ Points FaceSynthesizer::PointsAt(const HeadAngles& angles,
                    expression_weights);
 }
 
-SynthesisResult FaceSynthesizer::Render(const Points& points,
-                                        const std::vector<double>& expression_weights,
-                                        cv::Size canvas) const {
-  SynthesisResult result;
+Orientation FaceSynthesizer::Orient(const Points& points,
+                                    const std::vector<double>& expression_weights) const {
+  Orientation out;
   // The 3-D shape at this expression mix, and the orientation that best explains the
   // rigid points.
   std::vector<cv::Point3d> shape(rig_.n_points, cv::Point3d(0, 0, 0));
@@ -77,16 +76,31 @@ SynthesisResult FaceSynthesizer::Render(const Points& points,
   Points rigid_points;
   for (int k : rig_.rigid_points)
     rigid_shape.push_back(shape[k]), rigid_points.push_back(points[k]);
-  OrthoCamera camera;
   try {
-    camera = FitOrthoCamera(rigid_shape, rigid_points);
+    const OrthoCamera camera = FitOrthoCamera(rigid_shape, rigid_points);
+    out.rotation = camera.rotation;
   } catch (const RunError&) {
-    return result;  // degenerate points: nothing to draw
+    return out;  // degenerate points
   }
-  result.rotation = camera.rotation;
-  result.angles = AnglesFromRotation(camera.rotation);
-  std::vector<double> depth;
-  for (const auto& x : shape) depth.push_back((camera.rotation * cv::Vec3d(x.x, x.y, x.z))[2]);
+  out.ok = true;
+  out.angles = AnglesFromRotation(out.rotation);
+  for (const auto& x : shape) out.depth.push_back((out.rotation * cv::Vec3d(x.x, x.y, x.z))[2]);
+  return out;
+}
+
+SynthesisResult FaceSynthesizer::Render(const Points& points,
+                                        const std::vector<double>& expression_weights,
+                                        cv::Size canvas) const {
+  return Render(points, expression_weights, canvas, Orient(points, expression_weights));
+}
+
+SynthesisResult FaceSynthesizer::Render(const Points& points,
+                                        const std::vector<double>& expression_weights,
+                                        cv::Size canvas, const Orientation& orientation) const {
+  SynthesisResult result;
+  if (!orientation.ok) return result;
+  result.rotation = orientation.rotation;
+  result.angles = orientation.angles;
   std::vector<cv::Matx33d> rotations;
   std::vector<int> expressions;
   for (size_t i = 0; i < rig_.photos.size(); ++i) {
@@ -94,10 +108,10 @@ SynthesisResult FaceSynthesizer::Render(const Points& points,
     expressions.push_back(rig_.photos[i].expression);
   }
   result.sources =
-      BlendWeights(rotations, expressions, camera.rotation, expression_weights,
+      BlendWeights(rotations, expressions, orientation.rotation, expression_weights,
                    {options_.max_sources, options_.pose_floor_deg, options_.pose_power});
-  result.face =
-      mapper_.Synthesize({points, depth, result.sources, canvas, options_.cull_backfaces});
+  result.face = mapper_.Synthesize(
+      {points, orientation.depth, result.sources, canvas, options_.cull_backfaces});
   return result;
 }
 

@@ -24,6 +24,13 @@ struct SynthesizeOptions {
   static const OptionTable<SynthesizeOptions>& Table();
 };
 
+struct Orientation {
+  bool ok = false;
+  cv::Matx33d rotation = cv::Matx33d::eye();  // of the target head
+  HeadAngles angles;
+  std::vector<double> depth;  // camera-space z per point
+};
+
 struct SynthesisResult {
   SynthesizedFace face;
   cv::Matx33d rotation = cv::Matx33d::eye();  // of the target head
@@ -49,9 +56,15 @@ class FaceSynthesizer {
   Points PointsAt(const HeadAngles& angles, const std::vector<double>& expression_weights,
                   double scale, cv::Point2d centre) const;
 
-  // The face drawn at `points` on a canvas of `canvas` size.
+  // The head's orientation for the subject's `points` (aligning the rig's 3-D rigid shape at
+  // this expression mix to them), and each point's depth.
+  Orientation Orient(const Points& points, const std::vector<double>& expression_weights) const;
+
+  // The face drawn at `points` on a canvas of `canvas` size (orientation computed, or given).
   SynthesisResult Render(const Points& points, const std::vector<double>& expression_weights,
                          cv::Size canvas) const;
+  SynthesisResult Render(const Points& points, const std::vector<double>& expression_weights,
+                         cv::Size canvas, const Orientation& orientation) const;
 
   const RigModel& model() const { return model_; }
   const Rig& rig() const { return rig_; }

@@ -36,13 +36,19 @@ const OptionTable<TrackerOptions>& TrackerOptions::Table() {
                    {"centre", FaceChoice::kCentre},
                    {"leftmost", FaceChoice::kLeftmost},
                    {"rightmost", FaceChoice::kRightmost}},
-                  "which face a track starts on when several are seen");
+                  "which face a track starts on when several are seen")
+          .Choice("on_lost", &TrackerOptions::on_lost,
+                  {{"hold", LostPolicy::kHold},
+                   {"passthrough", LostPolicy::kPassthrough},
+                   {"fail", LostPolicy::kFail}},
+                  "a frame without a face: hold the last face, copy the frame unchanged, or fail");
   return table;
 }
 
 namespace {
 
 constexpr double kTypicalShapeError = 0.04;  // ShapeError of real faces
+constexpr int64_t kReacquireFrames = 60;     // after a loss, prefer the old place this long
 
 double FaceSize(const Points& p) {
   std::vector<cv::Point2f> f(p.begin(), p.end());
@@ -111,7 +117,14 @@ bool FaceTracker::Initialise(const cv::Mat& bgr, const cv::Mat& gray, TrackResul
     if (boxes.empty() && std::max(bgr.cols, bgr.rows) > options_.detect_max_side)
       boxes = detector_.DetectFaces(bgr, std::max(bgr.cols, bgr.rows));  // small faces
     const cv::Point2d centre(bgr.cols / 2.0, bgr.rows / 2.0);
+    // Shortly after a loss, the face nearest where the track was: the same person, not
+    // whichever face is largest now.
+    const bool recent = !last_box_.empty() && frame_ - last_seen_ <= kReacquireFrames;
     auto key = [&](const cv::Rect& r) -> double {
+      if (recent)
+        return cv::norm(
+            cv::Point2d(r.x + r.width / 2.0, r.y + r.height / 2.0) -
+            cv::Point2d(last_box_.x + last_box_.width / 2.0, last_box_.y + last_box_.height / 2.0));
       switch (options_.face) {
         case FaceChoice::kLargest:
           return -double(r.area());
@@ -188,12 +201,11 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
       }
     }
     if (since_detection_ >= options_.redetect_every) {
+      // A detection near the track corrects the predictor's seed. Missing it is no loss by
+      // itself: the detector misses faces that are partly out of frame or turned, which the
+      // flow and the shape check still follow; a face that is really gone fails those.
       TrackResult probe;
-      if (!Initialise(bgr, gray, &probe)) {
-        previous_.clear();  // the face is gone: a full search next frame
-      } else {
-        predicted = probe.points;
-      }
+      if (Initialise(bgr, gray, &probe)) predicted = probe.points;
       out.detected = true;
     }
     if (!previous_.empty() && predicted.empty()) {
@@ -240,6 +252,8 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
   }
   out.found = true;
   out.points = fused;
+  last_box_ = BoxOf(fused);
+  last_seen_ = frame_;
   const double flow_share = flowed.empty() ? 1.0 : double(flow_ok) / double(fused.size());
   out.confidence =
       std::clamp(1.0 - shape_error / options_.max_shape_error, 0.0, 1.0) * (0.5 + 0.5 * flow_share);

@@ -8,7 +8,8 @@
 //   previous points (forward-backward checked). Where both agree, the flow position pulled a
 //   little toward the predictor's (no jitter, no drift); where they disagree, the predictor.
 // - Loss: no face found, most flow failing, or a shape implausible for a face.
-// - Several faces: the largest at initialisation, then the one overlapping the track.
+// - Several faces: track.face (largest by default) at the start, then the one overlapping the
+//   track; after a loss, for two seconds, the one nearest where the track was.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -23,6 +24,8 @@
 namespace retarget {
 
 enum class FaceChoice { kLargest, kCentre, kLeftmost, kRightmost };
+// What a frame without a face gets (SPEC section 5).
+enum class LostPolicy { kHold, kPassthrough, kFail };
 
 struct TrackerOptions {
   int redetect_every = 30;       // frames between detections while tracking
@@ -34,6 +37,7 @@ struct TrackerOptions {
   double agree_frac = 0.04;      // flow and predictor agree within this share of face size
   double max_shape_error = 0.2;  // plausibility: shape error, as a share of face size
   FaceChoice face = FaceChoice::kLargest;  // which face when several start the track
+  LostPolicy on_lost = LostPolicy::kHold;  // the pipeline's policy for frames without a face
 
   static const OptionTable<TrackerOptions>& Table();
 };
@@ -61,6 +65,8 @@ class FaceTracker {
   cv::Mat previous_gray_;
   Points previous_;  // last frame's points, empty when lost
   int64_t frame_ = 0, since_detection_ = 0;
+  cv::Rect last_box_;      // where the face was last seen
+  int64_t last_seen_ = 0;  // and when
   // The detector's box relative to the points' extent (centre offset x, y and side, in units
   // of the extent's side), learnt at each detection.
   cv::Vec3d box_relation_{0, 0.08, 0.8};

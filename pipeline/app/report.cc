@@ -1,0 +1,71 @@
+#include "pipeline/app/report.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "pipeline/error.h"
+
+namespace retarget {
+
+namespace {
+std::string Number(double v, int digits) {
+  if (!std::isfinite(v)) return "null";
+  return fmt::format("{:.{}f}", v, digits);
+}
+}  // namespace
+
+std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const Rig& rig) {
+  std::string out = fmt::format(
+      "{{\"frame\": {}, \"pts\": {}, \"time_s\": {}, \"status\": \"{}\"", frame.index, frame.pts,
+      Number(double(frame.pts) * stream.time_base.value(), 4), ToString(frame.status));
+  const bool has_face = frame.fit.ok && frame.status != FrameStatus::kPassthrough;
+  if (has_face) {
+    out += ", \"points\": [";
+    for (size_t k = 0; k < frame.fit.points.size(); ++k)
+      out += fmt::format("{}[{}, {}]", k ? ", " : "", Number(frame.fit.points[k].x, 1),
+                         Number(frame.fit.points[k].y, 1));
+    out += "]";
+    if (frame.orientation.ok)
+      out += fmt::format(
+          ", \"yaw\": {}, \"pitch\": {}, \"roll\": {}", Number(frame.orientation.yaw_deg, 1),
+          Number(frame.orientation.pitch_deg, 1), Number(frame.orientation.roll_deg, 1));
+    out += ", \"expression\": {";
+    for (size_t e = 0; e < frame.fit.weights.size(); ++e)
+      out += fmt::format("{}\"{}\": {}", e ? ", " : "", rig.expressions[e],
+                         Number(frame.fit.weights[e], 3));
+    out += fmt::format("}}, \"residual_px\": {}", Number(frame.fit.residual_px, 2));
+    out += ", \"sources\": {";
+    for (size_t i = 0; i < frame.face.sources.size(); ++i)
+      out +=
+          fmt::format("{}\"{}\": {}", i ? ", " : "", rig.photos[frame.face.sources[i].first].file,
+                      Number(frame.face.sources[i].second, 3));
+    out += "}";
+  }
+  out += ", \"stage_ms\": {";
+  for (size_t i = 0; i < frame.stage_ms.size(); ++i)
+    out += fmt::format("{}\"{}\": {}", i ? ", " : "", frame.stage_ms[i].first,
+                       Number(frame.stage_ms[i].second, 2));
+  return out + "}}";
+}
+
+ReportWriter::ReportWriter(const std::string& path, bool overwrite, const Rig& rig)
+    : output_(std::make_unique<SafeOutput>(path, overwrite)),
+      out_(output_->temp_path()),
+      rig_(rig) {
+  if (!out_) throw RunError(path + ": cannot be written");
+}
+
+void ReportWriter::Write(const Frame& frame, const StreamInfo& stream) {
+  out_ << FormatReportLine(frame, stream, rig_) << '\n';
+  out_.flush();
+  if (!out_) throw RunError(output_->final_path() + ": writing the report failed");
+}
+
+void ReportWriter::Commit() {
+  out_.close();
+  if (!out_) throw RunError(output_->final_path() + ": writing the report failed");
+  output_->Commit();
+}
+
+}  // namespace retarget

@@ -1,0 +1,72 @@
+#include "stages/fit/fit_stage.h"
+
+#include <fmt/format.h>
+
+#include "pipeline/error.h"
+
+namespace retarget {
+
+FitStage::FitStage(const Rig& rig, const RigModel& model, FitOptions options, LostPolicy on_lost,
+                   std::optional<int64_t> neutral_frame,
+                   std::unique_ptr<ExpressionTrack> expressions)
+    : rig_(rig),
+      options_(options),
+      on_lost_(on_lost),
+      neutral_frame_(neutral_frame),
+      expressions_(std::move(expressions)),
+      fitter_(rig, model, options) {}
+
+void FitStage::open(const StreamInfo&, StageContext& ctx) {
+  ctx.log->info("fit: {} mode, pose delay ~{:.1f} frames, expression delay ~{:.1f} frames{}",
+                options_.mode == FitMode::kRelative ? "relative" : "absolute",
+                options_.pose_smoothing, options_.expression_smoothing,
+                expressions_ ? ", expression from keyframes" : "");
+}
+
+void FitStage::process(Frame& frame, StageContext&) {
+  if (!frame.track.found) {
+    switch (on_lost_) {
+      case LostPolicy::kFail:
+        throw RunError(fmt::format("no face in frame {} (track.on_lost: fail)", frame.index));
+      case LostPolicy::kPassthrough:
+        frame.fit = {};
+        frame.status = FrameStatus::kPassthrough;
+        return;
+      case LostPolicy::kHold:
+        frame.fit = last_;
+        frame.status = last_.ok ? FrameStatus::kHeld : FrameStatus::kPassthrough;
+        held_ += last_.ok;
+        return;
+    }
+  }
+  const bool neutral = neutral_frame_ && *neutral_frame_ == frame.index;
+  const FitResult r =
+      expressions_ ? fitter_.FitWithWeights(frame.track.points, expressions_->At(frame.index))
+                   : fitter_.Fit(frame.track.points, neutral);
+  frame.fit.ok = r.ok;
+  frame.fit.fell_back = r.fell_back;
+  frame.fit.points = r.points;
+  frame.fit.weights = r.weights;
+  frame.fit.residual_px = r.residual_px;
+  frame.fit.extrapolating = false;
+  for (double w : r.weights) frame.fit.extrapolating |= w < -0.02 || w > 1.02;
+  fell_back_ += r.fell_back;
+  extrapolated_ += frame.fit.extrapolating;
+  frame.status = r.ok ? FrameStatus::kOk : FrameStatus::kPassthrough;
+  if (r.ok && !r.fell_back) last_ = frame.fit;
+}
+
+StageSummary FitStage::close(StageContext&) {
+  StageSummary s;
+  s.counts = {{"held", held_},
+              {"fits fallen back", fell_back_},
+              {"expression extrapolated", extrapolated_}};
+  if (extrapolated_)
+    s.warnings.push_back(
+        fmt::format("{} frames needed expression weights beyond the rig's photos "
+                    "(a photo of that expression would help)",
+                    extrapolated_));
+  return s;
+}
+
+}  // namespace retarget

@@ -1,0 +1,52 @@
+#include "stages/orient/orient_stage.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+namespace retarget {
+
+namespace {
+constexpr double kCoverageMarginDeg = 10.0;  // beyond the rig's span by more: extrapolating
+}
+
+void OrientStage::process(Frame& frame, StageContext&) {
+  frame.orientation = {};
+  if (!frame.fit.ok) return;
+  const Orientation o = synthesizer_.Orient(frame.fit.points, frame.fit.weights);
+  frame.orientation.ok = o.ok;
+  frame.orientation.rotation = o.rotation;
+  frame.orientation.yaw_deg = o.angles.yaw_deg;
+  frame.orientation.pitch_deg = o.angles.pitch_deg;
+  frame.orientation.roll_deg = o.angles.roll_deg;
+  frame.orientation.depth = o.depth;
+  if (!o.ok || frame.status != FrameStatus::kOk) return;
+  yaw_min_ = std::min(yaw_min_, o.angles.yaw_deg), yaw_max_ = std::max(yaw_max_, o.angles.yaw_deg);
+  pitch_min_ = std::min(pitch_min_, o.angles.pitch_deg),
+  pitch_max_ = std::max(pitch_max_, o.angles.pitch_deg);
+  double lo = 1e9, hi = -1e9;
+  for (const auto& a : synthesizer_.model().angles)
+    lo = std::min(lo, a.yaw_deg), hi = std::max(hi, a.yaw_deg);
+  if (o.angles.yaw_deg < lo - kCoverageMarginDeg || o.angles.yaw_deg > hi + kCoverageMarginDeg) {
+    ++beyond_;
+    frame.fit.extrapolating = true;
+  }
+}
+
+StageSummary OrientStage::close(StageContext&) {
+  StageSummary s;
+  s.counts = {{"frames beyond the rig's poses", beyond_}};
+  if (beyond_ > 0) {
+    double lo = 1e9, hi = -1e9;
+    for (const auto& a : synthesizer_.model().angles)
+      lo = std::min(lo, a.yaw_deg), hi = std::max(hi, a.yaw_deg);
+    const double need = yaw_max_ > hi + kCoverageMarginDeg ? yaw_max_ : yaw_min_;
+    s.warnings.push_back(fmt::format(
+        "{} frames turn further than the rig's photos (yaw {:.0f} to {:.0f}; the video reaches "
+        "{:.0f} to {:.0f}): add a photo at yaw {:+.0f}",
+        beyond_, lo, hi, yaw_min_, yaw_max_, need));
+  }
+  return s;
+}
+
+}  // namespace retarget

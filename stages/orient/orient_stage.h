@@ -1,0 +1,25 @@
+// The orient stage: each frame's head orientation from the rig's 3-D rigid shape aligned to
+// the frame's synthesized points (no second pass, no clip buffer), for the blending
+// weights, culling and depth order, and the report's angles.
+#pragma once
+
+#include "pipeline/stage.h"
+#include "stages/synthesize/face_synthesizer.h"
+
+namespace retarget {
+
+class OrientStage : public FrameStage {
+ public:
+  explicit OrientStage(const FaceSynthesizer& synthesizer) : synthesizer_(synthesizer) {}
+  std::string_view name() const override { return "orient"; }
+  Contract contract() const override { return {{Slot::kFit}, {Slot::kOrientation}}; }
+  void process(Frame& frame, StageContext& ctx) override;
+  StageSummary close(StageContext& ctx) override;
+
+ private:
+  const FaceSynthesizer& synthesizer_;
+  double yaw_min_ = 1e9, yaw_max_ = -1e9, pitch_min_ = 1e9, pitch_max_ = -1e9;
+  int64_t beyond_ = 0;
+};
+
+}  // namespace retarget

@@ -1,0 +1,32 @@
+// The track stage: the built-in tracker (68 points, ibug68 rigs) or an imported track.
+#pragma once
+
+#include <memory>
+
+#include "pipeline/stage.h"
+#include "stages/track/face_tracker.h"
+#include "stages/track/track_io.h"
+
+namespace retarget {
+
+class TrackStage : public FrameStage {
+ public:
+  // `imported` null: the built-in tracker (needs n_points == 68).
+  TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported);
+  ~TrackStage() override;
+  std::string_view name() const override { return "track"; }
+  Contract contract() const override { return {{Slot::kImage}, {Slot::kTrack}}; }
+  void open(const StreamInfo& stream, StageContext& ctx) override;
+  void process(Frame& frame, StageContext& ctx) override;
+  StageSummary close(StageContext& ctx) override;
+
+ private:
+  TrackerOptions options_;
+  int n_points_;
+  std::unique_ptr<TrackReader> imported_;
+  std::unique_ptr<LandmarkDetector68> detector_;
+  std::unique_ptr<FaceTracker> tracker_;
+  int64_t found_ = 0, lost_ = 0;
+};
+
+}  // namespace retarget
