@@ -36,3 +36,12 @@ class MovingFace {
 };
 
 }  // namespace retarget::testing
+
+namespace retarget::testing {
+
+// Writes `frames` frames of a MovingFace as an H.264 MP4 (with a tone as audio when
+// `audio`); frames in [gap_from, gap_to) show no face (a plain noisy background).
+void WriteMovingFaceClip(const std::string& path, const MovingFaceOptions& options, int frames,
+                         bool audio = true, int gap_from = -1, int gap_to = -1);
+
+}  // namespace retarget::testing

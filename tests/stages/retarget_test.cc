@@ -1,0 +1,166 @@
+// The whole job through the binary on a real face moved along a path (cross-identity: the
+// rig is made from another photo): output, frames, timestamps, audio, report, and that only
+// the face changes.
+#include <catch2/catch.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+#include <sstream>
+
+#include "stages/rig/pts_io.h"
+#include "stages/track/track_io.h"
+#include "tests/testing/helpers.h"
+#include "tests/testing/moving_face.h"
+#include "tests/testing/synthetic_rig.h"
+
+namespace retarget {
+using namespace testing;
+
+namespace {
+
+MovingFaceOptions Small() {
+  MovingFaceOptions o;
+  o.photo = "takeo.ppm";
+  o.size = {480, 360};
+  o.face_px = 140;
+  return o;
+}
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+}  // namespace
+
+TEST_CASE("The main job: the face replaced, everything else kept", "[cli][retarget]") {
+  TempDir dir;
+  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const std::string clip = dir / "ref.mp4";
+  WriteMovingFaceClip(clip, Small(), 45);
+  // Default output beside the input, with the report.
+  const CommandResult r =
+      RunRetarget({"--input", clip, "--rig", rig.string(), "--report", dir / "frames.jsonl"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string out = dir / "ref.retargeted.mp4";
+  REQUIRE(fs::exists(out));
+  const VideoProbe pin = Probe(clip), pout = Probe(out);
+  REQUIRE(pout.frame_times.size() == pin.frame_times.size());
+  for (size_t i = 0; i < pin.frame_times.size(); ++i)
+    CHECK(pout.frame_times[i] == Approx(pin.frame_times[i]).margin(1e-4));
+  CHECK(pout.r_frame_rate == pin.r_frame_rate);
+  REQUIRE(pout.audio_streams == 1);
+  CHECK(pout.audio_durations[0] == Approx(pin.audio_durations[0]).margin(0.04));
+  const auto lines = ReadLines(dir / "frames.jsonl");
+  REQUIRE(lines.size() == 45);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    INFO(lines[i].substr(0, 120));
+    CHECK(lines[i].rfind("{\"frame\": " + std::to_string(i) + ", \"pts\": ", 0) == 0);
+    CHECK(lines[i].find("\"status\": \"ok\"") != std::string::npos);
+    CHECK(lines[i].find("\"expression\": {\"neutral\": 1.000}") != std::string::npos);
+    CHECK(lines[i].find("\"stage_ms\": {\"decode\": ") != std::string::npos);
+  }
+  CHECK(r.err.find("45 frames (45 ok)") != std::string::npos);
+  // Running again refuses to replace it.
+  CHECK(RunRetarget({"--input", clip, "--rig", rig.string()}).exit_code == 1);
+}
+
+TEST_CASE("Only the face changes: lossless output outside the face equals the input",
+          "[cli][retarget]") {
+  TempDir dir;
+  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const std::string clip = dir / "ref.mp4";
+  WriteMovingFaceClip(clip, Small(), 20, false);
+  const CommandResult r =
+      RunRetarget({"-q", "--input", clip, "--rig", rig.string(), "-o", dir / "out.mkv", "--set",
+                   "encode.codec=ffv1", "--report", dir / "frames.jsonl"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(RunRetarget({"-q", "transcode", "-i", clip, "-o", dir / "plain.mkv", "--set",
+                       "encode.codec=ffv1"})
+              .exit_code == 0);
+  const auto replaced = DecodeWithFfmpeg(dir / "out.mkv");
+  const auto plain = DecodeWithFfmpeg(dir / "plain.mkv");
+  REQUIRE(replaced.size() == 20);
+  REQUIRE(plain.size() == 20);
+  const auto lines = ReadLines(dir / "frames.jsonl");
+  for (int i = 0; i < 20; ++i) {
+    INFO("frame " << i);
+    // The face region from the report's points, with a margin for the feathered edge.
+    const TrackedFace points = ParseTrackLine(lines[i], "report");
+    std::vector<cv::Point2f> f(points.points.begin(), points.points.end());
+    cv::Rect face = cv::boundingRect(f);
+    face = cv::Rect(face.x - 4, face.y - 4, face.width + 8, face.height + 8);
+    cv::Mat outside = cv::Mat::ones(plain[i].size(), CV_8U) * 255;
+    cv::rectangle(outside, face, 0, -1);
+    cv::Mat diff;
+    cv::absdiff(replaced[i], plain[i], diff);
+    cv::Mat changed;
+    cv::cvtColor(diff, changed, cv::COLOR_BGR2GRAY);
+    changed.setTo(0, outside == 0);
+    CHECK(cv::countNonZero(changed) == 0);                          // untouched outside the face
+    CHECK(cv::mean(diff(face & cv::Rect(0, 0, 480, 360)))[1] > 3);  // replaced inside
+  }
+}
+
+TEST_CASE("retarget track writes a track that drives the job like the tracker", "[cli][retarget]") {
+  TempDir dir;
+  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const std::string clip = dir / "ref.mp4";
+  WriteMovingFaceClip(clip, Small(), 15, false);
+  const CommandResult t = RunRetarget({"track", "-i", clip, "-o", dir / "track.jsonl"});
+  INFO(t.err);
+  REQUIRE(t.exit_code == 0);
+  const auto lines = ReadLines(dir / "track.jsonl");
+  REQUIRE(lines.size() == 15);
+  const TrackedFace first = ParseTrackLine(lines[0], "track");
+  CHECK(first.points.size() == 68);
+  CHECK(first.angles.has_value());
+  CHECK(first.confidence > 0.3);
+  const CommandResult r =
+      RunRetarget({"-q", "--input", clip, "--rig", rig.string(), "--track-file",
+                   dir / "track.jsonl", "--report", dir / "frames.jsonl", "-o", dir / "o.mp4"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(ReadLines(dir / "frames.jsonl").size() == 15);
+}
+
+TEST_CASE("Frames without a face follow track.on_lost", "[cli][retarget]") {
+  TempDir dir;
+  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const std::string clip = dir / "gap.mp4";
+  WriteMovingFaceClip(clip, Small(), 30, false, 10, 20);  // no face in frames 10-19
+  auto statuses = [&](const std::string& policy) {
+    const std::string report = dir / ("r_" + policy + ".jsonl");
+    const CommandResult r = RunRetarget({"-q", "--input", clip, "--rig", rig.string(), "-o",
+                                         dir / ("o_" + policy + ".mp4"), "--report", report,
+                                         "--set", "track.on_lost=" + policy});
+    std::vector<std::string> s;
+    for (const auto& line : ReadLines(report)) {
+      const size_t at = line.find("\"status\": \"") + 11;
+      s.push_back(line.substr(at, line.find('"', at) - at));
+    }
+    return std::make_pair(r, s);
+  };
+  const auto [hold, held] = statuses("hold");
+  REQUIRE(hold.exit_code == 0);
+  REQUIRE(held.size() == 30);
+  CHECK(held[5] == "ok");
+  CHECK(held[15] == "held");
+  CHECK(held[25] == "ok");
+  const auto [pass, passed] = statuses("passthrough");
+  REQUIRE(pass.exit_code == 0);
+  CHECK(passed[15] == "passthrough");
+  CHECK(passed[25] == "ok");
+  CHECK(Probe(dir / "o_passthrough.mp4").frame_times.size() == 30);
+  const CommandResult fail = RunRetarget({"-q", "--input", clip, "--rig", rig.string(), "-o",
+                                          dir / "o_fail.mp4", "--set", "track.on_lost=fail"});
+  CHECK(fail.exit_code == 1);
+  CHECK(fail.err.find("no face in frame 10 (track.on_lost: fail)") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "o_fail.mp4"));
+}
+
+}  // namespace retarget
