@@ -13,6 +13,7 @@ decode:
 
 track:
   redetect_every: 30    # frames between face detections while a face is tracked
+  predict_every: 2      # frames between landmark predictions while the optical flow holds (the flow carries the points between them)
   detect_max_side: 640  # frames are scaled down to this longer side to look for faces
   klt_window_px: 21     # optical flow window
   klt_levels: 3         # optical flow pyramid levels

@@ -43,14 +43,25 @@ cv::Mat OutlineMask(const Points& points, const std::vector<int>& outline, const
   return mask;
 }
 
-// Gaussian-weighted mean of a one-channel float image over `mask`.
+// Gaussian-weighted mean of a one-channel float image over `mask`. Low-frequency by
+// definition, so it is computed on a copy scaled down until sigma is about 4 px: a large
+// sigma at full size costs tens of milliseconds per frame.
 cv::Mat MaskedLowPass(const cv::Mat& image, const cv::Mat& mask, double sigma) {
-  cv::Mat m, num, den;
+  const double factor = std::max(1.0, sigma / 4.0);
+  const cv::Size small(std::max(1, cvRound(image.cols / factor)),
+                       std::max(1, cvRound(image.rows / factor)));
+  cv::Mat m, weighted, num, den;
   mask.convertTo(m, CV_32F, 1.0 / 255);
-  cv::GaussianBlur(image.mul(m), num, {0, 0}, sigma);
-  cv::GaussianBlur(m, den, {0, 0}, sigma);
+  weighted = image.mul(m);
+  cv::resize(weighted, num, small, 0, 0, cv::INTER_AREA);
+  cv::resize(m, den, small, 0, 0, cv::INTER_AREA);
+  const double s = sigma / factor;
+  cv::GaussianBlur(num, num, {0, 0}, s);
+  cv::GaussianBlur(den, den, {0, 0}, s);
   cv::max(den, 1e-3, den);
-  return num / den;
+  cv::Mat low = num / den;
+  cv::resize(low, low, image.size(), 0, 0, cv::INTER_LINEAR);
+  return low;
 }
 
 }  // namespace
@@ -65,44 +76,59 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   const cv::Rect local(roi.x - face.roi.x, roi.y - face.roi.y, roi.width, roi.height);
   cv::Mat mask;
   cv::bitwise_and(OutlineMask(points, outline, roi), face.mask(local), mask);
+  // Alpha rises smoothly with the distance inside the mask's edge, reaching 1 at feather_px:
+  // zero on and outside the edge, so nothing outside the mask changes.
   const int r = std::max(0, options.feather_px);
-  cv::Mat core;
+  cv::Mat alpha;
   if (r > 0) {
-    cv::erode(mask, core, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+    cv::Mat inside;
+    cv::copyMakeBorder(mask, inside, 1, 1, 1, 1, cv::BORDER_CONSTANT,
+                       0);  // the ROI edge is an edge
+    cv::distanceTransform(inside, alpha, cv::DIST_L2, cv::DIST_MASK_5);
+    alpha = alpha(cv::Rect(1, 1, mask.cols, mask.rows)).clone();
+    alpha.forEach<float>([r](float& a, const int*) {
+      const float t = std::min(1.f, std::max(0.f, (a - 1.f) / float(r)));
+      a = t * t * (3.f - 2.f * t);  // smoothstep
+    });
   } else {
-    core = mask;
+    mask.convertTo(alpha, CV_32F, 1.0 / 255);
   }
-  if (cv::countNonZero(core) == 0) return result;  // too small to show
+  cv::Mat core;
+  cv::compare(alpha, 0.999, core, cv::CMP_GE);
+  if (cv::countNonZero(alpha > 0) == 0) return result;  // too small to show
   cv::Mat synthesized = face.bgr(local).clone();
   cv::Mat target = image(roi);
 
   if (options.color_correct) {
     // In Lab: lighting varies across a face, skin colour should not. Luminance follows the
     // reference locally (ratio of low-passed L, bounded); chroma moves by one shift, the
-    // mean difference over the face, so no local colour blotches appear.
-    cv::Mat core_for_stats;
-    cv::erode(mask, core_for_stats, cv::Mat(), {-1, -1}, 2);
-    if (cv::countNonZero(core_for_stats) == 0) core_for_stats = mask;
-    cv::Mat syn_f, ref_f, syn_lab, ref_lab;
-    synthesized.convertTo(syn_f, CV_32FC3, 1.0 / 255);
-    target.convertTo(ref_f, CV_32FC3, 1.0 / 255);
-    cv::cvtColor(syn_f, syn_lab, cv::COLOR_BGR2Lab);
-    cv::cvtColor(ref_f, ref_lab, cv::COLOR_BGR2Lab);
+    // mean difference over the face, so no local colour blotches appear. 8-bit Lab is
+    // exact enough here and much faster than float.
+    cv::Mat stats_mask;
+    cv::erode(mask, stats_mask, cv::Mat(), {-1, -1}, 2);
+    if (cv::countNonZero(stats_mask) == 0) stats_mask = mask;
+    cv::Mat syn_lab, ref_lab;
+    cv::cvtColor(synthesized, syn_lab, cv::COLOR_BGR2Lab);
+    cv::cvtColor(target, ref_lab, cv::COLOR_BGR2Lab);
     std::vector<cv::Mat> syn_ch, ref_ch;
     cv::split(syn_lab, syn_ch);
     cv::split(ref_lab, ref_ch);
     const cv::Rect box = cv::boundingRect(mask);
     const double sigma = std::max(3.0, options.color_sigma_frac * std::max(box.width, box.height));
-    const cv::Mat low_ref = MaskedLowPass(ref_ch[0], mask, sigma);
-    const cv::Mat low_syn = MaskedLowPass(syn_ch[0], mask, sigma);
-    cv::Mat ratio = (low_ref + 1.0) / (low_syn + 1.0);
+    cv::Mat syn_l, ref_l;
+    syn_ch[0].convertTo(syn_l, CV_32F);
+    ref_ch[0].convertTo(ref_l, CV_32F);
+    cv::Mat ratio =
+        (MaskedLowPass(ref_l, mask, sigma) + 1.0) / (MaskedLowPass(syn_l, mask, sigma) + 1.0);
     cv::min(cv::max(ratio, 0.6), 1.6, ratio);
-    syn_ch[0] = syn_ch[0].mul(ratio);
-    for (int c = 1; c < 3; ++c)
-      syn_ch[c] += cv::mean(ref_ch[c], core_for_stats)[0] - cv::mean(syn_ch[c], core_for_stats)[0];
+    syn_l = syn_l.mul(ratio);
+    syn_l.convertTo(syn_ch[0], CV_8U);
+    for (int c = 1; c < 3; ++c) {
+      const double shift = cv::mean(ref_ch[c], stats_mask)[0] - cv::mean(syn_ch[c], stats_mask)[0];
+      syn_ch[c].convertTo(syn_ch[c], CV_8U, 1.0, shift);
+    }
     cv::merge(syn_ch, syn_lab);
-    cv::cvtColor(syn_lab, syn_f, cv::COLOR_Lab2BGR);
-    syn_f.convertTo(synthesized, CV_8UC3, 255.0);
+    cv::cvtColor(syn_lab, synthesized, cv::COLOR_Lab2BGR);
   }
 
   if (options.mode == BlendMode::kPoisson) {
@@ -110,15 +136,16 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     const int pad = 3;
     cv::Mat src, m;
     cv::copyMakeBorder(synthesized, src, pad, pad, pad, pad, cv::BORDER_REPLICATE);
-    cv::copyMakeBorder(core, m, pad, pad, pad, pad, cv::BORDER_CONSTANT, 0);
+    cv::Mat clone_mask;
+    cv::compare(alpha, 0, clone_mask, cv::CMP_GT);
+    cv::copyMakeBorder(clone_mask, m, pad, pad, pad, pad, cv::BORDER_CONSTANT, 0);
     const cv::Rect box = cv::boundingRect(m);
     const cv::Point centre(roi.x - pad + box.x + box.width / 2,
                            roi.y - pad + box.y + box.height / 2);
     cv::Mat blended;
     cv::seamlessClone(src(box), image, m(box), centre, blended, cv::NORMAL_CLONE);
     // Keep only the mask's pixels from the blend (with the opacity), the rest as they were.
-    cv::Mat alpha;
-    core.convertTo(alpha, CV_32F, opacity / 255.0);
+    alpha *= opacity;
     cv::Mat a3, out, b, t;
     cv::merge(std::vector<cv::Mat>{alpha, alpha, alpha}, a3);
     blended(roi).convertTo(b, CV_32FC3);
@@ -130,11 +157,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     return result;
   }
 
-  cv::Mat alpha;
-  core.convertTo(alpha, CV_32F, 1.0 / 255);
-  if (r > 0) cv::GaussianBlur(alpha, alpha, {2 * r + 1, 2 * r + 1}, r / 2.0);
   alpha *= opacity;
-  alpha.setTo(0, mask == 0);  // nothing leaks past the mask
   for (int y = 0; y < roi.height; ++y) {
     const float* a = alpha.ptr<float>(y);
     const cv::Vec3b* s = synthesized.ptr<cv::Vec3b>(y);

@@ -18,6 +18,9 @@ const OptionTable<TrackerOptions>& TrackerOptions::Table() {
       OptionTable<TrackerOptions>("track")
           .Int("redetect_every", &TrackerOptions::redetect_every, 1, 10000,
                "frames between face detections while a face is tracked")
+          .Int("predict_every", &TrackerOptions::predict_every, 1, 10,
+               "frames between landmark predictions while the optical flow holds (the flow "
+               "carries the points between them)")
           .Int("detect_max_side", &TrackerOptions::detect_max_side, 160, 8192,
                "frames are scaled down to this longer side to look for faces")
           .Int("klt_window_px", &TrackerOptions::klt_window_px, 5, 101, "optical flow window")
@@ -92,8 +95,7 @@ double FaceTracker::ShapeError(const Points& points) const {
   }
 }
 
-bool FaceTracker::Initialise(const cv::Mat& bgr, const cv::Mat& gray, TrackResult* out) {
-  (void)gray;
+bool FaceTracker::Initialise(const cv::Mat& gray, TrackResult* out) {
   std::vector<cv::Rect> boxes;
   if (!previous_.empty()) {
     // Re-detection near the track: a crop around it, scaled so the face is ~160 px.
@@ -101,11 +103,11 @@ bool FaceTracker::Initialise(const cv::Mat& bgr, const cv::Mat& gray, TrackResul
     const int margin = around.width;
     const cv::Rect crop = cv::Rect(around.x - margin, around.y - margin, around.width + 2 * margin,
                                    around.height + 2 * margin) &
-                          cv::Rect(0, 0, bgr.cols, bgr.rows);
+                          cv::Rect(0, 0, gray.cols, gray.rows);
     if (!crop.empty()) {
       const int side = std::max(crop.width, crop.height);
       const int max_side = std::clamp(int(side * 160.0 / std::max(1, around.width)), 160, 2000);
-      for (cv::Rect b : detector_.DetectFaces(bgr(crop), max_side)) boxes.push_back(b + crop.tl());
+      for (cv::Rect b : detector_.DetectFaces(gray(crop), max_side)) boxes.push_back(b + crop.tl());
     }
     // Keep the face that overlaps the track.
     std::sort(boxes.begin(), boxes.end(), [&](const cv::Rect& a, const cv::Rect& b) {
@@ -113,10 +115,10 @@ bool FaceTracker::Initialise(const cv::Mat& bgr, const cv::Mat& gray, TrackResul
     });
     if (!boxes.empty() && Overlap(boxes.front(), around) < 0.2) boxes.clear();
   } else {
-    boxes = detector_.DetectFaces(bgr, options_.detect_max_side);
-    if (boxes.empty() && std::max(bgr.cols, bgr.rows) > options_.detect_max_side)
-      boxes = detector_.DetectFaces(bgr, std::max(bgr.cols, bgr.rows));  // small faces
-    const cv::Point2d centre(bgr.cols / 2.0, bgr.rows / 2.0);
+    boxes = detector_.DetectFaces(gray, options_.detect_max_side);
+    if (boxes.empty() && std::max(gray.cols, gray.rows) > options_.detect_max_side)
+      boxes = detector_.DetectFaces(gray, std::max(gray.cols, gray.rows));  // small faces
+    const cv::Point2d centre(gray.cols / 2.0, gray.rows / 2.0);
     // Shortly after a loss, the face nearest where the track was: the same person, not
     // whichever face is largest now.
     const bool recent = !last_box_.empty() && frame_ - last_seen_ <= kReacquireFrames;
@@ -143,7 +145,7 @@ bool FaceTracker::Initialise(const cv::Mat& bgr, const cv::Mat& gray, TrackResul
   out->detected = true;
   since_detection_ = 0;
   if (boxes.empty()) return false;
-  out->points = detector_.Landmarks(bgr, boxes.front());
+  out->points = detector_.Landmarks(gray, boxes.front());
   // Where the detector's box sits relative to the points' extent: the predictor was trained
   // on such boxes, so later seeds from points are made the same way.
   const cv::Rect extent = BoxOf(out->points);
@@ -205,8 +207,16 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
       // itself: the detector misses faces that are partly out of frame or turned, which the
       // flow and the shape check still follow; a face that is really gone fails those.
       TrackResult probe;
-      if (Initialise(bgr, gray, &probe)) predicted = probe.points;
+      if (Initialise(gray, &probe)) predicted = probe.points;
       out.detected = true;
+    }
+    // Between predictions the flow alone carries the points, where it holds for nearly all.
+    const bool flow_holds = flow_ok >= int(previous_.size()) * 9 / 10;
+    if (predicted.empty() && flow_holds && options_.predict_every > 1 &&
+        frame_ % options_.predict_every != 0) {
+      predicted = flowed;
+      for (size_t k = 0; k < predicted.size(); ++k)
+        if (!IsKnown(predicted[k])) predicted[k] = previous_[k];
     }
     if (!previous_.empty() && predicted.empty()) {
       // Seed the predictor with where the flow says the face is now.
@@ -219,11 +229,11 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
         shift *= 1.0 / n;
         for (auto& p : seed) p += shift;
       }
-      predicted = detector_.Landmarks(bgr, SeedBox(seed));
+      predicted = detector_.Landmarks(gray, SeedBox(seed));
     }
   }
   if (previous_.empty()) {
-    if (!Initialise(bgr, gray, &out)) {
+    if (!Initialise(gray, &out)) {
       previous_gray_ = gray;
       return out;  // no face
     }

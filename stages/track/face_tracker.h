@@ -29,6 +29,7 @@ enum class LostPolicy { kHold, kPassthrough, kFail };
 
 struct TrackerOptions {
   int redetect_every = 30;       // frames between detections while tracking
+  int predict_every = 2;         // frames between landmark predictions while the flow holds
   int detect_max_side = 640;     // the frame is scaled down to this for a full detection
   int klt_window_px = 21;        // optical flow window
   int klt_levels = 3;            // optical flow pyramid levels
@@ -56,7 +57,7 @@ class FaceTracker {
   TrackResult Track(const cv::Mat& bgr);
 
  private:
-  bool Initialise(const cv::Mat& bgr, const cv::Mat& gray, TrackResult* out);
+  bool Initialise(const cv::Mat& gray, TrackResult* out);
   double ShapeError(const Points& points) const;
   cv::Rect SeedBox(const Points& points) const;  // the predictor's box for these points
 

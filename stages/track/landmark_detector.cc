@@ -19,6 +19,16 @@ struct LandmarkDetector68::Impl {
   dlib::shape_predictor predictor;
 };
 
+namespace {
+// 8-bit grey: given as is, or converted from BGR/BGRA.
+cv::Mat Gray(const cv::Mat& image) {
+  if (image.channels() == 1) return image;
+  cv::Mat gray;
+  cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  return gray;
+}
+}  // namespace
+
 LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(new Impl) {
   std::error_code ec;
   if (!std::filesystem::exists(model_path, ec))
@@ -40,8 +50,7 @@ LandmarkDetector68::~LandmarkDetector68() = default;
 std::vector<cv::Rect> LandmarkDetector68::DetectFaces(const cv::Mat& bgr, int max_side,
                                                       bool try_harder) const {
   if (bgr.empty()) return {};
-  cv::Mat gray;
-  cv::cvtColor(bgr, gray, bgr.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  const cv::Mat gray = Gray(bgr);
   const double first = std::min(1.0, double(max_side) / std::max(gray.cols, gray.rows));
   std::vector<double> scales{first};
   if (try_harder) {
@@ -77,8 +86,7 @@ std::vector<cv::Rect> LandmarkDetector68::DetectFaces(const cv::Mat& bgr, int ma
 }
 
 Points LandmarkDetector68::Landmarks(const cv::Mat& bgr, const cv::Rect& box) const {
-  cv::Mat gray;
-  cv::cvtColor(bgr, gray, bgr.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  const cv::Mat gray = Gray(bgr);
   const dlib::rectangle r(box.x, box.y, box.x + box.width - 1, box.y + box.height - 1);
   const dlib::full_object_detection shape =
       impl_->predictor(dlib::cv_image<unsigned char>(gray), r);

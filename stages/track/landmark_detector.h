@@ -15,6 +15,7 @@ namespace retarget {
 inline constexpr const char* kDefaultLandmarkModel =
     "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
 
+// Images are 8-bit BGR, BGRA or grey (grey is used as it is: pass it when you have it).
 class LandmarkDetector68 {
  public:
   // RunError naming the file when the model is missing or unreadable.

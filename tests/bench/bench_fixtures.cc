@@ -1,0 +1,39 @@
+// Makes the benchmarks' inputs from ../shared/data/faces (never shipped):
+//   bench_fixtures clip OUT.mp4 PHOTO FRAMES WIDTH HEIGHT FACE_PX   a moving real face, with sound
+//   bench_fixtures mirror-rig DIR PHOTO                             a two-photo rig of one photo
+// The test helpers check with Catch, so the work runs as one test case.
+#define CATCH_CONFIG_RUNNER
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "tests/testing/moving_face.h"
+#include "tests/testing/synthetic_rig.h"
+
+namespace {
+std::vector<std::string> g_args;
+}
+
+TEST_CASE("bench fixtures") {
+  using namespace retarget::testing;
+  const auto& a = g_args;
+  if (a.size() == 7 && a[0] == "clip") {
+    MovingFaceOptions o;
+    o.photo = a[2];
+    o.size = {std::stoi(a[4]), std::stoi(a[5])};
+    o.face_px = std::stod(a[6]);
+    WriteMovingFaceClip(a[1], o, std::stoi(a[3]));
+  } else if (a.size() == 3 && a[0] == "mirror-rig") {
+    WriteMirrorRig(a[1], a[2]);
+  } else {
+    FAIL("usage: bench_fixtures clip OUT PHOTO FRAMES W H FACE_PX | mirror-rig DIR PHOTO");
+  }
+}
+
+int main(int argc, char** argv) {
+  g_args.assign(argv + 1, argv + argc);
+  char* self[] = {argv[0], nullptr};
+  return Catch::Session().run(1, self);
+}
