@@ -164,6 +164,14 @@ cv::Rect FaceTracker::SeedBox(const Points& points) const {
   return {cvRound(cx - side / 2), cvRound(cy - side / 2), cvRound(side), cvRound(side)};
 }
 
+void FaceTracker::Start(const cv::Mat& bgr, const Points& points) {
+  cv::cvtColor(bgr, previous_gray_, cv::COLOR_BGR2GRAY);
+  previous_ = points;
+  last_box_ = BoxOf(points);
+  last_seen_ = frame_;
+  since_detection_ = 0;
+}
+
 TrackResult FaceTracker::Track(const cv::Mat& bgr) {
   TrackResult out;
   cv::Mat gray;

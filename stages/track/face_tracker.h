@@ -55,6 +55,9 @@ class FaceTracker {
   FaceTracker(const LandmarkDetector68& detector, TrackerOptions options);
   // Call once per frame, in order.
   TrackResult Track(const cv::Mat& bgr);
+  // Starts the track from known points in `bgr` (an annotated or corrected frame): the next
+  // Track() follows them without a detection.
+  void Start(const cv::Mat& bgr, const Points& points);
 
  private:
   bool Initialise(const cv::Mat& gray, TrackResult* out);

@@ -139,3 +139,40 @@ TEST_CASE("Pose smoothing delays a step by about its weight in frames", "[fit]")
 }
 
 }  // namespace retarget
+
+#include <fstream>
+
+#include "pipeline/error.h"
+#include "stages/fit/expression_track.h"
+
+namespace retarget {
+
+TEST_CASE("An expression track imposes interpolated weights over the fitted pose", "[fit]") {
+  TempDir dir;
+  std::ofstream(dir / "expr.yaml")
+      << "keys: [{frame: 0, smile: 0.0}, {frame: 30, smile: 1.0}, {frame: 40, smile: 0.5}]\n";
+  const ExpressionTrack track(dir / "expr.yaml", {"neutral", "smile"});
+  CHECK(track.At(0) == std::vector<double>{1.0, 0.0});
+  CHECK(track.At(15)[1] == Approx(0.5));
+  CHECK(track.At(15)[0] == Approx(0.5));
+  CHECK(track.At(35)[1] == Approx(0.75));
+  CHECK(track.At(100)[1] == Approx(0.5));  // held beyond the last key
+  Fixture f;
+  FrameFitter fitter(f.rig, f.model, Unsmoothed(FitMode::kAbsolute));
+  const Points neutral = ProjectFace(ExpressionFace("neutral"), {12, 0, 0}, 2.0, {640, 360});
+  const FitResult r = fitter.FitWithWeights(neutral, track.At(30));
+  REQUIRE(r.ok);
+  CHECK(r.weights[1] == Approx(1.0));
+  // The pose is the neutral frame's; the expression is the imposed smile.
+  const Points smile = ProjectFace(ExpressionFace("smile"), {12, 0, 0}, 2.0, {640, 360});
+  CHECK(MaxError(r.points, smile) < 0.05);
+  // Bad files name the file and key.
+  std::ofstream(dir / "bad.yaml") << "keys: [{frame: 5, smiel: 1}]\n";
+  CHECK_THROWS_WITH(ExpressionTrack(dir / "bad.yaml", {"neutral", "smile"}),
+                    Catch::Contains("bad.yaml: keys[0]: 'smiel' is not an expression of the rig"));
+  std::ofstream(dir / "order.yaml") << "keys: [{frame: 5, smile: 1}, {frame: 5, smile: 0}]\n";
+  CHECK_THROWS_WITH(ExpressionTrack(dir / "order.yaml", {"neutral", "smile"}),
+                    Catch::Contains("keys must be in increasing frame order"));
+}
+
+}  // namespace retarget

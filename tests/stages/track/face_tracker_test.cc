@@ -73,3 +73,99 @@ TEST_CASE("A face that leaves is lost, and found again when it returns", "[track
 }
 
 }  // namespace retarget
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "tests/testing/helpers.h"
+
+namespace retarget {
+
+TEST_CASE("The real 300-VW frame pairs are tracked close to their annotations",
+          "[track][tracker]") {
+  const LandmarkDetector68 detector;
+  const std::string base = testing::SharedDir() + "/data/faces/300vw/";
+  auto load = [&](const std::string& clip, const std::string& f, Points* truth) {
+    *truth = ReadPts(base + clip + "/annot/" + f + ".pts", 1);
+    return cv::imread(base + clip + "/imgs/" + f + ".jpg");
+  };
+  auto error = [](const Points& got, const Points& truth) {
+    std::vector<cv::Point2f> t(truth.begin(), truth.end());
+    const cv::Rect2f box = cv::boundingRect(t);
+    return MeanError(got, truth) / std::hypot(box.width, box.height);
+  };
+  // 001: detected, then tracked three frames on.
+  {
+    FaceTracker tracker(detector, {});
+    Points truth;
+    for (const char* f : {"000006", "000009"}) {
+      INFO("001/" << f);
+      const cv::Mat image = load("001", f, &truth);
+      const TrackResult r = tracker.Track(image);
+      REQUIRE(r.found);
+      CHECK(error(r.points, truth) < 0.05);
+    }
+  }
+  // 401: a bowed, turned, backlit head that dlib's frontal detector does not find (plain
+  // dlib loses it as well); started from frame 731's annotation, frame 732 is followed.
+  {
+    FaceTracker tracker(detector, {});
+    Points truth;
+    const cv::Mat first = load("401", "000731", &truth);
+    CHECK(detector.DetectFaces(first, 1400, true).empty());
+    tracker.Start(first, truth);
+    const cv::Mat second = load("401", "000732", &truth);
+    const TrackResult r = tracker.Track(second);
+    REQUIRE(r.found);
+    CHECK(error(r.points, truth) < 0.05);
+  }
+}
+
+TEST_CASE("With two faces the track stays on one person", "[track][tracker]") {
+  // breakingbad.jpg holds two men; its annotation is the one on the right.
+  const LandmarkDetector68 detector;
+  testing::MovingFaceOptions o;
+  o.photo = "breakingbad.jpg";
+  o.size = {640, 360};
+  o.face_px = 150;
+  const testing::MovingFace clip(o);
+  FaceTracker tracker(detector, {});
+  for (int t = 0; t < 90; ++t) {
+    Points truth;
+    const cv::Mat frame = clip.Frame(t, &truth);
+    const TrackResult r = tracker.Track(frame);
+    INFO("frame " << t);
+    REQUIRE(r.found);
+    CHECK(MeanError(r.points, truth) < 15.0);  // px: on the annotated face, not the other
+  }
+}
+
+TEST_CASE("Faces at the border, tiny or filling the frame never crash the tracker",
+          "[track][tracker]") {
+  const LandmarkDetector68 detector;
+  for (const double face_px : {30.0, 700.0}) {
+    testing::MovingFaceOptions o;
+    o.face_px = face_px;
+    const testing::MovingFace clip(o);
+    FaceTracker tracker(detector, {});
+    for (int t = 0; t < 5; ++t) {
+      const TrackResult r = tracker.Track(clip.Frame(t, nullptr));
+      if (r.found) CHECK(r.points.size() == 68);
+    }
+  }
+  // Half out of the frame: shift a frame so the face straddles the left edge.
+  const testing::MovingFace clip;
+  FaceTracker tracker(detector, {});
+  for (int t = 0; t < 10; ++t) {
+    Points truth;
+    cv::Mat frame = clip.Frame(t, &truth);
+    const double shift = truth[30].x * std::min(1.0, t / 5.0);  // the nose moves to x = 0
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, -shift, 0, 1, 0);
+    cv::warpAffine(frame, frame, m, frame.size());
+    const TrackResult r = tracker.Track(frame);
+    if (r.found) CHECK(r.points.size() == 68);
+  }
+  // Degenerate images.
+  CHECK_FALSE(FaceTracker(detector, {}).Track(cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(0))).found);
+}
+
+}  // namespace retarget
