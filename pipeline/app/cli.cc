@@ -27,15 +27,18 @@ struct PipelineArgs {
   bool overwrite = false;
 };
 
+// --config FILE and repeatable --set section.key=value.
+void AddConfigOptions(CLI::App* cmd, std::string& file, std::vector<std::string>& sets) {
+  cmd->add_option("--config", file, "stage configuration YAML");
+  cmd->add_option("--set", sets, "override one configuration key: section.key=value")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
 void AddPipelineOptions(CLI::App* cmd, PipelineArgs& args) {
   cmd->add_option("-i,--input", args.input, "the reference video")->required();
   cmd->add_option("-o,--output", args.output, "the output video (.mp4, .mkv, .mov)");
-  cmd->add_option("--config", args.config_file, "stage configuration YAML");
-  cmd->add_option("--set", args.sets, "override one configuration key: section.key=value")
-      ->take_last()
-      ->allow_extra_args(false)
-      ->expected(1)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddConfigOptions(cmd, args.config_file, args.sets);
   cmd->add_flag("--overwrite", args.overwrite, "replace an existing output file");
 }
 
@@ -56,10 +59,7 @@ int RunCommandLine(int argc, char** argv) {
                "print the effective stage configuration as YAML and exit");
   std::string config_file;
   std::vector<std::string> top_sets;
-  app.add_option("--config", config_file, "stage configuration YAML");
-  app.add_option("--set", top_sets, "override one configuration key: section.key=value")
-      ->expected(1)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddConfigOptions(&app, config_file, top_sets);
   // The main job: retarget --input ref.mp4 --rig subject/
   RetargetRequest main_job;
   int64_t neutral_frame = -1;
@@ -122,10 +122,7 @@ int RunCommandLine(int argc, char** argv) {
       ->required();
   render_cmd->add_option("--points-out", render.points_out, "also write the face's points (.pts)");
   render_cmd->add_flag("--overwrite", render.overwrite, "replace existing files");
-  render_cmd->add_option("--config", render_config, "stage configuration YAML");
-  render_cmd->add_option("--set", render_sets, "override one configuration key: section.key=value")
-      ->expected(1)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddConfigOptions(render_cmd, render_config, render_sets);
 
   // retarget track
   TrackRequest track_job;
@@ -137,10 +134,7 @@ int RunCommandLine(int argc, char** argv) {
   track_cmd->add_option("-o,--output", track_job.output, "the JSON lines to write")->required();
   track_cmd->add_option("--rig", track_job.rig_folder, "check the points against this rig's");
   track_cmd->add_flag("--overwrite", track_job.overwrite, "replace an existing file");
-  track_cmd->add_option("--config", track_config, "stage configuration YAML");
-  track_cmd->add_option("--set", track_sets, "override one configuration key: section.key=value")
-      ->expected(1)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddConfigOptions(track_cmd, track_config, track_sets);
 
   // retarget rig check | landmarks
   CLI::App* rig_cmd = app.add_subcommand("rig", "check a rig folder, or detect its points");

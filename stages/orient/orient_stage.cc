@@ -10,6 +10,13 @@ namespace {
 constexpr double kCoverageMarginDeg = 10.0;  // beyond the rig's span by more: extrapolating
 }
 
+OrientStage::OrientStage(const FaceSynthesizer& synthesizer) : synthesizer_(synthesizer) {
+  for (const auto& a : synthesizer.model().angles) {
+    rig_yaw_min_ = std::min(rig_yaw_min_, a.yaw_deg);
+    rig_yaw_max_ = std::max(rig_yaw_max_, a.yaw_deg);
+  }
+}
+
 void OrientStage::process(Frame& frame, StageContext&) {
   frame.orientation = {};
   if (!frame.fit.ok) return;
@@ -22,12 +29,8 @@ void OrientStage::process(Frame& frame, StageContext&) {
   frame.orientation.depth = o.depth;
   if (!o.ok || frame.status != FrameStatus::kOk) return;
   yaw_min_ = std::min(yaw_min_, o.angles.yaw_deg), yaw_max_ = std::max(yaw_max_, o.angles.yaw_deg);
-  pitch_min_ = std::min(pitch_min_, o.angles.pitch_deg),
-  pitch_max_ = std::max(pitch_max_, o.angles.pitch_deg);
-  double lo = 1e9, hi = -1e9;
-  for (const auto& a : synthesizer_.model().angles)
-    lo = std::min(lo, a.yaw_deg), hi = std::max(hi, a.yaw_deg);
-  if (o.angles.yaw_deg < lo - kCoverageMarginDeg || o.angles.yaw_deg > hi + kCoverageMarginDeg) {
+  if (o.angles.yaw_deg < rig_yaw_min_ - kCoverageMarginDeg ||
+      o.angles.yaw_deg > rig_yaw_max_ + kCoverageMarginDeg) {
     ++beyond_;
     frame.fit.extrapolating = true;
   }
@@ -37,9 +40,7 @@ StageSummary OrientStage::close(StageContext&) {
   StageSummary s;
   s.counts = {{"frames beyond the rig's poses", beyond_}};
   if (beyond_ > 0) {
-    double lo = 1e9, hi = -1e9;
-    for (const auto& a : synthesizer_.model().angles)
-      lo = std::min(lo, a.yaw_deg), hi = std::max(hi, a.yaw_deg);
+    const double lo = rig_yaw_min_, hi = rig_yaw_max_;
     const double need = yaw_max_ > hi + kCoverageMarginDeg ? yaw_max_ : yaw_min_;
     s.warnings.push_back(fmt::format(
         "{} frames turn further than the rig's photos (yaw {:.0f} to {:.0f}; the video reaches "

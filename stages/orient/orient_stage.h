@@ -10,7 +10,7 @@ namespace retarget {
 
 class OrientStage : public FrameStage {
  public:
-  explicit OrientStage(const FaceSynthesizer& synthesizer) : synthesizer_(synthesizer) {}
+  explicit OrientStage(const FaceSynthesizer& synthesizer);
   std::string_view name() const override { return "orient"; }
   Contract contract() const override { return {{Slot::kFit}, {Slot::kOrientation}}; }
   void process(Frame& frame, StageContext& ctx) override;
@@ -18,7 +18,8 @@ class OrientStage : public FrameStage {
 
  private:
   const FaceSynthesizer& synthesizer_;
-  double yaw_min_ = 1e9, yaw_max_ = -1e9, pitch_min_ = 1e9, pitch_max_ = -1e9;
+  double rig_yaw_min_ = 1e9, rig_yaw_max_ = -1e9;  // what the rig's photos span
+  double yaw_min_ = 1e9, yaw_max_ = -1e9;          // what the video reaches
   int64_t beyond_ = 0;
 };
 

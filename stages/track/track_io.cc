@@ -24,24 +24,34 @@ double Number(const nlohmann::json& j, const std::string& where, const char* key
   return v;
 }
 
-class JsonLinesReader : public TrackReader {
+// A file read line by line, one face ahead: ForFrame hands out the face of the asked frame
+// and keeps a later one for later.
+class SequentialReader : public TrackReader {
  public:
-  explicit JsonLinesReader(const std::string& path) : path_(path), in_(path) {
-    if (!in_) throw RunError(path + ": cannot be read");
-  }
   std::optional<TrackedFace> ForFrame(int64_t frame) override {
-    while (!pending_ || pending_->frame < frame) {
+    while (!pending_ || pending_->frame < frame)
       if (!ReadNext()) return std::nullopt;
-    }
     if (pending_->frame != frame) return std::nullopt;
     TrackedFace face = std::move(*pending_);
     pending_.reset();
     return face;
   }
+
+ protected:
+  // Reads the next face into pending_; false at the end of the file.
+  virtual bool ReadNext() = 0;
+  std::optional<TrackedFace> pending_;
+};
+
+class JsonLinesReader : public SequentialReader {
+ public:
+  explicit JsonLinesReader(const std::string& path) : path_(path), in_(path) {
+    if (!in_) throw RunError(path + ": cannot be read");
+  }
   int points() const override { return points_; }
 
  private:
-  bool ReadNext() {
+  bool ReadNext() override {
     std::string line;
     while (std::getline(in_, line)) {
       ++line_no_;
@@ -68,7 +78,6 @@ class JsonLinesReader : public TrackReader {
   int line_no_ = 0;
   int64_t last_frame_ = -1;
   int points_ = 0;
-  std::optional<TrackedFace> pending_;
 };
 
 std::vector<std::string> SplitCsv(const std::string& line) {
@@ -83,7 +92,7 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   return out;
 }
 
-class OpenFaceReader : public TrackReader {
+class OpenFaceReader : public SequentialReader {
  public:
   explicit OpenFaceReader(const std::string& path) : path_(path), in_(path) {
     if (!in_) throw RunError(path + ": cannot be read");
@@ -113,14 +122,6 @@ class OpenFaceReader : public TrackReader {
     }
     if (x_cols_.size() < 4) throw RunError(path + ": no x_0.., y_0.. landmark columns");
     columns_ = names.size();
-  }
-  std::optional<TrackedFace> ForFrame(int64_t frame) override {
-    while (!pending_ || pending_->frame < frame)
-      if (!ReadNext()) return std::nullopt;
-    if (pending_->frame != frame) return std::nullopt;
-    TrackedFace face = std::move(*pending_);
-    pending_.reset();
-    return face;
   }
   int points() const override { return static_cast<int>(x_cols_.size()); }
 
@@ -171,7 +172,6 @@ class OpenFaceReader : public TrackReader {
   std::vector<int> x_cols_, y_cols_;
   size_t columns_ = 0;
   int64_t last_frame_ = -1;
-  std::optional<TrackedFace> pending_;
 };
 
 class PtsDirReader : public TrackReader {

@@ -6,6 +6,7 @@
 #include "stages/rig/factorization.h"
 #include "stages/rig/head_pose.h"
 #include "stages/rig/pose_basis.h"
+#include "tests/testing/synthetic_rig.h"
 
 namespace retarget {
 namespace {
@@ -24,13 +25,7 @@ std::vector<cv::Point3d> Cloud(int n, unsigned seed) {
 // Scaled orthographic projection at `angles`, `scale` px/mm, centred at `centre`.
 Points Project(const std::vector<cv::Point3d>& cloud, const HeadAngles& angles, double scale,
                cv::Point2d centre) {
-  const cv::Matx33d r = RotationFromAngles(angles);
-  Points out;
-  for (const auto& p : cloud) {
-    const cv::Vec3d c = r * cv::Vec3d(p.x, p.y, p.z);
-    out.emplace_back(scale * c[0] + centre.x, scale * c[1] + centre.y);
-  }
-  return out;
+  return testing::ProjectFace(cloud, angles, scale, centre);
 }
 
 double MaxError(const Points& a, const Points& b) {
