@@ -2,7 +2,7 @@ find_package(Catch2 2 REQUIRED)
 include(Catch)
 
 add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing/mirror_rig.cc
-  testing/moving_face.cc testing/paths.cc)
+  testing/moving_face.cc testing/paths.cc testing/face_generator.cc)
 retarget_target(retarget_testing)
 target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig opencv_core opencv_imgproc
   opencv_imgcodecs)
@@ -49,3 +49,8 @@ target_link_libraries(fit_test PRIVATE retarget_fit)
 add_executable(bench_fixtures bench/bench_fixtures.cc)
 retarget_target(bench_fixtures)
 target_link_libraries(bench_fixtures PRIVATE retarget_testing)
+add_executable(make_example testing/make_example.cc)
+retarget_target(make_example)
+target_link_libraries(make_example PRIVATE retarget_testing)
+retarget_test(generator_test cli stages/generator_test.cc)
+target_link_libraries(generator_test PRIVATE retarget_track)

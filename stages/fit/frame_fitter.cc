@@ -215,30 +215,10 @@ bool FrameFitter::FitWeights(const Points& tracked, const std::vector<PoseCoeffi
   if (n_expr == 1) return true;
   std::vector<Points> views;
   for (int e = 0; e < n_expr; ++e) views.push_back(model_.bases[e].Synthesize(poses[e]));
-  // The target: the points (absolute), or the performer's motion from their neutral frame
-  // carried into this pose (relative), as a displacement from the subject's neutral view.
+  // The target: the points, as a displacement from the subject's neutral view at this pose.
   Points target(rig_.n_points, cv::Point2d(NAN, NAN));
-  if (options_.mode == FitMode::kAbsolute) {
-    for (int k = 0; k < rig_.n_points; ++k)
-      if (IsKnown(tracked[k])) target[k] = tracked[k] - views[neutral_][k];
-  } else {
-    const Points& reference = *performer_neutral_;
-    std::vector<cv::Point2f> from, to;
-    for (int k : rig_.rigid_points)
-      if (IsKnown(reference[k]) && IsKnown(tracked[k]))
-        from.emplace_back(cv::Point2f(reference[k])), to.emplace_back(cv::Point2f(tracked[k]));
-    if (from.size() < 3) return false;
-    const cv::Mat a = cv::estimateAffine2D(from, to);
-    if (a.empty()) return false;
-    for (int k = 0; k < rig_.n_points; ++k) {
-      if (!IsKnown(tracked[k]) || !IsKnown(reference[k])) continue;
-      const cv::Point2d carried(a.at<double>(0, 0) * reference[k].x +
-                                    a.at<double>(0, 1) * reference[k].y + a.at<double>(0, 2),
-                                a.at<double>(1, 0) * reference[k].x +
-                                    a.at<double>(1, 1) * reference[k].y + a.at<double>(1, 2));
-      target[k] = tracked[k] - carried;
-    }
-  }
+  for (int k = 0; k < rig_.n_points; ++k)
+    if (IsKnown(tracked[k])) target[k] = tracked[k] - views[neutral_][k];
   // Unknowns: the weights of the expressions other than neutral.
   std::vector<int> others;
   for (int e = 0; e < n_expr; ++e)
@@ -256,7 +236,8 @@ bool FrameFitter::FitWeights(const Points& tracked, const std::vector<PoseCoeffi
         new ExpressionResidual(d, target[k], point_weights_[k]));
     cost->AddParameterBlock(m);
     cost->SetNumResiduals(2);
-    problem.AddResidualBlock(cost, MakeLoss(options_), b.data());
+    // Plain least squares: linear in the weights, so the identity bias comes off exactly.
+    problem.AddResidualBlock(cost, nullptr, b.data());
   }
   if (problem.NumResidualBlocks() == 0) return false;
   auto* sum = new ceres::DynamicAutoDiffCostFunction<SumResidual>(
@@ -264,9 +245,12 @@ bool FrameFitter::FitWeights(const Points& tracked, const std::vector<PoseCoeffi
   sum->AddParameterBlock(m);
   sum->SetNumResiduals(1);
   problem.AddResidualBlock(sum, nullptr, b.data());
+  // Relative mode fits the raw weights with room for the performer's identity bias, which is
+  // taken off afterwards; absolute mode bounds them directly.
+  const double room = options_.mode == FitMode::kRelative ? 1.0 : 0.0;
   for (int j = 0; j < m; ++j) {
-    problem.SetParameterLowerBound(b.data(), j, -options_.max_extrapolation);
-    problem.SetParameterUpperBound(b.data(), j, 1.0 + options_.max_extrapolation);
+    problem.SetParameterLowerBound(b.data(), j, -options_.max_extrapolation - room);
+    problem.SetParameterUpperBound(b.data(), j, 1.0 + options_.max_extrapolation + room);
   }
   ceres::Solver::Summary summary;
   ceres::Solve(SolverOptions(options_.max_iterations), &problem, &summary);
@@ -275,6 +259,19 @@ bool FrameFitter::FitWeights(const Points& tracked, const std::vector<PoseCoeffi
   for (int j = 0; j < m; ++j) (*weights)[others[j]] = b[j], total += b[j];
   (*weights)[neutral_] = 1.0 - total;
   return true;
+}
+
+void FrameFitter::RemoveBias(std::vector<double>* weights) const {
+  // The performer's face at their neutral frame, seen through the subject's basis, is their
+  // identity bias; what is left is their expression, bounded as in absolute mode.
+  double total = 0;
+  for (size_t e = 0; e < weights->size(); ++e) {
+    if (static_cast<int>(e) == neutral_) continue;
+    double& w = (*weights)[e];
+    w = std::clamp(w - bias_[e], -options_.max_extrapolation, 1.0 + options_.max_extrapolation);
+    total += w;
+  }
+  (*weights)[neutral_] = 1.0 - total;
 }
 
 FitResult FrameFitter::Fit(const Points& tracked, bool neutral) {
@@ -286,9 +283,12 @@ FitResult FrameFitter::Fit(const Points& tracked, bool neutral) {
     fallback.fell_back = true;
     return fallback;
   }
-  if (options_.mode == FitMode::kRelative && (neutral || !performer_neutral_))
-    performer_neutral_ = tracked;
-  if (!FitWeights(tracked, result.poses, &result.weights)) {
+  const bool weights_ok = FitWeights(tracked, result.poses, &result.weights);
+  if (weights_ok && options_.mode == FitMode::kRelative) {
+    if (neutral || bias_.empty()) bias_ = result.weights;  // the performer's neutral frame
+    RemoveBias(&result.weights);
+  }
+  if (!weights_ok) {
     if (!last_good_.ok) {
       result.weights.assign(model_.bases.size(), 0.0);
       result.weights[neutral_] = 1.0;

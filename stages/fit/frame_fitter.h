@@ -7,9 +7,11 @@
 // - Expression: the weights b_j mixing the expressions' views at that pose (paper eqs.
 //   12-14), fitted on all points; bounded to [-max_extrapolation, 1 + max_extrapolation],
 //   summing to one (the neutral expression takes 1 - the others).
-//   mode relative (performer is not the subject): the performer's motion away from their
-//   own neutral frame, carried into the current pose, is matched by the subject's motion
-//   away from its neutral expression, so the subject keeps its own face shape. absolute
+//   mode relative (performer is not the subject): the weights fitted on the performer's
+//   neutral frame are their identity as the subject's basis sees it; each frame's weights
+//   are taken relative to them, so the performer's face shape does not become an expression
+//   and the subject keeps its own. The subject's views are evaluated at the current pose in
+//   3-D, so turning the head does not leak into the expression. absolute
 //   (self-reenactment): the points themselves are matched.
 // - Smoothing: pose and expression are each pulled toward the previous frame's solution,
 //   after the robust solve (so real motion is never discounted as an outlier): a one-pole
@@ -72,13 +74,14 @@ class FrameFitter {
   bool FitWeights(const Points& tracked, const std::vector<PoseCoefficients>& poses,
                   std::vector<double>* weights);
   void Smooth(FitResult* result) const;
+  void RemoveBias(std::vector<double>* weights) const;
 
   const Rig& rig_;
   const RigModel& model_;
   FitOptions options_;
   int neutral_ = 0;                    // the subject's neutral expression
   std::vector<double> point_weights_;  // expression fit weights per point
-  std::optional<Points> performer_neutral_;
+  std::vector<double> bias_;  // relative mode: the raw weights of the performer's neutral frame
   FitResult last_good_;
 };
 

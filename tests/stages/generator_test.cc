@@ -1,0 +1,56 @@
+// The synthetic face generator (tests/testing/face_generator) and the bundled example made
+// with it.
+#include <catch2/catch.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "stages/track/landmark_detector.h"
+#include "tests/testing/face_generator.h"
+#include "tests/testing/helpers.h"
+
+namespace retarget {
+using namespace testing;
+
+TEST_CASE("Generated faces are found by dlib, with the true points on them", "[generator]") {
+  const LandmarkDetector68 detector;
+  for (unsigned seed : {1u, 7u}) {
+    const FaceGenerator face(seed);
+    for (const auto& [yaw, expression] : std::vector<std::pair<double, std::string>>{
+             {0, "neutral"}, {25, "smile"}, {-25, "open"}, {10, "brows"}}) {
+      INFO("seed " << seed << " yaw " << yaw << " " << expression);
+      cv::Mat image(360, 320, CV_8UC3, cv::Scalar(120, 140, 110));
+      FaceGenerator::Weights w;
+      if (expression != "neutral") w[expression] = 1.0;
+      const Points truth = face.Render(image, {yaw, 4, 0}, w, {1.5, {160, 170}, 0});
+      const auto boxes = detector.DetectFaces(image, 800, true);
+      REQUIRE(boxes.size() == 1);
+      // dlib's points land near the truth (the jaw excepted: dlib follows the silhouette).
+      const Points got = detector.Landmarks(image, boxes[0]);
+      double sum = 0;
+      for (int k = 17; k < 68; ++k) sum += cv::norm(got[k] - truth[k]);
+      CHECK(sum / 51 < 10.0);  // px on a face ~200 px wide: the 5% the real photos meet
+    }
+  }
+  // Expressions change the texture as well as the shape: the open mouth is dark inside.
+  const FaceGenerator face(1);
+  cv::Mat closed(360, 320, CV_8UC3, cv::Scalar::all(128)), open = closed.clone();
+  const Points p = face.Render(closed, {}, {}, {1.5, {160, 170}, 0});
+  face.Render(open, {}, {{"open", 1.0}}, {1.5, {160, 170}, 0});
+  const cv::Point mouth((p[62] + p[66]) * 0.5);
+  CHECK(cv::mean(open(cv::Rect(mouth - cv::Point(3, 2), cv::Size(6, 4))))[2] <
+        cv::mean(closed(cv::Rect(mouth - cv::Point(3, 2), cv::Size(6, 4))))[2] - 40);
+}
+
+TEST_CASE("The bundled example is a valid rig and clip", "[generator][cli]") {
+  const std::string examples = SourceDir() + "/examples";
+  const CommandResult r = RunRetarget({"rig", "check", examples + "/subject"});
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("6 photos, 3 expressions (neutral, smile, open)") != std::string::npos);
+  const VideoProbe clip = Probe(examples + "/reference.mp4");
+  CHECK(clip.width == 640);
+  CHECK(clip.height == 480);
+  CHECK(clip.frame_times.size() == 120);
+  CHECK(clip.audio_streams == 1);
+}
+
+}  // namespace retarget

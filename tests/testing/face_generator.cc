@@ -1,0 +1,352 @@
+#include "tests/testing/face_generator.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <random>
+
+#include "stages/rig/mean_face.h"
+#include "tests/testing/synthetic_rig.h"
+
+namespace retarget::testing {
+namespace {
+
+// The head: an ellipsoid; its front is the face.
+constexpr double kCx = 0, kCy = -5, kCz = 55;
+constexpr double kRx = 80, kRy = 115, kRz = 75;
+constexpr double kStep = 2.0;    // mm between grid vertices
+constexpr double kTexel = 0.25;  // mm per texel
+constexpr double kU0 = -90, kV0 = -130, kUSize = 180, kVSize = 250;
+const char* kExpressions[] = {"neutral", "smile", "open", "brows"};
+
+double EllipsoidZ(double x, double y) {
+  const double q = 1 - std::pow((x - kCx) / kRx, 2) - std::pow((y - kCy) / kRy, 2);
+  return q <= 0 ? kCz : kCz - kRz * std::sqrt(q);
+}
+
+// Thin-plate spline f: R^2 -> R^n through control points.
+class Tps {
+ public:
+  Tps(const std::vector<cv::Point2d>& at, const std::vector<std::vector<double>>& values)
+      : at_(at) {
+    const int n = static_cast<int>(at.size()), dims = static_cast<int>(values[0].size());
+    cv::Mat a = cv::Mat::zeros(n + 3, n + 3, CV_64F), b = cv::Mat::zeros(n + 3, dims, CV_64F);
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) a.at<double>(i, j) = U(cv::norm(at[i] - at[j]));
+      a.at<double>(i, n) = 1, a.at<double>(i, n + 1) = at[i].x, a.at<double>(i, n + 2) = at[i].y;
+      a.at<double>(n, i) = 1, a.at<double>(n + 1, i) = at[i].x, a.at<double>(n + 2, i) = at[i].y;
+      a.at<double>(i, i) += 1e-6;  // regularisation
+      for (int d = 0; d < dims; ++d) b.at<double>(i, d) = values[i][d];
+    }
+    cv::solve(a, b, w_, cv::DECOMP_SVD);
+  }
+  std::vector<double> operator()(cv::Point2d p) const {
+    const int n = static_cast<int>(at_.size());
+    std::vector<double> out(w_.cols);
+    for (int d = 0; d < w_.cols; ++d)
+      out[d] = w_.at<double>(n, d) + w_.at<double>(n + 1, d) * p.x + w_.at<double>(n + 2, d) * p.y;
+    for (int i = 0; i < n; ++i) {
+      const double u = U(cv::norm(p - at_[i]));
+      for (int d = 0; d < w_.cols; ++d) out[d] += w_.at<double>(i, d) * u;
+    }
+    return out;
+  }
+
+ private:
+  static double U(double r) { return r > 0 ? r * r * std::log(r) : 0.0; }
+  std::vector<cv::Point2d> at_;
+  cv::Mat w_;
+};
+
+// A ring of points around the face where deformations fade to nothing.
+std::vector<cv::Point2d> Ring() {
+  std::vector<cv::Point2d> ring;
+  for (int i = 0; i < 24; ++i) {
+    const double a = 2 * M_PI * i / 24;
+    ring.emplace_back(kCx + 0.97 * kRx * std::cos(a), kCy + 0.97 * kRy * std::sin(a));
+  }
+  return ring;
+}
+
+struct Model {
+  int cols = 0, rows = 0;
+  std::vector<cv::Point3d> neutral;               // per vertex
+  std::vector<std::vector<cv::Point3d>> offsets;  // [expression][vertex]
+  std::vector<bool> valid;                        // inside the ellipse
+  std::vector<cv::Mat> textures;                  // per expression, BGR float
+  cv::Mat mask;                                   // texels on the head
+};
+
+double Dist(cv::Point2d p, cv::Point2d a, cv::Point2d b) {
+  const cv::Point2d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / std::max(1e-9, ab.dot(ab)), 0.0, 1.0);
+  return cv::norm(p - (a + t * ab));
+}
+
+}  // namespace
+
+FaceGenerator::FaceGenerator(unsigned seed) : seed_(seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  identity_ = Ibug68MeanFace();
+  const double width = 1 + 0.06 * u(rng), height = 1 + 0.05 * u(rng), nose = 1 + 0.1 * u(rng);
+  const double eyes = 1 + 0.06 * u(rng);
+  for (int k = 0; k < 68; ++k) {
+    auto& p = identity_[k];
+    p.x *= width;
+    p.y *= height;
+    if (k >= 36 && k <= 47) p.x *= eyes;
+    if (k >= 27 && k <= 35) p.z *= nose;
+  }
+  skin_ = cv::Vec3d(0.52 + 0.12 * u(rng), 0.62 + 0.1 * u(rng), 0.80 + 0.08 * u(rng));  // BGR
+  iris_hue_ = u(rng);
+  noise_ = cv::Mat(256, 256, CV_32F);
+  cv::RNG cvrng(seed * 31u + 7u);
+  cvrng.fill(noise_, cv::RNG::NORMAL, 0, 1);
+  cv::GaussianBlur(noise_, noise_, {0, 0}, 1.2);
+}
+
+std::vector<cv::Point3d> FaceGenerator::Landmarks(const Weights& expression) const {
+  std::vector<cv::Point3d> out = identity_;
+  // Jaw points lie on the surface: their depth is the surface's there.
+  for (int k = 0; k <= 16; ++k) out[k].z = EllipsoidZ(out[k].x, out[k].y);
+  const auto neutral = ExpressionFace("neutral");
+  for (const auto& [name, w] : expression) {
+    if (name == "neutral" || w == 0) continue;
+    const auto shifted = ExpressionFace(name);
+    for (int k = 0; k < 68; ++k) out[k] += w * (shifted[k] - neutral[k]);
+  }
+  return out;
+}
+
+namespace {
+
+// Built once per generator seed (cached: rendering many frames reuses it).
+const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
+                        const cv::Vec3d& skin, double iris_hue, const cv::Mat& noise) {
+  static std::map<unsigned, Model> cache;
+  static std::mutex mutex;
+  std::lock_guard lock(mutex);
+  if (auto it = cache.find(seed); it != cache.end()) return it->second;
+  Model m;
+  // Surface depth: the ellipsoid plus a TPS of the landmarks' depth differences (the jaw,
+  // a silhouette, takes the surface's depth).
+  std::vector<cv::Point2d> at;
+  std::vector<std::vector<double>> dz;
+  for (int k = 17; k < 68; ++k) {
+    at.emplace_back(identity[k].x, identity[k].y);
+    dz.push_back({identity[k].z - EllipsoidZ(identity[k].x, identity[k].y)});
+  }
+  for (const auto& p : Ring()) at.push_back(p), dz.push_back({0.0});
+  const Tps depth(at, dz);
+  // Expression displacements of every landmark (3-D), fading to zero at the ring.
+  std::vector<cv::Point2d> lat;
+  for (int k = 0; k < 68; ++k) lat.emplace_back(identity[k].x, identity[k].y);
+  for (const auto& p : Ring()) lat.push_back(p);
+  const auto neutral_face = ExpressionFace("neutral");
+  std::vector<Tps> motion;
+  for (int e = 0; e < 4; ++e) {
+    const auto face = ExpressionFace(kExpressions[e]);
+    std::vector<std::vector<double>> d;
+    for (int k = 0; k < 68; ++k) {
+      const cv::Point3d v = face[k] - neutral_face[k];
+      d.push_back({v.x, v.y, v.z});
+    }
+    for (size_t i = 0; i < Ring().size(); ++i) d.push_back({0, 0, 0});
+    motion.emplace_back(lat, d);
+  }
+  m.cols = int(kUSize / kStep) + 1;
+  m.rows = int(kVSize / kStep) + 1;
+  m.offsets.assign(4, std::vector<cv::Point3d>(m.cols * m.rows));
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      const double x = kU0 + c * kStep, y = kV0 + r * kStep;
+      const bool inside = std::pow((x - kCx) / kRx, 2) + std::pow((y - kCy) / kRy, 2) < 0.995;
+      m.valid.push_back(inside);
+      const double z = inside ? EllipsoidZ(x, y) + depth({x, y})[0] : kCz;
+      m.neutral.emplace_back(x, y, z);
+      for (int e = 1; e < 4; ++e) {
+        const auto d = inside ? motion[e]({x, y}) : std::vector<double>{0, 0, 0};
+        m.offsets[e][r * m.cols + c] = {d[0], d[1], d[2]};
+      }
+    }
+  // Textures, painted in the neutral (x, y) parametrization.
+  const cv::Size tsize(int(kUSize / kTexel), int(kVSize / kTexel));
+  auto landmark = [&](int k) { return cv::Point2d(identity[k].x, identity[k].y); };
+  std::vector<cv::Point> eye_l, eye_r, outer_lip, inner_lip;
+  auto to_tex = [&](cv::Point2d p) {
+    return cv::Point(cvRound((p.x - kU0) / kTexel), cvRound((p.y - kV0) / kTexel));
+  };
+  for (int k = 36; k <= 41; ++k) eye_l.push_back(to_tex(landmark(k)));
+  for (int k = 42; k <= 47; ++k) eye_r.push_back(to_tex(landmark(k)));
+  for (int k = 48; k <= 59; ++k) outer_lip.push_back(to_tex(landmark(k)));
+  for (int k = 60; k <= 67; ++k) inner_lip.push_back(to_tex(landmark(k)));
+  for (int e = 0; e < 4; ++e) {
+    cv::Mat t(tsize, CV_32FC3);
+    for (int y = 0; y < tsize.height; ++y)
+      for (int x = 0; x < tsize.width; ++x) {
+        const double u = kU0 + x * kTexel, v = kV0 + y * kTexel;
+        const float n = noise.at<float>(y % 256, x % 256);
+        cv::Vec3f c = cv::Vec3f(static_cast<float>(skin[0]), static_cast<float>(skin[1]),
+                                static_cast<float>(skin[2]));
+        c *= 1.0f + 0.05f * n;
+        // Hair: above the hairline and on the sides above the ears.
+        const double hairline = -66 + 8 * std::pow(u / 60.0, 2);
+        if (v < hairline || (std::abs(u) > 66 && v < -18)) {
+          const float s = 0.16f + 0.05f * n;
+          c = cv::Vec3f(s * 0.8f, s * 0.9f, s * 1.1f);
+        }
+        // Ears: a darker rim on the sides.
+        const double ear = std::pow((std::abs(u) - 74) / 6.0, 2) + std::pow((v + 8) / 16.0, 2);
+        if (ear < 1) c *= float(0.82 + 0.1 * ear);
+        // Brows (raised brows are geometry; the texture stays).
+        for (int k = 17; k < 26; ++k) {
+          if (k == 21) continue;
+          if (Dist({u, v}, landmark(k), landmark(k + 1)) < 2.6)
+            c = cv::Vec3f(0.12f, 0.13f, 0.17f) * (1 + 0.1f * n);
+        }
+        // Nostrils and the nose's shadowed sides.
+        for (const auto& [a, b] : {std::pair<int, int>{31, 32}, std::pair<int, int>{34, 35}}) {
+          const cv::Point2d centre = (landmark(a) + landmark(b)) * 0.5 + cv::Point2d(0, -1);
+          if (std::pow((u - centre.x) / 3.2, 2) + std::pow((v - centre.y) / 1.8, 2) < 1) c *= 0.25f;
+        }
+        // Smile creases.
+        if (e == 1)
+          for (int side : {-1, 1}) {
+            const double d = Dist({u, v}, {side * 16.0, 14.0}, {side * 29.0, 44.0});
+            if (d < 2.0) c *= float(0.72 + 0.14 * d);
+          }
+        t.at<cv::Vec3f>(y, x) = c;
+      }
+    // Lips, and the mouth's inside when open.
+    cv::fillPoly(t, std::vector<std::vector<cv::Point>>{outer_lip}, cv::Scalar(0.30, 0.30, 0.62),
+                 cv::LINE_AA);
+    if (e == 2) {
+      cv::fillPoly(t, std::vector<std::vector<cv::Point>>{inner_lip}, cv::Scalar(0.05, 0.05, 0.12),
+                   cv::LINE_AA);
+    } else {
+      cv::polylines(t, std::vector<std::vector<cv::Point>>{inner_lip}, true,
+                    cv::Scalar(0.12, 0.12, 0.30), 6, cv::LINE_AA);
+    }
+    // Eyes: white, iris, pupil, lids.
+    for (const auto& eye : {eye_l, eye_r}) {
+      cv::fillPoly(t, std::vector<std::vector<cv::Point>>{eye}, cv::Scalar(0.85, 0.88, 0.9),
+                   cv::LINE_AA);
+      cv::Point2d centre(0, 0);
+      for (const auto& p : eye) centre += cv::Point2d(p);
+      centre *= 1.0 / static_cast<double>(eye.size());
+      const cv::Scalar iris(0.25 + 0.2 * iris_hue, 0.3, 0.22 - 0.1 * iris_hue);
+      cv::Mat eye_mask = cv::Mat::zeros(tsize, CV_8U);
+      cv::fillPoly(eye_mask, std::vector<std::vector<cv::Point>>{eye}, 255);
+      cv::Mat disk = t.clone();
+      cv::circle(disk, centre, int(5.2 / kTexel), iris, -1, cv::LINE_AA);
+      cv::circle(disk, centre, int(2.2 / kTexel), cv::Scalar(0.03, 0.03, 0.03), -1, cv::LINE_AA);
+      disk.copyTo(t, eye_mask);
+      cv::polylines(t, std::vector<std::vector<cv::Point>>{eye}, true, cv::Scalar(0.1, 0.1, 0.12),
+                    5, cv::LINE_AA);
+    }
+    cv::GaussianBlur(t, t, {0, 0}, 1.0);
+    m.textures.push_back(t);
+  }
+  return cache.emplace(seed, std::move(m)).first->second;
+}
+
+}  // namespace
+
+Points FaceGenerator::Render(cv::Mat& image, const HeadAngles& pose, const Weights& expression,
+                             const Camera& camera) const {
+  const Model& m = BuildModel(seed_, identity_, skin_, iris_hue_, noise_);
+  double w[4] = {1, 0, 0, 0};
+  double rest = 1;
+  for (int e = 1; e < 4; ++e) {
+    const auto it = expression.find(kExpressions[e]);
+    w[e] = it == expression.end() ? 0.0 : it->second;
+    rest -= w[e];
+  }
+  w[0] = rest;
+  const cv::Matx33d r = RotationFromAngles(pose);
+  auto project = [&](const cv::Point3d& p, double* depth) {
+    const cv::Vec3d c = r * cv::Vec3d(p.x, p.y, p.z);
+    const double s = camera.focal_mm > 0 ? camera.scale * camera.focal_mm / (camera.focal_mm + c[2])
+                                         : camera.scale;
+    *depth = c[2];
+    return cv::Point2d(s * c[0] + camera.centre.x, s * c[1] + camera.centre.y);
+  };
+  // Deformed vertices, their image positions, depths and shading.
+  const int n = m.cols * m.rows;
+  std::vector<cv::Point2d> screen(n);
+  std::vector<double> depth(n);
+  std::vector<cv::Point3d> world(n);
+  for (int i = 0; i < n; ++i) {
+    cv::Point3d p = m.neutral[i];
+    for (int e = 1; e < 4; ++e) p += w[e] * m.offsets[e][i];
+    world[i] = p;
+    screen[i] = project(p, &depth[i]);
+  }
+  const cv::Vec3d light =
+      cv::normalize(cv::Vec3d(-0.3, -0.4, -1.0));  // toward the light, camera frame
+  std::vector<float> shade(n, 1.f);
+  for (int row = 0; row < m.rows; ++row)
+    for (int c = 0; c < m.cols; ++c) {
+      const int i = row * m.cols + c;
+      const int right = row * m.cols + std::min(c + 1, m.cols - 1),
+                left = row * m.cols + std::max(c - 1, 0);
+      const int down = std::min(row + 1, m.rows - 1) * m.cols + c,
+                up = std::max(row - 1, 0) * m.cols + c;
+      const cv::Vec3d dx(world[right] - world[left]), dy(world[down] - world[up]);
+      cv::Vec3d normal = cv::normalize(dy.cross(dx));
+      normal = r * normal;
+      if (normal[2] > 0) normal = -normal;
+      shade[i] = float(0.35 + 0.65 * std::max(0.0, normal.dot(-(-light))));
+    }
+  // Z-buffered rasterization of the grid, texturing by interpolated (u, v).
+  cv::Mat zbuf(image.size(), CV_64F, cv::Scalar(1e9));
+  const int W = image.cols, H = image.rows;
+  auto raster = [&](int a, int b, int c) {
+    if (!m.valid[a] || !m.valid[b] || !m.valid[c]) return;
+    const cv::Point2d pa = screen[a], pb = screen[b], pc = screen[c];
+    const double area = (pb.x - pa.x) * (pc.y - pa.y) - (pc.x - pa.x) * (pb.y - pa.y);
+    if (std::abs(area) < 1e-9) return;
+    const int x0 = std::max(0, int(std::floor(std::min({pa.x, pb.x, pc.x}))));
+    const int x1 = std::min(W - 1, int(std::ceil(std::max({pa.x, pb.x, pc.x}))));
+    const int y0 = std::max(0, int(std::floor(std::min({pa.y, pb.y, pc.y}))));
+    const int y1 = std::min(H - 1, int(std::ceil(std::max({pa.y, pb.y, pc.y}))));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const double l1 = ((x - pa.x) * (pc.y - pa.y) - (pc.x - pa.x) * (y - pa.y)) / area;
+        const double l2 = ((pb.x - pa.x) * (y - pa.y) - (x - pa.x) * (pb.y - pa.y)) / area;
+        const double l0 = 1 - l1 - l2;
+        if (l0 < -1e-9 || l1 < -1e-9 || l2 < -1e-9) continue;
+        const double z = l0 * depth[a] + l1 * depth[b] + l2 * depth[c];
+        double& zb = zbuf.at<double>(y, x);
+        if (z >= zb) continue;
+        zb = z;
+        const cv::Point3d uv = l0 * m.neutral[a] + l1 * m.neutral[b] + l2 * m.neutral[c];
+        const float tx = float((uv.x - kU0) / kTexel), ty = float((uv.y - kV0) / kTexel);
+        const int ix = std::clamp(int(tx), 0, m.textures[0].cols - 1),
+                  iy = std::clamp(int(ty), 0, m.textures[0].rows - 1);
+        cv::Vec3f colour(0, 0, 0);
+        for (int e = 0; e < 4; ++e)
+          if (w[e] != 0) colour += float(w[e]) * m.textures[e].at<cv::Vec3f>(iy, ix);
+        const float s = float(l0 * shade[a] + l1 * shade[b] + l2 * shade[c]);
+        image.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * s * colour[0]),
+                                              cv::saturate_cast<uchar>(255 * s * colour[1]),
+                                              cv::saturate_cast<uchar>(255 * s * colour[2]));
+      }
+  };
+  for (int row = 0; row + 1 < m.rows; ++row)
+    for (int c = 0; c + 1 < m.cols; ++c) {
+      const int i = row * m.cols + c;
+      raster(i, i + 1, i + m.cols);
+      raster(i + 1, i + m.cols + 1, i + m.cols);
+    }
+  Points points;
+  double unused = 0;
+  for (const auto& p : Landmarks(expression)) points.push_back(project(p, &unused));
+  return points;
+}
+
+}  // namespace retarget::testing
