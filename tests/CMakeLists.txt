@@ -2,9 +2,9 @@ find_package(Catch2 2 REQUIRED)
 include(Catch)
 
 add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing/mirror_rig.cc
-  testing/moving_face.cc testing/paths.cc testing/face_generator.cc)
+  testing/moving_face.cc testing/paths.cc testing/face_generator.cc testing/ground_truth.cc)
 retarget_target(retarget_testing)
-target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig opencv_core opencv_imgproc
+target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig retarget_track opencv_core opencv_imgproc
   opencv_imgcodecs)
 target_compile_definitions(retarget_testing PRIVATE
   RETARGET_BINARY="$<TARGET_FILE:retarget>" RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -54,3 +54,5 @@ retarget_target(make_example)
 target_link_libraries(make_example PRIVATE retarget_testing)
 retarget_test(generator_test cli stages/generator_test.cc)
 target_link_libraries(generator_test PRIVATE retarget_track)
+retarget_test(regression_test regression regression/regression_test.cc)
+target_link_libraries(regression_test PRIVATE yaml-cpp)

@@ -23,8 +23,8 @@ std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const
   if (has_face) {
     out += ", \"points\": [";
     for (size_t k = 0; k < frame.fit.points.size(); ++k)
-      out += fmt::format("{}[{}, {}]", k ? ", " : "", Number(frame.fit.points[k].x, 1),
-                         Number(frame.fit.points[k].y, 1));
+      out += fmt::format("{}[{}, {}]", k ? ", " : "", Number(frame.fit.points[k].x, 2),
+                         Number(frame.fit.points[k].y, 2));
     out += "]";
     if (frame.orientation.ok)
       out += fmt::format(

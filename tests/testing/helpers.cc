@@ -122,14 +122,21 @@ VideoProbe Probe(const std::string& path) {
                   "frame=best_effort_timestamp_time", "-of", "csv=p=0", path});
   for (const auto& line : Lines(frames.out))
     if (line != "N/A") p.frame_times.push_back(std::stod(line));
+  // Matroska keeps stream durations in a DURATION tag ("00:00:02.000000000").
   const auto audio = RunCommand({"ffprobe", "-v", "error", "-select_streams", "a", "-show_entries",
-                                 "stream=codec_name,duration,start_time", "-of", "csv=p=0", path});
+                                 "stream=codec_name,start_time,duration:stream_tags=DURATION",
+                                 "-of", "csv=p=0", path});
   for (const auto& line : Lines(audio.out)) {
     std::stringstream fields(line);
-    std::string codec, start, duration;
+    std::string codec, start, duration, tag;
     std::getline(fields, codec, ',');
     std::getline(fields, start, ',');
     std::getline(fields, duration, ',');
+    std::getline(fields, tag, ',');
+    if ((duration == "N/A" || duration.empty()) && tag.size() >= 8) {
+      const double h = std::stod(tag.substr(0, 2)), m = std::stod(tag.substr(3, 2));
+      duration = std::to_string(h * 3600 + m * 60 + std::stod(tag.substr(6)));
+    }
     ++p.audio_streams;
     p.audio_codecs.push_back(codec);
     p.audio_starts.push_back(start == "N/A" || start.empty() ? 0.0 : std::stod(start));
@@ -142,9 +149,11 @@ std::vector<cv::Mat> DecodeWithFfmpeg(const std::string& path, int max_frames) {
   const VideoProbe probe = Probe(path);
   TempDir dir;
   const std::string raw = dir / "frames.bgr";
-  std::vector<std::string> args{"-i", path,       "-frames:v", std::to_string(max_frames),
-                                "-f", "rawvideo", "-pix_fmt",  "bgr24",
-                                raw};
+  // passthrough: every decoded frame once, never duplicated to a constant rate.
+  const std::vector<std::string> args{
+      "-i",        path,          "-frames:v", std::to_string(max_frames),
+      "-fps_mode", "passthrough", "-f",        "rawvideo",
+      "-pix_fmt",  "bgr24",       raw};
   Ffmpeg(args);
   const std::string bytes = ReadAll(raw);
   // ffmpeg rotates: the frame size is the upright one.

@@ -1,0 +1,220 @@
+// The frame-accuracy regression suite: retarget on generated clips with ground truth
+// (tests/testing/ground_truth.h), compared frame by frame. Bounds: thresholds.yaml beside
+// this file. Prints a table: per run, frames, point RMS, pose error, face PSNR and SSIM,
+// jitter.
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+#include <catch2/catch.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+
+#include "stages/rig/triangulation.h"
+#include "stages/track/track_io.h"
+#include "tests/testing/ground_truth.h"
+#include "tests/testing/helpers.h"
+
+namespace retarget {
+using namespace testing;
+
+namespace {
+
+struct Metrics {
+  int frames = 0, compared = 0;
+  double point_rms = 0, pose = 0, psnr = 0, ssim = 0, jitter = 0;
+};
+
+std::vector<std::string> Lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+double Number(const std::string& line, const std::string& key) {
+  const size_t at = line.find("\"" + key + "\": ");
+  return at == std::string::npos ? NAN : std::stod(line.substr(at + key.size() + 4));
+}
+
+double Ssim(const cv::Mat& a, const cv::Mat& b) {  // grey, 8-bit, same size
+  cv::Mat x, y;
+  a.convertTo(x, CV_32F), b.convertTo(y, CV_32F);
+  const double c1 = 6.5025, c2 = 58.5225;
+  cv::Mat mx, my, sxx, syy, sxy;
+  cv::GaussianBlur(x, mx, {11, 11}, 1.5), cv::GaussianBlur(y, my, {11, 11}, 1.5);
+  cv::GaussianBlur(x.mul(x), sxx, {11, 11}, 1.5), cv::GaussianBlur(y.mul(y), syy, {11, 11}, 1.5);
+  cv::GaussianBlur(x.mul(y), sxy, {11, 11}, 1.5);
+  sxx -= mx.mul(mx), syy -= my.mul(my), sxy -= mx.mul(my);
+  cv::Mat num = (2 * mx.mul(my) + c1).mul(2 * sxy + c2);
+  cv::Mat den = (mx.mul(mx) + my.mul(my) + c1).mul(sxx + syy + c2);
+  return cv::mean(num / den)[0];
+}
+
+// Runs retarget on a generated clip and compares with its truth.
+Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::string> extra,
+            bool third_pose, std::vector<std::string>* statuses = nullptr) {
+  TempDir dir;
+  WriteGroundTruthClip(dir.path(), spec);
+  WriteGeneratedRig(dir.path() / "rig", spec.subject_seed, spec.scale, third_pose);
+  std::vector<std::string> args{"-q",
+                                "--input",
+                                dir / "ref.mp4",
+                                "--rig",
+                                dir / "rig",
+                                "-o",
+                                dir / "out.mkv",
+                                "--report",
+                                dir / "report.jsonl",
+                                "--set",
+                                "encode.codec=ffv1"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  for (auto& a : args)
+    if (a == "TRACK") a = dir / "track.jsonl";
+  const CommandResult r = RunRetarget(args);
+  INFO(name << ": " << r.err);
+  REQUIRE(r.exit_code == 0);
+  // Frame exact: count, times, rate; the sound kept. Times relative to the first frame:
+  // Matroska cannot store the copied AAC's negative priming timestamps, so its muxer shifts
+  // every stream by them (in sync; MP4 output keeps absolute times, see video_io_test).
+  const VideoProbe pin = Probe(dir / "ref.mp4"), pout = Probe(dir / "out.mkv");
+  REQUIRE(pout.frame_times.size() == pin.frame_times.size());
+  for (size_t i = 0; i < pin.frame_times.size(); ++i) {
+    INFO(name << ": frame " << i << " time");
+    REQUIRE(pout.frame_times[i] - pout.frame_times[0] ==
+            Approx(pin.frame_times[i] - pin.frame_times[0]).margin(1e-3));
+  }
+  CHECK(pout.r_frame_rate == pin.r_frame_rate);
+  REQUIRE(pout.audio_streams == 1);
+  const double frame_s =
+      pin.frame_times.size() > 1 ? pin.frame_times[1] - pin.frame_times[0] : 0.04;
+  CHECK(pout.audio_durations[0] == Approx(pin.audio_durations[0]).margin(frame_s));
+
+  const auto report = Lines(dir / "report.jsonl");
+  const auto truth = Lines(dir / "truth.jsonl");
+  REQUIRE(report.size() == truth.size());
+  const auto got_frames = DecodeWithFfmpeg(dir / "out.mkv");
+  const auto want_frames = DecodeWithFfmpeg(dir / "truth.mkv");
+  INFO("decoded " << got_frames.size() << " of out.mkv, " << want_frames.size()
+                  << " of truth.mkv, truth lines " << truth.size() << ", report " << report.size());
+  REQUIRE(got_frames.size() == truth.size());
+  Metrics m;
+  m.frames = static_cast<int>(truth.size());
+  double sq = 0, pose = 0, psnr = 0, ssim = 0, jitter = 0;
+  int points = 0, jitter_n = 0;
+  Points previous_error;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const size_t at = report[i].find("\"status\": \"") + 11;
+    const std::string status = report[i].substr(at, report[i].find('"', at) - at);
+    if (statuses) statuses->push_back(status);
+    const bool visible = truth[i].find("\"visible\": true") != std::string::npos;
+    if (!visible || status != "ok") {
+      previous_error.clear();
+      continue;
+    }
+    const TrackedFace want = ParseTrackLine(truth[i], "truth");
+    const TrackedFace got = ParseTrackLine(report[i], "report");
+    Points error;
+    for (size_t k = 0; k < want.points.size(); ++k) {
+      error.push_back(got.points[k] - want.points[k]);
+      sq += error.back().dot(error.back()), ++points;
+    }
+    if (!previous_error.empty()) {
+      for (size_t k = 0; k < error.size(); ++k) {
+        const cv::Point2d d = error[k] - previous_error[k];
+        jitter += d.dot(d), ++jitter_n;
+      }
+    }
+    previous_error = error;
+    pose += (std::abs(Number(report[i], "yaw") - want.angles->yaw_deg) +
+             std::abs(Number(report[i], "pitch") - want.angles->pitch_deg) +
+             std::abs(Number(report[i], "roll") - want.angles->roll_deg)) /
+            3;
+    // The face inside its true outline.
+    std::vector<cv::Point> outline;
+    for (int k : Ibug68Outline()) outline.emplace_back(cv::Point(want.points[k]));
+    cv::Mat mask = cv::Mat::zeros(got_frames[i].size(), CV_8U);
+    cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{outline}, 255);
+    cv::erode(mask, mask, cv::Mat(), {-1, -1}, 3);
+    const cv::Rect box = cv::boundingRect(mask) & cv::Rect(0, 0, mask.cols, mask.rows);
+    if (box.area() < 100) continue;
+    cv::Mat diff;
+    cv::absdiff(got_frames[i], want_frames[i], diff);
+    diff.convertTo(diff, CV_32FC3);
+    diff = diff.mul(diff);
+    const cv::Scalar mse = cv::mean(diff, mask);
+    psnr += 10 * std::log10(255.0 * 255.0 / std::max(1e-6, (mse[0] + mse[1] + mse[2]) / 3));
+    cv::Mat g1, g2;
+    cv::cvtColor(got_frames[i](box), g1, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(want_frames[i](box), g2, cv::COLOR_BGR2GRAY);
+    ssim += Ssim(g1, g2);
+    ++m.compared;
+  }
+  REQUIRE(m.compared > 0);
+  m.point_rms = std::sqrt(sq / std::max(1, points));
+  m.pose = pose / m.compared;
+  m.psnr = psnr / m.compared;
+  m.ssim = ssim / m.compared;
+  m.jitter = std::sqrt(jitter / std::max(1, jitter_n));
+  return m;
+}
+
+void Check(const std::string& name, const Metrics& m) {
+  static const YAML::Node bounds =
+      YAML::LoadFile(SourceDir() + "/tests/regression/thresholds.yaml");
+  const YAML::Node b = bounds[name];
+  REQUIRE(b);
+  fmt::print("{:<18} {:>6} {:>9.3f} {:>8.2f} {:>8.2f} {:>7.3f} {:>9.3f}\n", name, m.frames,
+             m.point_rms, m.pose, m.psnr, m.ssim, m.jitter);
+  INFO(name);
+  CHECK(m.point_rms < b["point_rms_px"].as<double>());
+  CHECK(m.pose < b["pose_deg"].as<double>());
+  CHECK(m.psnr > b["face_psnr_db"].as<double>());
+  CHECK(m.ssim > b["face_ssim"].as<double>());
+  CHECK(m.jitter < b["jitter_px"].as<double>());
+}
+
+}  // namespace
+
+TEST_CASE("Frame-accuracy regression on generated clips", "[regression]") {
+  fmt::print("{:<18} {:>6} {:>9} {:>8} {:>8} {:>7} {:>9}\n", "run", "frames", "rms_px", "pose_deg",
+             "psnr_db", "ssim", "jitter_px");
+  {
+    // Self-reenactment, orthographic, exact points: the theory says exact.
+    ClipSpec spec;
+    spec.performer_seed = spec.subject_seed = 1;
+    Check("self_exact", Run("self_exact", spec,
+                            {"--track-file", "TRACK", "--set", "fit.mode=absolute", "--set",
+                             "fit.pose_smoothing=0", "--set", "fit.expression_smoothing=0"},
+                            true));
+  }
+  {
+    // Another performer, perspective camera, the built-in tracker, NTSC rate.
+    ClipSpec spec;
+    spec.focal_mm = 600;
+    spec.rate = "30000/1001";
+    Check("cross_tracker", Run("cross_tracker", spec, {}, false));
+  }
+  {
+    // Expression from keyframes over the tracked pose.
+    TempDir keys;
+    std::ofstream(keys / "expr.yaml")
+        << "keys: [{frame: 0, smile: 0.0}, {frame: 59, smile: 1.0}]\n";
+    ClipSpec spec;
+    spec.expressions = false;
+    std::vector<std::string> statuses;
+    Check("expression_track",
+          Run("expression_track", spec, {"--expression-track", keys / "expr.yaml"}, false));
+  }
+  {
+    // The face leaves for a third of a second: held, then found again.
+    ClipSpec spec;
+    spec.gap_from = 25, spec.gap_to = 35;
+    std::vector<std::string> statuses;
+    Check("face_leaves", Run("face_leaves", spec, {}, false, &statuses));
+    CHECK(statuses[20] == "ok");
+    CHECK(statuses[30] == "held");
+    CHECK(statuses[50] == "ok");
+  }
+}
+
+}  // namespace retarget

@@ -1,0 +1,14 @@
+# Bounds of the frame-accuracy regression suite (tests/regression/regression_test.cc), one
+# entry per run, set with margin above what the suite measured when they were introduced
+# (in brackets). point_rms_px: synthesized points vs the subject's true points; pose_deg:
+# mean |error| of yaw, pitch and roll; face_psnr_db / face_ssim: the output face against the
+# true output frame, inside the face outline; jitter_px: RMS frame-to-frame change of the
+# point error.
+# self_exact is the theory's case (SPEC 7: < 0.05 px for exact orthographic points).
+self_exact:        {point_rms_px: 0.05, pose_deg: 1.0, face_psnr_db: 30.0, face_ssim: 0.95, jitter_px: 0.05}
+# [6.0 px, 2.8 deg, 19.4 dB, 0.77, 0.77 px]
+cross_tracker:     {point_rms_px: 9.0, pose_deg: 5.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.2}
+# [4.8 px, 3.7 deg, 19.7 dB, 0.78, 0.74 px]
+expression_track:  {point_rms_px: 7.5, pose_deg: 6.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.2}
+# [5.4 px, 4.1 deg, 19.8 dB, 0.79, 0.58 px]
+face_leaves:       {point_rms_px: 8.0, pose_deg: 6.5, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.0}

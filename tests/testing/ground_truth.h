@@ -1,0 +1,47 @@
+// Generated clips with ground truth, for the frame-accuracy regression suite (issue 4).
+//
+// A performer (one FaceGenerator identity) moves along a smooth pose and expression path;
+// a subject (another identity, or the same for self-reenactment) gets a generated rig. Per
+// clip this writes:
+//   ref.mp4      the reference clip (H.264, with a tone as sound, at the given rate)
+//   track.jsonl  the performer's exact points per frame (for --track-file)
+//   truth.jsonl  per frame: yaw, pitch, roll, expression weights and the subject's true
+//                points (the subject at the performer's pose and expression)
+//   truth.mkv    the true output frames, lossless: the subject rendered at that pose and
+//                expression over the reference frame
+// Frames in [gap_from, gap_to) show no face (it has left the frame).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "tests/testing/face_generator.h"
+
+namespace retarget::testing {
+
+struct ClipSpec {
+  unsigned performer_seed = 7;
+  unsigned subject_seed = 1;
+  cv::Size size{320, 240};
+  std::string rate = "30";  // as ffmpeg takes it, e.g. "30000/1001"
+  int frames = 60;
+  double scale = 1.1;   // px per mm
+  double focal_mm = 0;  // 0: orthographic
+  int gap_from = -1, gap_to = -1;
+  double yaw_amplitude = 25;
+  bool expressions = true;  // smile and open mouth come and go
+};
+
+// The pose and expression of frame t.
+HeadAngles PoseAt(const ClipSpec& spec, int t);
+FaceGenerator::Weights ExpressionAt(const ClipSpec& spec, int t);
+
+void WriteGroundTruthClip(const std::filesystem::path& folder, const ClipSpec& spec);
+
+// A generated rig of identity `seed`: neutral, smile and open, each at yaw -20 and +20 (and
+// with `third_pose`, also at yaw 0 pitch 12, which fixes the factorization).
+void WriteGeneratedRig(const std::filesystem::path& folder, unsigned seed, double scale,
+                       bool third_pose);
+
+}  // namespace retarget::testing
