@@ -22,6 +22,8 @@ namespace {
 struct Metrics {
   int frames = 0, compared = 0;
   double point_rms = 0, pose = 0, psnr = 0, ssim = 0, jitter = 0;
+  int worst_points_frame = -1, worst_psnr_frame = -1;  // named when a bound fails
+  double worst_points = 0, worst_psnr = 1e9;
 };
 
 std::vector<std::string> Lines(const std::string& path) {
@@ -114,10 +116,14 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
     const TrackedFace want = ParseTrackLine(truth[i], "truth");
     const TrackedFace got = ParseTrackLine(report[i], "report");
     Points error;
+    double frame_sq = 0;
     for (size_t k = 0; k < want.points.size(); ++k) {
       error.push_back(got.points[k] - want.points[k]);
       sq += error.back().dot(error.back()), ++points;
+      frame_sq += error.back().dot(error.back());
     }
+    const double frame_rms = std::sqrt(frame_sq / double(want.points.size()));
+    if (frame_rms > m.worst_points) m.worst_points = frame_rms, m.worst_points_frame = int(i);
     if (!previous_error.empty()) {
       for (size_t k = 0; k < error.size(); ++k) {
         const cv::Point2d d = error[k] - previous_error[k];
@@ -142,7 +148,10 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
     diff.convertTo(diff, CV_32FC3);
     diff = diff.mul(diff);
     const cv::Scalar mse = cv::mean(diff, mask);
-    psnr += 10 * std::log10(255.0 * 255.0 / std::max(1e-6, (mse[0] + mse[1] + mse[2]) / 3));
+    const double frame_psnr =
+        10 * std::log10(255.0 * 255.0 / std::max(1e-6, (mse[0] + mse[1] + mse[2]) / 3));
+    psnr += frame_psnr;
+    if (frame_psnr < m.worst_psnr) m.worst_psnr = frame_psnr, m.worst_psnr_frame = int(i);
     cv::Mat g1, g2;
     cv::cvtColor(got_frames[i](box), g1, cv::COLOR_BGR2GRAY);
     cv::cvtColor(want_frames[i](box), g2, cv::COLOR_BGR2GRAY);
@@ -165,7 +174,8 @@ void Check(const std::string& name, const Metrics& m) {
   REQUIRE(b);
   fmt::print("{:<18} {:>6} {:>9.3f} {:>8.2f} {:>8.2f} {:>7.3f} {:>9.3f}\n", name, m.frames,
              m.point_rms, m.pose, m.psnr, m.ssim, m.jitter);
-  INFO(name);
+  INFO(name << ": worst point RMS " << m.worst_points << " px at frame " << m.worst_points_frame
+            << ", worst face PSNR " << m.worst_psnr << " dB at frame " << m.worst_psnr_frame);
   CHECK(m.point_rms < b["point_rms_px"].as<double>());
   CHECK(m.pose < b["pose_deg"].as<double>());
   CHECK(m.psnr > b["face_psnr_db"].as<double>());
@@ -192,6 +202,7 @@ TEST_CASE("Frame-accuracy regression on generated clips", "[regression]") {
     ClipSpec spec;
     spec.focal_mm = 600;
     spec.rate = "30000/1001";
+    spec.path_seed = 3;  // a random smooth path
     Check("cross_tracker", Run("cross_tracker", spec, {}, false));
   }
   {

@@ -343,6 +343,38 @@ Points FaceGenerator::Render(cv::Mat& image, const HeadAngles& pose, const Weigh
       raster(i, i + 1, i + m.cols);
       raster(i + 1, i + m.cols + 1, i + m.cols);
     }
+  // The neck: a shaded cylinder below the head, behind the chin (drawn into the z-buffer, so
+  // the head covers it where it should).
+  const int segments = 24;
+  for (int j = 0; j < segments; ++j) {
+    const double a0 = M_PI * j / segments, a1 = M_PI * (j + 1) / segments;
+    const double neck_r = 42, neck_cz = kCz + 5;
+    std::vector<cv::Point3d> quad = {
+        {-neck_r * std::cos(a0), 60, neck_cz - neck_r * std::sin(a0)},
+        {-neck_r * std::cos(a1), 60, neck_cz - neck_r * std::sin(a1)},
+        {-neck_r * std::cos(a1), 220, neck_cz - neck_r * std::sin(a1)},
+        {-neck_r * std::cos(a0), 220, neck_cz - neck_r * std::sin(a0)}};
+    std::vector<cv::Point> poly;
+    double zsum = 0;
+    for (const auto& q : quad) {
+      double d = 0;
+      poly.emplace_back(cv::Point(project(q, &d)));
+      zsum += d;
+    }
+    const double light_share = 0.45 + 0.45 * std::sin(0.5 * (a0 + a1));
+    const cv::Vec3d colour = skin_ * (255.0 * 0.85 * light_share);
+    cv::Mat layer = cv::Mat::zeros(image.size(), CV_8U);
+    cv::fillConvexPoly(layer, poly, 255);
+    const double z = zsum / 4 + 25;  // behind the jaw
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x)
+        if (layer.at<uchar>(y, x) && z < zbuf.at<double>(y, x)) {
+          zbuf.at<double>(y, x) = z;
+          image.at<cv::Vec3b>(y, x) =
+              cv::Vec3b(cv::saturate_cast<uchar>(colour[0]), cv::saturate_cast<uchar>(colour[1]),
+                        cv::saturate_cast<uchar>(colour[2]));
+        }
+  }
   Points points;
   double unused = 0;
   for (const auto& p : Landmarks(expression)) points.push_back(project(p, &unused));

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 
 #include "stages/rig/pts_io.h"
 #include "stages/track/track_io.h"

@@ -31,6 +31,7 @@ struct ClipSpec {
   int gap_from = -1, gap_to = -1;
   double yaw_amplitude = 25;
   bool expressions = true;  // smile and open mouth come and go
+  unsigned path_seed = 0;   // 0: the standard path; else a random smooth path of this seed
 };
 
 // The pose and expression of frame t.
