@@ -1,5 +1,12 @@
-// Writes the bundled example from the synthetic face generator (no real photos):
-//   make_example OUT_FOLDER
+// The synthetic ground-truth generator's command line (no real photos are used):
+//   make_example OUT_FOLDER                 the bundled example (below)
+//   make_example truth OUT_FOLDER [key=value...]
+//       a ground-truth clip (tests/testing/ground_truth.h: ref.mp4, track.jsonl, truth.jsonl,
+//       truth.mkv) and the subject's rig in OUT_FOLDER/rig; keys: size=WxH, rate=30000/1001,
+//       frames=N, scale=px_per_mm, focal_mm=F (0: orthographic), gap=A-B (no face in frames
+//       A..B-1), path_seed=S (a random smooth path), performer=SEED, subject=SEED,
+//       expressions=0|1, third_pose=0|1
+// The bundled example:
 // OUT_FOLDER/subject/   a rig: neutral, smile and open mouth, each at yaw -20 and +20
 // OUT_FOLDER/reference.mp4   a different generated performer, 640x480, 4 s at 30 fps, turning
 //                            and changing expression, with a tone as sound
@@ -15,6 +22,7 @@
 
 #include "stages/rig/pts_io.h"
 #include "tests/testing/face_generator.h"
+#include "tests/testing/ground_truth.h"
 #include "tests/testing/helpers.h"
 
 namespace fs = std::filesystem;
@@ -23,6 +31,7 @@ using namespace retarget::testing;
 
 namespace {
 std::string g_out;
+std::vector<std::string> g_truth_args;  // set for the truth mode
 
 // A soft studio background with a little texture.
 cv::Mat Background(cv::Size size, int seed) {
@@ -37,7 +46,45 @@ cv::Mat Background(cv::Size size, int seed) {
 }
 }  // namespace
 
+TEST_CASE("make a ground-truth clip") {
+  if (g_truth_args.empty()) return;
+  ClipSpec spec;
+  bool third_pose = false;
+  for (const auto& kv : g_truth_args) {
+    const size_t eq = kv.find('=');
+    REQUIRE(eq != std::string::npos);
+    const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+    if (k == "size")
+      spec.size = {std::stoi(v), std::stoi(v.substr(v.find('x') + 1))};
+    else if (k == "rate")
+      spec.rate = v;
+    else if (k == "frames")
+      spec.frames = std::stoi(v);
+    else if (k == "scale")
+      spec.scale = std::stod(v);
+    else if (k == "focal_mm")
+      spec.focal_mm = std::stod(v);
+    else if (k == "gap")
+      spec.gap_from = std::stoi(v), spec.gap_to = std::stoi(v.substr(v.find('-') + 1));
+    else if (k == "path_seed")
+      spec.path_seed = unsigned(std::stoul(v));
+    else if (k == "performer")
+      spec.performer_seed = unsigned(std::stoul(v));
+    else if (k == "subject")
+      spec.subject_seed = unsigned(std::stoul(v));
+    else if (k == "expressions")
+      spec.expressions = v != "0";
+    else if (k == "third_pose")
+      third_pose = v != "0";
+    else
+      FAIL("unknown key " + k);
+  }
+  WriteGroundTruthClip(g_out, spec);
+  WriteGeneratedRig(fs::path(g_out) / "rig", spec.subject_seed, spec.scale, third_pose);
+}
+
 TEST_CASE("make the example") {
+  if (!g_truth_args.empty()) return;
   const fs::path out(g_out);
   const fs::path subject = out / "subject";
   fs::create_directories(subject);
@@ -90,11 +137,17 @@ TEST_CASE("make the example") {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: make_example OUT_FOLDER\n");
+  if (argc >= 3 && std::string(argv[1]) == "truth") {
+    g_out = argv[2];
+    g_truth_args.assign(argv + 3, argv + argc);
+    if (g_truth_args.empty()) g_truth_args.push_back("frames=60");
+  } else if (argc == 2) {
+    g_out = argv[1];
+  } else {
+    std::fprintf(stderr,
+                 "usage: make_example OUT_FOLDER | make_example truth OUT_FOLDER [key=value...]\n");
     return 2;
   }
-  g_out = argv[1];
   char* self[] = {argv[0], nullptr};
   return Catch::Session().run(1, self);
 }
