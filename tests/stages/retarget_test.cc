@@ -164,3 +164,58 @@ TEST_CASE("Frames without a face follow track.on_lost", "[cli][retarget]") {
 }
 
 }  // namespace retarget
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <thread>
+
+namespace retarget {
+
+TEST_CASE("SIGINT during the main job leaves nothing and keeps the old output", "[cli][retarget]") {
+  TempDir dir;
+  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const std::string clip = dir / "ref.mp4";
+  MovingFaceOptions o = Small();
+  WriteMovingFaceClip(clip, o, 240, true);
+  const std::string out = dir / "out.mp4";
+  std::ofstream(out) << "precious";
+  std::vector<std::string> argv{RetargetBinary(),
+                                "-q",
+                                "--input",
+                                clip,
+                                "--rig",
+                                rig.string(),
+                                "-o",
+                                out,
+                                "--report",
+                                dir / "frames.jsonl",
+                                "--overwrite",
+                                "--set",
+                                "encode.preset=slow"};
+  std::vector<char*> args;
+  for (auto& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  REQUIRE(posix_spawn(&pid, argv[0].c_str(), nullptr, nullptr, args.data(), environ) == 0);
+  bool started = false;  // the temporary video exists once frames flow
+  for (int i = 0; i < 400 && !started; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    int temps = 0;
+    for (const auto& name : dir.List()) temps += name.find("retarget-tmp") != std::string::npos;
+    started = temps >= 2;  // video and report
+  }
+  REQUIRE(started);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 1);
+  CHECK(dir.List() == std::vector<std::string>{"out.mp4", "ref.mp4", "rig"});
+  CHECK(fs::file_size(out) == 8);
+}
+
+}  // namespace retarget
