@@ -68,6 +68,8 @@ int RunCommandLine(int argc, char** argv) {
   app.add_option("-o,--output", main_job.output,
                  "the output video (default <input>.retargeted.mp4)");
   app.add_option("--report", main_job.report, "write a JSON line per frame (SPEC section 5)");
+  app.add_option("--plot", main_job.plot,
+                 "draw yaw/pitch/roll and expression weights over time (.png)");
   CLI::Option* track_file_opt =
       app.add_option("--track-file", main_job.track_file,
                      "points instead of the built-in tracker: JSON lines or an OpenFace CSV");

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "pipeline/app/job.h"
+#include "pipeline/app/pose_plot.h"
 #include "pipeline/app/report.h"
 #include "pipeline/app/rig_commands.h"
 #include "pipeline/error.h"
@@ -69,12 +70,21 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
       request.config.composite,
       rig->scheme == PointScheme::kIbug68 ? Ibug68Outline() : std::vector<int>{}));
 
+  if (!request.plot.empty() && !request.overwrite && fs::exists(request.plot, ec))
+    throw RunError(request.plot + ": already exists (use --overwrite to replace it)");
   std::shared_ptr<ReportWriter> report;
-  if (!request.report.empty()) {
+  if (!request.report.empty())
     report = std::make_shared<ReportWriter>(request.report, request.overwrite, *rig);
-    job.on_frame = [report](const Frame& f, const StreamInfo& s) { report->Write(f, s); };
-    job.on_success = [report] { report->Commit(); };
-  }
+  std::shared_ptr<PosePlot> plot;
+  if (!request.plot.empty()) plot = std::make_shared<PosePlot>(rig->expressions);
+  job.on_frame = [report, plot](const Frame& f, const StreamInfo& s) {
+    if (report) report->Write(f, s);
+    if (plot) plot->Add(f, s);
+  };
+  job.on_success = [report, plot, request] {
+    if (report) report->Commit();
+    if (plot) WriteImageSafely(request.plot, plot->Draw(), request.overwrite);
+  };
   // The rig objects must outlive the runner inside RunJob: they are held here.
   return RunJob(std::move(job));
 }

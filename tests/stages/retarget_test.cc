@@ -64,6 +64,7 @@ TEST_CASE("The main job: the face replaced, everything else kept", "[cli][retarg
     CHECK(lines[i].find("\"stage_ms\": {\"decode\": ") != std::string::npos);
   }
   CHECK(r.err.find("45 frames (45 ok)") != std::string::npos);
+  CHECK(fs::file_size(dir / "pose.png") > 5000);  // the --plot picture
   // Running again refuses to replace it.
   CHECK(RunRetarget({"--input", clip, "--rig", rig.string()}).exit_code == 1);
 }
