@@ -41,8 +41,8 @@ TEST_CASE("The main job: the face replaced, everything else kept", "[cli][retarg
   const std::string clip = dir / "ref.mp4";
   WriteMovingFaceClip(clip, Small(), 45);
   // Default output beside the input, with the report.
-  const CommandResult r =
-      RunRetarget({"--input", clip, "--rig", rig.string(), "--report", dir / "frames.jsonl"});
+  const CommandResult r = RunRetarget({"--input", clip, "--rig", rig.string(), "--report",
+                                       dir / "frames.jsonl", "--plot", dir / "pose.png"});
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const std::string out = dir / "ref.retargeted.mp4";
