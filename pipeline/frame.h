@@ -58,6 +58,7 @@ struct Frame {
   FaceFitData fit;
   FaceOrientationData orientation;
   FaceImageData face;
+  cv::Mat original;  // the reference frame before compositing (only for --debug-video)
 
   // Milliseconds each stage spent on this frame, in pipeline order.
   std::vector<std::pair<std::string, double>> stage_ms;

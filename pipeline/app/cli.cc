@@ -68,6 +68,9 @@ int RunCommandLine(int argc, char** argv) {
   app.add_option("-o,--output", main_job.output,
                  "the output video (default <input>.retargeted.mp4)");
   app.add_option("--report", main_job.report, "write a JSON line per frame (SPEC section 5)");
+  app.add_option("--debug-video", main_job.debug_video,
+                 "also write a 2x2 video: tracked points, synthesized face and mesh, blending "
+                 "sources, composite");
   app.add_option("--plot", main_job.plot,
                  "draw yaw/pitch/roll and expression weights over time (.png)");
   CLI::Option* track_file_opt =

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "pipeline/app/debug_video.h"
 #include "pipeline/app/job.h"
 #include "pipeline/app/pose_plot.h"
 #include "pipeline/app/report.h"
@@ -66,12 +67,20 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
                                                   request.neutral_frame, std::move(expressions)));
   job.stages.push_back(std::make_unique<OrientStage>(*synthesizer));
   job.stages.push_back(std::make_unique<SynthesizeStage>(*synthesizer));
+  if (!request.debug_video.empty()) {
+    if (!request.overwrite && fs::exists(request.debug_video, ec))
+      throw RunError(request.debug_video + ": already exists (use --overwrite to replace it)");
+    job.stages.push_back(std::make_unique<KeepOriginalStage>());
+  }
   job.stages.push_back(std::make_unique<CompositeStage>(
       request.config.composite,
       rig->scheme == PointScheme::kIbug68 ? Ibug68Outline() : std::vector<int>{}));
 
   if (!request.plot.empty() && !request.overwrite && fs::exists(request.plot, ec))
     throw RunError(request.plot + ": already exists (use --overwrite to replace it)");
+  if (!request.debug_video.empty())
+    job.stages.push_back(
+        std::make_unique<DebugVideoStage>(request.debug_video, request.overwrite, *rig));
   std::shared_ptr<ReportWriter> report;
   if (!request.report.empty())
     report = std::make_shared<ReportWriter>(request.report, request.overwrite, *rig);

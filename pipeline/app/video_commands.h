@@ -10,7 +10,7 @@
 namespace retarget {
 
 struct RetargetRequest {
-  std::string input, rig_folder, output, report, plot;
+  std::string input, rig_folder, output, report, plot, debug_video;
   std::string track_file, track_dir, expression_track;
   int points_origin = 1;  // of --track-dir files
   std::optional<int64_t> neutral_frame;

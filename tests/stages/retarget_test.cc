@@ -41,8 +41,9 @@ TEST_CASE("The main job: the face replaced, everything else kept", "[cli][retarg
   const std::string clip = dir / "ref.mp4";
   WriteMovingFaceClip(clip, Small(), 45);
   // Default output beside the input, with the report.
-  const CommandResult r = RunRetarget({"--input", clip, "--rig", rig.string(), "--report",
-                                       dir / "frames.jsonl", "--plot", dir / "pose.png"});
+  const CommandResult r =
+      RunRetarget({"--input", clip, "--rig", rig.string(), "--report", dir / "frames.jsonl",
+                   "--plot", dir / "pose.png", "--debug-video", dir / "debug.mp4"});
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const std::string out = dir / "ref.retargeted.mp4";
@@ -64,7 +65,10 @@ TEST_CASE("The main job: the face replaced, everything else kept", "[cli][retarg
     CHECK(lines[i].find("\"stage_ms\": {\"decode\": ") != std::string::npos);
   }
   CHECK(r.err.find("45 frames (45 ok)") != std::string::npos);
-  CHECK(fs::file_size(dir / "pose.png") > 5000);  // the --plot picture
+  CHECK(fs::file_size(dir / "pose.png") > 5000);      // the --plot picture
+  const VideoProbe debug = Probe(dir / "debug.mp4");  // the --debug-video mosaic
+  CHECK(debug.frame_times.size() == 45);
+  CHECK(debug.width == pin.width);
   // Running again refuses to replace it.
   CHECK(RunRetarget({"--input", clip, "--rig", rig.string()}).exit_code == 1);
 }
