@@ -54,10 +54,7 @@ class FrameSource {
   virtual StreamInfo open(StageContext& ctx) = 0;
   // Fills the next frame; false at the end of the stream.
   virtual bool next(Frame& frame, StageContext& ctx) = 0;
-  virtual StageSummary close(StageContext& ctx) {
-    (void)ctx;
-    return {};
-  }
+  virtual StageSummary close(StageContext&) { return {}; }
 };
 
 class FrameStage {
@@ -65,12 +62,9 @@ class FrameStage {
   virtual ~FrameStage() = default;
   virtual std::string_view name() const = 0;
   virtual Contract contract() const = 0;
-  virtual void open(const StreamInfo& stream, StageContext& ctx) { (void)stream, (void)ctx; }
+  virtual void open(const StreamInfo&, StageContext&) {}
   virtual void process(Frame& frame, StageContext& ctx) = 0;
-  virtual StageSummary close(StageContext& ctx) {
-    (void)ctx;
-    return {};
-  }
+  virtual StageSummary close(StageContext&) { return {}; }
 };
 
 }  // namespace retarget
