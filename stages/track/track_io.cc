@@ -28,6 +28,9 @@ double Number(const nlohmann::json& j, const std::string& where, const char* key
 // and keeps a later one for later.
 class SequentialReader : public TrackReader {
  public:
+  explicit SequentialReader(const std::string& path) : path_(path), in_(path) {
+    if (!in_) throw RunError(path + ": cannot be read");
+  }
   std::optional<TrackedFace> ForFrame(int64_t frame) override {
     while (!pending_ || pending_->frame < frame)
       if (!ReadNext()) return std::nullopt;
@@ -40,24 +43,33 @@ class SequentialReader : public TrackReader {
  protected:
   // Reads the next face into pending_; false at the end of the file.
   virtual bool ReadNext() = 0;
+  // The next line that is not blank; false at the end. Counts lines, refuses long ones.
+  bool NextLine(std::string* line) {
+    while (std::getline(in_, *line)) {
+      ++line_no_;
+      if (line->size() > kMaxLine)
+        throw RunError(fmt::format("{}: line {}: too long", path_, line_no_));
+      if (line->find_first_not_of(" \t\r") != std::string::npos) return true;
+    }
+    return false;
+  }
+
+  std::string path_;
+  std::ifstream in_;
+  int line_no_ = 0;
+  int64_t last_frame_ = -1;
   std::optional<TrackedFace> pending_;
 };
 
 class JsonLinesReader : public SequentialReader {
  public:
-  explicit JsonLinesReader(const std::string& path) : path_(path), in_(path) {
-    if (!in_) throw RunError(path + ": cannot be read");
-  }
+  explicit JsonLinesReader(const std::string& path) : SequentialReader(path) {}
   int points() const override { return points_; }
 
  private:
   bool ReadNext() override {
     std::string line;
-    while (std::getline(in_, line)) {
-      ++line_no_;
-      if (line.size() > kMaxLine)
-        throw RunError(fmt::format("{}: line {}: too long", path_, line_no_));
-      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    while (NextLine(&line)) {
       TrackedFace face = ParseTrackLine(line, fmt::format("{}: line {}", path_, line_no_));
       if (face.frame <= last_frame_)
         throw RunError(fmt::format("{}: line {}: frame {} after frame {}: frames must increase",
@@ -73,10 +85,6 @@ class JsonLinesReader : public SequentialReader {
     return false;
   }
 
-  std::string path_;
-  std::ifstream in_;
-  int line_no_ = 0;
-  int64_t last_frame_ = -1;
   int points_ = 0;
 };
 
@@ -94,8 +102,7 @@ std::vector<std::string> SplitCsv(const std::string& line) {
 
 class OpenFaceReader : public SequentialReader {
  public:
-  explicit OpenFaceReader(const std::string& path) : path_(path), in_(path) {
-    if (!in_) throw RunError(path + ": cannot be read");
+  explicit OpenFaceReader(const std::string& path) : SequentialReader(path) {
     std::string header;
     if (!std::getline(in_, header)) throw RunError(path + ": empty file");
     line_no_ = 1;
@@ -137,11 +144,7 @@ class OpenFaceReader : public SequentialReader {
   }
   bool ReadNext() {
     std::string line;
-    while (std::getline(in_, line)) {
-      ++line_no_;
-      if (line.size() > kMaxLine)
-        throw RunError(fmt::format("{}: line {}: too long", path_, line_no_));
-      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    while (NextLine(&line)) {
       const auto f = SplitCsv(line);
       if (f.size() != columns_)
         throw RunError(fmt::format("{}: line {}: {} fields where the header has {}", path_,
@@ -165,13 +168,9 @@ class OpenFaceReader : public SequentialReader {
     return false;
   }
 
-  std::string path_;
-  std::ifstream in_;
-  int line_no_ = 0;
   int frame_col_ = -1, success_col_ = -1, confidence_col_ = -1;
   std::vector<int> x_cols_, y_cols_;
   size_t columns_ = 0;
-  int64_t last_frame_ = -1;
 };
 
 class PtsDirReader : public TrackReader {
