@@ -153,6 +153,15 @@ TEST_CASE("Rig problems are refused naming the file, key and reason", "[rig][loa
     REQUIRE(loaded.warnings.size() == 1);
     CHECK(loaded.warnings[0].rfind("expression 'smile' has one photo", 0) == 0);
   }
+  SECTION("poses too close for a stable basis are accepted with a warning") {
+    WriteSyntheticRig(rig, {{"a.png", "neutral", {-20, 0, 0}},
+                            {"b.png", "neutral", {20, 0, 0}},
+                            {"c.png", "smile", {-2.5, 0, 0}},
+                            {"d.png", "smile", {2.5, 0, 0}}});
+    const Rig loaded = LoadRig(rig.string());
+    REQUIRE(loaded.warnings.size() == 1);
+    CHECK(loaded.warnings[0].rfind("expression 'smile': its poses are close together", 0) == 0);
+  }
   SECTION("wrong scheme and origin values") {
     Replace(yaml, "scheme: ibug68", "scheme: ibug");
     CHECK(LoadError(rig) ==
