@@ -71,14 +71,19 @@ extern "C" void OnStopSignal(int) {
 
 }  // namespace
 
+void RefuseExisting(const std::string& path, bool overwrite) {
+  std::error_code ec;
+  if (!overwrite && fs::exists(path, ec))
+    throw RunError(path + ": already exists (use --overwrite to replace it)");
+}
+
 SafeOutput::SafeOutput(std::string final_path, bool overwrite)
     : final_path_(std::move(final_path)), overwrite_(overwrite) {
   std::error_code ec;
   const fs::path final_fs(final_path_);
   if (fs::is_directory(final_fs, ec))
     throw RunError(final_path_ + ": is a folder; give an output file name");
-  if (!overwrite_ && fs::exists(final_fs, ec))
-    throw RunError(final_path_ + ": already exists (use --overwrite to replace it)");
+  RefuseExisting(final_path_, overwrite_);
   fs::path folder = final_fs.parent_path();
   if (folder.empty()) folder = ".";
   if (!fs::is_directory(folder, ec))

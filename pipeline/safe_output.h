@@ -12,6 +12,10 @@
 
 namespace retarget {
 
+// RunError "<path>: already exists (use --overwrite to replace it)" when `path` exists and
+// !overwrite: for refusing early, before slow work (SafeOutput checks again when it opens).
+void RefuseExisting(const std::string& path, bool overwrite);
+
 class SafeOutput {
  public:
   // Fails (RunError) if `final_path` exists and !overwrite, or its folder is not writable.

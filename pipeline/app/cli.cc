@@ -42,6 +42,15 @@ void AddPipelineOptions(CLI::App* cmd, PipelineArgs& args) {
   cmd->add_flag("--overwrite", args.overwrite, "replace an existing output file");
 }
 
+// A command's configuration: the top-level --config unless the command names its own, then
+// the top-level --set overrides followed by the command's.
+Config CommandConfig(const std::string& top_file, const std::vector<std::string>& top_sets,
+                     const std::string& file, const std::vector<std::string>& sets) {
+  std::vector<std::string> all = top_sets;
+  all.insert(all.end(), sets.begin(), sets.end());
+  return LoadConfig(file.empty() ? top_file : file, all);
+}
+
 }  // namespace
 
 int RunCommandLine(int argc, char** argv) {
@@ -198,17 +207,13 @@ int RunCommandLine(int argc, char** argv) {
         throw ConfigError("--size " + render_size + ": expected WxH from 16x16 to 16384x16384");
       render.size = {w, h};
     }
-    std::vector<std::string> sets = top_sets;
-    sets.insert(sets.end(), render_sets.begin(), render_sets.end());
-    render.config = LoadConfig(render_config.empty() ? config_file : render_config, sets);
+    render.config = CommandConfig(config_file, top_sets, render_config, render_sets);
     RunRender(render);
     if (!quiet) fmt::print(stderr, "retarget: wrote {}\n", render.output);
     return 0;
   }
   if (track_cmd->parsed()) {
-    std::vector<std::string> sets = top_sets;
-    sets.insert(sets.end(), track_sets.begin(), track_sets.end());
-    track_job.config = LoadConfig(track_config.empty() ? config_file : track_config, sets);
+    track_job.config = CommandConfig(config_file, top_sets, track_config, track_sets);
     track_job.quiet = quiet;
     InstallStopSignals();
     const RunSummary summary = RunTrackJob(track_job);
@@ -224,12 +229,9 @@ int RunCommandLine(int argc, char** argv) {
     return 0;
   }
   if (transcode->parsed()) {
-    std::vector<std::string> sets = top_sets;
-    sets.insert(sets.end(), transcode_args.sets.begin(), transcode_args.sets.end());
-    const std::string file =
-        transcode_args.config_file.empty() ? config_file : transcode_args.config_file;
     JobRequest job;
-    job.config = LoadConfig(file, sets);
+    job.config =
+        CommandConfig(config_file, top_sets, transcode_args.config_file, transcode_args.sets);
     StageLogger("config")->debug("effective configuration:\n{}",
                                  ConfigLoader(job.config.Sections()).Dump());
     job.input = transcode_args.input;

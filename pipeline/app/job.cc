@@ -37,8 +37,7 @@ RunSummary RunJob(JobRequest request) {
   if (!fs::exists(request.input, ec)) throw RunError(request.input + ": no such file");
   if (fs::exists(request.output, ec) && fs::equivalent(request.input, request.output, ec))
     throw RunError(request.output + ": is the input; choose another output");
-  if (!request.overwrite && fs::exists(request.output, ec))
-    throw RunError(request.output + ": already exists (use --overwrite to replace it)");
+  RefuseExisting(request.output, request.overwrite);
 
   auto source = std::make_unique<DecodeSource>(request.input, request.config.decode);
   auto encode =

@@ -72,10 +72,6 @@ void WriteImageSafely(const std::string& path, const cv::Mat& image, bool overwr
 
 namespace {
 
-std::vector<int> Outline(const Rig& rig) {
-  return rig.scheme == PointScheme::kIbug68 ? Ibug68Outline() : std::vector<int>{};
-}
-
 void LogRigWarnings(const Rig& rig, const RigModel& model, spdlog::logger& log) {
   for (const auto& w : rig.warnings) log.warn("{}: {}", rig.folder, w);
   for (const auto& w : model.warnings) log.warn("{}: {}", rig.folder, w);
@@ -86,8 +82,7 @@ void LogRigWarnings(const Rig& rig, const RigModel& model, spdlog::logger& log) 
 void RunRender(const RenderRequest& request) {
   auto log = StageLogger("render");
   // Refuse an existing output before the slow parts.
-  if (!request.overwrite && fs::exists(request.output))
-    throw RunError(request.output + ": already exists (use --overwrite to replace it)");
+  RefuseExisting(request.output, request.overwrite);
   const Rig rig = LoadRigWithDetector(request.rig_folder);
   const RigModel model = PrepareRig(rig);
   LogRigWarnings(rig, model, *log);
@@ -151,7 +146,7 @@ void RunRender(const RenderRequest& request) {
       throw RunError(request.reference_points + ": " + e.what());
     }
     result = synthesizer.Render(points, weights, image.size());
-    CompositeFace(image, result.face, points, Outline(rig), request.config.composite);
+    CompositeFace(image, result.face, points, FaceOutline(rig), request.config.composite);
     log->info("reference pose: yaw {:.1f}, pitch {:.1f}, roll {:.1f}", result.angles.yaw_deg,
               result.angles.pitch_deg, result.angles.roll_deg);
   }
@@ -162,8 +157,7 @@ void RunRender(const RenderRequest& request) {
   log->info("texture from {}; {} triangles drawn, {} turned away", Join(sources, ", "),
             result.face.drawn, result.face.culled);
   if (!request.points_out.empty()) {
-    if (!request.overwrite && fs::exists(request.points_out))
-      throw RunError(request.points_out + ": already exists (use --overwrite to replace it)");
+    RefuseExisting(request.points_out, request.overwrite);
     WritePts(request.points_out, points, request.points_origin);
   }
   WriteImageSafely(request.output, image, request.overwrite);

@@ -38,10 +38,8 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   *output = job.output;
   std::error_code ec;
   if (!fs::exists(request.input, ec)) throw RunError(request.input + ": no such file");
-  if (!request.overwrite && fs::exists(job.output, ec))
-    throw RunError(job.output + ": already exists (use --overwrite to replace it)");
-  if (!request.report.empty() && !request.overwrite && fs::exists(request.report, ec))
-    throw RunError(request.report + ": already exists (use --overwrite to replace it)");
+  RefuseExisting(job.output, request.overwrite);
+  if (!request.report.empty()) RefuseExisting(request.report, request.overwrite);
 
   // The rig, prepared once before frame 0; the stages hold references to it.
   const auto rig = std::make_shared<Rig>(LoadRigWithDetector(request.rig_folder));
@@ -68,16 +66,13 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   job.stages.push_back(std::make_unique<OrientStage>(*synthesizer));
   job.stages.push_back(std::make_unique<SynthesizeStage>(*synthesizer));
   if (!request.debug_video.empty()) {
-    if (!request.overwrite && fs::exists(request.debug_video, ec))
-      throw RunError(request.debug_video + ": already exists (use --overwrite to replace it)");
+    RefuseExisting(request.debug_video, request.overwrite);
     job.stages.push_back(std::make_unique<KeepOriginalStage>());
   }
-  job.stages.push_back(std::make_unique<CompositeStage>(
-      request.config.composite,
-      rig->scheme == PointScheme::kIbug68 ? Ibug68Outline() : std::vector<int>{}));
+  job.stages.push_back(
+      std::make_unique<CompositeStage>(request.config.composite, FaceOutline(*rig)));
 
-  if (!request.plot.empty() && !request.overwrite && fs::exists(request.plot, ec))
-    throw RunError(request.plot + ": already exists (use --overwrite to replace it)");
+  if (!request.plot.empty()) RefuseExisting(request.plot, request.overwrite);
   if (!request.debug_video.empty())
     job.stages.push_back(
         std::make_unique<DebugVideoStage>(request.debug_video, request.overwrite, *rig));
@@ -145,8 +140,7 @@ class TrackWriterStage : public FrameStage {
 
 RunSummary RunTrackJob(const TrackRequest& request) {
   std::error_code ec;
-  if (!request.overwrite && fs::exists(request.output, ec))
-    throw RunError(request.output + ": already exists (use --overwrite to replace it)");
+  RefuseExisting(request.output, request.overwrite);
   int n_points = 68;
   if (!request.rig_folder.empty())
     n_points = LoadRigWithDetector(request.rig_folder, false).n_points;

@@ -24,6 +24,10 @@ std::vector<int> Rig::PhotosOf(int expression) const {
   return out;
 }
 
+std::vector<int> FaceOutline(const Rig& rig) {
+  return rig.scheme == PointScheme::kIbug68 ? Ibug68Outline() : std::vector<int>{};
+}
+
 std::vector<int> DefaultRigidPoints(PointScheme scheme, int n_points) {
   if (scheme == PointScheme::kIbug68) return {27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
   std::vector<int> all(n_points);
@@ -309,8 +313,7 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
       root["triangles"] ? y.Text(root["triangles"], "triangles") : std::string("auto");
   if (triangles == "auto") {
     rig.auto_triangles = true;
-    rig.triangles = AutoTriangles(
-        mean, rig.scheme == PointScheme::kIbug68 ? Ibug68Outline() : std::vector<int>{});
+    rig.triangles = AutoTriangles(mean, FaceOutline(rig));
     if (rig.triangles.empty()) y.Fail("triangles", "the points do not make any triangle");
   } else {
     rig.auto_triangles = false;

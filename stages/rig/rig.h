@@ -69,6 +69,10 @@ Rig LoadRig(const std::string& folder, const RigLoadOptions& options = {});
 std::vector<double> CompleteWeights(const std::vector<std::pair<std::string, double>>& named,
                                     const std::vector<std::string>& expressions);
 
+// The face outline polygon (point indices) of a rig: ibug68's jaw and brows; none for custom
+// schemes (callers use the convex hull).
+std::vector<int> FaceOutline(const Rig& rig);
+
 // The default rigid points of a scheme: ibug68 the nose bridge and base and the eye corners
 // (jaw points slide along the silhouette as the head turns and are never rigid); custom:
 // every point.

@@ -32,7 +32,12 @@ std::vector<TexturePhoto> Photos(const Rig& rig) {
 }  // namespace
 
 FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options)
-    : rig_(rig), model_(model), options_(options), mapper_(Photos(rig), rig.triangles) {}
+    : rig_(rig), model_(model), options_(options), mapper_(Photos(rig), rig.triangles) {
+  for (size_t i = 0; i < rig.photos.size(); ++i) {
+    photo_rotations_.push_back(model.cameras[i].rotation);
+    photo_expressions_.push_back(rig.photos[i].expression);
+  }
+}
 
 std::vector<double> DefaultPointWeights(const Rig& rig) {
   std::vector<double> w(rig.n_points, 1.0);
@@ -101,14 +106,8 @@ SynthesisResult FaceSynthesizer::Render(const Points& points,
   if (!orientation.ok) return result;
   result.rotation = orientation.rotation;
   result.angles = orientation.angles;
-  std::vector<cv::Matx33d> rotations;
-  std::vector<int> expressions;
-  for (size_t i = 0; i < rig_.photos.size(); ++i) {
-    rotations.push_back(model_.cameras[i].rotation);
-    expressions.push_back(rig_.photos[i].expression);
-  }
   result.sources =
-      BlendWeights(rotations, expressions, orientation.rotation, expression_weights,
+      BlendWeights(photo_rotations_, photo_expressions_, orientation.rotation, expression_weights,
                    {options_.max_sources, options_.pose_floor_deg, options_.pose_power});
   result.face = mapper_.Synthesize(
       {points, orientation.depth, result.sources, canvas, options_.cull_backfaces});

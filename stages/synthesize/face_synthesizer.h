@@ -74,6 +74,8 @@ class FaceSynthesizer {
   const RigModel& model_;
   SynthesizeOptions options_;
   TextureMapper mapper_;
+  std::vector<cv::Matx33d> photo_rotations_;  // per rig photo, for the blending weights
+  std::vector<int> photo_expressions_;
 };
 
 }  // namespace retarget
