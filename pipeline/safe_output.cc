@@ -9,6 +9,7 @@
 #include <array>
 #include <cerrno>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -69,25 +70,60 @@ extern "C" void OnStopSignal(int) {
   }
 }
 
+// Whether `pid` is a running process (a zombie, killed but not yet reaped, is not).
+bool ProcessAlive(pid_t pid) {
+  if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
+  std::FILE* stat = std::fopen(fmt::format("/proc/{}/stat", pid).c_str(), "r");
+  if (!stat) return true;
+  char state = 0;
+  const bool zombie = std::fscanf(stat, "%*d (%*[^)]) %c", &state) == 1 && state == 'Z';
+  std::fclose(stat);
+  return !zombie;
+}
+
+// Removes ".<stem>.retarget-tmp-<pid>-*" files in `folder` whose process is gone: what a
+// run killed with SIGKILL (or a power cut) could not clean up. Files of live processes,
+// including other runs writing to the same name, are left alone.
+void RemoveStaleTemps(const fs::path& folder, const std::string& stem) {
+  const std::string prefix = "." + stem + ".retarget-tmp-";
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    char* rest = nullptr;
+    const long pid = std::strtol(name.c_str() + prefix.size(), &rest, 10);
+    if (pid <= 0 || *rest != '-' || pid == ::getpid()) continue;
+    if (ProcessAlive(pid_t(pid))) continue;
+    std::error_code remove_ec;
+    fs::remove(it->path(), remove_ec);
+  }
+}
+
 }  // namespace
 
-void RefuseExisting(const std::string& path, bool overwrite) {
+void CheckDestination(const std::string& path, bool overwrite) {
   std::error_code ec;
-  if (!overwrite && fs::exists(path, ec))
+  const fs::path final_fs(path);
+  if (fs::is_directory(final_fs, ec))
+    throw RunError(path + ": is a folder; give an output file name");
+  if (!overwrite && fs::exists(final_fs, ec))
     throw RunError(path + ": already exists (use --overwrite to replace it)");
+  fs::path folder = final_fs.parent_path();
+  if (folder.empty()) folder = ".";
+  if (!fs::is_directory(folder, ec))
+    throw RunError(path + ": folder " + folder.string() +
+                   (fs::exists(folder, ec) ? " is not a folder" : " does not exist"));
+  if (::access(folder.c_str(), W_OK) != 0)
+    throw RunError(fmt::format("{}: cannot write in {}: {}", path, folder.string(), Errno()));
 }
 
 SafeOutput::SafeOutput(std::string final_path, bool overwrite)
     : final_path_(std::move(final_path)), overwrite_(overwrite) {
-  std::error_code ec;
+  CheckDestination(final_path_, overwrite_);
   const fs::path final_fs(final_path_);
-  if (fs::is_directory(final_fs, ec))
-    throw RunError(final_path_ + ": is a folder; give an output file name");
-  RefuseExisting(final_path_, overwrite_);
   fs::path folder = final_fs.parent_path();
   if (folder.empty()) folder = ".";
-  if (!fs::is_directory(folder, ec))
-    throw RunError(final_path_ + ": folder " + folder.string() + " does not exist");
+  RemoveStaleTemps(folder, final_fs.stem().string());
   static std::atomic<int> counter{0};
   for (int attempt = 0; attempt < 100; ++attempt) {
     const fs::path temp =
@@ -145,6 +181,29 @@ void SafeOutput::Commit() {
   Fsync(folder.empty() ? "." : folder.string(), true);
 }
 
+SafeLineFile::SafeLineFile(const std::string& final_path, bool overwrite)
+    : output_(final_path, overwrite) {
+  file_ = std::fopen(output_.temp_path().c_str(), "w");
+  if (!file_) throw RunError(fmt::format("{}: cannot be written: {}", final_path, Errno()));
+}
+
+SafeLineFile::~SafeLineFile() {
+  if (file_) std::fclose(file_);
+}
+
+void SafeLineFile::WriteLine(std::string_view line) {
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() ||
+      std::fputc('\n', file_) == EOF || std::fflush(file_) != 0)
+    throw RunError(fmt::format("{}: writing failed: {}", output_.final_path(), Errno()));
+}
+
+void SafeLineFile::Commit() {
+  const int rc = std::fclose(file_);
+  file_ = nullptr;
+  if (rc != 0) throw RunError(fmt::format("{}: writing failed: {}", output_.final_path(), Errno()));
+  output_.Commit();
+}
+
 std::atomic<bool>& StopRequested() { return g_stop; }
 
 const std::atomic<bool>& InstallStopSignals() {
@@ -154,6 +213,9 @@ const std::atomic<bool>& InstallStopSignals() {
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
+  // Past a file size limit (ulimit -f) writes then fail with EFBIG, reported and cleaned up
+  // like a full disk, instead of the process being killed with its temporary file left.
+  std::signal(SIGXFSZ, SIG_IGN);
   return g_stop;
 }
 

@@ -8,13 +8,17 @@
 #pragma once
 
 #include <atomic>
+#include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace retarget {
 
-// RunError "<path>: already exists (use --overwrite to replace it)" when `path` exists and
-// !overwrite: for refusing early, before slow work (SafeOutput checks again when it opens).
-void RefuseExisting(const std::string& path, bool overwrite);
+// RunError naming `path` when it cannot be an output: it is a folder, it exists and
+// !overwrite ("already exists (use --overwrite to replace it)"), or its folder is missing,
+// not a folder or not writable. For refusing early, before slow work (SafeOutput checks
+// again when it opens).
+void CheckDestination(const std::string& path, bool overwrite);
 
 class SafeOutput {
  public:
@@ -39,6 +43,20 @@ class SafeOutput {
   bool overwrite_;
   bool done_ = false;
   int slot_ = -1;  // in the signal handler's list of files to remove
+};
+
+// A text file of lines written through a SafeOutput, each line flushed as it is written
+// (readers may follow it during the run). Write errors name the final path and the reason.
+class SafeLineFile {
+ public:
+  SafeLineFile(const std::string& final_path, bool overwrite);
+  ~SafeLineFile();
+  void WriteLine(std::string_view line);
+  void Commit();
+
+ private:
+  SafeOutput output_;
+  std::FILE* file_ = nullptr;
 };
 
 // Stop signals. SIGINT and SIGTERM set the flag (the run stops between frames and cleans

@@ -17,6 +17,9 @@ std::string ClosestMatch(std::string_view word, const std::vector<std::string>& 
 // " (did you mean 'x'?)" for the closest candidate, or "" when none is close.
 std::string DidYouMean(std::string_view word, const std::vector<std::string>& candidates);
 
+// "1 frame", "2 frames": a count with its noun, plural by an added s.
+std::string CountOf(long long n, std::string_view noun);
+
 // Joins items with sep.
 std::string Join(const std::vector<std::string>& items, std::string_view sep);
 

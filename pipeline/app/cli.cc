@@ -183,6 +183,8 @@ int RunCommandLine(int argc, char** argv) {
                              : spdlog::level::info);
   BridgeLibavLog();
   status_line::Enable(!quiet && isatty(STDERR_FILENO));
+  // Every command writes its outputs through SafeOutput: a stop signal cleans them up.
+  InstallStopSignals();
 
   if (print_config) {  // the defaults with --config and --set applied
     Config config = LoadConfig(config_file, top_sets);
@@ -215,7 +217,6 @@ int RunCommandLine(int argc, char** argv) {
   if (track_cmd->parsed()) {
     track_job.config = CommandConfig(config_file, top_sets, track_config, track_sets);
     track_job.quiet = quiet;
-    InstallStopSignals();
     const RunSummary summary = RunTrackJob(track_job);
     if (!quiet) fmt::print(stderr, "retarget: {}\n", SummaryLine(summary, track_job.output));
     return 0;
@@ -239,7 +240,6 @@ int RunCommandLine(int argc, char** argv) {
         transcode_args.output.empty() ? DefaultOutputPath(job.input) : transcode_args.output;
     job.overwrite = transcode_args.overwrite;
     job.quiet = quiet;
-    InstallStopSignals();
     const std::string output = job.output;
     const RunSummary summary = RunJob(std::move(job));
     if (!quiet) fmt::print(stderr, "retarget: {}\n", SummaryLine(summary, output));
@@ -254,7 +254,6 @@ int RunCommandLine(int argc, char** argv) {
                                  ConfigLoader(main_job.config.Sections()).Dump());
     if (neutral_frame >= 0) main_job.neutral_frame = neutral_frame;
     main_job.quiet = quiet;
-    InstallStopSignals();
     std::string output;
     const RunSummary summary = RunRetargetJob(main_job, &output);
     if (!quiet) fmt::print(stderr, "retarget: {}\n", SummaryLine(summary, output));

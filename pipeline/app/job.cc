@@ -37,7 +37,7 @@ RunSummary RunJob(JobRequest request) {
   if (!fs::exists(request.input, ec)) throw RunError(request.input + ": no such file");
   if (fs::exists(request.output, ec) && fs::equivalent(request.input, request.output, ec))
     throw RunError(request.output + ": is the input; choose another output");
-  RefuseExisting(request.output, request.overwrite);
+  CheckDestination(request.output, request.overwrite);
 
   auto source = std::make_unique<DecodeSource>(request.input, request.config.decode);
   auto encode =

@@ -50,22 +50,12 @@ std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const
 }
 
 ReportWriter::ReportWriter(const std::string& path, bool overwrite, const Rig& rig)
-    : output_(std::make_unique<SafeOutput>(path, overwrite)),
-      out_(output_->temp_path()),
-      rig_(rig) {
-  if (!out_) throw RunError(path + ": cannot be written");
-}
+    : out_(path, overwrite), rig_(rig) {}
 
 void ReportWriter::Write(const Frame& frame, const StreamInfo& stream) {
-  out_ << FormatReportLine(frame, stream, rig_) << '\n';
-  out_.flush();
-  if (!out_) throw RunError(output_->final_path() + ": writing the report failed");
+  out_.WriteLine(FormatReportLine(frame, stream, rig_));
 }
 
-void ReportWriter::Commit() {
-  out_.close();
-  if (!out_) throw RunError(output_->final_path() + ": writing the report failed");
-  output_->Commit();
-}
+void ReportWriter::Commit() { out_.Commit(); }
 
 }  // namespace retarget

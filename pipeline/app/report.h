@@ -2,8 +2,6 @@
 // flushed as they are written, to a temporary file that is renamed into place at the end.
 #pragma once
 
-#include <fstream>
-#include <memory>
 #include <string>
 
 #include "pipeline/frame.h"
@@ -20,8 +18,7 @@ class ReportWriter {
   void Commit();
 
  private:
-  std::unique_ptr<SafeOutput> output_;
-  std::ofstream out_;
+  SafeLineFile out_;
   const Rig& rig_;
 };
 

@@ -82,7 +82,7 @@ void LogRigWarnings(const Rig& rig, const RigModel& model, spdlog::logger& log) 
 void RunRender(const RenderRequest& request) {
   auto log = StageLogger("render");
   // Refuse an existing output before the slow parts.
-  RefuseExisting(request.output, request.overwrite);
+  CheckDestination(request.output, request.overwrite);
   const Rig rig = LoadRigWithDetector(request.rig_folder);
   const RigModel model = PrepareRig(rig);
   LogRigWarnings(rig, model, *log);
@@ -157,7 +157,7 @@ void RunRender(const RenderRequest& request) {
   log->info("texture from {}; {} triangles drawn, {} turned away", Join(sources, ", "),
             result.face.drawn, result.face.culled);
   if (!request.points_out.empty()) {
-    RefuseExisting(request.points_out, request.overwrite);
+    CheckDestination(request.points_out, request.overwrite);
     WritePts(request.points_out, points, request.points_origin);
   }
   WriteImageSafely(request.output, image, request.overwrite);

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 
 #include "pipeline/app/debug_video.h"
 #include "pipeline/app/job.h"
@@ -38,8 +37,8 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   *output = job.output;
   std::error_code ec;
   if (!fs::exists(request.input, ec)) throw RunError(request.input + ": no such file");
-  RefuseExisting(job.output, request.overwrite);
-  if (!request.report.empty()) RefuseExisting(request.report, request.overwrite);
+  CheckDestination(job.output, request.overwrite);
+  if (!request.report.empty()) CheckDestination(request.report, request.overwrite);
 
   // The rig, prepared once before frame 0; the stages hold references to it.
   const auto rig = std::make_shared<Rig>(LoadRigWithDetector(request.rig_folder));
@@ -66,13 +65,13 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   job.stages.push_back(std::make_unique<OrientStage>(*synthesizer));
   job.stages.push_back(std::make_unique<SynthesizeStage>(*synthesizer));
   if (!request.debug_video.empty()) {
-    RefuseExisting(request.debug_video, request.overwrite);
+    CheckDestination(request.debug_video, request.overwrite);
     job.stages.push_back(std::make_unique<KeepOriginalStage>());
   }
   job.stages.push_back(
       std::make_unique<CompositeStage>(request.config.composite, FaceOutline(*rig)));
 
-  if (!request.plot.empty()) RefuseExisting(request.plot, request.overwrite);
+  if (!request.plot.empty()) CheckDestination(request.plot, request.overwrite);
   if (!request.debug_video.empty())
     job.stages.push_back(
         std::make_unique<DebugVideoStage>(request.debug_video, request.overwrite, *rig));
@@ -103,9 +102,7 @@ class TrackWriterStage : public FrameStage {
   std::string_view name() const override { return "write"; }
   Contract contract() const override { return {{Slot::kTrack}, {}}; }
   void open(const StreamInfo&, StageContext&) override {
-    output_ = std::make_unique<SafeOutput>(path_, overwrite_);
-    out_.open(output_->temp_path());
-    if (!out_) throw RunError(path_ + ": cannot be written");
+    out_ = std::make_unique<SafeLineFile>(path_, overwrite_);
   }
   void process(Frame& frame, StageContext&) override {
     if (!frame.track.found) return;
@@ -119,28 +116,24 @@ class TrackWriterStage : public FrameStage {
       } catch (const RunError&) {
       }
     }
-    out_ << FormatTrackLine(face) << '\n';
-    if (!out_) throw RunError(path_ + ": writing failed");
+    out_->WriteLine(FormatTrackLine(face));
   }
   StageSummary close(StageContext&) override {
-    out_.close();
-    if (!out_) throw RunError(path_ + ": writing failed");
-    output_->Commit();
+    out_->Commit();
     return {};
   }
 
  private:
   std::string path_;
   bool overwrite_;
-  std::unique_ptr<SafeOutput> output_;
-  std::ofstream out_;
+  std::unique_ptr<SafeLineFile> out_;
 };
 
 }  // namespace
 
 RunSummary RunTrackJob(const TrackRequest& request) {
   std::error_code ec;
-  RefuseExisting(request.output, request.overwrite);
+  CheckDestination(request.output, request.overwrite);
   int n_points = 68;
   if (!request.rig_folder.empty())
     n_points = LoadRigWithDetector(request.rig_folder, false).n_points;

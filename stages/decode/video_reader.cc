@@ -41,8 +41,10 @@ VideoReader::VideoReader(const std::string& path, VideoReaderOptions options)
   const AVCodecParameters* par = stream->codecpar;
   const AVCodec* codec = avcodec_find_decoder(par->codec_id);
   if (!codec)
-    throw RunError(fmt::format("{}: video codec '{}' is not supported by this FFmpeg", path,
-                               avcodec_get_name(par->codec_id)));
+    throw RunError(par->codec_id == AV_CODEC_ID_NONE
+                       ? path + ": unsupported video codec (FFmpeg does not know it)"
+                       : fmt::format("{}: unsupported video codec '{}' (no decoder in this FFmpeg)",
+                                     path, avcodec_get_name(par->codec_id)));
   if (par->width <= 0 || par->height <= 0)
     throw RunError(path + ": the video stream has no frame size");
   const double megapixels = double(par->width) * par->height / 1e6;
@@ -244,7 +246,9 @@ cv::Mat VideoReader::Convert(const AVFrame* frame) {
     }
     sws_w_ = frame->width, sws_h_ = frame->height, sws_fmt_ = frame->format;
   }
-  cv::Mat bgr(frame->height, frame->width, CV_8UC3);
+  // swscale's SIMD writes whole vectors, past the end of a row whose size is not a multiple
+  // of them: one spare row takes the last row's overrun (earlier rows' goes into the next).
+  cv::Mat bgr = cv::Mat(frame->height + 1, frame->width, CV_8UC3).rowRange(0, frame->height);
   uint8_t* dst[4] = {bgr.data, nullptr, nullptr, nullptr};
   int dst_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
   sws_scale(sws_.get(), frame->data, frame->linesize, 0, frame->height, dst, dst_stride);

@@ -25,7 +25,11 @@ bool Supports(const AVCodec* codec, AVPixelFormat format) {
 
 VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_format,
                          const StreamInfo& input, VideoWriterOptions options, Warn warn)
-    : path_(path), input_(input), options_(options), warn_(std::move(warn)) {
+    : path_(path),
+      name_(name_for_format),
+      input_(input),
+      options_(options),
+      warn_(std::move(warn)) {
   av::Check(avformat_alloc_output_context2(&output_, nullptr, nullptr, name_for_format.c_str()),
             name_for_format + ": no container for this file name (use .mp4, .mkv or .mov)");
   // The muxer reopens its url for the faststart pass: it must be the file being written.
@@ -173,7 +177,7 @@ void VideoWriter::Drain(bool flushing) {
     }
     av_packet_rescale_ts(packet_.get(), encoder_->time_base, stream_->time_base);
     packet_->stream_index = stream_->index;
-    av::Check(av_interleaved_write_frame(output_, packet_.get()), "writing video to " + path_);
+    av::Check(av_interleaved_write_frame(output_, packet_.get()), name_ + ": writing video");
   }
   if (rc == AVERROR_EOF && flushing) return;
   if (rc != AVERROR(EAGAIN)) av::Check(rc, "encoding video");
@@ -185,10 +189,10 @@ void VideoWriter::Finish() {
   av::Check(avcodec_send_frame(encoder_.get(), nullptr), "flushing the video encoder");
   Drain(true);
   audio_->Finish();
-  av::Check(av_write_trailer(output_), "finishing " + path_);
+  av::Check(av_write_trailer(output_), name_ + ": finishing the file");
   if (output_->pb && !(output_->oformat->flags & AVFMT_NOFILE)) {
-    if (output_->pb->error < 0) av::Check(output_->pb->error, "writing " + path_);
-    av::Check(avio_closep(&output_->pb), "closing " + path_);
+    if (output_->pb->error < 0) av::Check(output_->pb->error, name_ + ": writing");
+    av::Check(avio_closep(&output_->pb), name_ + ": closing");
   }
 }
 

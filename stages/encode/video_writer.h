@@ -62,6 +62,7 @@ class VideoWriter {
   void Drain(bool flushing);
 
   std::string path_;
+  std::string name_;  // the final path, for messages
   StreamInfo input_;
   VideoWriterOptions options_;
   Warn warn_;

@@ -52,7 +52,10 @@ void FitStage::process(Frame& frame, StageContext&) {
   for (double w : r.weights) frame.fit.extrapolating |= w < -0.02 || w > 1.02;
   fell_back_ += r.fell_back;
   extrapolated_ += frame.fit.extrapolating;
-  frame.status = r.ok ? FrameStatus::kOk : FrameStatus::kPassthrough;
+  // A frame that could not be fitted shows the last good one: held, as for a lost face.
+  frame.status = !r.ok         ? FrameStatus::kPassthrough
+                 : r.fell_back ? FrameStatus::kHeld
+                               : FrameStatus::kOk;
   if (r.ok && !r.fell_back) last_ = frame.fit;
 }
 

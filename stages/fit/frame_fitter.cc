@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "stages/rig/factorization.h"
+#include "stages/rig/triangulation.h"
 
 namespace retarget {
 
@@ -133,12 +134,20 @@ PoseCoefficients FromParams(const std::array<double, 8>& s) {
   return c;
 }
 
+// Faces cover about half of their points' bounding box with their mesh, turned heads
+// still a third; below this share a shape is taken for a damaged track.
+constexpr double kMinMeshCoverage = 0.1;
+
 }  // namespace
 
 FrameFitter::FrameFitter(const Rig& rig, const RigModel& model, FitOptions options)
     : rig_(rig), model_(model), options_(options) {
   const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), "neutral");
   neutral_ = it == rig.expressions.end() ? 0 : static_cast<int>(it - rig.expressions.begin());
+  if (!rig.photos.empty() && !rig.triangles.empty()) {
+    const double c = MeshCoverage(rig.photos[0].points, rig.triangles);
+    mesh_sign_ = c > 0 ? 1 : c < 0 ? -1 : 0;
+  }
   point_weights_.assign(rig.n_points, 1.0);
   if (rig.scheme == PointScheme::kIbug68)
     for (int k = 0; k <= 16; ++k) point_weights_[k] = options.jaw_weight;
@@ -149,6 +158,14 @@ bool FrameFitter::FitPoses(const Points& tracked, std::vector<PoseCoefficients>*
   int known = 0;
   for (int k : rig_.rigid_points) known += IsKnown(tracked[k]);
   if (known < 4) return false;
+  // A shape no face makes, mirrored or collapsed onto a line or a point, is not fitted: the
+  // affine camera would follow it, reflection included. Checked when enough is known.
+  if (mesh_sign_ != 0) {
+    int triangles = 0;
+    const double coverage = MeshCoverage(tracked, rig_.triangles, &triangles) * mesh_sign_;
+    if (4 * triangles >= static_cast<int>(rig_.triangles.size()) && coverage < kMinMeshCoverage)
+      return false;
+  }
   const size_t n_expr = model_.bases.size();
   poses->resize(n_expr);
   double sum = 0;

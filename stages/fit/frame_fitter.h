@@ -83,6 +83,7 @@ class FrameFitter {
   std::vector<double> point_weights_;  // expression fit weights per point
   std::vector<double> bias_;  // relative mode: the raw weights of the performer's neutral frame
   FitResult last_good_;
+  double mesh_sign_ = 0;  // the sign of MeshCoverage on the rig's photos (0: no mesh)
 };
 
 }  // namespace retarget

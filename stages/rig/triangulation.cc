@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -14,6 +15,24 @@ namespace retarget {
 double SignedArea(const Points& p, const Triangle& t) {
   const cv::Point2d a = p[t[0]], b = p[t[1]], c = p[t[2]];
   return 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+}
+
+double MeshCoverage(const Points& points, const std::vector<Triangle>& mesh, int* known) {
+  double area = 0, x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  int count = 0;
+  for (const Triangle& t : mesh) {
+    if (!IsKnown(points[t[0]]) || !IsKnown(points[t[1]]) || !IsKnown(points[t[2]])) continue;
+    area += SignedArea(points, t);
+    ++count;
+    for (int i = 0; i < 3; ++i) {
+      const cv::Point2d& q = points[t[i]];
+      x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x),
+      y1 = std::max(y1, q.y);
+    }
+  }
+  if (known) *known = count;
+  const double box = (x1 - x0) * (y1 - y0);
+  return box > 0 ? area / box : 0.0;
 }
 
 Points MeanShape(const std::vector<Points>& views) {

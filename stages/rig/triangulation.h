@@ -17,6 +17,14 @@ using Triangle = cv::Vec3i;  // point indices, counter-clockwise on screen (y do
 // clockwise in x-right/y-up terms).
 double SignedArea(const Points& points, const Triangle& t);
 
+// How much of its bounding box a face's mesh covers, signed: the sum of SignedArea over the
+// triangles whose points are all known, divided by the box of those points (0 when the box
+// or the known triangles are empty). A face keeps the sign of its rig photos and covers
+// about half its box; a mirrored face has the opposite sign, points collapsed onto a line or
+// a point have about 0.
+// `known`, when given, is set to the number of triangles counted.
+double MeshCoverage(const Points& points, const std::vector<Triangle>& mesh, int* known = nullptr);
+
 // The mean of several views after aligning each to the first by a similarity transform.
 Points MeanShape(const std::vector<Points>& views);
 

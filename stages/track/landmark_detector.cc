@@ -5,6 +5,7 @@
 #include <dlib/opencv.h>
 #include <opencv2/imgproc.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 
@@ -28,6 +29,11 @@ cv::Mat Gray(const cv::Mat& image) {
   return gray;
 }
 }  // namespace
+
+std::string LandmarkModelPath() {
+  const char* env = std::getenv("RETARGET_LANDMARK_MODEL");
+  return env && *env ? env : kDefaultLandmarkModel;
+}
 
 LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(new Impl) {
   std::error_code ec;

@@ -15,11 +15,14 @@ namespace retarget {
 inline constexpr const char* kDefaultLandmarkModel =
     "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
 
+// The model to use: $RETARGET_LANDMARK_MODEL when set and not empty, else the default.
+std::string LandmarkModelPath();
+
 // Images are 8-bit BGR, BGRA or grey (grey is used as it is: pass it when you have it).
 class LandmarkDetector68 {
  public:
   // RunError naming the file when the model is missing or unreadable.
-  explicit LandmarkDetector68(const std::string& model_path = kDefaultLandmarkModel);
+  explicit LandmarkDetector68(const std::string& model_path = LandmarkModelPath());
   ~LandmarkDetector68();
   LandmarkDetector68(const LandmarkDetector68&) = delete;
   LandmarkDetector68& operator=(const LandmarkDetector68&) = delete;

@@ -2,12 +2,41 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "pipeline/error.h"
+#include "pipeline/text.h"
 
 namespace retarget {
+namespace {
+
+// The width of the known points' bounding box.
+double FaceWidth(const Points& points) {
+  double lo = 1e300, hi = -1e300;
+  for (const auto& p : points)
+    if (std::isfinite(p.x)) lo = std::min(lo, p.x), hi = std::max(hi, p.x);
+  return hi - lo;
+}
+
+// Whether the known points' box overlaps the picture: a face partly out of the frame does,
+// points from a damaged track far outside it do not.
+bool InPicture(const Points& points, cv::Size size) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& p : points)
+    if (IsKnown(p))
+      x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x),
+      y1 = std::max(y1, p.y);
+  return x1 >= 0 && y1 >= 0 && x0 < size.width && y0 < size.height;
+}
+
+}  // namespace
 
 TrackStage::TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported)
-    : options_(options), n_points_(n_points), imported_(std::move(imported)) {}
+    : options_(options), n_points_(n_points), imported_(std::move(imported)) {
+  // The model is loaded now, before any decoding, so that a missing one fails at once.
+  if (!imported_ && n_points_ == 68) detector_ = std::make_unique<LandmarkDetector68>();
+}
 
 TrackStage::~TrackStage() = default;
 
@@ -21,7 +50,6 @@ void TrackStage::open(const StreamInfo&, StageContext& ctx) {
         fmt::format("the built-in tracker gives the 68 ibug68 points, the rig has {}: "
                     "give the rig's points with --track-file or --track-dir",
                     n_points_));
-  detector_ = std::make_unique<LandmarkDetector68>();
   tracker_ = std::make_unique<FaceTracker>(*detector_, options_);
 }
 
@@ -33,6 +61,10 @@ void TrackStage::process(Frame& frame, StageContext&) {
         throw RunError(fmt::format("track file: frame {} has {} points, the rig has {}",
                                    frame.index, face->points.size(), n_points_));
       frame.track.found = CountKnown(face->points) >= 4;
+      if (frame.track.found && !InPicture(face->points, frame.image.size())) {
+        frame.track.found = false;  // a damaged track: no face the picture can show
+        ++outside_;
+      }
       frame.track.points = std::move(face->points);
       frame.track.confidence = face->confidence;
     }
@@ -43,12 +75,24 @@ void TrackStage::process(Frame& frame, StageContext&) {
     frame.track.confidence = r.confidence;
   }
   (frame.track.found ? found_ : lost_)++;
+  if (frame.track.found && FaceWidth(frame.track.points) < kSmallFacePx) ++small_;
 }
 
 StageSummary TrackStage::close(StageContext&) {
   StageSummary s;
   s.counts = {{"faces found", found_}, {"frames without a face", lost_}};
-  if (found_ == 0) s.warnings.push_back("no face was found in any frame");
+  if (found_ == 0)
+    s.warnings.push_back(
+        "no face was found in any frame (the detector needs a face seen from the front, at "
+        "least about 40 px wide)");
+  if (outside_ > 0)
+    s.warnings.push_back(fmt::format(
+        "the track file puts the face outside the picture in {}: taken as without a face",
+        CountOf(outside_, "frame")));
+  if (small_ > 0)
+    s.warnings.push_back(
+        fmt::format("a face under {} px wide in {}: too small to carry the subject's detail",
+                    kSmallFacePx, CountOf(small_, "frame")));
   return s;
 }
 

@@ -26,7 +26,9 @@ class TrackStage : public FrameStage {
   std::unique_ptr<TrackReader> imported_;
   std::unique_ptr<LandmarkDetector68> detector_;
   std::unique_ptr<FaceTracker> tracker_;
-  int64_t found_ = 0, lost_ = 0;
+  // Faces narrower than this are tracked but warned of: too few pixels for the subject.
+  static constexpr double kSmallFacePx = 64;
+  int64_t found_ = 0, lost_ = 0, small_ = 0, outside_ = 0;
 };
 
 }  // namespace retarget

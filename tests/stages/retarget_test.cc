@@ -133,7 +133,7 @@ TEST_CASE("retarget track writes a track that drives the job like the tracker", 
   CHECK(ReadLines(dir / "frames.jsonl").size() == 15);
 }
 
-TEST_CASE("Frames without a face follow track.on_lost", "[cli][retarget]") {
+TEST_CASE("Frames without a face follow track.on_lost", "[cli][retarget][row9]") {
   TempDir dir;
   const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
   const std::string clip = dir / "gap.mp4";
@@ -179,7 +179,8 @@ TEST_CASE("Frames without a face follow track.on_lost", "[cli][retarget]") {
 
 namespace retarget {
 
-TEST_CASE("SIGINT during the main job leaves nothing and keeps the old output", "[cli][retarget]") {
+TEST_CASE("SIGINT during the main job leaves nothing and keeps the old output",
+          "[cli][retarget][row16]") {
   TempDir dir;
   const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
   const std::string clip = dir / "ref.mp4";

@@ -80,7 +80,7 @@ TEST_CASE("CFR 25 with audio: same frames, times, rate and audio", "[video]") {
   CHECK(dir.List() == std::vector<std::string>{"in.mp4", "out.mp4"});
 }
 
-TEST_CASE("30000/1001 stays 30000/1001, frame for frame", "[video]") {
+TEST_CASE("30000/1001 stays 30000/1001, frame for frame", "[video][row5]") {
   TempDir dir;
   const std::string in = dir / "in.mp4", out = dir / "out.mp4";
   Ffmpeg(Cat({{"-f", "lavfi", "-i", "testsrc2=size=160x120:rate=30000/1001"},
@@ -98,7 +98,7 @@ TEST_CASE("30000/1001 stays 30000/1001, frame for frame", "[video]") {
   CHECK(pout.audio_durations[0] == Approx(pin.audio_durations[0]).margin(FrameDuration(pin)));
 }
 
-TEST_CASE("Variable frame rate stays variable: same count, same times", "[video]") {
+TEST_CASE("Variable frame rate stays variable: same count, same times", "[video][row5]") {
   TempDir dir;
   const std::string in = dir / "vfr.mp4", out = dir / "out.mp4";
   // Irregular gaps: keep frames 0-9, then every third.
@@ -114,7 +114,7 @@ TEST_CASE("Variable frame rate stays variable: same count, same times", "[video]
   RequireSameTimes(pin, Probe(out));
 }
 
-TEST_CASE("Rotated input comes out upright, agreeing with ffmpeg -autorotate", "[video]") {
+TEST_CASE("Rotated input comes out upright, agreeing with ffmpeg -autorotate", "[video][row6]") {
   TempDir dir;
   const std::string plain = dir / "plain.mp4";
   Ffmpeg(Cat({{"-f", "lavfi", "-i", "testsrc2=size=160x96:rate=25", "-t", "0.4", "-c:v", "libx264",
@@ -147,7 +147,7 @@ TEST_CASE("Rotated input comes out upright, agreeing with ffmpeg -autorotate", "
   }
 }
 
-TEST_CASE("Odd sizes are made even for yuv420p, and said so", "[video]") {
+TEST_CASE("Odd sizes are made even for yuv420p, and said so", "[video][row15]") {
   TempDir dir;
   const std::string in = dir / "odd.mkv", out = dir / "out.mp4";
   Ffmpeg(Cat({kVideo25, {"-t", "0.4", "-vf", "scale=161:121", "-c:v", "ffv1", in}}));
@@ -161,7 +161,7 @@ TEST_CASE("Odd sizes are made even for yuv420p, and said so", "[video]") {
   RequireSameTimes(Probe(in), pout);
 }
 
-TEST_CASE("10-bit 4:2:2 and full-range inputs decode to the right colours", "[video]") {
+TEST_CASE("10-bit 4:2:2 and full-range inputs decode to the right colours", "[video][row15]") {
   TempDir dir;
   struct Case {
     std::string name;
@@ -198,7 +198,7 @@ TEST_CASE("10-bit 4:2:2 and full-range inputs decode to the right colours", "[vi
   }
 }
 
-TEST_CASE("Audio: none, two tracks, a codec MP4 cannot hold, a start offset", "[video]") {
+TEST_CASE("Audio: none, two tracks, a codec MP4 cannot hold, a start offset", "[video][row7]") {
   TempDir dir;
   SECTION("no audio: video only") {
     const std::string in = dir / "mute.mp4", out = dir / "out.mp4";
@@ -252,7 +252,7 @@ TEST_CASE("Audio: none, two tracks, a codec MP4 cannot hold, a start offset", "[
   }
 }
 
-TEST_CASE("Raw H.264 without timestamps gets them from the rate", "[video]") {
+TEST_CASE("Raw H.264 without timestamps gets them from the rate", "[video][row8]") {
   TempDir dir;
   const std::string in = dir / "raw.h264", out = dir / "out.mp4";
   Ffmpeg(Cat({kVideo25, {"-t", "1", "-c:v", "libx264", "-bsf:v", "h264_mp4toannexb", in}}));
@@ -265,7 +265,7 @@ TEST_CASE("Raw H.264 without timestamps gets them from the rate", "[video]") {
     CHECK(pout.frame_times[i] - pout.frame_times[i - 1] == Approx(0.04).margin(1e-3));
 }
 
-TEST_CASE("Bit errors are concealed and the frame count is kept", "[video]") {
+TEST_CASE("Bit errors are concealed and the frame count is kept", "[video][row3]") {
   TempDir dir;
   const std::string in = dir / "damaged.mp4", out = dir / "out.mp4";
   Ffmpeg(Cat({{"-f", "lavfi", "-i", "testsrc2=size=320x240:rate=25"},
@@ -284,7 +284,7 @@ TEST_CASE("Bit errors are concealed and the frame count is kept", "[video]") {
   CHECK(dir.List() == std::vector<std::string>{"damaged.mp4", "out.mp4"});
 }
 
-TEST_CASE("A truncated MP4 fails clearly and leaves nothing", "[video][bad_input]") {
+TEST_CASE("A truncated MP4 fails clearly and leaves nothing", "[video][bad_input][row2]") {
   TempDir dir;
   const std::string in = dir / "cut.mp4";
   Ffmpeg(Cat({kVideo25, kTone, {"-t", "2", "-c:v", "libx264", "-c:a", "aac", in}}));
@@ -296,7 +296,7 @@ TEST_CASE("A truncated MP4 fails clearly and leaves nothing", "[video][bad_input
 }
 
 TEST_CASE("A truncated fragmented MP4 gives every decodable frame and a warning",
-          "[video][bad_input]") {
+          "[video][bad_input][row4]") {
   TempDir dir;
   const std::string in = dir / "frag.mp4", out = dir / "out.mp4";
   Ffmpeg(Cat(
@@ -312,7 +312,7 @@ TEST_CASE("A truncated fragmented MP4 gives every decodable frame and a warning"
   CHECK(got < 100);
 }
 
-TEST_CASE("Missing, empty and non-media inputs fail before any work", "[video][bad_input]") {
+TEST_CASE("Missing, empty and non-media inputs fail before any work", "[video][bad_input][row1]") {
   TempDir dir;
   std::ofstream(dir / "notes.mp4") << "this is not a video\n";
   std::ofstream(dir / "empty.mp4");
@@ -332,7 +332,7 @@ TEST_CASE("Missing, empty and non-media inputs fail before any work", "[video][b
 }
 
 TEST_CASE("Existing outputs are kept unless --overwrite, and bad configuration is exit 2",
-          "[video][bad_input]") {
+          "[video][bad_input][row16]") {
   TempDir dir;
   const std::string in = dir / "in.mp4", out = dir / "out.mp4";
   Ffmpeg(Cat({kVideo25, {"-t", "0.4", "-c:v", "libx264", in}}));
@@ -361,7 +361,8 @@ TEST_CASE("Existing outputs are kept unless --overwrite, and bad configuration i
   CHECK(r.exit_code == 2);
 }
 
-TEST_CASE("SIGINT mid-run removes the partial output and keeps the old one", "[video][bad_input]") {
+TEST_CASE("SIGINT mid-run removes the partial output and keeps the old one",
+          "[video][bad_input][row16]") {
   TempDir dir;
   const std::string in = dir / "long.mp4", out = dir / "out.mp4";
   Ffmpeg(Cat({{"-f", "lavfi", "-i", "testsrc2=size=640x480:rate=25"},

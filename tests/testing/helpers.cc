@@ -205,7 +205,8 @@ void TruncateFile(const std::string& path, double fraction) {
 namespace retarget::testing {
 
 void WriteMovingFaceClip(const std::string& path, const MovingFaceOptions& options, int frames,
-                         bool audio, int gap_from, int gap_to) {
+                         bool audio, int gap_from, int gap_to,
+                         const std::function<void(int t, cv::Mat& frame)>& edit) {
   TempDir dir;
   const MovingFace clip(options);
   cv::Mat empty(options.size, CV_8UC3);
@@ -214,7 +215,9 @@ void WriteMovingFaceClip(const std::string& path, const MovingFaceOptions& optio
     char name[64];
     std::snprintf(name, sizeof(name), "f%05d.png", t);
     const bool gap = t >= gap_from && t < gap_to;
-    cv::imwrite(dir / name, gap ? empty : clip.Frame(t, nullptr));
+    cv::Mat frame = gap ? empty.clone() : clip.Frame(t, nullptr);
+    if (edit) edit(t, frame);
+    cv::imwrite(dir / name, frame);
   }
   std::vector<std::string> args{"-framerate", std::to_string(int(options.fps)), "-i",
                                 dir / "f%05d.png"};

@@ -23,8 +23,8 @@ MovingFace::MovingFace(MovingFaceOptions options) : options_(options) {
 cv::Mat MovingFace::Frame(int t, Points* truth) const {
   const double s = t / options_.fps;
   // A smooth path: drift across, bob, a slow in-plane turn and a zoom.
-  const cv::Point2d at(options_.size.width * (0.5 + 0.18 * std::sin(0.6 * s)),
-                       options_.size.height * (0.5 + 0.08 * std::sin(1.1 * s + 0.5)));
+  const cv::Point2d at(options_.size.width * (options_.centre.x + 0.18 * std::sin(0.6 * s)),
+                       options_.size.height * (options_.centre.y + 0.08 * std::sin(1.1 * s + 0.5)));
   const double angle = 8.0 * std::sin(0.45 * s);
   const double zoom = scale_ * (1.0 + 0.12 * std::sin(0.35 * s));
   cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(centre_), angle, zoom);

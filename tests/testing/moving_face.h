@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <functional>
 #include <string>
 
 #include "stages/rig/pts_io.h"
@@ -19,6 +20,7 @@ struct MovingFaceOptions {
   double noise_sigma = 3.0;  // per-pixel Gaussian noise, 8-bit levels
   double fps = 30;
   unsigned seed = 1;
+  cv::Point2d centre{0.5, 0.5};  // where the path is centred, as fractions of the frame
 };
 
 class MovingFace {
@@ -41,7 +43,9 @@ namespace retarget::testing {
 
 // Writes `frames` frames of a MovingFace as an H.264 MP4 (with a tone as audio when
 // `audio`); frames in [gap_from, gap_to) show no face (a plain noisy background).
+// `edit`, when given, changes frame t (BGR) before it is encoded.
 void WriteMovingFaceClip(const std::string& path, const MovingFaceOptions& options, int frames,
-                         bool audio = true, int gap_from = -1, int gap_to = -1);
+                         bool audio = true, int gap_from = -1, int gap_to = -1,
+                         const std::function<void(int t, cv::Mat& frame)>& edit = {});
 
 }  // namespace retarget::testing

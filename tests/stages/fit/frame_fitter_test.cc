@@ -109,7 +109,7 @@ TEST_CASE("Relative mode moves the subject's face, not the performer's shape", "
   CHECK(std::abs(absolute.Fit(neutral).weights[1]) > std::abs(fitter.Fit(neutral).weights[1]));
 }
 
-TEST_CASE("A frame that cannot be fitted falls back to the last good one", "[fit]") {
+TEST_CASE("A frame that cannot be fitted falls back to the last good one", "[fit][row13]") {
   Fixture f;
   FrameFitter fitter(f.rig, f.model, {});
   CHECK_FALSE(fitter.Fit(Points(68, cv::Point2d(NAN, NAN))).ok);  // nothing good yet
@@ -121,6 +121,18 @@ TEST_CASE("A frame that cannot be fitted falls back to the last good one", "[fit
   CHECK(bad.fell_back);
   CHECK(MaxError(bad.points, good.points) < 1e-9);
   CHECK_FALSE(fitter.Fit(Points(12)).ok == false);  // wrong count: last good again
+  // Shapes an affine camera could follow but no face makes: mirrored, flattened onto a
+  // line, collapsed onto a point.
+  Points mirrored = truth, line = truth, point = truth;
+  for (auto& p : mirrored) p.x = 1280 - p.x;
+  for (auto& p : line) p.y = 360;
+  for (auto& p : point) p = truth[30];
+  for (const Points* shape : {&mirrored, &line, &point}) {
+    const FitResult r = fitter.Fit(*shape);
+    CHECK(r.fell_back);
+    CHECK(MaxError(r.points, good.points) < 1e-9);
+  }
+  CHECK_FALSE(fitter.Fit(truth).fell_back);
 }
 
 TEST_CASE("Pose smoothing delays a step by about its weight in frames", "[fit]") {

@@ -55,7 +55,7 @@ TEST_CASE("A valid rig loads with its points, mesh and defaults", "[rig][load]")
   CHECK(rig.PhotosOf(0) == std::vector<int>{0, 1});
 }
 
-TEST_CASE("Rig problems are refused naming the file, key and reason", "[rig][load]") {
+TEST_CASE("Rig problems are refused naming the file, key and reason", "[rig][load][row17]") {
   TempDir dir;
   const fs::path rig = dir.path() / "subject";
   const fs::path yaml = rig / "rig.yaml";

@@ -2,6 +2,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <filesystem>
+
 #include "pipeline/error.h"
 #include "stages/rig/triangulation.h"
 #include "tests/testing/helpers.h"
@@ -26,6 +28,35 @@ TEST_CASE("Auto triangles on real 68-point faces: one orientation, inside the ou
           cv::line(image, shape[t[i]], shape[t[(i + 1) % 3]], {0, 255, 0}, 1, cv::LINE_AA);
       cv::imwrite(std::string(std::getenv("RETARGET_TEST_PICTURES")) + "/mesh.png", image);
     }
+  }
+}
+
+TEST_CASE("Mesh coverage tells real faces from mirrored and collapsed shapes", "[rig][triangles]") {
+  const std::string dir = testing::SharedDir() + "/data/faces/";
+  const Points reference = ReadPts(dir + "einstein.pts", 1);
+  const auto mesh = AutoTriangles(reference, Ibug68Outline());
+  for (const char* name : {"einstein", "breakingbad", "image_0010", "takeo", "image_0001"}) {
+    INFO(name);
+    const std::string pts = dir + name + ".pts";
+    if (!std::filesystem::exists(pts)) continue;
+    const Points face = ReadPts(pts, 1);
+    const double c = MeshCoverage(face, mesh);
+    CHECK(c < -0.3);  // the rig's sign, about half the box
+    CHECK(c > -0.9);
+    Points mirrored = face, line = face, point = face, partial = face;
+    for (auto& p : mirrored) p.x = -p.x;
+    for (auto& p : line) p.y = 0.5 * p.x + 3;
+    for (auto& p : point) p = face[30];
+    CHECK(MeshCoverage(mirrored, mesh) == Approx(-c));
+    CHECK(std::abs(MeshCoverage(line, mesh)) < 1e-9);
+    CHECK(MeshCoverage(point, mesh) == 0);
+    for (int k = 0; k < 17; ++k) partial[k] = {NAN, NAN};  // no jaw: fewer triangles count
+    int all = 0, known = 0;
+    MeshCoverage(face, mesh, &all);
+    MeshCoverage(partial, mesh, &known);
+    CHECK(all == int(mesh.size()));
+    CHECK(known < all);
+    CHECK(MeshCoverage(partial, mesh) < -0.3);
   }
 }
 

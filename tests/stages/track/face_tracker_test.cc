@@ -51,7 +51,8 @@ TEST_CASE("Tracking is as accurate as plain dlib and much steadier", "[track][tr
   CHECK(ours_jitter * 3 <= plain_jitter);  // at least three times steadier
 }
 
-TEST_CASE("A face that leaves is lost, and found again when it returns", "[track][tracker]") {
+TEST_CASE("A face that leaves is lost, and found again when it returns",
+          "[track][tracker][row12]") {
   const LandmarkDetector68 detector;
   const testing::MovingFace clip;
   FaceTracker tracker(detector, {});
@@ -120,7 +121,7 @@ TEST_CASE("The real 300-VW frame pairs are tracked close to their annotations",
   }
 }
 
-TEST_CASE("With two faces the track stays on one person", "[track][tracker]") {
+TEST_CASE("With two faces the track stays on one person", "[track][tracker][row11]") {
   // breakingbad.jpg holds two men; its annotation is the one on the right.
   const LandmarkDetector68 detector;
   testing::MovingFaceOptions o;
@@ -140,7 +141,7 @@ TEST_CASE("With two faces the track stays on one person", "[track][tracker]") {
 }
 
 TEST_CASE("Faces at the border, tiny or filling the frame never crash the tracker",
-          "[track][tracker]") {
+          "[track][tracker][row14]") {
   const LandmarkDetector68 detector;
   for (const double face_px : {30.0, 700.0}) {
     testing::MovingFaceOptions o;
