@@ -8,6 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(RETARGET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RETARGET_TESTS "Build the tests" ON)
+option(RETARGET_FUZZ "Link the fuzz targets with libFuzzer (clang; scripts/fuzz)" OFF)
 
 # Every dependency comes from Debian's packages (scripts/common.sh lists them).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d photo)
@@ -32,6 +33,11 @@ if(RETARGET_SANITIZE)
   add_link_options(${RETARGET_SAN_FLAGS})
 endif()
 
+if(RETARGET_FUZZ)
+  # Coverage for libFuzzer in every library; the fuzz targets link the fuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # retarget_target(NAME): the project's compile settings on one target.
 function(retarget_target name)
   target_compile_options(${name} PRIVATE ${RETARGET_WARNINGS})
@@ -48,3 +54,4 @@ if(RETARGET_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(fuzz)

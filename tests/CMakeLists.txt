@@ -57,3 +57,15 @@ target_link_libraries(generator_test PRIVATE retarget_track)
 retarget_test(regression_test regression regression/regression_test.cc)
 target_link_libraries(regression_test PRIVATE yaml-cpp)
 retarget_test(bad_input_test cli stages/bad_input_test.cc)
+
+# In the sanitized build: one whole main job on the bundled example under LeakSanitizer
+# (the cli tests run the sanitized binary too; this one names the check). LSan fails the
+# run with exit 23 on any leak.
+if(RETARGET_SANITIZE)
+  add_test(NAME "leak check: a whole retarget run on the example"
+    COMMAND retarget -q --input ${PROJECT_SOURCE_DIR}/examples/reference.mp4
+      --rig ${PROJECT_SOURCE_DIR}/examples/subject -o ${PROJECT_BINARY_DIR}/leak-check.mp4
+      --report ${PROJECT_BINARY_DIR}/leak-check.jsonl --overwrite)
+  set_tests_properties("leak check: a whole retarget run on the example" PROPERTIES
+    LABELS cli ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:exitcode=23")
+endif()

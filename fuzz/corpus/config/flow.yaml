@@ -1,0 +1,2 @@
+run: {threaded: false}
+track: {on_lost: passthrough, face: centre}
