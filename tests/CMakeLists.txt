@@ -34,7 +34,7 @@ target_link_libraries(synthesize_test PRIVATE retarget_synthesize)
 # Benchmarks (not tests): scripts/bench-* run them.
 add_executable(synthesize_bench bench/synthesize_bench.cc)
 retarget_target(synthesize_bench)
-target_link_libraries(synthesize_bench PRIVATE retarget_synthesize retarget_testing)
+target_link_libraries(synthesize_bench PRIVATE retarget_synthesize retarget_composite retarget_testing)
 retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/track/track_io_test.cc
   stages/track/face_tracker_test.cc)
 target_link_libraries(track_test PRIVATE retarget_track)

@@ -23,13 +23,13 @@
 namespace retarget {
 namespace fs = std::filesystem;
 
-Rig LoadRigWithDetector(const std::string& folder, bool load_images) {
-  auto detector = std::make_shared<std::unique_ptr<LandmarkDetector68>>();
+Rig LoadRigWithDetector(const std::string& folder, bool load_images, DetectorFuture detector) {
+  auto shared = std::make_shared<DetectorFuture>(std::move(detector));
   RigLoadOptions options;
   options.load_images = load_images;
-  options.detector = [detector](const cv::Mat& image) {
-    if (!*detector) *detector = std::make_unique<LandmarkDetector68>();
-    return (*detector)->DetectLargest(image);
+  options.detector = [shared](const cv::Mat& image) {  // loaded only when a photo needs it
+    if (!shared->valid()) *shared = LoadLandmarkDetectorAsync();
+    return shared->get()->DetectLargest(image);
   };
   return LoadRig(folder, options);
 }

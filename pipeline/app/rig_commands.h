@@ -8,12 +8,14 @@
 #include "pipeline/app/config.h"
 #include "stages/rig/head_pose.h"
 #include "stages/rig/rig.h"
+#include "stages/track/landmark_detector.h"
 
 namespace retarget {
 
 // Loads a rig; photos without points get them from dlib's 68-point detector (loaded only
 // when one is needed).
-Rig LoadRigWithDetector(const std::string& folder, bool load_images = true);
+Rig LoadRigWithDetector(const std::string& folder, bool load_images = true,
+                        DetectorFuture detector = {});
 
 // "smile=0.7,neutral=0.3" -> one weight per rig expression. Expressions not named get 0,
 // except that when the named weights do not sum to 1 the first expression not named takes

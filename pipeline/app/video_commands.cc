@@ -40,8 +40,12 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   CheckDestination(job.output, request.overwrite);
   if (!request.report.empty()) CheckDestination(request.report, request.overwrite);
 
+  // The landmark models load meanwhile, when the built-in tracker is used.
+  DetectorFuture detector;
+  if (request.track_file.empty() && request.track_dir.empty())
+    detector = LoadLandmarkDetectorAsync();
   // The rig, prepared once before frame 0; the stages hold references to it.
-  const auto rig = std::make_shared<Rig>(LoadRigWithDetector(request.rig_folder));
+  const auto rig = std::make_shared<Rig>(LoadRigWithDetector(request.rig_folder, true, detector));
   const auto model = std::make_shared<RigModel>(PrepareRig(*rig));
   for (const auto& w : rig->warnings) log->warn("{}: {}", rig->folder, w);
   for (const auto& w : model->warnings) log->warn("{}: {}", rig->folder, w);
@@ -57,8 +61,8 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   if (!request.expression_track.empty())
     expressions = std::make_unique<ExpressionTrack>(request.expression_track, rig->expressions);
 
-  job.stages.push_back(
-      std::make_unique<TrackStage>(request.config.track, rig->n_points, std::move(imported)));
+  job.stages.push_back(std::make_unique<TrackStage>(request.config.track, rig->n_points,
+                                                    std::move(imported), detector));
   job.stages.push_back(std::make_unique<FitStage>(*rig, *model, request.config.fit,
                                                   request.config.track.on_lost,
                                                   request.neutral_frame, std::move(expressions)));

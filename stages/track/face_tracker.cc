@@ -50,8 +50,7 @@ const OptionTable<TrackerOptions>& TrackerOptions::Table() {
 
 namespace {
 
-constexpr double kTypicalShapeError = 0.04;  // ShapeError of real faces
-constexpr int64_t kReacquireFrames = 60;     // after a loss, prefer the old place this long
+constexpr int64_t kReacquireFrames = 60;  // after a loss, prefer the old place this long
 
 double FaceSize(const Points& p) {
   std::vector<cv::Point2f> f(p.begin(), p.end());

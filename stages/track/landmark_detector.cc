@@ -7,7 +7,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <future>
 #include <mutex>
+#include <sstream>
 
 #include "pipeline/error.h"
 
@@ -16,7 +19,7 @@ namespace retarget {
 struct LandmarkDetector68::Impl {
   // dlib's detector keeps scratch state: one caller at a time.
   mutable std::mutex mutex;
-  mutable dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  mutable dlib::frontal_face_detector detector;
   dlib::shape_predictor predictor;
 };
 
@@ -35,17 +38,48 @@ std::string LandmarkModelPath() {
   return env && *env ? env : kDefaultLandmarkModel;
 }
 
-LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(new Impl) {
+namespace {
+
+void RequireModelFile(const std::string& model_path) {
   std::error_code ec;
   if (!std::filesystem::exists(model_path, ec))
     throw RunError(model_path +
                    ": the 68-point landmark model is missing (Debian package "
                    "libdlib-data installs it)");
+}
+
+}  // namespace
+
+DetectorFuture LoadLandmarkDetectorAsync(const std::string& model_path) {
+  RequireModelFile(model_path);
+  return std::async(std::launch::async,
+                    [model_path]() -> std::shared_ptr<const LandmarkDetector68> {
+                      return std::make_shared<LandmarkDetector68>(model_path);
+                    })
+      .share();
+}
+
+LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(new Impl) {
+  RequireModelFile(model_path);
+  // The two models load at once: dlib unpacks its embedded face detector (entropy coded)
+  // while the shape predictor is read, from memory rather than through a file stream,
+  // which reads it byte by byte.
+  auto face_detector =
+      std::async(std::launch::async, [] { return dlib::get_frontal_face_detector(); });
   try {
-    dlib::deserialize(model_path) >> impl_->predictor;
+    std::ifstream file(model_path, std::ios::binary | std::ios::ate);
+    const std::streamoff size = file.tellg();
+    if (!file || size < 0) throw std::runtime_error("cannot be read");
+    std::string bytes(static_cast<size_t>(size), '\0');
+    file.seekg(0);
+    if (!file.read(bytes.data(), size)) throw std::runtime_error("cannot be read");
+    std::istringstream in(std::move(bytes));
+    dlib::deserialize(impl_->predictor, in);
   } catch (const std::exception& e) {
+    face_detector.wait();
     throw RunError(model_path + ": not a usable landmark model: " + e.what());
   }
+  impl_->detector = face_detector.get();
   if (impl_->predictor.num_parts() != 68)
     throw RunError(model_path + ": the landmark model has " +
                    std::to_string(impl_->predictor.num_parts()) + " points, not 68");

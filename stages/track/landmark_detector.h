@@ -4,6 +4,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <future>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +18,13 @@ inline constexpr const char* kDefaultLandmarkModel =
 
 // The model to use: $RETARGET_LANDMARK_MODEL when set and not empty, else the default.
 std::string LandmarkModelPath();
+
+class LandmarkDetector68;
+using DetectorFuture = std::shared_future<std::shared_ptr<const LandmarkDetector68>>;
+
+// Loads the models on another thread (they take most of a second) so that other set-up
+// runs meanwhile; a missing file is a RunError now, an unusable one when the future is read.
+DetectorFuture LoadLandmarkDetectorAsync(const std::string& model_path = LandmarkModelPath());
 
 // Images are 8-bit BGR, BGRA or grey (grey is used as it is: pass it when you have it).
 class LandmarkDetector68 {

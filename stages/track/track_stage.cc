@@ -32,10 +32,14 @@ bool InPicture(const Points& points, cv::Size size) {
 
 }  // namespace
 
-TrackStage::TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported)
-    : options_(options), n_points_(n_points), imported_(std::move(imported)) {
-  // The model is loaded now, before any decoding, so that a missing one fails at once.
-  if (!imported_ && n_points_ == 68) detector_ = std::make_unique<LandmarkDetector68>();
+TrackStage::TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported,
+                       DetectorFuture detector)
+    : options_(options),
+      n_points_(n_points),
+      imported_(std::move(imported)),
+      loading_(std::move(detector)) {
+  // Started now, before any decoding, so that a missing model fails at once.
+  if (!imported_ && n_points_ == 68 && !loading_.valid()) loading_ = LoadLandmarkDetectorAsync();
 }
 
 TrackStage::~TrackStage() = default;
@@ -50,6 +54,7 @@ void TrackStage::open(const StreamInfo&, StageContext& ctx) {
         fmt::format("the built-in tracker gives the 68 ibug68 points, the rig has {}: "
                     "give the rig's points with --track-file or --track-dir",
                     n_points_));
+  detector_ = loading_.get();
   tracker_ = std::make_unique<FaceTracker>(*detector_, options_);
 }
 

@@ -11,8 +11,10 @@ namespace retarget {
 
 class TrackStage : public FrameStage {
  public:
-  // `imported` null: the built-in tracker (needs n_points == 68).
-  TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported);
+  // `imported` null: the built-in tracker (needs n_points == 68), with `detector` (loaded
+  // here when not given).
+  TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported,
+             DetectorFuture detector = {});
   ~TrackStage() override;
   std::string_view name() const override { return "track"; }
   Contract contract() const override { return {{Slot::kImage}, {Slot::kTrack}}; }
@@ -24,7 +26,8 @@ class TrackStage : public FrameStage {
   TrackerOptions options_;
   int n_points_;
   std::unique_ptr<TrackReader> imported_;
-  std::unique_ptr<LandmarkDetector68> detector_;
+  DetectorFuture loading_;
+  std::shared_ptr<const LandmarkDetector68> detector_;
   std::unique_ptr<FaceTracker> tracker_;
   // Faces narrower than this are tracked but warned of: too few pixels for the subject.
   static constexpr double kSmallFacePx = 64;

@@ -1,5 +1,6 @@
 // Benchmark: synthesize a face about 512x512 px from 4 source photos (texture mapping and
-// blending only). Prints the median and quartiles over the runs. Not a test: the machines
+// blending), then composite it into a 1280x720 frame. Prints the median and quartiles of each
+// over the runs. Not a test: the machines
 // are shared; run it with scripts/bench-synthesize [RUNS] [THREADS].
 #include <fmt/format.h>
 
@@ -8,6 +9,9 @@
 #include <cstdlib>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
+#include "stages/composite/compositor.h"
 #include "stages/rig/mean_face.h"
 #include "stages/rig/triangulation.h"
 #include "stages/synthesize/texture_mapper.h"
@@ -43,10 +47,28 @@ int main(int argc, char** argv) {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (i >= 10) ms.push_back(t);  // the first runs warm the caches and the thread pool
   }
-  std::sort(ms.begin(), ms.end());
+  auto report = [&](std::vector<double>& t, const char* what) {
+    std::sort(t.begin(), t.end());
+    fmt::print("{} runs {}: median {:.2f} ms, quartiles {:.2f} .. {:.2f} ms, {} threads\n", what,
+               runs, t[t.size() / 2], t[t.size() / 4], t[3 * t.size() / 4], cv::getNumThreads());
+  };
   fmt::print("synthesize: face {}x{} px ({} textured), 4 sources, {} triangles drawn, {} culled\n",
              face.roi.width, face.roi.height, cv::countNonZero(face.mask), face.drawn, face.culled);
-  fmt::print("runs {}: median {:.2f} ms, quartiles {:.2f} .. {:.2f} ms, {} threads\n", runs,
-             ms[ms.size() / 2], ms[ms.size() / 4], ms[3 * ms.size() / 4], cv::getNumThreads());
+  report(ms, "synthesize");
+  // Compositing that face into a 1280x720 frame with the default options (feathered edge,
+  // lighting match).
+  cv::Mat frame(720, 1280, CV_8UC3);
+  rng.fill(frame, cv::RNG::UNIFORM, 40, 200);
+  cv::GaussianBlur(frame, frame, {0, 0}, 3);
+  std::vector<double> composite_ms;
+  for (int i = 0; i < runs + 10; ++i) {
+    cv::Mat image = frame.clone();
+    const auto start = std::chrono::steady_clock::now();
+    CompositeFace(image, face, target, Ibug68Outline(), CompositeOptions{});
+    const double t =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (i >= 10) composite_ms.push_back(t);
+  }
+  report(composite_ms, "composite");
   return 0;
 }
