@@ -17,6 +17,7 @@ track:
   detect_max_side: 640  # frames are scaled down to this longer side to look for faces
   klt_window_px: 21     # optical flow window
   klt_levels: 3         # optical flow pyramid levels
+  flow_face_px: 160     # larger faces are followed by optical flow on a copy scaled to this face width
   flow_check_px: 1.0    # forward-backward flow error above which a point's flow is not trusted
   detector_pull: 0.2    # share of the way from the flow to the landmark detector's point per frame (lower: steadier, higher: follows the detector more closely)
   agree_frac: 0.04      # flow and detector agree within this share of the face size

@@ -43,25 +43,127 @@ cv::Mat OutlineMask(const Points& points, const std::vector<int>& outline, const
   return mask;
 }
 
-// Gaussian-weighted mean of a one-channel float image over `mask`. Low-frequency by
-// definition, so it is computed on a copy scaled down until sigma is about 4 px: a large
-// sigma at full size costs tens of milliseconds per frame.
-cv::Mat MaskedLowPass(const cv::Mat& image, const cv::Mat& mask, double sigma) {
+// Alpha rising smoothly (smoothstep) with the distance inside the mask's edge, where the
+// ROI's edge counts as an edge: 0 on and outside it, 1 from r px in; every pixel outside
+// the mask keeps exactly 0. The distance is smooth, so it is computed on the mask scaled
+// down as far as the ramp keeps about 6 px (shrunk to where the mask is whole, so it
+// stays inside), and scaled back up.
+cv::Mat FeatherAlpha(const cv::Mat& mask, int r) {
+  cv::Mat alpha;
+  if (r == 0) {
+    mask.convertTo(alpha, CV_32F, 1.0 / 255);
+    return alpha;
+  }
+  const int f = std::clamp(r / 6, 1, 4);
+  cv::Mat small = mask;
+  if (f > 1) {
+    cv::resize(mask, small, {(mask.cols + f - 1) / f, (mask.rows + f - 1) / f}, 0, 0,
+               cv::INTER_AREA);
+    cv::threshold(small, small, 254, 255, cv::THRESH_BINARY);
+  }
+  cv::Mat inside, distance;
+  cv::copyMakeBorder(small, inside, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::distanceTransform(inside, distance, cv::DIST_L2, cv::DIST_MASK_5);
+  distance = distance(cv::Rect(1, 1, small.cols, small.rows));
+  // Full-size pixels from the small distance: 1 px in a small pixel is f px.
+  const float scale = float(f) / float(r), offset = 1.f / float(r);
+  cv::Mat ramp(distance.size(), CV_32F);
+  for (int y = 0; y < ramp.rows; ++y) {
+    const float* d = distance.ptr<float>(y);
+    float* a = ramp.ptr<float>(y);
+    for (int x = 0; x < ramp.cols; ++x) {
+      const float t = std::clamp(d[x] * scale - offset, 0.f, 1.f);
+      a[x] = t * t * (3.f - 2.f * t);
+    }
+  }
+  if (f > 1)
+    cv::resize(ramp, alpha, mask.size(), 0, 0, cv::INTER_LINEAR);
+  else
+    alpha = ramp;
+  alpha.setTo(0, mask == 0);
+  return alpha;
+}
+
+// The lighting match of the synthesized face to the reference under it, in YCbCr terms
+// (linear in BGR, so it costs a few operations a pixel where Lab needs two conversions):
+// luma follows the reference locally, as the ratio of the two Gaussian-weighted means over
+// the mask (bounded), chroma by one shift of the mean difference, so the skin tone agrees
+// without blotches. Keeping Cb and Cr while scaling Y by k adds (k - 1) Y to each channel;
+// shifting only chroma adds to channel c the mean difference of c - Y.
+struct LightingMatch {
+  cv::Mat gain;     // roi-sized float: k - 1
+  cv::Mat luma;     // the synthesized face's Y, 8-bit
+  cv::Vec3f shift;  // per channel, BGR
+};
+
+// Gaussian-weighted mean over the mask of the two lumas, as their ratio. Low-frequency by
+// definition, so computed on copies scaled down until sigma is about 4 px: a large sigma at
+// full size costs tens of milliseconds per frame.
+cv::Mat LumaRatio(const cv::Mat& ref_luma, const cv::Mat& syn_luma, const cv::Mat& mask,
+                  double sigma) {
   const double factor = std::max(1.0, sigma / 4.0);
-  const cv::Size small(std::max(1, cvRound(image.cols / factor)),
-                       std::max(1, cvRound(image.rows / factor)));
-  cv::Mat m, weighted, num, den;
-  mask.convertTo(m, CV_32F, 1.0 / 255);
-  weighted = image.mul(m);
-  cv::resize(weighted, num, small, 0, 0, cv::INTER_AREA);
-  cv::resize(m, den, small, 0, 0, cv::INTER_AREA);
+  const cv::Size small(std::max(1, cvRound(mask.cols / factor)),
+                       std::max(1, cvRound(mask.rows / factor)));
   const double s = sigma / factor;
-  cv::GaussianBlur(num, num, {0, 0}, s);
-  cv::GaussianBlur(den, den, {0, 0}, s);
-  cv::max(den, 1e-3, den);
-  cv::Mat low = num / den;
-  cv::resize(low, low, image.size(), 0, 0, cv::INTER_LINEAR);
-  return low;
+  auto masked_low = [&](const cv::Mat& luma) {
+    cv::Mat inside, low;
+    luma.copyTo(inside = cv::Mat::zeros(luma.size(), CV_8U), mask);
+    cv::resize(inside, low, small, 0, 0, cv::INTER_AREA);
+    low.convertTo(low, CV_32F);
+    cv::GaussianBlur(low, low, {0, 0}, s);
+    return low;
+  };
+  cv::Mat weight;
+  cv::resize(mask, weight, small, 0, 0, cv::INTER_AREA);
+  weight.convertTo(weight, CV_32F, 1.0 / 255);
+  cv::GaussianBlur(weight, weight, {0, 0}, s);
+  const cv::Mat ref = masked_low(ref_luma), syn = masked_low(syn_luma);
+  // (ref / w + 1) / (syn / w + 1): the +1 keeps black from dividing by zero.
+  cv::Mat ratio(small, CV_32F);
+  for (int y = 0; y < small.height; ++y) {
+    const float *r = ref.ptr<float>(y), *q = syn.ptr<float>(y), *w = weight.ptr<float>(y);
+    float* out = ratio.ptr<float>(y);
+    for (int x = 0; x < small.width; ++x)
+      out[x] = w[x] > 1e-3f ? std::clamp((r[x] + w[x]) / (q[x] + w[x]), 0.6f, 1.6f) : 1.f;
+  }
+  cv::resize(ratio, ratio, mask.size(), 0, 0, cv::INTER_LINEAR);
+  return ratio;
+}
+
+LightingMatch MatchLighting(const cv::Mat& synthesized, const cv::Mat& target, const cv::Mat& mask,
+                            double sigma) {
+  LightingMatch m;
+  cv::Mat ref_luma;
+  cv::cvtColor(synthesized, m.luma, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(target, ref_luma, cv::COLOR_BGR2GRAY);
+  m.gain = LumaRatio(ref_luma, m.luma, mask, sigma) - 1.0;
+  cv::Mat stats_mask;  // the mean colour away from the edge, where the mask is sure
+  cv::erode(mask, stats_mask, cv::Mat(), {-1, -1}, 2);
+  if (cv::countNonZero(stats_mask) == 0) stats_mask = mask;
+  const cv::Scalar ref = cv::mean(target, stats_mask), syn = cv::mean(synthesized, stats_mask);
+  auto luma = [](const cv::Scalar& bgr) {
+    return 0.114 * bgr[0] + 0.587 * bgr[1] + 0.299 * bgr[2];
+  };
+  const double dy = luma(ref) - luma(syn);
+  for (int c = 0; c < 3; ++c) m.shift[c] = static_cast<float>(ref[c] - syn[c] - dy);
+  return m;
+}
+
+// The synthesized face with the lighting match applied, where the mask is set.
+cv::Mat ApplyLighting(const cv::Mat& synthesized, const LightingMatch& m, const cv::Mat& mask) {
+  cv::Mat out = synthesized.clone();
+  for (int y = 0; y < out.rows; ++y) {
+    const uchar *in = mask.ptr<uchar>(y), *luma = m.luma.ptr<uchar>(y);
+    const float* gain = m.gain.ptr<float>(y);
+    cv::Vec3b* p = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < out.cols; ++x) {
+      if (!in[x]) continue;
+      const float add = gain[x] * float(luma[x]);
+      for (int c = 0; c < 3; ++c)
+        p[x][c] = cv::saturate_cast<uchar>(float(p[x][c]) + add + m.shift[c]);
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -78,57 +180,17 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   cv::bitwise_and(OutlineMask(points, outline, roi), face.mask(local), mask);
   // Alpha rises smoothly with the distance inside the mask's edge, reaching 1 at feather_px:
   // zero on and outside the edge, so nothing outside the mask changes.
-  const int r = std::max(0, options.feather_px);
-  cv::Mat alpha;
-  if (r > 0) {
-    cv::Mat inside;
-    cv::copyMakeBorder(mask, inside, 1, 1, 1, 1, cv::BORDER_CONSTANT,
-                       0);  // the ROI edge is an edge
-    cv::distanceTransform(inside, alpha, cv::DIST_L2, cv::DIST_MASK_5);
-    alpha = alpha(cv::Rect(1, 1, mask.cols, mask.rows)).clone();
-    alpha.forEach<float>([r](float& a, const int*) {
-      const float t = std::min(1.f, std::max(0.f, (a - 1.f) / float(r)));
-      a = t * t * (3.f - 2.f * t);  // smoothstep
-    });
-  } else {
-    mask.convertTo(alpha, CV_32F, 1.0 / 255);
-  }
-  cv::Mat core;
-  cv::compare(alpha, 0.999, core, cv::CMP_GE);
-  if (cv::countNonZero(alpha > 0) == 0) return result;  // too small to show
-  cv::Mat synthesized = face.bgr(local).clone();
+  if (cv::countNonZero(mask) == 0) return result;
+  cv::Mat alpha = FeatherAlpha(mask, std::max(0, options.feather_px));
+  double peak = 0;
+  cv::minMaxLoc(alpha, nullptr, &peak);
+  if (peak <= 0) return result;  // too small to show
+  cv::Mat synthesized = face.bgr(local);
   cv::Mat target = image(roi);
-
   if (options.color_correct) {
-    // In Lab: lighting varies across a face, skin colour should not. Luminance follows the
-    // reference locally (ratio of low-passed L, bounded); chroma moves by one shift, the
-    // mean difference over the face, so no local colour blotches appear. 8-bit Lab is
-    // exact enough here and much faster than float.
-    cv::Mat stats_mask;
-    cv::erode(mask, stats_mask, cv::Mat(), {-1, -1}, 2);
-    if (cv::countNonZero(stats_mask) == 0) stats_mask = mask;
-    cv::Mat syn_lab, ref_lab;
-    cv::cvtColor(synthesized, syn_lab, cv::COLOR_BGR2Lab);
-    cv::cvtColor(target, ref_lab, cv::COLOR_BGR2Lab);
-    std::vector<cv::Mat> syn_ch, ref_ch;
-    cv::split(syn_lab, syn_ch);
-    cv::split(ref_lab, ref_ch);
     const cv::Rect box = cv::boundingRect(mask);
     const double sigma = std::max(3.0, options.color_sigma_frac * std::max(box.width, box.height));
-    cv::Mat syn_l, ref_l;
-    syn_ch[0].convertTo(syn_l, CV_32F);
-    ref_ch[0].convertTo(ref_l, CV_32F);
-    cv::Mat ratio =
-        (MaskedLowPass(ref_l, mask, sigma) + 1.0) / (MaskedLowPass(syn_l, mask, sigma) + 1.0);
-    cv::min(cv::max(ratio, 0.6), 1.6, ratio);
-    syn_l = syn_l.mul(ratio);
-    syn_l.convertTo(syn_ch[0], CV_8U);
-    for (int c = 1; c < 3; ++c) {
-      const double shift = cv::mean(ref_ch[c], stats_mask)[0] - cv::mean(syn_ch[c], stats_mask)[0];
-      syn_ch[c].convertTo(syn_ch[c], CV_8U, 1.0, shift);
-    }
-    cv::merge(syn_ch, syn_lab);
-    cv::cvtColor(syn_lab, synthesized, cv::COLOR_Lab2BGR);
+    synthesized = ApplyLighting(synthesized, MatchLighting(synthesized, target, mask, sigma), mask);
   }
 
   if (options.mode == BlendMode::kPoisson) {

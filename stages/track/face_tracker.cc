@@ -25,6 +25,8 @@ const OptionTable<TrackerOptions>& TrackerOptions::Table() {
                "frames are scaled down to this longer side to look for faces")
           .Int("klt_window_px", &TrackerOptions::klt_window_px, 5, 101, "optical flow window")
           .Int("klt_levels", &TrackerOptions::klt_levels, 0, 8, "optical flow pyramid levels")
+          .Int("flow_face_px", &TrackerOptions::flow_face_px, 40, 4000,
+               "larger faces are followed by optical flow on a copy scaled to this face width")
           .Real("flow_check_px", &TrackerOptions::flow_check_px, 0.05, 20.0,
                 "forward-backward flow error above which a point's flow is not trusted")
           .Real("detector_pull", &TrackerOptions::detector_pull, 0.0, 1.0,
@@ -183,28 +185,42 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
   int flow_ok = 0;
 
   if (tracking) {
-    // Optical flow on a crop around the face (cheap pyramids), forward and back.
+    // Optical flow on a crop around the face (cheap pyramids), forward and back, scaled
+    // down so that a large face is followed at flow_face_px: as precise in the frame's
+    // pixels, at a fraction of the cost.
     const cv::Rect box = BoxOf(previous_);
-    const int margin = box.width / 2 + options_.klt_window_px;
+    const double scale = std::min(1.0, double(options_.flow_face_px) / std::max(1, box.width));
+    const int margin = box.width / 2 + int(options_.klt_window_px / scale);
     const cv::Rect crop =
         cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
         cv::Rect(0, 0, gray.cols, gray.rows);
-    if (crop.width > 2 * options_.klt_window_px && crop.height > 2 * options_.klt_window_px) {
+    const cv::Size work(cvRound(crop.width * scale), cvRound(crop.height * scale));
+    if (work.width > 2 * options_.klt_window_px && work.height > 2 * options_.klt_window_px) {
+      cv::Mat from_image = previous_gray_(crop), to_image = gray(crop);
+      if (scale < 1) {
+        cv::resize(from_image, from_image, work, 0, 0, cv::INTER_LINEAR);
+        cv::resize(to_image, to_image, work, 0, 0, cv::INTER_LINEAR);
+      }
+      // Pixel centres at integers in both frames: x_work = (x - crop.x + 0.5) scale - 0.5.
+      auto to_work = [&](const cv::Point2d& p) {
+        return cv::Point2f(float((p.x - crop.x + 0.5) * scale - 0.5),
+                           float((p.y - crop.y + 0.5) * scale - 0.5));
+      };
       std::vector<cv::Point2f> from, to, back;
-      for (const auto& p : previous_)
-        from.emplace_back(float(p.x - double(crop.x)), float(p.y - double(crop.y)));
+      for (const auto& p : previous_) from.push_back(to_work(p));
       std::vector<uchar> ok1, ok2;
       std::vector<float> err;
       const cv::Size window(options_.klt_window_px, options_.klt_window_px);
       const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
-      cv::calcOpticalFlowPyrLK(previous_gray_(crop), gray(crop), from, to, ok1, err, window,
+      cv::calcOpticalFlowPyrLK(from_image, to_image, from, to, ok1, err, window,
                                options_.klt_levels, stop);
-      cv::calcOpticalFlowPyrLK(gray(crop), previous_gray_(crop), to, back, ok2, err, window,
+      cv::calcOpticalFlowPyrLK(to_image, from_image, to, back, ok2, err, window,
                                options_.klt_levels, stop);
       flowed.assign(previous_.size(), cv::Point2d(NAN, NAN));
       for (size_t k = 0; k < from.size(); ++k) {
-        if (ok1[k] && ok2[k] && cv::norm(back[k] - from[k]) < options_.flow_check_px) {
-          flowed[k] = cv::Point2d(double(to[k].x) + crop.x, double(to[k].y) + crop.y);
+        if (ok1[k] && ok2[k] && cv::norm(back[k] - from[k]) < options_.flow_check_px * scale) {
+          flowed[k] = cv::Point2d((double(to[k].x) + 0.5) / scale - 0.5 + crop.x,
+                                  (double(to[k].y) + 0.5) / scale - 0.5 + crop.y);
           ++flow_ok;
         }
       }

@@ -33,6 +33,7 @@ struct TrackerOptions {
   int detect_max_side = 640;     // the frame is scaled down to this for a full detection
   int klt_window_px = 21;        // optical flow window
   int klt_levels = 3;            // optical flow pyramid levels
+  int flow_face_px = 160;        // larger faces: optical flow on a copy scaled to this width
   double flow_check_px = 1.0;    // forward-backward error above which a point's flow fails
   double detector_pull = 0.2;    // share of the way to the predictor's point, per frame
   double agree_frac = 0.04;      // flow and predictor agree within this share of face size
