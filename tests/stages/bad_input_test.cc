@@ -5,7 +5,6 @@
 // (16) and broken rigs (17). The README's "Bad input" table maps every row to its tests;
 // each case here carries the tag of its row, e.g. [row16].
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <catch2/catch.hpp>
 #include <opencv2/calib3d.hpp>
@@ -28,20 +27,7 @@ using namespace testing;
 
 namespace {
 
-MovingFaceOptions Small() {
-  MovingFaceOptions o;
-  o.photo = "takeo.ppm";
-  o.size = {320, 240};
-  o.face_px = 100;
-  return o;
-}
-
-std::vector<std::string> ReadLines(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  return lines;
-}
+MovingFaceOptions Small() { return SmallFaceClip({320, 240}, 100); }
 
 std::string Status(const std::string& report_line) {
   const size_t at = report_line.find("\"status\": \"") + 11;
@@ -366,27 +352,6 @@ TEST_CASE("Non-square pixels keep their aspect", "[cli][bad_input][row15]") {
 
 // ---- Row 16: the process killed, the destination unwritable or full.
 
-namespace {
-
-// Starts `argv`; returns its pid once `dir` holds `temps` temporary outputs (frames flow).
-pid_t SpawnUntilWriting(std::vector<std::string> argv, const TempDir& dir, int temps) {
-  std::vector<char*> args;
-  for (auto& a : argv) args.push_back(a.data());
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  REQUIRE(posix_spawn(&pid, argv[0].c_str(), nullptr, nullptr, args.data(), environ) == 0);
-  for (int i = 0; i < 400; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    int n = 0;
-    for (const auto& name : dir.List()) n += name.find("retarget-tmp") != std::string::npos;
-    if (n >= temps) return pid;
-  }
-  FAIL("no temporary output appeared");
-  return pid;
-}
-
-}  // namespace
-
 TEST_CASE("SIGTERM and SIGKILL halfway never touch the old output", "[cli][bad_input][row16]") {
   TempDir dir;
   const std::string in = dir / "long.mp4", out = dir / "out.mp4";
@@ -397,7 +362,7 @@ TEST_CASE("SIGTERM and SIGKILL halfway never touch the old output", "[cli][bad_i
       RetargetBinary(), "-q",    "transcode",         "-i", in, "-o", out,
       "--overwrite",    "--set", "encode.preset=slow"};
   SECTION("SIGTERM: stops between frames and cleans up") {
-    const pid_t pid = SpawnUntilWriting(argv, dir, 1);
+    const pid_t pid = SpawnWhenWriting(argv, dir, 1);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     kill(pid, SIGTERM);
     int status = 0;
@@ -407,7 +372,7 @@ TEST_CASE("SIGTERM and SIGKILL halfway never touch the old output", "[cli][bad_i
     CHECK(dir.List() == std::vector<std::string>{"long.mp4", "out.mp4"});
   }
   SECTION("SIGKILL: the temporary file stays hidden, and the next run removes it") {
-    const pid_t pid = SpawnUntilWriting(argv, dir, 1);
+    const pid_t pid = SpawnWhenWriting(argv, dir, 1);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     kill(pid, SIGKILL);
     int status = 0;

@@ -18,20 +18,7 @@ using namespace testing;
 
 namespace {
 
-MovingFaceOptions Small() {
-  MovingFaceOptions o;
-  o.photo = "takeo.ppm";
-  o.size = {480, 360};
-  o.face_px = 140;
-  return o;
-}
-
-std::vector<std::string> ReadLines(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  return lines;
-}
+MovingFaceOptions Small() { return SmallFaceClip({480, 360}, 140); }
 
 }  // namespace
 
@@ -171,7 +158,6 @@ TEST_CASE("Frames without a face follow track.on_lost", "[cli][retarget][row9]")
 }  // namespace retarget
 
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -201,19 +187,7 @@ TEST_CASE("SIGINT during the main job leaves nothing and keeps the old output",
                                 "--overwrite",
                                 "--set",
                                 "encode.preset=slow"};
-  std::vector<char*> args;
-  for (auto& a : argv) args.push_back(a.data());
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  REQUIRE(posix_spawn(&pid, argv[0].c_str(), nullptr, nullptr, args.data(), environ) == 0);
-  bool started = false;  // the temporary video exists once frames flow
-  for (int i = 0; i < 400 && !started; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    int temps = 0;
-    for (const auto& name : dir.List()) temps += name.find("retarget-tmp") != std::string::npos;
-    started = temps >= 2;  // video and report
-  }
-  REQUIRE(started);
+  const pid_t pid = SpawnWhenWriting(argv, dir, 2);  // video and report
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   kill(pid, SIGINT);
   int status = 0;

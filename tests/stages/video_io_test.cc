@@ -3,7 +3,6 @@
 // audio, orientation against `ffmpeg -autorotate`, and the error cases' message, exit code
 // and what is left on disk.
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <catch2/catch.hpp>
 
@@ -371,18 +370,7 @@ TEST_CASE("SIGINT mid-run removes the partial output and keeps the old one",
   const std::string binary = RetargetBinary();
   std::vector<std::string> argv{binary, "-q", "transcode",   "-i",    in,
                                 "-o",   out,  "--overwrite", "--set", "encode.preset=slow"};
-  std::vector<char*> args;
-  for (auto& a : argv) args.push_back(a.data());
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  REQUIRE(posix_spawn(&pid, binary.c_str(), nullptr, nullptr, args.data(), environ) == 0);
-  // Wait until the temporary output exists, then interrupt.
-  bool started = false;
-  for (int i = 0; i < 200 && !started; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    for (const auto& name : dir.List()) started |= name.find("retarget-tmp") != std::string::npos;
-  }
-  REQUIRE(started);
+  const pid_t pid = SpawnWhenWriting(argv, dir);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGINT);
   int status = 0;

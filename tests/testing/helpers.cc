@@ -6,9 +6,11 @@
 #include <unistd.h>
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <thread>
 
 extern char** environ;
 
@@ -84,6 +86,29 @@ CommandResult RunRetarget(const std::vector<std::string>& args) {
   std::vector<std::string> argv{RetargetBinary()};
   argv.insert(argv.end(), args.begin(), args.end());
   return RunCommand(argv);
+}
+
+int SpawnWhenWriting(std::vector<std::string> argv, const TempDir& dir, int temps) {
+  std::vector<char*> args;
+  for (auto& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  REQUIRE(posix_spawn(&pid, argv[0].c_str(), nullptr, nullptr, args.data(), environ) == 0);
+  for (int i = 0; i < 400; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    int n = 0;
+    for (const auto& name : dir.List()) n += name.find("retarget-tmp") != std::string::npos;
+    if (n >= temps) return pid;
+  }
+  FAIL("no temporary output appeared");
+  return pid;
+}
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
 }
 
 void Ffmpeg(const std::vector<std::string>& args) {

@@ -39,6 +39,14 @@ std::string RetargetBinary();
 std::string SourceDir();  // the repository
 std::string SharedDir();  // ../shared beside the repository
 
+// Starts argv[0] with the arguments (no shell, stdout and stderr inherited) and returns its
+// pid once `dir` holds `temps` temporary outputs (".*retarget-tmp*": frames are flowing);
+// fails the test if none appear within 10 s.
+int SpawnWhenWriting(std::vector<std::string> argv, const TempDir& dir, int temps = 1);
+
+// The lines of a text file.
+std::vector<std::string> ReadLines(const std::string& path);
+
 // Runs ffmpeg -y -v error <args>; fails the test (REQUIRE) if ffmpeg fails.
 void Ffmpeg(const std::vector<std::string>& args);
 

@@ -10,6 +10,14 @@
 
 namespace retarget::testing {
 
+MovingFaceOptions SmallFaceClip(cv::Size size, double face_px) {
+  MovingFaceOptions o;
+  o.photo = "takeo.ppm";
+  o.size = size;
+  o.face_px = face_px;
+  return o;
+}
+
 MovingFace::MovingFace(MovingFaceOptions options) : options_(options) {
   const std::string dir = SharedDir() + "/data/faces/";
   photo_ = cv::imread(dir + options.photo);

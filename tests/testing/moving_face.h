@@ -23,6 +23,9 @@ struct MovingFaceOptions {
   cv::Point2d centre{0.5, 0.5};  // where the path is centred, as fractions of the frame
 };
 
+// The small clips of the job's tests: takeo.ppm (which no rig in them uses) at this size.
+MovingFaceOptions SmallFaceClip(cv::Size size, double face_px);
+
 class MovingFace {
  public:
   explicit MovingFace(MovingFaceOptions options = {});
