@@ -2,13 +2,13 @@
 // outline and background stay the reference's.
 //
 // The mask is the face outline polygon of the synthesized points (ibug68: jaw and brows),
-// intersected with what was textured, eroded by feather_px and blurred by as much, so alpha
-// falls to zero at the mask's edge and every pixel outside the mask is left exactly as it
-// was. Colour correction matches the synthesized face's low-frequency colour to the
-// reference face under it, in Lab: luminance locally (a Gaussian of sigma a share of the face
-// size, ratio bounded), so the reference's lighting falls on the face; chroma by one shift of
-// the mean, so the skin tone agrees without blotches. Poisson blending (cv::seamlessClone)
-// is the alternative.
+// intersected with what was textured; alpha rises smoothly with the distance inside its edge
+// over feather_px, so it is zero at the edge and every pixel outside the mask is left exactly
+// as it was. Colour correction matches the synthesized face's low-frequency colour to the
+// reference face under it, in YCbCr terms: luma locally (the ratio of Gaussian means of
+// sigma a share of the face size, bounded), so the reference's lighting falls on the face;
+// chroma by one shift of the mean, so the skin tone agrees without blotches. Poisson blending
+// (cv::seamlessClone) is the alternative.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,5 +1,6 @@
-// The real stage configuration: config/default.yaml equals the code defaults, the defaults
-// are valid, and each section's rules reject bad values.
+// The real stage configuration: config/default.yaml equals the code defaults (and the
+// README's table shows them), the defaults are valid, and each section's rules reject bad
+// values.
 #include <catch2/catch.hpp>
 
 #include <fstream>
@@ -24,6 +25,34 @@ TEST_CASE("config/default.yaml lists every key with its default and a comment", 
       CHECK(comment.size() > 5);
       CHECK(text.str().find("  " + key + ": ") != std::string::npos);
     }
+}
+
+TEST_CASE("The README's configuration table lists every key with its default", "[config]") {
+  std::ifstream in(std::string(RETARGET_SOURCE_DIR) + "/README.md");
+  REQUIRE(in);
+  std::stringstream readme;
+  readme << in.rdbuf();
+  // "  key: value  # comment" lines of the dump, under "section:" lines.
+  std::istringstream dump(DefaultConfigYaml());
+  std::string section;
+  int keys = 0;
+  for (std::string line; std::getline(dump, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] != ' ') {
+      section = line.substr(0, line.find(':'));
+      continue;
+    }
+    const size_t colon = line.find(':');
+    const std::string key = line.substr(2, colon - 2);
+    std::string value = line.substr(colon + 1, line.find('#') - colon - 1);
+    value.erase(0, value.find_first_not_of(' '));
+    value.erase(value.find_last_not_of(' ') + 1);
+    const std::string row = "| `" + section + "." + key + "` | `" + value + "` |";
+    INFO(row);
+    CHECK(readme.str().find(row) != std::string::npos);
+    ++keys;
+  }
+  CHECK(keys > 30);
 }
 
 TEST_CASE("The default configuration is valid and loads from default.yaml", "[config]") {
