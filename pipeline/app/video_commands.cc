@@ -37,8 +37,10 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   *output = job.output;
   std::error_code ec;
   if (!fs::exists(request.input, ec)) throw RunError(request.input + ": no such file");
+  // Every output is checked before the slow set-up (rig, models).
   CheckDestination(job.output, request.overwrite);
-  if (!request.report.empty()) CheckDestination(request.report, request.overwrite);
+  for (const std::string* extra : {&request.report, &request.debug_video, &request.plot})
+    if (!extra->empty()) CheckDestination(*extra, request.overwrite);
 
   // The landmark models load meanwhile, when the built-in tracker is used.
   DetectorFuture detector;
@@ -68,14 +70,10 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
                                                   request.neutral_frame, std::move(expressions)));
   job.stages.push_back(std::make_unique<OrientStage>(*synthesizer));
   job.stages.push_back(std::make_unique<SynthesizeStage>(*synthesizer));
-  if (!request.debug_video.empty()) {
-    CheckDestination(request.debug_video, request.overwrite);
-    job.stages.push_back(std::make_unique<KeepOriginalStage>());
-  }
+  if (!request.debug_video.empty()) job.stages.push_back(std::make_unique<KeepOriginalStage>());
   job.stages.push_back(
       std::make_unique<CompositeStage>(request.config.composite, FaceOutline(*rig)));
 
-  if (!request.plot.empty()) CheckDestination(request.plot, request.overwrite);
   if (!request.debug_video.empty())
     job.stages.push_back(
         std::make_unique<DebugVideoStage>(request.debug_video, request.overwrite, *rig));

@@ -107,7 +107,7 @@ cv::Mat LumaRatio(const cv::Mat& ref_luma, const cv::Mat& syn_luma, const cv::Ma
   const double s = sigma / factor;
   auto masked_low = [&](const cv::Mat& luma) {
     cv::Mat inside, low;
-    luma.copyTo(inside = cv::Mat::zeros(luma.size(), CV_8U), mask);
+    cv::bitwise_and(luma, mask, inside);  // the mask is 0 or 255
     cv::resize(inside, low, small, 0, 0, cv::INTER_AREA);
     low.convertTo(low, CV_32F);
     cv::GaussianBlur(low, low, {0, 0}, s);

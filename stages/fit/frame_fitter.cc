@@ -148,9 +148,7 @@ FrameFitter::FrameFitter(const Rig& rig, const RigModel& model, FitOptions optio
     const double c = MeshCoverage(rig.photos[0].points, rig.triangles);
     mesh_sign_ = c > 0 ? 1 : c < 0 ? -1 : 0;
   }
-  point_weights_.assign(rig.n_points, 1.0);
-  if (rig.scheme == PointScheme::kIbug68)
-    for (int k = 0; k <= 16; ++k) point_weights_[k] = options.jaw_weight;
+  point_weights_ = PointWeights(rig, options.jaw_weight);
 }
 
 bool FrameFitter::FitPoses(const Points& tracked, std::vector<PoseCoefficients>* poses,

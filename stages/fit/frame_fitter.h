@@ -41,7 +41,7 @@ struct FitOptions {
   double pose_smoothing = 0.5;        // temporal weight of pose; delay about this many frames
   double expression_smoothing = 1.0;  // temporal weight of expression; delay about as many frames
   double max_extrapolation = 0.2;     // weights may go this far beyond [0, 1]
-  double jaw_weight = 0.2;            // ibug68 jaw points' weight in the expression fit
+  double jaw_weight = kJawWeight;     // ibug68 jaw points' weight in the expression fit
   int max_iterations = 25;
 
   static const OptionTable<FitOptions>& Table();

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <sstream>
 
 #include "pipeline/error.h"
+#include "pipeline/safe_output.h"
 
 namespace retarget {
 namespace {
@@ -119,22 +121,21 @@ std::string FormatPts(const Points& points, int origin) {
 }
 
 void WritePts(const std::string& path, const Points& points, int origin) {
-  const std::string temp = path + ".tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << FormatPts(points, origin);
-    out.close();
-    if (!out) {
-      std::filesystem::remove(temp);
-      throw RunError(path + ": cannot be written");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp);
-    throw RunError(path + ": cannot be written: " + ec.message());
-  }
+  SafeOutput output(path, true);
+  std::ofstream out(output.temp_path(), std::ios::binary | std::ios::trunc);
+  out << FormatPts(points, origin);
+  out.close();
+  if (!out) throw RunError(path + ": cannot be written");
+  output.Commit();
+}
+
+cv::Rect2d KnownBounds(const Points& points) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& p : points)
+    if (IsKnown(p))
+      x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x),
+      y1 = std::max(y1, p.y);
+  return x1 < x0 ? cv::Rect2d() : cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
 }
 
 }  // namespace retarget

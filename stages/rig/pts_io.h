@@ -30,7 +30,10 @@ Points ParsePts(const std::string& text, const std::string& origin_name, int ori
 Points ReadPts(const std::string& path, int origin);
 // The `.pts` text for `points` (unknown points as -1 -1), in `origin` coordinates.
 std::string FormatPts(const Points& points, int origin);
-// Writes through a temporary file and rename; RunError on failure.
+// Writes through a SafeOutput (replacing an existing file); RunError on failure.
 void WritePts(const std::string& path, const Points& points, int origin);
+
+// The bounding box of the known points (x0, y0 to x1, y1; empty when none is known).
+cv::Rect2d KnownBounds(const Points& points);
 
 }  // namespace retarget

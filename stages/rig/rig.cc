@@ -338,4 +338,11 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
   return rig;
 }
 
+std::vector<double> PointWeights(const Rig& rig, double jaw_weight) {
+  std::vector<double> w(rig.n_points, 1.0);
+  if (rig.scheme == PointScheme::kIbug68)
+    for (int k = 0; k <= 16 && k < rig.n_points; ++k) w[k] = jaw_weight;
+  return w;
+}
+
 }  // namespace retarget

@@ -39,21 +39,11 @@ FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, Synthesi
   }
 }
 
-std::vector<double> DefaultPointWeights(const Rig& rig) {
-  std::vector<double> w(rig.n_points, 1.0);
-  // The jaw line follows the silhouette, not fixed skin points: it slides as the head
-  // turns, so it says little about the pose.
-  if (rig.scheme == PointScheme::kIbug68)
-    for (int k = 0; k <= 16; ++k) w[k] = kJawWeight;
-  return w;
-}
-
 Points FaceSynthesizer::PointsFor(const Points& target,
                                   const std::vector<double>& expression_weights,
                                   const std::vector<double>& point_weights) const {
   return MixExpressions(
-      model_,
-      FitPoses(model_, target, point_weights.empty() ? DefaultPointWeights(rig_) : point_weights),
+      model_, FitPoses(model_, target, point_weights.empty() ? PointWeights(rig_) : point_weights),
       expression_weights);
 }
 

@@ -38,17 +38,12 @@ struct SynthesisResult {
   std::vector<BlendSource> sources;
 };
 
-// Weight of the ibug68 jaw points (0-16) in pose fits; the others weigh 1.
-inline constexpr double kJawWeight = 0.2;
-// The per-point weights pose fits use by default.
-std::vector<double> DefaultPointWeights(const Rig& rig);
-
 class FaceSynthesizer {
  public:
   FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options);
 
   // The subject's points for a target: each expression's pose fitted to `target`'s known
-  // points (weights per point; empty: DefaultPointWeights), mixed by `expression_weights`
+  // points (weights per point; empty: PointWeights), mixed by `expression_weights`
   // (eqs. 12-14).
   Points PointsFor(const Points& target, const std::vector<double>& expression_weights,
                    const std::vector<double>& point_weights = {}) const;

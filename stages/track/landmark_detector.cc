@@ -76,7 +76,6 @@ LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(ne
     std::istringstream in(std::move(bytes));
     dlib::deserialize(impl_->predictor, in);
   } catch (const std::exception& e) {
-    face_detector.wait();
     throw RunError(model_path + ": not a usable landmark model: " + e.what());
   }
   impl_->detector = face_detector.get();

@@ -2,32 +2,17 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <cmath>
-
 #include "pipeline/error.h"
 #include "pipeline/text.h"
 
 namespace retarget {
 namespace {
 
-// The width of the known points' bounding box.
-double FaceWidth(const Points& points) {
-  double lo = 1e300, hi = -1e300;
-  for (const auto& p : points)
-    if (std::isfinite(p.x)) lo = std::min(lo, p.x), hi = std::max(hi, p.x);
-  return hi - lo;
-}
-
 // Whether the known points' box overlaps the picture: a face partly out of the frame does,
 // points from a damaged track far outside it do not.
 bool InPicture(const Points& points, cv::Size size) {
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const auto& p : points)
-    if (IsKnown(p))
-      x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x),
-      y1 = std::max(y1, p.y);
-  return x1 >= 0 && y1 >= 0 && x0 < size.width && y0 < size.height;
+  const cv::Rect2d box = KnownBounds(points);
+  return box.br().x >= 0 && box.br().y >= 0 && box.x < size.width && box.y < size.height;
 }
 
 }  // namespace
@@ -80,7 +65,7 @@ void TrackStage::process(Frame& frame, StageContext&) {
     frame.track.confidence = r.confidence;
   }
   (frame.track.found ? found_ : lost_)++;
-  if (frame.track.found && FaceWidth(frame.track.points) < kSmallFacePx) ++small_;
+  if (frame.track.found && KnownBounds(frame.track.points).width < kSmallFacePx) ++small_;
 }
 
 StageSummary TrackStage::close(StageContext&) {

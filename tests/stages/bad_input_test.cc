@@ -43,8 +43,8 @@ struct JobRun {
   VideoProbe output;
 };
 
-JobRun RunJob(const TempDir& dir, const std::string& clip, const fs::path& rig,
-              std::vector<std::string> extra = {}) {
+JobRun RunMainJob(const TempDir& dir, const std::string& clip, const fs::path& rig,
+                  std::vector<std::string> extra = {}) {
   static int n = 0;
   const std::string out = dir / ("out" + std::to_string(n) + ".mp4");
   const std::string report = dir / ("report" + std::to_string(n++) + ".jsonl");
@@ -82,7 +82,7 @@ TEST_CASE("No face at all: every frame passed through, with a warning, or a fail
   const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
   const std::string clip = dir / "empty.mp4";
   WriteMovingFaceClip(clip, Small(), 20, true, 0, 20);
-  const JobRun run = RunJob(dir, clip, rig);
+  const JobRun run = RunMainJob(dir, clip, rig);
   INFO(run.result.err);
   REQUIRE(run.result.exit_code == 0);
   CHECK(run.output.frame_times.size() == 20);
@@ -102,7 +102,7 @@ TEST_CASE("A face from frame 40 only is found there and replaced from then on",
   const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
   const std::string clip = dir / "late.mp4";
   WriteMovingFaceClip(clip, Small(), 60, false, 0, 40);
-  const JobRun run = RunJob(dir, clip, rig);
+  const JobRun run = RunMainJob(dir, clip, rig);
   INFO(run.result.err);
   REQUIRE(run.result.exit_code == 0);
   REQUIRE(run.statuses.size() == 60);
@@ -118,7 +118,7 @@ TEST_CASE("A face that leaves for a second is held, then found again", "[cli][ba
   const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
   const std::string clip = dir / "leaves.mp4";
   WriteMovingFaceClip(clip, Small(), 75, false, 20, 50);  // 30 frames = 1 s without a face
-  const JobRun run = RunJob(dir, clip, rig);
+  const JobRun run = RunMainJob(dir, clip, rig);
   INFO(run.result.err);
   REQUIRE(run.result.exit_code == 0);
   REQUIRE(run.statuses.size() == 75);
@@ -140,7 +140,7 @@ TEST_CASE("Two faces: the job follows one person and never jumps to the other",
   const MovingFace face(o);
   const std::string clip = dir / "two.mp4";
   WriteMovingFaceClip(clip, o, 40, false);
-  const JobRun run = RunJob(dir, clip, rig);
+  const JobRun run = RunMainJob(dir, clip, rig);
   INFO(run.result.err);
   REQUIRE(run.result.exit_code == 0);
   REQUIRE(run.report.size() == 40);
@@ -161,7 +161,7 @@ TEST_CASE("Two faces: the job follows one person and never jumps to the other",
     CHECK(cv::norm(ReportCentre(run.report[t]) - moved) < 0.15 * o.face_px);
   }
   // The same choice on every run.
-  const JobRun again = RunJob(dir, clip, rig);
+  const JobRun again = RunMainJob(dir, clip, rig);
   CHECK(again.report.size() == 40);
   for (size_t t = 0; t < again.report.size(); ++t)
     CHECK(cv::norm(ReportCentre(again.report[t]) - ReportCentre(run.report[t])) < 1e-9);
@@ -185,7 +185,7 @@ TEST_CASE("Faces at the border, tiny or filling the frame: no crash, every frame
     o.centre = c.centre;
     const std::string clip = dir / (c.name + ".mp4");
     WriteMovingFaceClip(clip, o, 20, false);
-    const JobRun run = RunJob(dir, clip, rig);
+    const JobRun run = RunMainJob(dir, clip, rig);
     INFO(run.result.err);
     REQUIRE(run.result.exit_code == 0);
     CHECK(run.statuses.size() == 20);
@@ -222,7 +222,7 @@ TEST_CASE("Points no fit can use fall back to the last good frame and never warp
     bad << FormatTrackLine(face) << "\n";
   }
   bad.close();
-  const JobRun run = RunJob(dir, clip, rig, {"--track-file", dir / "bad.jsonl"});
+  const JobRun run = RunMainJob(dir, clip, rig, {"--track-file", dir / "bad.jsonl"});
   INFO(run.result.err);
   REQUIRE(run.result.exit_code == 0);
   REQUIRE(run.statuses.size() == 20);
@@ -256,7 +256,7 @@ TEST_CASE("A jump and motion blur lose the face for a moment at most", "[cli][ba
     }
   });
   const MovingFace face(Small());
-  const JobRun run = RunJob(dir, clip, rig);
+  const JobRun run = RunMainJob(dir, clip, rig);
   INFO(run.result.err);
   REQUIRE(run.result.exit_code == 0);
   REQUIRE(run.statuses.size() == 40);
