@@ -30,9 +30,21 @@ retarget_target(retarget_composite)
 target_link_libraries(retarget_composite PUBLIC retarget_synthesize opencv_core
   PRIVATE opencv_imgproc opencv_photo)
 
-# Tracking: dlib's face detector and 68-point predictor (and, later, the tracker).
-add_library(retarget_track track/landmark_detector.cc track/track_io.cc track/face_tracker.cc
-  track/track_stage.cc)
+# Tracking: dlib's face detector and 68-point predictor, the tracker, imported tracks.
+# The detector is serialized plainly at build time (tools/embed_face_detector.cc) so that a
+# run does not spend most of a second decoding the copy dlib keeps entropy coded.
+add_executable(retarget_embed_face_detector track/tools/embed_face_detector.cc)
+target_link_libraries(retarget_embed_face_detector PRIVATE dlib::dlib)
+if(RETARGET_FUZZ)
+  target_link_options(retarget_embed_face_detector PRIVATE -fsanitize=fuzzer-no-link)
+endif()
+set(face_detector_data ${PROJECT_BINARY_DIR}/generated/frontal_face_detector_data.cc)
+add_custom_command(OUTPUT ${face_detector_data}
+  COMMAND retarget_embed_face_detector ${face_detector_data}
+  DEPENDS retarget_embed_face_detector
+  COMMENT "Serializing dlib's frontal face detector" VERBATIM)
+add_library(retarget_track track/landmark_detector.cc track/shape_model.cc track/track_io.cc
+  track/face_tracker.cc track/track_stage.cc ${face_detector_data})
 retarget_target(retarget_track)
 target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core
   PRIVATE dlib::dlib opencv_imgproc opencv_video opencv_calib3d nlohmann_json::nlohmann_json)

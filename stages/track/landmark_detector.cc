@@ -7,20 +7,24 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <future>
 #include <mutex>
 #include <sstream>
 
 #include "pipeline/error.h"
+#include "stages/track/shape_model.h"
 
 namespace retarget {
+
+// dlib's frontal face detector, serialized at build time (tools/embed_face_detector.cc).
+extern const unsigned char kFrontalFaceDetector[];
+extern const std::size_t kFrontalFaceDetectorSize;
 
 struct LandmarkDetector68::Impl {
   // dlib's detector keeps scratch state: one caller at a time.
   mutable std::mutex mutex;
   mutable dlib::frontal_face_detector detector;
-  dlib::shape_predictor predictor;
+  ShapeModel predictor;
 };
 
 namespace {
@@ -61,27 +65,19 @@ DetectorFuture LoadLandmarkDetectorAsync(const std::string& model_path) {
 
 LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(new Impl) {
   RequireModelFile(model_path);
-  // The two models load at once: dlib unpacks its embedded face detector (entropy coded)
-  // while the shape predictor is read, from memory rather than through a file stream,
-  // which reads it byte by byte.
-  auto face_detector =
-      std::async(std::launch::async, [] { return dlib::get_frontal_face_detector(); });
+  {
+    std::istringstream in(
+        std::string(reinterpret_cast<const char*>(kFrontalFaceDetector), kFrontalFaceDetectorSize));
+    dlib::deserialize(impl_->detector, in);
+  }
   try {
-    std::ifstream file(model_path, std::ios::binary | std::ios::ate);
-    const std::streamoff size = file.tellg();
-    if (!file || size < 0) throw std::runtime_error("cannot be read");
-    std::string bytes(static_cast<size_t>(size), '\0');
-    file.seekg(0);
-    if (!file.read(bytes.data(), size)) throw std::runtime_error("cannot be read");
-    std::istringstream in(std::move(bytes));
-    dlib::deserialize(impl_->predictor, in);
+    impl_->predictor = ShapeModel::Read(model_path);
   } catch (const std::exception& e) {
     throw RunError(model_path + ": not a usable landmark model: " + e.what());
   }
-  impl_->detector = face_detector.get();
-  if (impl_->predictor.num_parts() != 68)
+  if (impl_->predictor.NumParts() != 68)
     throw RunError(model_path + ": the landmark model has " +
-                   std::to_string(impl_->predictor.num_parts()) + " points, not 68");
+                   std::to_string(impl_->predictor.NumParts()) + " points, not 68");
 }
 
 LandmarkDetector68::~LandmarkDetector68() = default;
@@ -125,14 +121,7 @@ std::vector<cv::Rect> LandmarkDetector68::DetectFaces(const cv::Mat& bgr, int ma
 }
 
 Points LandmarkDetector68::Landmarks(const cv::Mat& bgr, const cv::Rect& box) const {
-  const cv::Mat gray = Gray(bgr);
-  const dlib::rectangle r(box.x, box.y, box.x + box.width - 1, box.y + box.height - 1);
-  const dlib::full_object_detection shape =
-      impl_->predictor(dlib::cv_image<unsigned char>(gray), r);
-  Points points;
-  for (unsigned i = 0; i < shape.num_parts(); ++i)
-    points.emplace_back(double(shape.part(i).x()), double(shape.part(i).y()));
-  return points;
+  return impl_->predictor.Predict(Gray(bgr), box);
 }
 
 Points LandmarkDetector68::DetectLargest(const cv::Mat& bgr) const {

@@ -22,8 +22,9 @@ std::string LandmarkModelPath();
 class LandmarkDetector68;
 using DetectorFuture = std::shared_future<std::shared_ptr<const LandmarkDetector68>>;
 
-// Loads the models on another thread (they take most of a second) so that other set-up
-// runs meanwhile; a missing file is a RunError now, an unusable one when the future is read.
+// Loads the models on another thread (a quarter of a second: the predictor is 100 MB) so
+// that other set-up runs meanwhile; a missing file is a RunError now, an unusable one when the
+// future is read.
 DetectorFuture LoadLandmarkDetectorAsync(const std::string& model_path = LandmarkModelPath());
 
 // Images are 8-bit BGR, BGRA or grey (grey is used as it is: pass it when you have it).
@@ -40,7 +41,7 @@ class LandmarkDetector68 {
   // `try_harder`, when that finds nothing, again at full size and at twice the size.
   std::vector<cv::Rect> DetectFaces(const cv::Mat& bgr, int max_side = 800,
                                     bool try_harder = false) const;
-  // The 68 points of the face in `box` (pixel centres at integers).
+  // The 68 points of the face in `box`, at sub-pixel precision (pixel centres at integers).
   Points Landmarks(const cv::Mat& bgr, const cv::Rect& box) const;
   // The 68 points of the largest face, trying harder; RunError "no face found" when there is
   // none.

@@ -1,0 +1,295 @@
+#include "stages/track/shape_model.h"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace retarget {
+
+namespace {
+
+// dlib's serialization, as dlib/serialize.h writes it: an integer is a control byte (bit 7:
+// negative, low nibble: how many little-endian bytes follow, 1 to 8) and its magnitude; a
+// float is an int64 mantissa and an int16 exponent, each written so; a std::vector is its
+// size (unsigned long) and its elements; a column matrix is -rows, -columns (negative since
+// dlib 18) and its elements.
+class DlibReader {
+ public:
+  explicit DlibReader(const std::string& path) : fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {
+    if (fd_ < 0) throw std::runtime_error(std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd_, &st) == 0) size_ = static_cast<size_t>(st.st_size);
+#ifdef POSIX_FADV_SEQUENTIAL
+    ::posix_fadvise(fd_, 0, 0, POSIX_FADV_SEQUENTIAL);
+#endif
+    buffer_.resize(kBlock + kMaxItem);
+  }
+  ~DlibReader() { ::close(fd_); }
+  DlibReader(const DlibReader&) = delete;
+  DlibReader& operator=(const DlibReader&) = delete;
+
+  size_t FileSize() const { return size_; }
+
+  unsigned long Unsigned() {
+    Need(9);
+    const unsigned char control = buffer_[pos_++] & 0x8F;
+    if (control == 0 || control > 8) throw std::runtime_error("bad integer at byte " + Where());
+    return Magnitude(control);
+  }
+  [[gnu::always_inline]] long long Signed(unsigned max_bytes) {
+    Need(9);
+    const unsigned char control = buffer_[pos_++];
+    const unsigned size = control & 0x0F;
+    if (size == 0 || size > max_bytes) throw std::runtime_error("bad integer at byte " + Where());
+    const auto magnitude = static_cast<long long>(Magnitude(size));
+    return control & 0x80 ? -magnitude : magnitude;
+  }
+  float Float() {
+    Need(12);
+    // The older format wrote floats as text, whose bytes all have some of bits 0x70 set.
+    if (buffer_[pos_] & 0x70)
+      throw std::runtime_error("a float in dlib's old text format at byte " + Where());
+    const long long mantissa = Signed(8);
+    const long long exponent = Signed(2);
+    if (exponent >= 32000 || exponent < -32768)  // dlib's codes for inf, -inf and NaN
+      throw std::runtime_error("a value that is not finite at byte " + Where());
+    // As dlib's float_details converts it back: ldexp(float(mantissa), exponent). A float's
+    // mantissa has 24 bits, which double holds exactly, so one rounding of the exact product
+    // gives the same float without the library call.
+    if (mantissa > -(1 << 24) && mantissa < (1 << 24) && exponent > -1000 && exponent < 1000)
+      return static_cast<float>(static_cast<double>(mantissa) * Pow2(static_cast<int>(exponent)));
+    return std::ldexp(static_cast<float>(mantissa), static_cast<int>(exponent));
+  }
+  // A count that the rest of the file must be able to hold (each element takes at least
+  // `min_bytes`), so that a corrupt count cannot ask for unbounded memory.
+  size_t Count(size_t min_bytes, const char* what) {
+    const unsigned long n = Unsigned();
+    if (n > size_ / min_bytes) throw std::runtime_error(std::string("implausible ") + what);
+    return n;
+  }
+
+ private:
+  static constexpr size_t kBlock = size_t{1} << 20;
+  static constexpr size_t kMaxItem = 16;
+
+  static double Pow2(int e) {
+    uint64_t bits = uint64_t(e + 1023) << 52;
+    double d;
+    std::memcpy(&d, &bits, sizeof d);
+    return d;
+  }
+  // `size` (1 to 8) little-endian bytes; the buffer has room to read 8 whatever `size` is.
+  [[gnu::always_inline]] unsigned long long Magnitude(unsigned size) {
+    if (end_ - pos_ < size) Truncated();
+    uint64_t value;
+    std::memcpy(&value, buffer_.data() + pos_, sizeof value);
+    static_assert(std::endian::native == std::endian::little);
+    if (size < 8) value &= (uint64_t{1} << (8 * size)) - 1;
+    pos_ += size;
+    return value;
+  }
+  std::string Where() const { return std::to_string(consumed_ + pos_); }
+
+  // At least `n` (<= kMaxItem) bytes are in the buffer, or the file is truncated.
+  [[gnu::always_inline]] void Need(size_t n) {
+    if (end_ - pos_ >= n) [[likely]]
+      return;
+    Refill();
+    if (end_ - pos_ < n && !eof_) Refill();
+    // Near the end an item may take fewer bytes than asked for; Magnitude checks the rest.
+    if (end_ == pos_) Truncated();
+  }
+  [[noreturn]] static void Truncated() {
+    throw std::runtime_error("the file ends early (truncated?)");
+  }
+  [[gnu::noinline]] void Refill() {
+    const size_t left = end_ - pos_;
+    std::memmove(buffer_.data(), buffer_.data() + pos_, left);
+    consumed_ += pos_;
+    pos_ = 0;
+    end_ = left;
+    while (!eof_ && end_ < kBlock) {
+      const ssize_t got = ::read(fd_, buffer_.data() + end_, kBlock - end_);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) throw std::runtime_error(std::strerror(errno));
+      if (got == 0) eof_ = true;
+      end_ += static_cast<size_t>(got);
+    }
+  }
+
+  int fd_;
+  size_t size_ = 0;
+  std::vector<unsigned char> buffer_;
+  size_t pos_ = 0, end_ = 0, consumed_ = 0;
+  bool eof_ = false;
+};
+
+// Column matrix of `expected` floats (any size when 0); returns its size.
+size_t ReadColumn(DlibReader& in, std::vector<float>& out, size_t expected) {
+  long long rows = in.Signed(8), cols = in.Signed(8);
+  rows = std::llabs(rows);
+  cols = std::llabs(cols);
+  if (cols != 1 || rows <= 0 || (expected && static_cast<size_t>(rows) != expected) ||
+      static_cast<size_t>(rows) > in.FileSize() / 4)
+    throw std::runtime_error("a leaf or shape of the wrong size");
+  const size_t first = out.size();
+  out.resize(first + static_cast<size_t>(rows));
+  for (float* v = out.data() + first; v != out.data() + out.size(); ++v) *v = in.Float();
+  return static_cast<size_t>(rows);
+}
+
+// Backs the room `v` will grow into with huge pages, filled in at once. On virtual machines
+// like ours each 4 KB page costs ~10 us to fault in and writing 65 MB through 4 KB pages
+// ~100 ms (page walks); with 2 MB pages the leaves take a tenth of that. Only an
+// optimisation: the calls may fail and nothing changes.
+void Prefault(std::vector<float>& v) {
+  const uintptr_t page = uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<uintptr_t>(v.data() + v.size());
+  const auto end = reinterpret_cast<uintptr_t>(v.data() + v.capacity());
+  const uintptr_t first = (begin + page - 1) / page * page, last = end / page * page;
+  if (last <= first) return;
+  ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#ifdef MADV_POPULATE_WRITE
+  ::madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE);
+#endif
+}
+
+}  // namespace
+
+ShapeModel ShapeModel::Read(const std::string& path) {
+  DlibReader in(path);
+  ShapeModel model;
+  if (in.Signed(4) != 1) throw std::runtime_error("not a dlib shape_predictor (version)");
+  const size_t shape_size = ReadColumn(in, model.initial_shape_, 0);
+  if (shape_size % 2 != 0) throw std::runtime_error("the mean shape has an odd size");
+
+  const size_t n_cascades = in.Count(1, "number of cascades");
+  for (size_t c = 0; c < n_cascades; ++c) {
+    Cascade cascade;
+    cascade.first_tree = model.trees_.size();
+    cascade.n_trees = in.Count(2, "number of trees");
+    for (size_t t = 0; t < cascade.n_trees; ++t) {
+      Tree tree{model.splits_.size(), in.Count(6, "number of splits"), model.leaves_.size()};
+      for (size_t s = 0; s < tree.n_splits; ++s) {
+        const unsigned long idx1 = in.Unsigned(), idx2 = in.Unsigned();
+        if (idx1 > UINT32_MAX || idx2 > UINT32_MAX)
+          throw std::runtime_error("a split's pixel index is out of range");
+        model.splits_.push_back({uint32_t(idx1), uint32_t(idx2), in.Float()});
+      }
+      const size_t n_leaves = in.Count(4, "number of leaves");
+      if (n_leaves != tree.n_splits + 1)
+        throw std::runtime_error("a tree whose leaves do not match its splits");
+      if (model.leaves_.capacity() == 0) {
+        // Trees are alike in a trained model: make room for all of them at once.
+        const size_t estimate = n_cascades * cascade.n_trees * n_leaves * shape_size;
+        model.leaves_.reserve(std::min(estimate, in.FileSize() / 4));
+        Prefault(model.leaves_);
+      }
+      for (size_t l = 0; l < n_leaves; ++l) ReadColumn(in, model.leaves_, shape_size);
+      model.trees_.push_back(tree);
+    }
+    model.cascades_.push_back(std::move(cascade));
+  }
+
+  const size_t n_parts = shape_size / 2;
+  if (in.Unsigned() != n_cascades) throw std::runtime_error("anchors for a different cascade");
+  for (Cascade& cascade : model.cascades_) {
+    const size_t n = in.Count(1, "number of feature pixels");
+    for (size_t i = 0; i < n; ++i) {
+      const unsigned long anchor = in.Unsigned();
+      if (anchor >= n_parts) throw std::runtime_error("a feature anchored to no point");
+      cascade.anchor.push_back(static_cast<uint32_t>(anchor));
+    }
+  }
+  if (in.Unsigned() != n_cascades) throw std::runtime_error("offsets for a different cascade");
+  for (Cascade& cascade : model.cascades_) {
+    if (in.Unsigned() != cascade.anchor.size())
+      throw std::runtime_error("offsets and anchors differ in number");
+    for (size_t i = 0; i < cascade.anchor.size(); ++i) {
+      cascade.dx.push_back(in.Float());
+      cascade.dy.push_back(in.Float());
+    }
+    for (size_t t = 0; t < cascade.n_trees; ++t) {
+      const Tree& tree = model.trees_[cascade.first_tree + t];
+      for (size_t s = 0; s < tree.n_splits; ++s) {
+        const Split& split = model.splits_[tree.first_split + s];
+        if (split.idx1 >= cascade.anchor.size() || split.idx2 >= cascade.anchor.size())
+          throw std::runtime_error("a split compares a pixel the cascade does not have");
+      }
+    }
+  }
+  if (n_parts < 2) throw std::runtime_error("a shape of fewer than two points");
+  return model;
+}
+
+Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
+  CV_Assert(gray.type() == CV_8UC1);
+  // dlib maps the unit square onto the box's corner pixels: (0,0) to (left, top) and (1,1)
+  // to (right, bottom), right = x + width - 1.
+  const double left = box.x, top = box.y;
+  const double width = box.width - 1, height = box.height - 1;
+  const size_t n = initial_shape_.size() / 2;
+
+  std::vector<float> shape = initial_shape_;
+  std::vector<float> features;
+  for (const Cascade& cascade : cascades_) {
+    // The similarity taking the mean shape to the current one (least squares: Umeyama's
+    // rotation and scale, which in 2-D has this closed form), in double, then as float.
+    double mfx = 0, mfy = 0, mtx = 0, mty = 0;
+    for (size_t i = 0; i < n; ++i) {
+      mfx += initial_shape_[2 * i];
+      mfy += initial_shape_[2 * i + 1];
+      mtx += shape[2 * i];
+      mty += shape[2 * i + 1];
+    }
+    mfx /= double(n), mfy /= double(n), mtx /= double(n), mty /= double(n);
+    double sigma = 0, a = 0, b = 0, c = 0, d = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double fx = initial_shape_[2 * i] - mfx, fy = initial_shape_[2 * i + 1] - mfy;
+      const double tx = shape[2 * i] - mtx, ty = shape[2 * i + 1] - mty;
+      sigma += fx * fx + fy * fy;
+      a += tx * fx, b += tx * fy, c += ty * fx, d += ty * fy;
+    }
+    const double p = sigma > 0 ? (a + d) / sigma : 1, q = sigma > 0 ? (c - b) / sigma : 0;
+    const float m00 = float(p), m01 = float(-q), m10 = float(q), m11 = float(p);
+
+    features.resize(cascade.anchor.size());
+    for (size_t i = 0; i < features.size(); ++i) {
+      const uint32_t k = cascade.anchor[i];
+      const float dx = cascade.dx[i], dy = cascade.dy[i];
+      const float ux = m00 * dx + m01 * dy + shape[2 * k];
+      const float uy = m10 * dx + m11 * dy + shape[2 * k + 1];
+      const double x = std::floor(left + width * double(ux) + 0.5);
+      const double y = std::floor(top + height * double(uy) + 0.5);
+      features[i] = x >= 0 && y >= 0 && x < gray.cols && y < gray.rows
+                        ? float(gray.at<unsigned char>(int(y), int(x)))
+                        : 0.0f;
+    }
+    for (size_t t = 0; t < cascade.n_trees; ++t) {
+      const Tree& tree = trees_[cascade.first_tree + t];
+      const Split* splits = splits_.data() + tree.first_split;
+      size_t node = 0;
+      while (node < tree.n_splits) {
+        const Split& s = splits[node];
+        node = features[s.idx1] - features[s.idx2] > s.thresh ? 2 * node + 1 : 2 * node + 2;
+      }
+      const float* leaf = leaves_.data() + tree.first_leaf + (node - tree.n_splits) * 2 * n;
+      for (size_t j = 0; j < 2 * n; ++j) shape[j] += leaf[j];
+    }
+  }
+  Points points;
+  points.reserve(n);
+  for (size_t i = 0; i < n; ++i)
+    points.emplace_back(left + width * double(shape[2 * i]),
+                        top + height * double(shape[2 * i + 1]));
+  return points;
+}
+
+}  // namespace retarget

@@ -1,0 +1,57 @@
+// A cascade of regression trees (Kazemi and Sullivan, "One millisecond face alignment"), read
+// from a file in dlib's shape_predictor format and evaluated as dlib evaluates it, with the
+// points left at sub-pixel precision instead of rounded to whole pixels.
+//
+// Why not dlib::shape_predictor itself: dlib reads its 100 MB model a byte at a time through
+// an istream into 120,000 separately allocated leaf vectors, which takes most of a second
+// (and twice the model in memory while it is read); this reads it in large blocks into one
+// block of memory, in a fraction of that.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stages/rig/pts_io.h"
+
+namespace retarget {
+
+class ShapeModel {
+ public:
+  // std::runtime_error saying what is wrong when the file cannot be read or is not a
+  // well-formed shape_predictor (truncated, old text format, indices out of range, ...).
+  static ShapeModel Read(const std::string& path);
+
+  int NumParts() const { return static_cast<int>(initial_shape_.size() / 2); }
+  int NumCascades() const { return static_cast<int>(cascades_.size()); }
+
+  // The points of the face in `box` of an 8-bit grey image, pixel centres at integers:
+  // dlib's rectangle(box.x, box.y, box.x + width - 1, box.y + height - 1).
+  Points Predict(const cv::Mat& gray, const cv::Rect& box) const;
+
+ private:
+  struct Split {
+    uint32_t idx1, idx2;  // feature pixels compared
+    float thresh;
+  };
+  struct Tree {
+    size_t first_split;  // splits_[first_split .. first_split + n_splits)
+    size_t n_splits;
+    size_t first_leaf;  // leaves_ offset of the first of n_splits + 1 leaf vectors
+  };
+  struct Cascade {
+    size_t first_tree, n_trees;
+    std::vector<uint32_t> anchor;  // feature pixel i: the shape point it is placed from
+    std::vector<float> dx, dy;     // and its offset from that point in the mean shape
+  };
+
+  std::vector<float> initial_shape_;  // x0, y0, x1, y1, ... in the unit box
+  std::vector<Cascade> cascades_;
+  std::vector<Tree> trees_;
+  std::vector<Split> splits_;
+  std::vector<float> leaves_;  // every leaf's shape increment, initial_shape_.size() each
+};
+
+}  // namespace retarget

@@ -1,0 +1,206 @@
+// ShapeModel against dlib's own shape_predictor, and the detector serialized at build time
+// against dlib's get_frontal_face_detector(): the faster loading must not change an answer.
+#include "stages/track/shape_model.h"
+
+#include <dlib/image_processing.h>
+#include <dlib/image_processing/frontal_face_detector.h>
+#include <dlib/opencv.h>
+#include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "pipeline/error.h"
+#include "stages/track/landmark_detector.h"
+#include "tests/testing/helpers.h"
+
+namespace retarget {
+
+namespace {
+
+// dlib gives whole pixels (it rounds its float shape), ShapeModel the float shape itself: the
+// two agree when ShapeModel's point rounds to dlib's.
+constexpr double kRounding = 0.5 + 1e-4;
+
+struct Agreement {
+  int points = 0, rounded_alike = 0;
+  double worst_px = 0;
+};
+
+void Compare(const dlib::shape_predictor& dlib_model, const ShapeModel& model, const cv::Mat& gray,
+             const cv::Rect& box, Agreement& a) {
+  const dlib::full_object_detection want =
+      dlib_model(dlib::cv_image<unsigned char>(gray),
+                 dlib::rectangle(box.x, box.y, box.x + box.width - 1, box.y + box.height - 1));
+  const Points got = model.Predict(gray, box);
+  REQUIRE(got.size() == want.num_parts());
+  for (size_t i = 0; i < got.size(); ++i) {
+    const double dx = got[i].x - double(want.part(i).x()), dy = got[i].y - double(want.part(i).y());
+    a.worst_px = std::max({a.worst_px, std::abs(dx), std::abs(dy)});
+    a.points++;
+    if (std::abs(dx) <= kRounding && std::abs(dy) <= kRounding) a.rounded_alike++;
+  }
+}
+
+void Write(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+// A small random model built and written by dlib: 5 points, 3 cascades of 12 trees of
+// depth 3 comparing 40 pixels each.
+std::string SmallDlibModel(std::mt19937& rng, dlib::shape_predictor* out = nullptr) {
+  std::uniform_real_distribution<float> unit(0.f, 1.f), around(-0.2f, 1.2f), step(-0.02f, 0.02f);
+  std::uniform_real_distribution<float> thresh(-60.f, 60.f);
+  constexpr int kParts = 5, kPixels = 40, kDepth = 3;
+  dlib::matrix<float, 0, 1> initial(2 * kParts);
+  for (long i = 0; i < initial.size(); ++i) initial(i) = 0.2f + 0.6f * unit(rng);
+  std::vector<std::vector<dlib::impl::regression_tree>> forests(3);
+  std::vector<std::vector<dlib::vector<float, 2>>> pixels(3);
+  for (size_t c = 0; c < forests.size(); ++c) {
+    for (int p = 0; p < kPixels; ++p) pixels[c].emplace_back(around(rng), around(rng));
+    for (int t = 0; t < 12; ++t) {
+      dlib::impl::regression_tree tree;
+      for (int s = 0; s < (1 << kDepth) - 1; ++s)
+        tree.splits.push_back({rng() % kPixels, rng() % kPixels, thresh(rng)});
+      for (int l = 0; l < (1 << kDepth); ++l) {
+        dlib::matrix<float, 0, 1> leaf(2 * kParts);
+        for (long i = 0; i < leaf.size(); ++i) leaf(i) = step(rng);
+        tree.leaf_values.push_back(leaf);
+      }
+      forests[c].push_back(tree);
+    }
+  }
+  const dlib::shape_predictor model(initial, forests, pixels);
+  if (out) *out = model;
+  std::ostringstream bytes;
+  dlib::serialize(model, bytes);
+  return bytes.str();
+}
+
+}  // namespace
+
+TEST_CASE("ShapeModel predicts dlib's 68 points from dlib's own model file", "[track][landmarks]") {
+  const std::string model_path = LandmarkModelPath();
+  dlib::shape_predictor dlib_model;
+  dlib::deserialize(model_path) >> dlib_model;
+  const ShapeModel model = ShapeModel::Read(model_path);
+  REQUIRE(model.NumParts() == 68);
+  REQUIRE(model.NumCascades() == 15);
+
+  auto detector = dlib::get_frontal_face_detector();
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> shift(-12, 12);
+  Agreement agreement;
+  const std::string dir = testing::SharedDir() + "/data/faces/";
+  for (const char* name : {"image_0010.png", "breakingbad.jpg", "takeo.ppm", "einstein.jpg"}) {
+    INFO(name);
+    cv::Mat gray;
+    cv::cvtColor(cv::imread(dir + name), gray, cv::COLOR_BGR2GRAY);
+    const auto faces = detector(dlib::cv_image<unsigned char>(gray));
+    REQUIRE_FALSE(faces.empty());
+    const dlib::rectangle& f = faces.front();
+    // The detector's box and boxes moved and resized around it, as the tracker seeds them.
+    for (int k = 0; k < 12; ++k) {
+      const int grow = k ? shift(rng) : 0;
+      const cv::Rect box(int(f.left()) + (k ? shift(rng) : 0) - grow,
+                         int(f.top()) + (k ? shift(rng) : 0) - grow, int(f.width()) + 2 * grow,
+                         int(f.height()) + 2 * grow);
+      Compare(dlib_model, model, gray, box, agreement);
+    }
+  }
+  INFO("points " << agreement.points << ", rounded alike " << agreement.rounded_alike << ", worst "
+                 << agreement.worst_px << " px");
+  // A tie in rounding a feature pixel's position can send one tree down another branch:
+  // rare, and then a fraction of a pixel.
+  CHECK(agreement.rounded_alike >= agreement.points * 99 / 100);
+  CHECK(agreement.worst_px < 1.5);
+}
+
+TEST_CASE("ShapeModel evaluates a random dlib model as dlib does", "[track][landmarks]") {
+  std::mt19937 rng(11);
+  dlib::shape_predictor dlib_model;
+  const std::string bytes = SmallDlibModel(rng, &dlib_model);
+  const testing::TempDir dir;
+  Write(dir / "small.dat", bytes);
+  const ShapeModel model = ShapeModel::Read(dir / "small.dat");
+  CHECK(model.NumParts() == 5);
+  CHECK(model.NumCascades() == 3);
+
+  Agreement agreement;
+  std::uniform_int_distribution<int> pos(-20, 100), size(20, 140);
+  for (int k = 0; k < 200; ++k) {
+    cv::Mat gray(120, 160, CV_8UC1);
+    cv::randu(gray, 0, 256);
+    cv::GaussianBlur(gray, gray, {0, 0}, 2.0);  // neighbours alike, as in a photo
+    Compare(dlib_model, model, gray, cv::Rect(pos(rng), pos(rng), size(rng), size(rng)), agreement);
+  }
+  INFO("points " << agreement.points << ", rounded alike " << agreement.rounded_alike);
+  CHECK(agreement.rounded_alike >= agreement.points * 98 / 100);
+}
+
+TEST_CASE("ShapeModel refuses a model file that is damaged", "[track][landmarks][row17]") {
+  std::mt19937 rng(3);
+  const std::string good = SmallDlibModel(rng);
+  const testing::TempDir dir;
+  const std::string path = dir / "model.dat";
+  auto read = [&](const std::string& bytes) {
+    Write(path, bytes);
+    return ShapeModel::Read(path);
+  };
+  for (const size_t cut :
+       {size_t{0}, size_t{1}, good.size() / 3, good.size() / 2, good.size() - 1}) {
+    INFO("cut at " << cut);
+    CHECK_THROWS_WITH(read(good.substr(0, cut)), Catch::Contains("ends early"));
+  }
+  std::string bad = good;
+  bad[1] = 2;  // version 2
+  CHECK_THROWS_WITH(read(bad), Catch::Contains("version"));
+  bad = good;
+  bad[6] = '4';  // the mean shape's first float, in dlib's old text format
+  CHECK_THROWS_WITH(read(bad), Catch::Contains("old text format"));
+  // Version 1, then a mean shape of 3 values (not pairs), then one of 2 columns.
+  CHECK_THROWS_WITH(read(std::string("\x01\x01\x01\x03\x01\x01") + std::string(12, '\x01')),
+                    Catch::Contains("odd size"));
+  CHECK_THROWS_WITH(read("\x01\x01\x01\x02\x01\x02" + std::string(12, '\x01')),
+                    Catch::Contains("wrong size"));
+  // A count of trees the file could not hold.
+  CHECK_THROWS_WITH(
+      read("\x01\x01\x01\x02\x01\x01" + std::string(8, '\x01') + "\x04\xff\xff\xff\x7f"),
+      Catch::Contains("implausible number of cascades"));
+  CHECK_THROWS(ShapeModel::Read(dir / "missing.dat"));
+
+  // Through the detector: a RunError naming the file.
+  Write(path, good.substr(0, good.size() / 2));
+  CHECK_THROWS_WITH(LandmarkDetector68(path),
+                    Catch::Contains(path + ": not a usable landmark model"));
+  Write(path, good);
+  CHECK_THROWS_WITH(LandmarkDetector68(path), Catch::Contains("has 5 points, not 68"));
+}
+
+TEST_CASE("The face detector serialized at build time finds what dlib's finds",
+          "[track][landmarks]") {
+  const LandmarkDetector68 ours;
+  auto dlibs = dlib::get_frontal_face_detector();
+  const std::string dir = testing::SharedDir() + "/data/faces/";
+  for (const char* name : {"image_0010.png", "breakingbad.jpg", "takeo.ppm", "einstein.jpg"}) {
+    INFO(name);
+    const cv::Mat image = cv::imread(dir + name);
+    cv::Mat gray;
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+    const int side = std::max(gray.cols, gray.rows);
+    if (side > 800) cv::resize(gray, gray, {}, 800.0 / side, 800.0 / side, cv::INTER_AREA);
+    auto want = dlibs(dlib::cv_image<unsigned char>(gray));
+    std::vector<cv::Rect> got = ours.DetectFaces(gray, 800);
+    REQUIRE(got.size() == want.size());
+    std::sort(want.begin(), want.end(),
+              [](const auto& a, const auto& b) { return a.area() > b.area(); });
+    for (size_t i = 0; i < got.size(); ++i)
+      CHECK(got[i] == cv::Rect(int(want[i].left()), int(want[i].top()), int(want[i].width()),
+                               int(want[i].height())));
+  }
+}
+
+}  // namespace retarget
