@@ -16,7 +16,9 @@ void CompositeStage::process(Frame& frame, StageContext&) {
   face.roi = frame.face.roi;
   face.bgr = frame.face.bgr;
   face.mask = frame.face.mask;
-  CompositeFace(frame.image, face, frame.fit.points, outline_, options_, opacity);
+  const CompositeResult drawn =
+      CompositeFace(frame.image, face, frame.fit.points, outline_, options_, opacity);
+  frame.changed |= drawn.roi;
 }
 
 }  // namespace retarget

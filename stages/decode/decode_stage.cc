@@ -16,7 +16,9 @@ const OptionTable<DecodeOptions>& DecodeOptions::Table() {
 }
 
 StreamInfo DecodeSource::open(StageContext& ctx) {
-  reader_ = std::make_unique<VideoReader>(path_, options_);
+  VideoReaderOptions reader_options = options_;
+  reader_options.keep_source = true;  // for the encoder (Frame::source)
+  reader_ = std::make_unique<VideoReader>(path_, reader_options);
   const StreamInfo& s = reader_->info();
   ctx.log->info("{}: {} {}x{}, {}/{} fps, {} frames{}", s.path, s.codec, s.width, s.height,
                 s.frame_rate.num, s.frame_rate.den, s.frames_expected,
@@ -30,6 +32,7 @@ bool DecodeSource::next(Frame& frame, StageContext&) {
   DecodedFrame decoded;
   if (!reader_->Read(&decoded)) return false;
   frame.image = std::move(decoded.bgr);
+  frame.source = std::move(decoded.source);
   frame.pts = decoded.pts;
   frame.duration = decoded.duration;
   frame.corrupt = decoded.corrupt;

@@ -197,7 +197,14 @@ void VideoReader::TakeFrame(AVFrame* frame) {
     ++stats_.pts_fixed;
   }
   if (damaged) ++stats_.decode_errors;
-  Deliver(Convert(frame), pts, frame->pkt_duration > 0 ? frame->pkt_duration : 0, damaged);
+  bool as_is = false;
+  cv::Mat image = Convert(frame, &as_is);
+  std::shared_ptr<const AVFrame> source;
+  if (as_is && options_.keep_source)
+    source = std::shared_ptr<const AVFrame>(
+        av_frame_clone(frame), [](const AVFrame* f) { av_frame_free(const_cast<AVFrame**>(&f)); });
+  Deliver(std::move(image), std::move(source), pts,
+          frame->pkt_duration > 0 ? frame->pkt_duration : 0, damaged);
 }
 
 void VideoReader::RepeatLostBefore(int64_t pts) {
@@ -206,19 +213,22 @@ void VideoReader::RepeatLostBefore(int64_t pts) {
     sent_pts_.pop();
     if (last_image_.empty() || lost <= last_pts_) continue;
     ++stats_.repeated;
-    Deliver(last_image_, lost, frame_ticks_, true);
+    Deliver(last_image_, last_source_, lost, frame_ticks_, true);
   }
 }
 
-void VideoReader::Deliver(cv::Mat image, int64_t pts, int64_t duration, bool corrupt) {
+void VideoReader::Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, int64_t pts,
+                          int64_t duration, bool corrupt) {
   last_pts_ = pts;
   last_image_ = image;
+  last_source_ = source;
   ++stats_.frames;
   if (corrupt) ++stats_.corrupt;
-  pending_.push_back({std::move(image), pts, duration, corrupt});
+  pending_.push_back({std::move(image), std::move(source), pts, duration, corrupt});
 }
 
-cv::Mat VideoReader::Convert(const AVFrame* frame) {
+cv::Mat VideoReader::Convert(const AVFrame* frame, bool* as_is) {
+  *as_is = false;
   if (frame->format < 0 || frame->width <= 0 || frame->height <= 0)
     throw RunError(fmt::format("{}: frame {} has no picture format", path_, stats_.frames));
   if (double(frame->width) * frame->height / 1e6 > options_.max_megapixels)
@@ -252,6 +262,7 @@ cv::Mat VideoReader::Convert(const AVFrame* frame) {
   uint8_t* dst[4] = {bgr.data, nullptr, nullptr, nullptr};
   int dst_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
   sws_scale(sws_.get(), frame->data, frame->linesize, 0, frame->height, dst, dst_stride);
+  *as_is = rotate_code_ < 0 && bgr.cols == info_.width && bgr.rows == info_.height;
   if (rotate_code_ >= 0) cv::rotate(bgr, bgr, rotate_code_);
   if (bgr.cols != info_.width || bgr.rows != info_.height) {
     // A size change mid-stream: fit the picture into the first frame's size, letterboxed.

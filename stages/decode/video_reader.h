@@ -34,10 +34,13 @@ struct VideoReaderOptions {
   double max_megapixels = 40.0;   // larger frames are refused
   bool strict = false;            // the first decode error ends the run
   double max_error_rate = 0.667;  // share of damaged frames above which the run fails
+  bool keep_source = false;       // also give out the decoded picture (DecodedFrame::source)
 };
 
 struct DecodedFrame {
   cv::Mat bgr;
+  // The decoded picture when `bgr` is it converted as it is (not turned or resized).
+  std::shared_ptr<const AVFrame> source;
   int64_t pts = 0;
   int64_t duration = 0;
   bool corrupt = false;  // flagged by the decoder, or a repeat standing in for a lost frame
@@ -70,8 +73,10 @@ class VideoReader {
  private:
   bool DecodeMore();  // feeds the decoder until frames are pending or the stream ended
   void TakeFrame(AVFrame* frame);
-  cv::Mat Convert(const AVFrame* frame);
-  void Deliver(cv::Mat image, int64_t pts, int64_t duration, bool corrupt);
+  // BGR of `frame`; sets *as_is when it is the whole picture unturned at its own size.
+  cv::Mat Convert(const AVFrame* frame, bool* as_is);
+  void Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, int64_t pts, int64_t duration,
+               bool corrupt);
   void RepeatLostBefore(int64_t pts);
   void Fail(int rc, const std::string& what);
 
@@ -91,6 +96,7 @@ class VideoReader {
   bool flushing_ = false, finished_ = false;
   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> sent_pts_;
   cv::Mat last_image_;
+  std::shared_ptr<const AVFrame> last_source_;
   std::deque<DecodedFrame> pending_;
   StreamInfo info_;
   DecodeStats stats_;

@@ -47,7 +47,7 @@ void EncodeStage::open(const StreamInfo& stream, StageContext& ctx) {
 }
 
 void EncodeStage::process(Frame& frame, StageContext&) {
-  writer_->Write(frame.image, frame.pts, frame.duration);
+  writer_->Write(frame.image, frame.pts, frame.duration, frame.source.get(), frame.changed);
 }
 
 void EncodeStage::Commit() {

@@ -97,22 +97,7 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
   audio_ = std::make_unique<AudioRemux>(input.path, output_, options_.audio,
                                         options_.audio_bitrate_kbps, warn_);
 
-  // swscale's unscaled BGR->yuv420p shortcut always writes limited range: full range takes
-  // the general path (SWS_ACCURATE_RND avoids the shortcut).
-  const int sws_flags =
-      SWS_BILINEAR | (!lossless && e->color_range == AVCOL_RANGE_JPEG ? SWS_ACCURATE_RND : 0);
-  sws_.reset(sws_getContext(input.width, input.height, AV_PIX_FMT_BGR24, input.width, input.height,
-                            pix_fmt, sws_flags, nullptr, nullptr, nullptr));
-  if (!sws_) throw RunError("sws_getContext: cannot convert BGR to the encoder's format");
-  if (!lossless) {
-    const int matrix =
-        input.color.matrix == AVCOL_SPC_UNSPECIFIED || input.color.matrix == AVCOL_SPC_RGB
-            ? SWS_CS_DEFAULT
-            : input.color.matrix;
-    sws_setColorspaceDetails(sws_.get(), sws_getCoefficients(SWS_CS_DEFAULT), 1,
-                             sws_getCoefficients(matrix), e->color_range == AVCOL_RANGE_JPEG, 0,
-                             1 << 16, 1 << 16);
-  }
+  sws_ = NewConverter(input.width, input.height);
   frame_->format = pix_fmt;
   frame_->width = input.width;  // converted at full size, then the encoder's size is used
   frame_->height = input.height;
@@ -145,15 +130,73 @@ std::string VideoWriter::Describe() const {
   return video + ", " + audio_->Describe();
 }
 
-void VideoWriter::Write(const cv::Mat& bgr, int64_t pts, int64_t duration) {
+namespace {
+// The YCbCr matrix swscale uses for `matrix` (what the decoder converted with).
+int SwsMatrix(int matrix) {
+  return matrix == AVCOL_SPC_UNSPECIFIED || matrix == AVCOL_SPC_RGB ? SWS_CS_DEFAULT : matrix;
+}
+}  // namespace
+
+av::SwsPtr VideoWriter::NewConverter(int width, int height) const {
+  const AVCodecContext* e = encoder_.get();
+  const bool lossless = e->pix_fmt == AV_PIX_FMT_BGR0;
+  // swscale's unscaled BGR->yuv420p shortcut always writes limited range: full range takes
+  // the general path (SWS_ACCURATE_RND avoids the shortcut).
+  const int flags =
+      SWS_BILINEAR | (!lossless && e->color_range == AVCOL_RANGE_JPEG ? SWS_ACCURATE_RND : 0);
+  av::SwsPtr sws(sws_getContext(width, height, AV_PIX_FMT_BGR24, width, height, e->pix_fmt, flags,
+                                nullptr, nullptr, nullptr));
+  if (!sws) throw RunError("sws_getContext: cannot convert BGR to the encoder's format");
+  if (!lossless)
+    sws_setColorspaceDetails(sws.get(), sws_getCoefficients(SWS_CS_DEFAULT), 1,
+                             sws_getCoefficients(SwsMatrix(input_.color.matrix)),
+                             e->color_range == AVCOL_RANGE_JPEG, 0, 1 << 16, 1 << 16);
+  return sws;
+}
+
+bool VideoWriter::Takes(const AVFrame* source) const {
+  const AVCodecContext* e = encoder_.get();
+  return source && source->format == e->pix_fmt && source->width == input_.width &&
+         source->height == input_.height &&
+         (source->color_range == AVCOL_RANGE_JPEG) == (e->color_range == AVCOL_RANGE_JPEG) &&
+         SwsMatrix(source->colorspace) == SwsMatrix(input_.color.matrix);
+}
+
+// Converts `rect` of `bgr` into frame_, from even corners (a 4:2:0 chroma sample covers 2x2)
+// over a size rounded up to 16 px so that the converter is seldom made anew.
+void VideoWriter::ConvertRect(const cv::Mat& bgr, cv::Rect rect) {
+  rect &= cv::Rect(0, 0, bgr.cols, bgr.rows);
+  if (rect.empty()) return;
+  const int x = rect.x & ~1, y = rect.y & ~1;
+  const int w = std::min((rect.br().x - x + 15) & ~15, bgr.cols - x);
+  const int h = std::min((rect.br().y - y + 15) & ~15, bgr.rows - y);
+  if (!rect_sws_ || rect_size_ != cv::Size(w, h)) {
+    rect_sws_ = NewConverter(w, h);
+    rect_size_ = {w, h};
+  }
+  const uint8_t* src[4] = {bgr.ptr(y) + 3 * x, nullptr, nullptr, nullptr};
+  const int src_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
+  uint8_t* dst[4] = {frame_->data[0] + ptrdiff_t(y) * frame_->linesize[0] + x,
+                     frame_->data[1] + ptrdiff_t(y / 2) * frame_->linesize[1] + x / 2,
+                     frame_->data[2] + ptrdiff_t(y / 2) * frame_->linesize[2] + x / 2, nullptr};
+  sws_scale(rect_sws_.get(), src, src_stride, 0, h, dst, frame_->linesize);
+}
+
+void VideoWriter::Write(const cv::Mat& bgr, int64_t pts, int64_t duration, const AVFrame* source,
+                        cv::Rect changed) {
   if (finished_) throw RunError("VideoWriter::Write after Finish");
   if (bgr.type() != CV_8UC3 || bgr.cols != input_.width || bgr.rows != input_.height)
     throw RunError(fmt::format("encode: frame of {}x{} where {}x{} was announced", bgr.cols,
                                bgr.rows, input_.width, input_.height));
   av::Check(av_frame_make_writable(frame_.get()), "av_frame_make_writable");
-  const uint8_t* src[4] = {bgr.data, nullptr, nullptr, nullptr};
-  const int src_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
-  sws_scale(sws_.get(), src, src_stride, 0, bgr.rows, frame_->data, frame_->linesize);
+  if (Takes(source)) {
+    av::Check(av_frame_copy(frame_.get(), source), "av_frame_copy");
+    ConvertRect(bgr, changed);
+  } else {
+    const uint8_t* src[4] = {bgr.data, nullptr, nullptr, nullptr};
+    const int src_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
+    sws_scale(sws_.get(), src, src_stride, 0, bgr.rows, frame_->data, frame_->linesize);
+  }
   // The encoder reads width_ x height_ from the top-left corner: the odd column/row is cut.
   frame_->width = width_;
   frame_->height = height_;

@@ -49,8 +49,12 @@ class VideoWriter {
               VideoWriterOptions options, Warn warn);
   ~VideoWriter();
 
-  // Encodes one frame of the input's size; pts and duration in input.time_base.
-  void Write(const cv::Mat& bgr, int64_t pts, int64_t duration);
+  // Encodes one frame of the input's size; pts and duration in input.time_base. Given the
+  // decoded picture `bgr` came from (Frame::source), the encoder takes that picture's pixels
+  // as they are and converts from `bgr` only the `changed` rectangle, when the picture is
+  // in the encoder's format and colours; else the whole of `bgr`.
+  void Write(const cv::Mat& bgr, int64_t pts, int64_t duration, const AVFrame* source = nullptr,
+             cv::Rect changed = {});
   void Finish();
 
   int width() const { return width_; }
@@ -60,6 +64,9 @@ class VideoWriter {
 
  private:
   void Drain(bool flushing);
+  av::SwsPtr NewConverter(int width, int height) const;  // BGR to the encoder's format
+  bool Takes(const AVFrame* source) const;
+  void ConvertRect(const cv::Mat& bgr, cv::Rect rect);
 
   std::string path_;
   std::string name_;  // the final path, for messages
@@ -70,6 +77,8 @@ class VideoWriter {
   av::CodecPtr encoder_;
   AVStream* stream_ = nullptr;
   av::SwsPtr sws_;
+  av::SwsPtr rect_sws_;  // for ConvertRect, rect_size_ large
+  cv::Size rect_size_;
   av::FramePtr frame_ = av::NewFrame();
   av::PacketPtr packet_ = av::NewPacket();
   std::unique_ptr<AudioRemux> audio_;
