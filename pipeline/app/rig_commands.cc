@@ -1,7 +1,6 @@
 #include "pipeline/app/rig_commands.h"
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -11,6 +10,7 @@
 #include <sstream>
 
 #include "pipeline/error.h"
+#include "pipeline/image_io.h"
 #include "pipeline/logging.h"
 #include "pipeline/options.h"
 #include "pipeline/safe_output.h"
@@ -62,7 +62,7 @@ void WriteImageSafely(const std::string& path, const cv::Mat& image, bool overwr
   SafeOutput out(path, overwrite);
   bool ok = false;
   try {
-    ok = cv::imwrite(out.temp_path(), image);
+    ok = WriteImageFile(out.temp_path(), image);
   } catch (const cv::Exception& e) {
     throw RunError(path + ": cannot write the image: " + e.what());
   }
@@ -126,7 +126,7 @@ void RunRender(const RenderRequest& request) {
               result.angles.yaw_deg, result.angles.pitch_deg, result.angles.roll_deg,
               request.angles->yaw_deg, request.angles->pitch_deg, request.angles->roll_deg);
   } else {
-    image = cv::imread(request.reference, cv::IMREAD_COLOR);
+    image = ReadImageFile(request.reference);
     if (image.empty())
       throw RunError(request.reference + (fs::exists(request.reference)
                                               ? ": cannot be read as an image"

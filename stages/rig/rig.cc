@@ -1,7 +1,6 @@
 #include "stages/rig/rig.h"
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -9,6 +8,7 @@
 #include <sstream>
 
 #include "pipeline/error.h"
+#include "pipeline/image_io.h"
 #include "pipeline/options.h"
 #include "pipeline/text.h"
 #include "pipeline/yaml_document.h"
@@ -106,7 +106,7 @@ class RigYaml {
 };
 
 cv::Mat ReadImage(const std::string& path, cv::Size* size, bool load) {
-  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  cv::Mat image = ReadImageFile(path);
   if (image.empty()) throw RunError("cannot be read as an image");
   if (double(image.total()) / 1e6 > kMaxImageMegapixels) throw RunError("the image is too large");
   *size = image.size();
@@ -199,7 +199,7 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
       y.Fail(key, photo.points_file + ": no such file (run 'retarget rig landmarks " + folder +
                       "' to detect the points)");
     } else {
-      const cv::Mat image = options.load_images ? photo.image : cv::imread(image_path);
+      const cv::Mat image = options.load_images ? photo.image : ReadImageFile(image_path);
       try {
         photo.points = options.detector(image);
       } catch (const std::exception& e) {
