@@ -239,6 +239,7 @@ Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
 
   std::vector<float> shape = initial_shape_;
   std::vector<float> features;
+  std::vector<const float*> leaves;
   for (const Cascade& cascade : cascades_) {
     // The similarity taking the mean shape to the current one (least squares: Umeyama's
     // rotation and scale, which in 2-D has this closed form), in double, then as float.
@@ -272,6 +273,10 @@ Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
                         ? float(gray.at<unsigned char>(int(y), int(x)))
                         : 0.0f;
     }
+    // The cascade's trees all read the same features: find every tree's leaf first, then
+    // add them up while fetching the leaves ahead (they are scattered over 65 MB, and the
+    // fetches, not the additions, are what this costs).
+    leaves.resize(cascade.n_trees);
     for (size_t t = 0; t < cascade.n_trees; ++t) {
       const Tree& tree = trees_[cascade.first_tree + t];
       const Split* splits = splits_.data() + tree.first_split;
@@ -280,7 +285,15 @@ Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
         const Split& s = splits[node];
         node = features[s.idx1] - features[s.idx2] > s.thresh ? 2 * node + 1 : 2 * node + 2;
       }
-      const float* leaf = leaves_.data() + tree.first_leaf + (node - tree.n_splits) * 2 * n;
+      leaves[t] = leaves_.data() + tree.first_leaf + (node - tree.n_splits) * 2 * n;
+    }
+    constexpr size_t kAhead = 6;
+    const size_t bytes = 2 * n * sizeof(float);
+    for (size_t t = 0; t < cascade.n_trees; ++t) {
+      if (t + kAhead < cascade.n_trees)
+        for (size_t at = 0; at < bytes; at += 64)
+          __builtin_prefetch(reinterpret_cast<const char*>(leaves[t + kAhead]) + at);
+      const float* leaf = leaves[t];
       for (size_t j = 0; j < 2 * n; ++j) shape[j] += leaf[j];
     }
   }
