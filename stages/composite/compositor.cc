@@ -187,13 +187,16 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   if (peak <= 0) return result;  // too small to show
   cv::Mat synthesized = face.bgr(local);
   cv::Mat target = image(roi);
-  if (options.color_correct) {
+  const bool lit = options.color_correct;
+  LightingMatch light;
+  if (lit) {
     const cv::Rect box = cv::boundingRect(mask);
     const double sigma = std::max(3.0, options.color_sigma_frac * std::max(box.width, box.height));
-    synthesized = ApplyLighting(synthesized, MatchLighting(synthesized, target, mask, sigma), mask);
+    light = MatchLighting(synthesized, target, mask, sigma);
   }
 
   if (options.mode == BlendMode::kPoisson) {
+    if (lit) synthesized = ApplyLighting(synthesized, light, mask);
     // seamlessClone needs the mask clear of the source's border: pad by a few pixels.
     const int pad = 3;
     cv::Mat src, m;
@@ -219,15 +222,24 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     return result;
   }
 
-  alpha *= opacity;
+  if (opacity != 1) alpha *= opacity;
+  // The lighting match (as ApplyLighting) and the blend in one pass.
   for (int y = 0; y < roi.height; ++y) {
     const float* a = alpha.ptr<float>(y);
     const cv::Vec3b* s = synthesized.ptr<cv::Vec3b>(y);
+    const float* gain = lit ? light.gain.ptr<float>(y) : nullptr;
+    const uchar* luma = lit ? light.luma.ptr<uchar>(y) : nullptr;
     cv::Vec3b* d = target.ptr<cv::Vec3b>(y);
     for (int x = 0; x < roi.width; ++x) {
-      if (a[x] <= 0.f) continue;
+      if (a[x] <= 0.f) continue;  // outside the mask
+      cv::Vec3b p = s[x];
+      if (lit) {
+        const float add = gain[x] * float(luma[x]);
+        for (int c = 0; c < 3; ++c)
+          p[c] = cv::saturate_cast<uchar>(float(p[c]) + add + light.shift[c]);
+      }
       for (int c = 0; c < 3; ++c)
-        d[x][c] = cv::saturate_cast<uchar>(a[x] * s[x][c] + (1.f - a[x]) * d[x][c]);
+        d[x][c] = cv::saturate_cast<uchar>(a[x] * p[c] + (1.f - a[x]) * d[x][c]);
     }
   }
   result.roi = roi;

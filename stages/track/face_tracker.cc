@@ -212,10 +212,14 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
       std::vector<float> err;
       const cv::Size window(options_.klt_window_px, options_.klt_window_px);
       const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
-      cv::calcOpticalFlowPyrLK(from_image, to_image, from, to, ok1, err, window,
-                               options_.klt_levels, stop);
-      cv::calcOpticalFlowPyrLK(to_image, from_image, to, back, ok2, err, window,
-                               options_.klt_levels, stop);
+      // Each image's pyramid built once for both directions (given plain images, OpenCV
+      // builds both pyramids in each call); the same pyramids, so the same flow.
+      std::vector<cv::Mat> from_pyramid, to_pyramid;
+      const int levels =
+          cv::buildOpticalFlowPyramid(from_image, from_pyramid, window, options_.klt_levels, false);
+      cv::buildOpticalFlowPyramid(to_image, to_pyramid, window, options_.klt_levels, false);
+      cv::calcOpticalFlowPyrLK(from_pyramid, to_pyramid, from, to, ok1, err, window, levels, stop);
+      cv::calcOpticalFlowPyrLK(to_pyramid, from_pyramid, to, back, ok2, err, window, levels, stop);
       flowed.assign(previous_.size(), cv::Point2d(NAN, NAN));
       for (size_t k = 0; k < from.size(); ++k) {
         if (ok1[k] && ok2[k] && cv::norm(back[k] - from[k]) < options_.flow_check_px * scale) {
