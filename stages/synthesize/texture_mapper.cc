@@ -149,6 +149,17 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
   for (int s = 0; s < n_sources; ++s)
     for (int t = 0; t < n_tri; ++t)
       iweight[s][t] = static_cast<int>(std::lround(weight[s][t] * 4096.f));
+  // Each triangle's total weight d, and for dividing by it a multiplier: with m = 2^40 / d + 1,
+  // (n * m) >> 40 is exactly n / d for n <= 255.5 d whenever 255.5 d^2 < 2^40 (d < 65,600;
+  // the weights sum to about 1, so d is about 4096). Three integer divisions a pixel cost
+  // more than the rest of the blend.
+  std::vector<int> totals(n_tri, 0);
+  std::vector<uint64_t> inverse(n_tri, 0);  // 0: divide
+  for (int t = 0; t < n_tri; ++t) {
+    for (int s = 0; s < n_sources; ++s) totals[t] += iweight[s][t];
+    if (totals[t] > 0 && totals[t] < 65600)
+      inverse[t] = (uint64_t{1} << 40) / uint64_t(totals[t]) + 1;
+  }
   out.bgr = cv::Mat::zeros(size, CV_8UC3);
   out.mask = cv::Mat::zeros(size, CV_8U);
   cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& rows) {
@@ -161,18 +172,25 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
       for (int x = 0; x < size.width; ++x) {
         const int t = tri[x];
         if (t < 0) continue;
-        int total = 0, b = 0, g = 0, r = 0;
+        const int total = totals[t];
+        if (total <= 0) continue;  // turned away in every source: no texture
+        int b = 0, g = 0, r = 0;
         for (int s = 0; s < n_sources; ++s) {
           const int w = iweight[s][t];
           if (w == 0) continue;
           const uchar* v = src[s] + 4 * x;
-          b += w * v[0], g += w * v[1], r += w * v[2], total += w;
+          b += w * v[0], g += w * v[1], r += w * v[2];
         }
-        if (total <= 0) continue;  // turned away in every source: no texture
         const int half = total / 2;
-        dst[3 * x] = static_cast<uchar>((b + half) / total);
-        dst[3 * x + 1] = static_cast<uchar>((g + half) / total);
-        dst[3 * x + 2] = static_cast<uchar>((r + half) / total);
+        if (const uint64_t inv = inverse[t]) {
+          dst[3 * x] = static_cast<uchar>((uint64_t(b + half) * inv) >> 40);
+          dst[3 * x + 1] = static_cast<uchar>((uint64_t(g + half) * inv) >> 40);
+          dst[3 * x + 2] = static_cast<uchar>((uint64_t(r + half) * inv) >> 40);
+        } else {
+          dst[3 * x] = static_cast<uchar>((b + half) / total);
+          dst[3 * x + 1] = static_cast<uchar>((g + half) / total);
+          dst[3 * x + 2] = static_cast<uchar>((r + half) / total);
+        }
         m[x] = 255;
       }
     }
