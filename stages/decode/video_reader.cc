@@ -196,7 +196,13 @@ void VideoReader::TakeFrame(AVFrame* frame) {
     pts = last_pts_ + 1;
     ++stats_.pts_fixed;
   }
-  if (damaged) ++stats_.decode_errors;
+  if (damaged) {
+    // The decoder may conceal damage without returning an error (with frame threads, often
+    // it does): strict mode stops at the first damaged frame either way.
+    if (options_.strict)
+      throw RunError(fmt::format("{}: frame {} is damaged (decode.strict)", path_, stats_.frames));
+    ++stats_.decode_errors;
+  }
   bool as_is = false;
   cv::Mat image = Convert(frame, &as_is);
   std::shared_ptr<const AVFrame> source;
