@@ -149,19 +149,21 @@ LightingMatch MatchLighting(const cv::Mat& synthesized, const cv::Mat& target, c
   return m;
 }
 
+// One synthesized pixel at (x, y) of the ROI with the lighting match applied.
+inline cv::Vec3b Lit(cv::Vec3b p, const LightingMatch& m, int x, int y) {
+  const float add = m.gain.at<float>(y, x) * float(m.luma.at<uchar>(y, x));
+  for (int c = 0; c < 3; ++c) p[c] = cv::saturate_cast<uchar>(float(p[c]) + add + m.shift[c]);
+  return p;
+}
+
 // The synthesized face with the lighting match applied, where the mask is set.
 cv::Mat ApplyLighting(const cv::Mat& synthesized, const LightingMatch& m, const cv::Mat& mask) {
   cv::Mat out = synthesized.clone();
   for (int y = 0; y < out.rows; ++y) {
-    const uchar *in = mask.ptr<uchar>(y), *luma = m.luma.ptr<uchar>(y);
-    const float* gain = m.gain.ptr<float>(y);
+    const uchar* in = mask.ptr<uchar>(y);
     cv::Vec3b* p = out.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < out.cols; ++x) {
-      if (!in[x]) continue;
-      const float add = gain[x] * float(luma[x]);
-      for (int c = 0; c < 3; ++c)
-        p[x][c] = cv::saturate_cast<uchar>(float(p[x][c]) + add + m.shift[c]);
-    }
+    for (int x = 0; x < out.cols; ++x)
+      if (in[x]) p[x] = Lit(p[x], m, x, y);
   }
   return out;
 }
@@ -227,17 +229,10 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   for (int y = 0; y < roi.height; ++y) {
     const float* a = alpha.ptr<float>(y);
     const cv::Vec3b* s = synthesized.ptr<cv::Vec3b>(y);
-    const float* gain = lit ? light.gain.ptr<float>(y) : nullptr;
-    const uchar* luma = lit ? light.luma.ptr<uchar>(y) : nullptr;
     cv::Vec3b* d = target.ptr<cv::Vec3b>(y);
     for (int x = 0; x < roi.width; ++x) {
       if (a[x] <= 0.f) continue;  // outside the mask
-      cv::Vec3b p = s[x];
-      if (lit) {
-        const float add = gain[x] * float(luma[x]);
-        for (int c = 0; c < 3; ++c)
-          p[c] = cv::saturate_cast<uchar>(float(p[c]) + add + light.shift[c]);
-      }
+      const cv::Vec3b p = lit ? Lit(s[x], light, x, y) : s[x];
       for (int c = 0; c < 3; ++c)
         d[x][c] = cv::saturate_cast<uchar>(a[x] * p[c] + (1.f - a[x]) * d[x][c]);
     }

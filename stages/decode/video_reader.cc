@@ -103,8 +103,8 @@ VideoReader::~VideoReader() = default;
 void VideoReader::Fail(int rc, const std::string& what) {
   ++stats_.decode_errors;
   if (options_.strict)
-    throw RunError(fmt::format("{}: {} at frame {} (decode.strict): {}", path_, what, stats_.frames,
-                               av::ErrorText(rc)));
+    throw RunError(fmt::format("{}: {} at frame {} (decode.strict){}", path_, what, stats_.frames,
+                               rc < 0 ? ": " + av::ErrorText(rc) : ""));
 }
 
 bool VideoReader::Read(DecodedFrame* out) {
@@ -196,21 +196,17 @@ void VideoReader::TakeFrame(AVFrame* frame) {
     pts = last_pts_ + 1;
     ++stats_.pts_fixed;
   }
-  if (damaged) {
-    // The decoder may conceal damage without returning an error (with frame threads, often
-    // it does): strict mode stops at the first damaged frame either way.
-    if (options_.strict)
-      throw RunError(fmt::format("{}: frame {} is damaged (decode.strict)", path_, stats_.frames));
-    ++stats_.decode_errors;
-  }
-  bool as_is = false;
-  cv::Mat image = Convert(frame, &as_is);
+  // The decoder may conceal damage without returning an error (with frame threads, often it
+  // does): a damaged frame is a decode error all the same, fatal in strict mode.
+  if (damaged) Fail(0, "damage");
+  // The picture as decoded, for an encoder that can take it: when Convert neither turns nor
+  // resizes it.
   std::shared_ptr<const AVFrame> source;
-  if (as_is && options_.keep_source)
-    source = std::shared_ptr<const AVFrame>(
-        av_frame_clone(frame), [](const AVFrame* f) { av_frame_free(const_cast<AVFrame**>(&f)); });
-  Deliver(std::move(image), std::move(source), pts,
-          frame->pkt_duration > 0 ? frame->pkt_duration : 0, damaged);
+  if (options_.keep_source && rotate_code_ < 0 && frame->width == info_.width &&
+      frame->height == info_.height)
+    source = av::FramePtr(av_frame_clone(frame));
+  Deliver(Convert(frame), std::move(source), pts, frame->pkt_duration > 0 ? frame->pkt_duration : 0,
+          damaged);
 }
 
 void VideoReader::RepeatLostBefore(int64_t pts) {
@@ -233,8 +229,7 @@ void VideoReader::Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, 
   pending_.push_back({std::move(image), std::move(source), pts, duration, corrupt});
 }
 
-cv::Mat VideoReader::Convert(const AVFrame* frame, bool* as_is) {
-  *as_is = false;
+cv::Mat VideoReader::Convert(const AVFrame* frame) {
   if (frame->format < 0 || frame->width <= 0 || frame->height <= 0)
     throw RunError(fmt::format("{}: frame {} has no picture format", path_, stats_.frames));
   if (double(frame->width) * frame->height / 1e6 > options_.max_megapixels)
@@ -268,7 +263,6 @@ cv::Mat VideoReader::Convert(const AVFrame* frame, bool* as_is) {
   uint8_t* dst[4] = {bgr.data, nullptr, nullptr, nullptr};
   int dst_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
   sws_scale(sws_.get(), frame->data, frame->linesize, 0, frame->height, dst, dst_stride);
-  *as_is = rotate_code_ < 0 && bgr.cols == info_.width && bgr.rows == info_.height;
   if (rotate_code_ >= 0) cv::rotate(bgr, bgr, rotate_code_);
   if (bgr.cols != info_.width || bgr.rows != info_.height) {
     // A size change mid-stream: fit the picture into the first frame's size, letterboxed.

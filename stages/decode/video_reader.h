@@ -73,11 +73,12 @@ class VideoReader {
  private:
   bool DecodeMore();  // feeds the decoder until frames are pending or the stream ended
   void TakeFrame(AVFrame* frame);
-  // BGR of `frame`; sets *as_is when it is the whole picture unturned at its own size.
-  cv::Mat Convert(const AVFrame* frame, bool* as_is);
+  cv::Mat Convert(const AVFrame* frame);
   void Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, int64_t pts, int64_t duration,
                bool corrupt);
   void RepeatLostBefore(int64_t pts);
+  // A decode error (libav's rc, or 0 for damage the decoder concealed): counted, and fatal
+  // in strict mode.
   void Fail(int rc, const std::string& what);
 
   std::string path_;

@@ -226,6 +226,19 @@ ShapeModel ShapeModel::Read(const std::string& path) {
     }
   }
   if (n_parts < 2) throw std::runtime_error("a shape of fewer than two points");
+  // The mean shape's side of every cascade's similarity fit, once.
+  double mx = 0, my = 0;
+  for (size_t i = 0; i < n_parts; ++i) {
+    mx += model.initial_shape_[2 * i];
+    my += model.initial_shape_[2 * i + 1];
+  }
+  mx /= double(n_parts), my /= double(n_parts);
+  for (size_t i = 0; i < n_parts; ++i) {
+    const double fx = model.initial_shape_[2 * i] - mx, fy = model.initial_shape_[2 * i + 1] - my;
+    model.centred_.push_back(fx);
+    model.centred_.push_back(fy);
+    model.spread_ += fx * fx + fy * fy;
+  }
   return model;
 }
 
@@ -243,19 +256,17 @@ Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
   for (const Cascade& cascade : cascades_) {
     // The similarity taking the mean shape to the current one (least squares: Umeyama's
     // rotation and scale, which in 2-D has this closed form), in double, then as float.
-    double mfx = 0, mfy = 0, mtx = 0, mty = 0;
+    double mtx = 0, mty = 0;
     for (size_t i = 0; i < n; ++i) {
-      mfx += initial_shape_[2 * i];
-      mfy += initial_shape_[2 * i + 1];
       mtx += shape[2 * i];
       mty += shape[2 * i + 1];
     }
-    mfx /= double(n), mfy /= double(n), mtx /= double(n), mty /= double(n);
-    double sigma = 0, a = 0, b = 0, c = 0, d = 0;
+    mtx /= double(n), mty /= double(n);
+    const double sigma = spread_;
+    double a = 0, b = 0, c = 0, d = 0;
     for (size_t i = 0; i < n; ++i) {
-      const double fx = initial_shape_[2 * i] - mfx, fy = initial_shape_[2 * i + 1] - mfy;
+      const double fx = centred_[2 * i], fy = centred_[2 * i + 1];
       const double tx = shape[2 * i] - mtx, ty = shape[2 * i + 1] - mty;
-      sigma += fx * fx + fy * fy;
       a += tx * fx, b += tx * fy, c += ty * fx, d += ty * fy;
     }
     const double p = sigma > 0 ? (a + d) / sigma : 1, q = sigma > 0 ? (c - b) / sigma : 0;

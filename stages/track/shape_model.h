@@ -48,6 +48,8 @@ class ShapeModel {
   };
 
   std::vector<float> initial_shape_;  // x0, y0, x1, y1, ... in the unit box
+  std::vector<double> centred_;       // the same about its mean, for the similarity fits
+  double spread_ = 0;                 // sum of centred_'s squares
   std::vector<Cascade> cascades_;
   std::vector<Tree> trees_;
   std::vector<Split> splits_;
