@@ -37,7 +37,8 @@ struct StreamInfo {
   double duration_s = 0;         // from the container, 0 when unknown
   int64_t start_pts = 0;         // first pts, in time_base
   ColorTags color;
-  std::string codec;  // e.g. "h264"
+  std::string codec;      // e.g. "h264"
+  std::string container;  // FFmpeg's demuxer, e.g. "mov,mp4,m4a,3gp,3g2,mj2"
 };
 
 }  // namespace retarget

@@ -3,7 +3,7 @@ add_library(retarget_av av/av_util.cc)
 retarget_target(retarget_av)
 target_link_libraries(retarget_av PUBLIC retarget_framework PkgConfig::LIBAV)
 
-add_library(retarget_decode decode/video_reader.cc decode/decode_stage.cc)
+add_library(retarget_decode decode/video_reader.cc decode/decode_stage.cc decode/image_file.cc)
 retarget_target(retarget_decode)
 target_link_libraries(retarget_decode PUBLIC retarget_framework retarget_av opencv_core
   PRIVATE opencv_imgproc)
@@ -16,7 +16,8 @@ target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_av open
 # synthesize).
 add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/head_pose.cc rig/factorization.cc rig/triangulation.cc rig/rig.cc rig/mean_face.cc rig/rig_model.cc)
 retarget_target(retarget_rig)
-target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core PRIVATE opencv_imgproc)
+target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core
+  PRIVATE retarget_decode opencv_imgproc)
 
 # Synthesis: blending weights and the blended triangle-wise texture mapping.
 add_library(retarget_synthesize synthesize/blend_weights.cc synthesize/texture_mapper.cc

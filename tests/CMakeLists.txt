@@ -24,7 +24,8 @@ retarget_test(pipeline_test unit
   pipeline/options_test.cc pipeline/config_test.cc pipeline/runner_test.cc
   pipeline/safe_output_test.cc pipeline/text_test.cc pipeline/pose_plot_test.cc
   pipeline/image_io_test.cc)
-retarget_test(video_io_test video stages/video_io_test.cc stages/video_reader_test.cc)
+retarget_test(video_io_test video stages/video_io_test.cc stages/video_reader_test.cc
+  stages/image_file_test.cc)
 retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.cc
   stages/rig/triangulation_test.cc stages/rig/rig_test.cc stages/rig/rig_model_test.cc)
 target_link_libraries(rig_test PRIVATE retarget_rig)

@@ -16,6 +16,7 @@
 #include "pipeline/safe_output.h"
 #include "pipeline/text.h"
 #include "stages/composite/compositor.h"
+#include "stages/decode/image_file.h"
 #include "stages/rig/rig_model.h"
 #include "stages/synthesize/face_synthesizer.h"
 #include "stages/track/landmark_detector.h"

@@ -64,6 +64,7 @@ VideoReader::VideoReader(const std::string& path, VideoReaderOptions options)
   const int rotation = DisplayRotation(stream);
   info_.path = path;
   info_.codec = codec->name;
+  info_.container = input_->iformat->name;
   info_.time_base = ToRational(stream->time_base);
   AVRational rate = stream->avg_frame_rate;
   if (rate.num <= 0 || rate.den <= 0) rate = stream->r_frame_rate;

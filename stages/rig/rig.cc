@@ -12,6 +12,7 @@
 #include "pipeline/options.h"
 #include "pipeline/text.h"
 #include "pipeline/yaml_document.h"
+#include "stages/decode/image_file.h"
 #include "stages/rig/pose_basis.h"
 
 namespace retarget {

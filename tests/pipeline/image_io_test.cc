@@ -2,22 +2,18 @@
 
 #include <catch2/catch.hpp>
 
+#include "stages/decode/image_file.h"
 #include "tests/testing/helpers.h"
 
 namespace retarget {
 using namespace testing;
 
-TEST_CASE("Images are read and written through OpenCV's codecs, loaded when first used",
-          "[image_io]") {
+TEST_CASE("Images are written through OpenCV's codecs, loaded when first used", "[image_io]") {
   const cv::Mat photo = ReadImageFile(SharedDir() + "/data/faces/takeo.ppm");
   REQUIRE(photo.type() == CV_8UC3);
-  CHECK(photo.cols > 100);
   const TempDir dir;
   REQUIRE(WriteImageFile(dir / "copy.png", photo));
   CHECK(cv::norm(ReadImageFile(dir / "copy.png"), photo, cv::NORM_INF) == 0);
-  const cv::Mat grey = ReadImageFile(dir / "copy.png", 0 /* cv::IMREAD_GRAYSCALE */);
-  CHECK(grey.type() == CV_8UC1);
-  CHECK(ReadImageFile(dir / "missing.png").empty());
   CHECK_THROWS(WriteImageFile(dir / "copy.unknown-format", photo));
 }
 
