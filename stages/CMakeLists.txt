@@ -49,6 +49,24 @@ add_library(retarget_track track/landmark_detector.cc track/shape_model.cc track
 retarget_target(retarget_track)
 target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core
   PRIVATE dlib::dlib opencv_imgproc opencv_video opencv_calib3d nlohmann_json::nlohmann_json)
+# The landmark model compiled for mapping (track/shape_model.h), beside the build's binaries;
+# the library looks for it there and falls back to reading the model file.
+set(RETARGET_LANDMARK_MODEL_FILE /usr/share/dlib/shape_predictor_68_face_landmarks.dat)
+set(compiled_shape_model ${PROJECT_BINARY_DIR}/generated/shape_predictor_68_face_landmarks.rtsm)
+target_compile_definitions(retarget_track
+  PUBLIC RETARGET_LANDMARK_MODEL_FILE="${RETARGET_LANDMARK_MODEL_FILE}"
+  PRIVATE RETARGET_COMPILED_SHAPE_MODEL="${compiled_shape_model}")
+add_executable(retarget_compile_shape_model track/tools/compile_shape_model.cc)
+retarget_target(retarget_compile_shape_model)
+target_link_libraries(retarget_compile_shape_model PRIVATE retarget_track)
+if(RETARGET_FUZZ)
+  target_link_options(retarget_compile_shape_model PRIVATE -fsanitize=fuzzer-no-link)
+endif()
+add_custom_command(OUTPUT ${compiled_shape_model}
+  COMMAND retarget_compile_shape_model ${RETARGET_LANDMARK_MODEL_FILE} ${compiled_shape_model}
+  DEPENDS retarget_compile_shape_model ${RETARGET_LANDMARK_MODEL_FILE}
+  COMMENT "Compiling dlib's 68-point landmark model for mapping" VERBATIM)
+add_custom_target(retarget_compiled_shape_model ALL DEPENDS ${compiled_shape_model})
 
 # The per-frame fit of pose coefficients and expression weights (Ceres).
 add_library(retarget_fit fit/frame_fitter.cc fit/expression_track.cc fit/fit_stage.cc)

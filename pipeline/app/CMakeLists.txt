@@ -8,4 +8,5 @@ target_link_libraries(retarget_app PUBLIC retarget_framework retarget_decode ret
 add_executable(retarget main.cc)
 retarget_target(retarget)
 target_link_libraries(retarget PRIVATE retarget_app)
+add_dependencies(retarget retarget_compiled_shape_model)
 set_target_properties(retarget PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

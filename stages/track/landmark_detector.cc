@@ -42,6 +42,8 @@ std::string LandmarkModelPath() {
   return env && *env ? env : kDefaultLandmarkModel;
 }
 
+std::string CompiledLandmarkModelPath() { return RETARGET_COMPILED_SHAPE_MODEL; }
+
 namespace {
 
 void RequireModelFile(const std::string& model_path) {
@@ -71,7 +73,7 @@ LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(ne
     dlib::deserialize(impl_->detector, in);
   }
   try {
-    impl_->predictor = ShapeModel::Read(model_path);
+    impl_->predictor = ShapeModel::Load(model_path, CompiledLandmarkModelPath());
   } catch (const std::exception& e) {
     throw RunError(model_path + ": not a usable landmark model: " + e.what());
   }

@@ -13,11 +13,13 @@
 
 namespace retarget {
 
-inline constexpr const char* kDefaultLandmarkModel =
-    "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+// libdlib-data's model (the build's RETARGET_LANDMARK_MODEL_FILE).
+inline constexpr const char* kDefaultLandmarkModel = RETARGET_LANDMARK_MODEL_FILE;
 
 // The model to use: $RETARGET_LANDMARK_MODEL when set and not empty, else the default.
 std::string LandmarkModelPath();
+// Where the build put the default model compiled for mapping (ShapeModel::Load).
+std::string CompiledLandmarkModelPath();
 
 class LandmarkDetector68;
 using DetectorFuture = std::shared_future<std::shared_ptr<const LandmarkDetector68>>;

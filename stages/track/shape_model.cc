@@ -171,12 +171,13 @@ ShapeModel ShapeModel::Read(const std::string& path) {
   if (shape_size % 2 != 0) throw std::runtime_error("the mean shape has an odd size");
 
   const size_t n_cascades = in.Count(1, "number of cascades");
+  std::vector<float> leaves;
   for (size_t c = 0; c < n_cascades; ++c) {
     Cascade cascade;
     cascade.first_tree = model.trees_.size();
     cascade.n_trees = in.Count(2, "number of trees");
     for (size_t t = 0; t < cascade.n_trees; ++t) {
-      Tree tree{model.splits_.size(), in.Count(6, "number of splits"), model.leaves_.size()};
+      Tree tree{model.splits_.size(), in.Count(6, "number of splits"), leaves.size()};
       for (size_t s = 0; s < tree.n_splits; ++s) {
         const unsigned long idx1 = in.Unsigned(), idx2 = in.Unsigned();
         if (idx1 > UINT32_MAX || idx2 > UINT32_MAX)
@@ -186,25 +187,24 @@ ShapeModel ShapeModel::Read(const std::string& path) {
       const size_t n_leaves = in.Count(4, "number of leaves");
       if (n_leaves != tree.n_splits + 1)
         throw std::runtime_error("a tree whose leaves do not match its splits");
-      if (model.leaves_.capacity() == 0) {
+      if (leaves.capacity() == 0) {
         // Trees are alike in a trained model: make room for all of them at once.
         const size_t estimate = n_cascades * cascade.n_trees * n_leaves * shape_size;
-        model.leaves_.reserve(std::min(estimate, in.FileSize() / 4));
-        Prefault(model.leaves_);
+        leaves.reserve(std::min(estimate, in.FileSize() / 4));
+        Prefault(leaves);
       }
-      for (size_t l = 0; l < n_leaves; ++l) ReadColumn(in, model.leaves_, shape_size);
+      for (size_t l = 0; l < n_leaves; ++l) ReadColumn(in, leaves, shape_size);
       model.trees_.push_back(tree);
     }
     model.cascades_.push_back(std::move(cascade));
   }
 
-  const size_t n_parts = shape_size / 2;
   if (in.Unsigned() != n_cascades) throw std::runtime_error("anchors for a different cascade");
   for (Cascade& cascade : model.cascades_) {
     const size_t n = in.Count(1, "number of feature pixels");
     for (size_t i = 0; i < n; ++i) {
       const unsigned long anchor = in.Unsigned();
-      if (anchor >= n_parts) throw std::runtime_error("a feature anchored to no point");
+      if (anchor > UINT32_MAX) throw std::runtime_error("a feature anchored to no point");
       cascade.anchor.push_back(static_cast<uint32_t>(anchor));
     }
   }
@@ -216,30 +216,226 @@ ShapeModel ShapeModel::Read(const std::string& path) {
       cascade.dx.push_back(in.Float());
       cascade.dy.push_back(in.Float());
     }
-    for (size_t t = 0; t < cascade.n_trees; ++t) {
-      const Tree& tree = model.trees_[cascade.first_tree + t];
+  }
+  model.n_leaf_values_ = leaves.size();
+  const auto owner = std::make_shared<std::vector<float>>(std::move(leaves));
+  model.leaves_ = std::shared_ptr<const float>(owner, owner->data());
+  model.Prepare();
+  return model;
+}
+
+void ShapeModel::Prepare() {
+  // Every index in range, so that Predict needs no checks.
+  const size_t n_parts = initial_shape_.size() / 2;
+  if (n_parts < 2 || initial_shape_.size() % 2 != 0)
+    throw std::runtime_error("a shape of fewer than two points");
+  size_t next_tree = 0;
+  for (const Cascade& cascade : cascades_) {
+    if (cascade.first_tree != next_tree || cascade.n_trees > trees_.size() - next_tree ||
+        cascade.dx.size() != cascade.anchor.size() || cascade.dy.size() != cascade.anchor.size())
+      throw std::runtime_error("a cascade that does not fit the model");
+    next_tree += cascade.n_trees;
+    for (const uint32_t anchor : cascade.anchor)
+      if (anchor >= n_parts) throw std::runtime_error("a feature anchored to no point");
+    for (size_t t = cascade.first_tree; t < next_tree; ++t) {
+      const Tree& tree = trees_[t];
+      if (tree.first_split > splits_.size() || tree.n_splits > splits_.size() - tree.first_split ||
+          tree.first_leaf > n_leaf_values_ ||
+          (tree.n_splits + 1) > (n_leaf_values_ - tree.first_leaf) / initial_shape_.size())
+        throw std::runtime_error("a tree that does not fit the model");
       for (size_t s = 0; s < tree.n_splits; ++s) {
-        const Split& split = model.splits_[tree.first_split + s];
+        const Split& split = splits_[tree.first_split + s];
         if (split.idx1 >= cascade.anchor.size() || split.idx2 >= cascade.anchor.size())
           throw std::runtime_error("a split compares a pixel the cascade does not have");
       }
     }
   }
-  if (n_parts < 2) throw std::runtime_error("a shape of fewer than two points");
+  if (next_tree != trees_.size()) throw std::runtime_error("trees outside every cascade");
   // The mean shape's side of every cascade's similarity fit, once.
   double mx = 0, my = 0;
   for (size_t i = 0; i < n_parts; ++i) {
-    mx += model.initial_shape_[2 * i];
-    my += model.initial_shape_[2 * i + 1];
+    mx += initial_shape_[2 * i];
+    my += initial_shape_[2 * i + 1];
   }
   mx /= double(n_parts), my /= double(n_parts);
+  centred_.clear();
+  spread_ = 0;
   for (size_t i = 0; i < n_parts; ++i) {
-    const double fx = model.initial_shape_[2 * i] - mx, fy = model.initial_shape_[2 * i + 1] - my;
-    model.centred_.push_back(fx);
-    model.centred_.push_back(fy);
-    model.spread_ += fx * fx + fy * fy;
+    const double fx = initial_shape_[2 * i] - mx, fy = initial_shape_[2 * i + 1] - my;
+    centred_.push_back(fx);
+    centred_.push_back(fy);
+    spread_ += fx * fx + fy * fy;
+  }
+}
+
+namespace {
+
+// The compiled file: a header, the small arrays in order, then (at a page boundary) the
+// leaves. Native byte order and layout: it is made on the machine that reads it.
+constexpr char kCompiledMagic[8] = {'R', 'T', 'S', 'M', 'O', 'D', '1', '\n'};
+constexpr size_t kPage = 4096;
+
+struct CompiledHeader {
+  char magic[8];
+  uint64_t source_size;
+  int64_t source_mtime_ns;
+  uint64_t n_shape, n_cascades, n_trees, n_splits, n_anchors, n_leaf_values;
+  uint64_t leaves_offset;
+};
+struct CompiledCascade {
+  uint64_t first_tree, n_trees, n_anchors;
+};
+
+// What identifies the source file's version: its size and modification time.
+bool StampOf(const std::string& path, uint64_t* size, int64_t* mtime_ns) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  *size = static_cast<uint64_t>(st.st_size);
+  *mtime_ns = int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+  return true;
+}
+
+template <typename T>
+void Append(std::string& out, const T* data, size_t n) {
+  out.append(reinterpret_cast<const char*>(data), n * sizeof(T));
+}
+
+// Reads the arrays in order from a mapping, never past `end`.
+class MappedArrays {
+ public:
+  MappedArrays(const char* at, const char* end) : at_(at), end_(end) {}
+  template <typename T>
+  bool Take(size_t n, std::vector<T>* out) {
+    if (n > size_t(end_ - at_) / sizeof(T)) return false;
+    out->resize(n);
+    std::memcpy(out->data(), at_, n * sizeof(T));
+    at_ += n * sizeof(T);
+    return true;
+  }
+
+ private:
+  const char* at_;
+  const char* end_;
+};
+
+}  // namespace
+
+void ShapeModel::WriteCompiled(const std::string& compiled, const std::string& source) const {
+  CompiledHeader header{};
+  std::memcpy(header.magic, kCompiledMagic, sizeof kCompiledMagic);
+  if (!StampOf(source, &header.source_size, &header.source_mtime_ns))
+    throw std::runtime_error(source + ": " + std::strerror(errno));
+  std::vector<CompiledCascade> cascades;
+  std::vector<uint32_t> anchors;
+  std::vector<float> dx, dy;
+  for (const Cascade& c : cascades_) {
+    cascades.push_back({c.first_tree, c.n_trees, c.anchor.size()});
+    anchors.insert(anchors.end(), c.anchor.begin(), c.anchor.end());
+    dx.insert(dx.end(), c.dx.begin(), c.dx.end());
+    dy.insert(dy.end(), c.dy.begin(), c.dy.end());
+  }
+  header.n_shape = initial_shape_.size();
+  header.n_cascades = cascades_.size();
+  header.n_trees = trees_.size();
+  header.n_splits = splits_.size();
+  header.n_anchors = anchors.size();
+  header.n_leaf_values = n_leaf_values_;
+  std::string out;
+  Append(out, &header, 1);
+  Append(out, initial_shape_.data(), initial_shape_.size());
+  Append(out, cascades.data(), cascades.size());
+  Append(out, anchors.data(), anchors.size());
+  Append(out, dx.data(), dx.size());
+  Append(out, dy.data(), dy.size());
+  Append(out, trees_.data(), trees_.size());
+  Append(out, splits_.data(), splits_.size());
+  out.resize((out.size() + kPage - 1) / kPage * kPage, '\0');
+  header.leaves_offset = out.size();
+  std::memcpy(out.data(), &header, sizeof header);
+  Append(out, leaves_.get(), n_leaf_values_);
+
+  const std::string temp = compiled + ".tmp";
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(temp + ": " + std::strerror(errno));
+  size_t done = 0;
+  while (done < out.size()) {
+    const ssize_t n = ::write(fd, out.data() + done, out.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = errno;
+      ::close(fd);
+      ::unlink(temp.c_str());
+      throw std::runtime_error(temp + ": " + std::strerror(e));
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0 || ::rename(temp.c_str(), compiled.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(temp.c_str());
+    throw std::runtime_error(compiled + ": " + std::strerror(e));
+  }
+}
+
+std::optional<ShapeModel> ShapeModel::MapCompiled(const std::string& compiled,
+                                                  const std::string& source) {
+  uint64_t size = 0;
+  int64_t mtime_ns = 0;
+  if (!StampOf(source, &size, &mtime_ns)) return std::nullopt;
+  const int fd = ::open(compiled.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  struct stat st {};
+  const bool sized = ::fstat(fd, &st) == 0 && size_t(st.st_size) >= sizeof(CompiledHeader);
+  const size_t length = sized ? static_cast<size_t>(st.st_size) : 0;
+  void* map =
+      sized ? ::mmap(nullptr, length, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0) : MAP_FAILED;
+  ::close(fd);
+  if (map == MAP_FAILED) return std::nullopt;
+  const std::shared_ptr<const char> file(static_cast<const char*>(map), [length](const char* p) {
+    ::munmap(const_cast<char*>(p), length);
+  });
+  CompiledHeader h;
+  std::memcpy(&h, file.get(), sizeof h);
+  if (std::memcmp(h.magic, kCompiledMagic, sizeof h.magic) != 0 || h.source_size != size ||
+      h.source_mtime_ns != mtime_ns || h.leaves_offset % kPage != 0 || h.leaves_offset > length ||
+      h.n_leaf_values != (length - h.leaves_offset) / sizeof(float) ||
+      (length - h.leaves_offset) % sizeof(float) != 0)
+    return std::nullopt;
+  ShapeModel model;
+  MappedArrays in(file.get() + sizeof h, file.get() + h.leaves_offset);
+  std::vector<CompiledCascade> cascades;
+  std::vector<uint32_t> anchors;
+  std::vector<float> dx, dy;
+  if (!in.Take(h.n_shape, &model.initial_shape_) || !in.Take(h.n_cascades, &cascades) ||
+      !in.Take(h.n_anchors, &anchors) || !in.Take(h.n_anchors, &dx) || !in.Take(h.n_anchors, &dy) ||
+      !in.Take(h.n_trees, &model.trees_) || !in.Take(h.n_splits, &model.splits_))
+    return std::nullopt;
+  size_t next = 0;
+  for (const CompiledCascade& c : cascades) {
+    if (c.n_anchors > anchors.size() - next) return std::nullopt;
+    Cascade cascade;
+    cascade.first_tree = c.first_tree;
+    cascade.n_trees = c.n_trees;
+    cascade.anchor.assign(anchors.begin() + long(next), anchors.begin() + long(next + c.n_anchors));
+    cascade.dx.assign(dx.begin() + long(next), dx.begin() + long(next + c.n_anchors));
+    cascade.dy.assign(dy.begin() + long(next), dy.begin() + long(next + c.n_anchors));
+    next += c.n_anchors;
+    model.cascades_.push_back(std::move(cascade));
+  }
+  model.n_leaf_values_ = h.n_leaf_values;
+  model.leaves_ = std::shared_ptr<const float>(
+      file, reinterpret_cast<const float*>(file.get() + h.leaves_offset));
+  try {
+    model.Prepare();
+  } catch (const std::runtime_error&) {
+    return std::nullopt;
   }
   return model;
+}
+
+ShapeModel ShapeModel::Load(const std::string& path, const std::string& compiled) {
+  if (!compiled.empty())
+    if (auto model = MapCompiled(compiled, path)) return std::move(*model);
+  return Read(path);
 }
 
 Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
@@ -296,7 +492,7 @@ Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
         const Split& s = splits[node];
         node = features[s.idx1] - features[s.idx2] > s.thresh ? 2 * node + 1 : 2 * node + 2;
       }
-      leaves[t] = leaves_.data() + tree.first_leaf + (node - tree.n_splits) * 2 * n;
+      leaves[t] = leaves_.get() + tree.first_leaf + (node - tree.n_splits) * 2 * n;
     }
     constexpr size_t kAhead = 6;
     const size_t bytes = 2 * n * sizeof(float);

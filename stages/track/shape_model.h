@@ -6,11 +6,18 @@
 // an istream into 120,000 separately allocated leaf vectors, which takes most of a second
 // (and twice the model in memory while it is read); this reads it in large blocks into one
 // block of memory, in a fraction of that.
+//
+// Faster still, a build step writes the model compiled (ShapeModel::WriteCompiled): its
+// arrays as they lie in memory, the leaves page-aligned. Mapped from the page cache, that
+// needs neither parsing nor 65 MB of fresh memory (which on virtual machines costs more to
+// fault in than the parse): the model is ready in milliseconds instead of ~0.3 s.
 #pragma once
 
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +30,17 @@ class ShapeModel {
   // std::runtime_error saying what is wrong when the file cannot be read or is not a
   // well-formed shape_predictor (truncated, old text format, indices out of range, ...).
   static ShapeModel Read(const std::string& path);
+
+  // The model of `path` from its compiled copy `compiled` when that was made from this very
+  // file (the same size and modification time) and is whole; else read from `path`.
+  static ShapeModel Load(const std::string& path, const std::string& compiled);
+  // The compiled copy, or nothing when it is missing, stale (made from another file than
+  // `source` as it is now) or damaged.
+  static std::optional<ShapeModel> MapCompiled(const std::string& compiled,
+                                               const std::string& source);
+  // Writes the compiled copy of this model, read from `source` (whose size and time it
+  // records); std::runtime_error when it cannot be written.
+  void WriteCompiled(const std::string& compiled, const std::string& source) const;
 
   int NumParts() const { return static_cast<int>(initial_shape_.size() / 2); }
   int NumCascades() const { return static_cast<int>(cascades_.size()); }
@@ -47,13 +65,18 @@ class ShapeModel {
     std::vector<float> dx, dy;     // and its offset from that point in the mean shape
   };
 
+  void Prepare();  // centred_ and spread_ from initial_shape_
+
   std::vector<float> initial_shape_;  // x0, y0, x1, y1, ... in the unit box
   std::vector<double> centred_;       // the same about its mean, for the similarity fits
   double spread_ = 0;                 // sum of centred_'s squares
   std::vector<Cascade> cascades_;
   std::vector<Tree> trees_;
   std::vector<Split> splits_;
-  std::vector<float> leaves_;  // every leaf's shape increment, initial_shape_.size() each
+  // Every leaf's shape increment, initial_shape_.size() each: n_leaf_values_ floats, in a
+  // vector or in the compiled file's mapping (shared by copies of the model).
+  std::shared_ptr<const float> leaves_;
+  size_t n_leaf_values_ = 0;
 };
 
 }  // namespace retarget

@@ -9,7 +9,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <chrono>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -178,6 +182,107 @@ TEST_CASE("ShapeModel refuses a model file that is damaged", "[track][landmarks]
                     Catch::Contains(path + ": not a usable landmark model"));
   Write(path, good);
   CHECK_THROWS_WITH(LandmarkDetector68(path), Catch::Contains("has 5 points, not 68"));
+}
+
+namespace {
+
+// The same points, exactly, from two models on `gray` in boxes around `box`.
+void CheckSamePredictions(const ShapeModel& a, const ShapeModel& b, const cv::Mat& gray,
+                          const cv::Rect& box, std::mt19937& rng) {
+  std::uniform_int_distribution<int> shift(-12, 12);
+  for (int k = 0; k < 6; ++k) {
+    const cv::Rect moved(box.x + shift(rng), box.y + shift(rng), box.width + shift(rng),
+                         box.height + shift(rng));
+    const Points pa = a.Predict(gray, moved), pb = b.Predict(gray, moved);
+    REQUIRE(pa.size() == pb.size());
+    for (size_t i = 0; i < pa.size(); ++i) {
+      CHECK(pa[i].x == pb[i].x);
+      CHECK(pa[i].y == pb[i].y);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("The landmark model compiled at build time is the installed model, mapped",
+          "[track][landmarks]") {
+  const std::optional<ShapeModel> mapped =
+      ShapeModel::MapCompiled(CompiledLandmarkModelPath(), kDefaultLandmarkModel);
+  REQUIRE(mapped.has_value());
+  const ShapeModel read = ShapeModel::Read(kDefaultLandmarkModel);
+  CHECK(mapped->NumParts() == 68);
+  CHECK(mapped->NumCascades() == 15);
+  auto detector = dlib::get_frontal_face_detector();
+  std::mt19937 rng(9);
+  const std::string dir = testing::SharedDir() + "/data/faces/";
+  for (const char* name : {"image_0010.png", "breakingbad.jpg", "takeo.ppm", "einstein.jpg"}) {
+    INFO(name);
+    cv::Mat gray;
+    cv::cvtColor(cv::imread(dir + name), gray, cv::COLOR_BGR2GRAY);
+    const auto faces = detector(dlib::cv_image<unsigned char>(gray));
+    REQUIRE_FALSE(faces.empty());
+    const dlib::rectangle& f = faces.front();
+    CheckSamePredictions(*mapped, read, gray,
+                         cv::Rect(int(f.left()), int(f.top()), int(f.width()), int(f.height())),
+                         rng);
+  }
+}
+
+TEST_CASE("A compiled model that is stale, damaged or missing is not used",
+          "[track][landmarks][row17]") {
+  std::mt19937 rng(21);
+  const testing::TempDir dir;
+  const std::string source = dir / "model.dat", compiled = dir / "model.rtsm";
+  Write(source, SmallDlibModel(rng));
+  const ShapeModel read = ShapeModel::Read(source);
+  read.WriteCompiled(compiled, source);
+  cv::Mat gray(120, 160, CV_8UC1);
+  cv::randu(gray, 0, 256);
+  cv::GaussianBlur(gray, gray, {0, 0}, 2.0);
+  const cv::Rect box(30, 20, 90, 80);
+
+  const std::optional<ShapeModel> mapped = ShapeModel::MapCompiled(compiled, source);
+  REQUIRE(mapped.has_value());
+  CheckSamePredictions(*mapped, read, gray, box, rng);
+  CheckSamePredictions(ShapeModel::Load(source, compiled), read, gray, box, rng);
+
+  SECTION("made from another version of the file") {
+    namespace fs = std::filesystem;
+    fs::last_write_time(source, fs::last_write_time(source) - std::chrono::seconds(5));
+    CHECK_FALSE(ShapeModel::MapCompiled(compiled, source).has_value());
+    CheckSamePredictions(ShapeModel::Load(source, compiled), read, gray, box, rng);
+    std::ofstream(source, std::ios::app) << "x";
+    CHECK_FALSE(ShapeModel::MapCompiled(compiled, source).has_value());
+  }
+  SECTION("missing") {
+    CHECK_FALSE(ShapeModel::MapCompiled(dir / "none.rtsm", source).has_value());
+    CHECK_FALSE(ShapeModel::MapCompiled(compiled, dir / "none.dat").has_value());
+    CheckSamePredictions(ShapeModel::Load(source, dir / "none.rtsm"), read, gray, box, rng);
+  }
+  SECTION("damaged: cut short, or any byte of its header and tables changed") {
+    std::ifstream in(compiled, std::ios::binary);
+    const std::string good{std::istreambuf_iterator<char>(in), {}};
+    for (const size_t cut : {size_t{0}, size_t{8}, size_t{100}, good.size() / 2, good.size() - 1}) {
+      Write(compiled, good.substr(0, cut));
+      CHECK_FALSE(ShapeModel::MapCompiled(compiled, source).has_value());
+    }
+    // Any change is either refused or yields a model whose every index is in range (the
+    // sanitizer build would see a read outside it).
+    std::uniform_int_distribution<size_t> at(0, 4095);
+    std::uniform_int_distribution<int> byte(0, 255);
+    int refused = 0;
+    for (int k = 0; k < 300; ++k) {
+      std::string bad = good;
+      const size_t i = at(rng);
+      bad[i] = char(k % 2 ? byte(rng) : bad[i] ^ 0x40);
+      Write(compiled, bad);
+      if (const auto m = ShapeModel::MapCompiled(compiled, source))
+        (void)m->Predict(gray, box);
+      else
+        ++refused;
+    }
+    CHECK(refused > 0);
+  }
 }
 
 TEST_CASE("The face detector serialized at build time finds what dlib's finds",
