@@ -33,32 +33,39 @@ retarget_test(synthesize_test unit stages/synthesize/texture_mapper_test.cc
   stages/synthesize/reference_render_test.cc)
 target_link_libraries(synthesize_test PRIVATE retarget_synthesize)
 
-# Benchmarks (not tests): scripts/bench-* run them.
-add_executable(synthesize_bench bench/synthesize_bench.cc)
-retarget_target(synthesize_bench)
-target_link_libraries(synthesize_bench PRIVATE retarget_synthesize retarget_composite retarget_testing)
 retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/track/track_io_test.cc
   stages/track/face_tracker_test.cc stages/track/shape_model_test.cc)
 target_link_libraries(track_test PRIVATE retarget_track dlib::dlib)
 retarget_test(cli_test cli stages/render_test.cc stages/retarget_test.cc)
 retarget_test(composite_test unit stages/composite/compositor_test.cc)
 target_link_libraries(composite_test PRIVATE retarget_composite)
-add_executable(track_bench bench/track_bench.cc)
-retarget_target(track_bench)
-target_link_libraries(track_bench PRIVATE retarget_track retarget_testing)
 retarget_test(fit_test unit stages/fit/frame_fitter_test.cc)
 target_link_libraries(fit_test PRIVATE retarget_fit)
-add_executable(bench_fixtures bench/bench_fixtures.cc)
-retarget_target(bench_fixtures)
-target_link_libraries(bench_fixtures PRIVATE retarget_testing)
-add_executable(make_example testing/make_example.cc)
-retarget_target(make_example)
-target_link_libraries(make_example PRIVATE retarget_testing)
 retarget_test(generator_test cli stages/generator_test.cc)
 target_link_libraries(generator_test PRIVATE retarget_track)
 retarget_test(regression_test regression regression/regression_test.cc)
 target_link_libraries(regression_test PRIVATE yaml-cpp)
 retarget_test(bad_input_test cli stages/bad_input_test.cc)
+
+# Benchmarks and the fixture tools (not tests): scripts/bench*, scripts/make-example run them
+# from build/. The sanitized build, which only runs the tests, leaves them out.
+if(NOT RETARGET_SANITIZE)
+  add_executable(synthesize_bench bench/synthesize_bench.cc)
+  target_link_libraries(synthesize_bench PRIVATE retarget_synthesize retarget_composite
+    retarget_testing)
+  add_executable(track_bench bench/track_bench.cc)
+  target_link_libraries(track_bench PRIVATE retarget_track retarget_testing)
+  # The tools' Catch session, compiled once for both.
+  add_library(retarget_catch_runner OBJECT testing/catch_runner.cc)
+  target_link_libraries(retarget_catch_runner PRIVATE Catch2::Catch2)
+  add_executable(bench_fixtures bench/bench_fixtures.cc)
+  target_link_libraries(bench_fixtures PRIVATE retarget_testing retarget_catch_runner)
+  add_executable(make_example testing/make_example.cc)
+  target_link_libraries(make_example PRIVATE retarget_testing retarget_catch_runner)
+  foreach(tool synthesize_bench track_bench bench_fixtures make_example retarget_catch_runner)
+    retarget_target(${tool})
+  endforeach()
+endif()
 
 # In the sanitized build: one whole main job on the bundled example under LeakSanitizer
 # (the cli tests run the sanitized binary too; this one names the check). LSan fails the

@@ -1,14 +1,14 @@
 // Makes the benchmarks' inputs from ../shared/data/faces (never shipped):
 //   bench_fixtures clip OUT.mp4 PHOTO FRAMES WIDTH HEIGHT FACE_PX   a moving real face, with sound
 //   bench_fixtures mirror-rig DIR PHOTO                             a two-photo rig of one photo
-// The test helpers check with Catch, so the work runs as one test case.
-#define CATCH_CONFIG_RUNNER
+// The test helpers check with Catch, so the work runs as one test case (catch_runner.h).
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "tests/testing/catch_runner.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/synthetic_rig.h"
 
@@ -34,6 +34,5 @@ TEST_CASE("bench fixtures") {
 
 int main(int argc, char** argv) {
   g_args.assign(argv + 1, argv + argc);
-  char* self[] = {argv[0], nullptr};
-  return Catch::Session().run(1, self);
+  return retarget::testing::RunTestCases(argv[0]);
 }

@@ -2,13 +2,15 @@
 // tracked by FaceTracker and by plain dlib (detector and predictor on every frame), in the
 // same run. Prints mean point error normalised by the face box diagonal, lost frames, jitter
 // (RMS frame-to-frame change of the error) and ms per frame.
-//   track_bench [FRAMES=300] [PHOTO=image_0010.png]
+//   track_bench [FRAMES=300] [PHOTO=image_0010.png] [KEY=VALUE of the track section...]
 #include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "stages/track/face_tracker.h"
@@ -54,8 +56,23 @@ int main(int argc, char** argv) {
   testing::MovingFaceOptions options;
   if (argc > 2) options.photo = argv[2];
   const testing::MovingFace clip(options);
+  TrackerOptions tracker_options;  // then KEY=VALUE of the track section, to compare settings
+  for (int i = 3; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const size_t eq = arg.find('=');
+    bool known = false;
+    for (const auto& field : TrackerOptions::Table().fields())
+      if (eq != std::string::npos && field.key == arg.substr(0, eq)) {
+        field.load(YAML::Load(arg.substr(eq + 1)), "track." + field.key, tracker_options);
+        known = true;
+      }
+    if (!known) {
+      fmt::print(stderr, "not a track setting: {}\n", arg);
+      return 2;
+    }
+  }
   const LandmarkDetector68 detector;
-  FaceTracker tracker(detector, {});
+  FaceTracker tracker(detector, tracker_options);
   Score ours, plain;
   for (int t = 0; t < frames; ++t) {
     Points truth;

@@ -82,11 +82,15 @@ TEST_CASE("Photos are read through FFmpeg as upright 8-bit BGR", "[image_file]")
     CHECK(cv::norm(grey_back, expected, cv::NORM_INF) == 0);
   }
 
-  SECTION("JPEG within the rounding of another decoder, turned as its EXIF orientation says") {
+  SECTION("JPEG and WebP within a lossy codec's error; JPEG turned as its EXIF orientation says") {
     REQUIRE(WriteImageFile(dir / "plain.jpg", photo));
     const cv::Mat plain = ReadImageFile(dir / "plain.jpg");
     REQUIRE(plain.size() == photo.size());
     CHECK(cv::norm(plain, photo, cv::NORM_L1) / double(photo.total() * 3) < 4.0);
+    REQUIRE(WriteImageFile(dir / "lossy.webp", photo));
+    const cv::Mat webp = ReadImageFile(dir / "lossy.webp");
+    REQUIRE(webp.size() == photo.size());
+    CHECK(cv::norm(webp, photo, cv::NORM_L1) / double(photo.total() * 3) < 4.0);
     const std::string jpeg = ReadBytes(dir / "plain.jpg");
     // What each orientation asks, as a transform of the stored picture.
     auto expected = [&](int orientation) {

@@ -10,8 +10,7 @@
 // OUT_FOLDER/subject/   a rig: neutral, smile and open mouth, each at yaw -20 and +20
 // OUT_FOLDER/reference.mp4   a different generated performer, 640x480, 4 s at 30 fps, turning
 //                            and changing expression, with a tone as sound
-// The test helpers check with Catch, so the work runs as one test case.
-#define CATCH_CONFIG_RUNNER
+// The test helpers check with Catch, so the work runs as one test case (catch_runner.h).
 #include <catch2/catch.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -21,6 +20,7 @@
 #include <fstream>
 
 #include "stages/rig/pts_io.h"
+#include "tests/testing/catch_runner.h"
 #include "tests/testing/face_generator.h"
 #include "tests/testing/ground_truth.h"
 #include "tests/testing/helpers.h"
@@ -148,6 +148,5 @@ int main(int argc, char** argv) {
                  "usage: make_example OUT_FOLDER | make_example truth OUT_FOLDER [key=value...]\n");
     return 2;
   }
-  char* self[] = {argv[0], nullptr};
-  return Catch::Session().run(1, self);
+  return retarget::testing::RunTestCases(argv[0]);
 }
