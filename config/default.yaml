@@ -3,7 +3,7 @@
 
 run:
   threaded: true   # run each stage on its own thread (false: everything on one thread)
-  queue_frames: 2  # frames buffered between two stages
+  queue_frames: 1  # frames buffered between two stages
 
 decode:
   threads: 0             # decoder threads, 0 = automatic

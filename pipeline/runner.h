@@ -20,7 +20,7 @@ namespace retarget {
 
 struct RunOptions {
   bool threaded = true;  // one thread per stage; false runs every stage on one thread
-  int queue_frames = 2;  // frames buffered between two stages
+  int queue_frames = 1;  // frames buffered between two stages
 
   static const OptionTable<RunOptions>& Table();
 };
