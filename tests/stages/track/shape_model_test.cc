@@ -49,6 +49,29 @@ void Compare(const dlib::shape_predictor& dlib_model, const ShapeModel& model, c
   }
 }
 
+// The four real photos in grey, each with the box of dlib's detector around its face.
+struct PhotoFace {
+  std::string name;
+  cv::Mat gray;
+  cv::Rect box;
+};
+std::vector<PhotoFace> PhotoFaces() {
+  auto detector = dlib::get_frontal_face_detector();
+  const std::string dir = testing::SharedDir() + "/data/faces/";
+  std::vector<PhotoFace> faces;
+  for (const char* name : {"image_0010.png", "breakingbad.jpg", "takeo.ppm", "einstein.jpg"}) {
+    PhotoFace face{name, {}, {}};
+    cv::cvtColor(cv::imread(dir + name), face.gray, cv::COLOR_BGR2GRAY);
+    const auto found = detector(dlib::cv_image<unsigned char>(face.gray));
+    INFO(name);
+    REQUIRE_FALSE(found.empty());
+    const dlib::rectangle& f = found.front();
+    face.box = cv::Rect(int(f.left()), int(f.top()), int(f.width()), int(f.height()));
+    faces.push_back(std::move(face));
+  }
+  return faces;
+}
+
 void Write(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
 }
@@ -94,25 +117,18 @@ TEST_CASE("ShapeModel predicts dlib's 68 points from dlib's own model file", "[t
   REQUIRE(model.NumParts() == 68);
   REQUIRE(model.NumCascades() == 15);
 
-  auto detector = dlib::get_frontal_face_detector();
   std::mt19937 rng(5);
   std::uniform_int_distribution<int> shift(-12, 12);
   Agreement agreement;
-  const std::string dir = testing::SharedDir() + "/data/faces/";
-  for (const char* name : {"image_0010.png", "breakingbad.jpg", "takeo.ppm", "einstein.jpg"}) {
-    INFO(name);
-    cv::Mat gray;
-    cv::cvtColor(cv::imread(dir + name), gray, cv::COLOR_BGR2GRAY);
-    const auto faces = detector(dlib::cv_image<unsigned char>(gray));
-    REQUIRE_FALSE(faces.empty());
-    const dlib::rectangle& f = faces.front();
+  for (const PhotoFace& face : PhotoFaces()) {
+    INFO(face.name);
+    const cv::Rect& f = face.box;
     // The detector's box and boxes moved and resized around it, as the tracker seeds them.
     for (int k = 0; k < 12; ++k) {
       const int grow = k ? shift(rng) : 0;
-      const cv::Rect box(int(f.left()) + (k ? shift(rng) : 0) - grow,
-                         int(f.top()) + (k ? shift(rng) : 0) - grow, int(f.width()) + 2 * grow,
-                         int(f.height()) + 2 * grow);
-      Compare(dlib_model, model, gray, box, agreement);
+      const cv::Rect box(f.x + (k ? shift(rng) : 0) - grow, f.y + (k ? shift(rng) : 0) - grow,
+                         f.width + 2 * grow, f.height + 2 * grow);
+      Compare(dlib_model, model, face.gray, box, agreement);
     }
   }
   INFO("points " << agreement.points << ", rounded alike " << agreement.rounded_alike << ", worst "
@@ -212,19 +228,10 @@ TEST_CASE("The landmark model compiled at build time is the installed model, map
   const ShapeModel read = ShapeModel::Read(kDefaultLandmarkModel);
   CHECK(mapped->NumParts() == 68);
   CHECK(mapped->NumCascades() == 15);
-  auto detector = dlib::get_frontal_face_detector();
   std::mt19937 rng(9);
-  const std::string dir = testing::SharedDir() + "/data/faces/";
-  for (const char* name : {"image_0010.png", "breakingbad.jpg", "takeo.ppm", "einstein.jpg"}) {
-    INFO(name);
-    cv::Mat gray;
-    cv::cvtColor(cv::imread(dir + name), gray, cv::COLOR_BGR2GRAY);
-    const auto faces = detector(dlib::cv_image<unsigned char>(gray));
-    REQUIRE_FALSE(faces.empty());
-    const dlib::rectangle& f = faces.front();
-    CheckSamePredictions(*mapped, read, gray,
-                         cv::Rect(int(f.left()), int(f.top()), int(f.width()), int(f.height())),
-                         rng);
+  for (const PhotoFace& face : PhotoFaces()) {
+    INFO(face.name);
+    CheckSamePredictions(*mapped, read, face.gray, face.box, rng);
   }
 }
 
