@@ -48,17 +48,23 @@ cv::Mat OutlineMask(const Points& points, const std::vector<int>& outline, const
 // the mask keeps exactly 0. The distance is smooth, so it is computed on the mask scaled
 // down as far as the ramp keeps about 6 px (shrunk to where the mask is whole, so it
 // stays inside), and scaled back up.
-cv::Mat FeatherAlpha(const cv::Mat& mask, int r) {
+// `peak` is the largest alpha.
+cv::Mat FeatherAlpha(const cv::Mat& mask, int r, float* peak) {
   cv::Mat alpha;
   if (r == 0) {
     mask.convertTo(alpha, CV_32F, 1.0 / 255);
+    *peak = cv::countNonZero(mask) > 0 ? 1.f : 0.f;
     return alpha;
   }
   const int f = std::clamp(r / 6, 1, 4);
   cv::Mat small = mask;
   if (f > 1) {
-    cv::resize(mask, small, {(mask.cols + f - 1) / f, (mask.rows + f - 1) / f}, 0, 0,
-               cv::INTER_AREA);
+    // Padded (outside the ROI is outside the mask) to whole small pixels: OpenCV's fast
+    // area averaging, and the way back up is an exact factor f.
+    cv::Mat padded;
+    cv::copyMakeBorder(mask, padded, 0, (f - mask.rows % f) % f, 0, (f - mask.cols % f) % f,
+                       cv::BORDER_CONSTANT, 0);
+    cv::resize(padded, small, {padded.cols / f, padded.rows / f}, 0, 0, cv::INTER_AREA);
     cv::threshold(small, small, 254, 255, cv::THRESH_BINARY);
   }
   cv::Mat inside, distance;
@@ -68,18 +74,22 @@ cv::Mat FeatherAlpha(const cv::Mat& mask, int r) {
   // Full-size pixels from the small distance: 1 px in a small pixel is f px.
   const float scale = float(f) / float(r), offset = 1.f / float(r);
   cv::Mat ramp(distance.size(), CV_32F);
+  *peak = 0;  // scaled up, a small pixel's alpha reaches the full pixels at its centre
   for (int y = 0; y < ramp.rows; ++y) {
     const float* d = distance.ptr<float>(y);
     float* a = ramp.ptr<float>(y);
     for (int x = 0; x < ramp.cols; ++x) {
       const float t = std::clamp(d[x] * scale - offset, 0.f, 1.f);
       a[x] = t * t * (3.f - 2.f * t);
+      *peak = std::max(*peak, a[x]);
     }
   }
-  if (f > 1)
-    cv::resize(ramp, alpha, mask.size(), 0, 0, cv::INTER_LINEAR);
-  else
+  if (f > 1) {
+    cv::resize(ramp, alpha, {ramp.cols * f, ramp.rows * f}, 0, 0, cv::INTER_LINEAR);
+    alpha = alpha(cv::Rect(0, 0, mask.cols, mask.rows));
+  } else {
     alpha = ramp;
+  }
   alpha.setTo(0, mask == 0);
   return alpha;
 }
@@ -96,38 +106,41 @@ struct LightingMatch {
   cv::Vec3f shift;  // per channel, BGR
 };
 
-// Gaussian-weighted mean over the mask of the two lumas, as their ratio. Low-frequency by
-// definition, so computed on copies scaled down until sigma is about 4 px: a large sigma at
-// full size costs tens of milliseconds per frame.
-cv::Mat LumaRatio(const cv::Mat& ref_luma, const cv::Mat& syn_luma, const cv::Mat& mask,
-                  double sigma) {
-  const double factor = std::max(1.0, sigma / 4.0);
-  const cv::Size small(std::max(1, cvRound(mask.cols / factor)),
-                       std::max(1, cvRound(mask.rows / factor)));
+// Gaussian-weighted mean over the mask of the two lumas, as their ratio k, given as the gain
+// k - 1. Low-frequency by definition, so computed on copies scaled down until sigma is about
+// 4 px: a large sigma at full size costs tens of milliseconds per frame.
+cv::Mat LumaGain(const cv::Mat& ref_luma, const cv::Mat& syn_luma, const cv::Mat& mask,
+                 double sigma) {
+  // A whole number of pixels per small pixel, over the part of the ROI they fill: OpenCV's
+  // fast area averaging (a fractional factor takes its general path, several times slower).
+  const int factor = std::max(1, int(sigma / 4.0));
+  const cv::Size small(std::max(1, mask.cols / factor), std::max(1, mask.rows / factor));
+  const cv::Rect whole(0, 0, std::min(mask.cols, small.width * factor),
+                       std::min(mask.rows, small.height * factor));
   const double s = sigma / factor;
   auto masked_low = [&](const cv::Mat& luma) {
     cv::Mat inside, low;
-    cv::bitwise_and(luma, mask, inside);  // the mask is 0 or 255
+    cv::bitwise_and(luma(whole), mask(whole), inside);  // the mask is 0 or 255
     cv::resize(inside, low, small, 0, 0, cv::INTER_AREA);
     low.convertTo(low, CV_32F);
     cv::GaussianBlur(low, low, {0, 0}, s);
     return low;
   };
   cv::Mat weight;
-  cv::resize(mask, weight, small, 0, 0, cv::INTER_AREA);
+  cv::resize(mask(whole), weight, small, 0, 0, cv::INTER_AREA);
   weight.convertTo(weight, CV_32F, 1.0 / 255);
   cv::GaussianBlur(weight, weight, {0, 0}, s);
   const cv::Mat ref = masked_low(ref_luma), syn = masked_low(syn_luma);
   // (ref / w + 1) / (syn / w + 1): the +1 keeps black from dividing by zero.
-  cv::Mat ratio(small, CV_32F);
+  cv::Mat gain(small, CV_32F);
   for (int y = 0; y < small.height; ++y) {
     const float *r = ref.ptr<float>(y), *q = syn.ptr<float>(y), *w = weight.ptr<float>(y);
-    float* out = ratio.ptr<float>(y);
+    float* out = gain.ptr<float>(y);
     for (int x = 0; x < small.width; ++x)
-      out[x] = w[x] > 1e-3f ? std::clamp((r[x] + w[x]) / (q[x] + w[x]), 0.6f, 1.6f) : 1.f;
+      out[x] = w[x] > 1e-3f ? std::clamp((r[x] + w[x]) / (q[x] + w[x]), 0.6f, 1.6f) - 1.f : 0.f;
   }
-  cv::resize(ratio, ratio, mask.size(), 0, 0, cv::INTER_LINEAR);
-  return ratio;
+  cv::resize(gain, gain, mask.size(), 0, 0, cv::INTER_LINEAR);
+  return gain;
 }
 
 LightingMatch MatchLighting(const cv::Mat& synthesized, const cv::Mat& target, const cv::Mat& mask,
@@ -136,7 +149,7 @@ LightingMatch MatchLighting(const cv::Mat& synthesized, const cv::Mat& target, c
   cv::Mat ref_luma;
   cv::cvtColor(synthesized, m.luma, cv::COLOR_BGR2GRAY);
   cv::cvtColor(target, ref_luma, cv::COLOR_BGR2GRAY);
-  m.gain = LumaRatio(ref_luma, m.luma, mask, sigma) - 1.0;
+  m.gain = LumaGain(ref_luma, m.luma, mask, sigma);
   cv::Mat stats_mask;  // the mean colour away from the edge, where the mask is sure
   cv::erode(mask, stats_mask, cv::Mat(), {-1, -1}, 2);
   if (cv::countNonZero(stats_mask) == 0) stats_mask = mask;
@@ -183,9 +196,8 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   // Alpha rises smoothly with the distance inside the mask's edge, reaching 1 at feather_px:
   // zero on and outside the edge, so nothing outside the mask changes.
   if (cv::countNonZero(mask) == 0) return result;
-  cv::Mat alpha = FeatherAlpha(mask, std::max(0, options.feather_px));
-  double peak = 0;
-  cv::minMaxLoc(alpha, nullptr, &peak);
+  float peak = 0;
+  cv::Mat alpha = FeatherAlpha(mask, std::max(0, options.feather_px), &peak);
   if (peak <= 0) return result;  // too small to show
   cv::Mat synthesized = face.bgr(local);
   cv::Mat target = image(roi);
