@@ -37,6 +37,12 @@ Points ProjectFace(const std::vector<cv::Point3d>& face, const HeadAngles& pose,
   return out;
 }
 
+double MaxError(const Points& a, const Points& b) {
+  double worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, cv::norm(a[i] - b[i]));
+  return worst;
+}
+
 std::vector<Points> WriteSyntheticRig(const std::filesystem::path& folder,
                                       const std::vector<SyntheticPhoto>& photos,
                                       const std::string& extra_yaml, cv::Size size, double scale) {

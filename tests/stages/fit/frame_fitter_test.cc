@@ -13,19 +13,11 @@ using namespace testing;
 
 namespace {
 
-constexpr double kExactPx = 0.05;
-
 std::vector<cv::Point3d> Mix(const std::string& a, const std::string& b, double wb) {
   const auto fa = ExpressionFace(a), fb = ExpressionFace(b);
   std::vector<cv::Point3d> out;
   for (size_t k = 0; k < fa.size(); ++k) out.push_back((1 - wb) * fa[k] + wb * fb[k]);
   return out;
-}
-
-double MaxError(const Points& a, const Points& b) {
-  double worst = 0;
-  for (size_t k = 0; k < a.size(); ++k) worst = std::max(worst, cv::norm(a[k] - b[k]));
-  return worst;
 }
 
 struct Fixture {

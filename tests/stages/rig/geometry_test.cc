@@ -9,9 +9,10 @@
 #include "tests/testing/synthetic_rig.h"
 
 namespace retarget {
-namespace {
+using testing::kExactPx;
+using testing::MaxError;
 
-constexpr double kExactPx = 0.05;  // SPEC 7: rigid orthographic rig, exact points
+namespace {
 
 // A rigid face-like point cloud (mm, head frame), nose tips forward (negative z).
 std::vector<cv::Point3d> Cloud(int n, unsigned seed) {
@@ -26,12 +27,6 @@ std::vector<cv::Point3d> Cloud(int n, unsigned seed) {
 Points Project(const std::vector<cv::Point3d>& cloud, const HeadAngles& angles, double scale,
                cv::Point2d centre) {
   return testing::ProjectFace(cloud, angles, scale, centre);
-}
-
-double MaxError(const Points& a, const Points& b) {
-  double worst = 0;
-  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, cv::norm(a[i] - b[i]));
-  return worst;
 }
 
 }  // namespace

@@ -12,13 +12,6 @@ using namespace testing;
 namespace {
 
 constexpr double kAngleTolDeg = 0.5;  // exact points, orthographic: the bar
-constexpr double kExactPx = 0.05;
-
-double MaxError(const Points& a, const Points& b) {
-  double worst = 0;
-  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, cv::norm(a[i] - b[i]));
-  return worst;
-}
 
 void CheckAngles(const HeadAngles& got, const HeadAngles& want, double tol) {
   CHECK(got.yaw_deg == Approx(want.yaw_deg).margin(tol));
