@@ -50,14 +50,14 @@ retarget_test(bad_input_test cli stages/bad_input_test.cc)
 # Benchmarks and the fixture tools (not tests): scripts/bench*, scripts/make-example run them
 # from build/. The sanitized build, which only runs the tests, leaves them out.
 if(NOT RETARGET_SANITIZE)
-  add_executable(synthesize_bench bench/synthesize_bench.cc)
-  target_link_libraries(synthesize_bench PRIVATE retarget_synthesize retarget_composite
-    retarget_testing)
-  add_executable(track_bench bench/track_bench.cc)
-  target_link_libraries(track_bench PRIVATE retarget_track retarget_testing)
-  # The tools' Catch session, compiled once for both.
+  # The tools' Catch session, compiled once for all (the helpers they call check with Catch).
   add_library(retarget_catch_runner OBJECT testing/catch_runner.cc)
   target_link_libraries(retarget_catch_runner PRIVATE Catch2::Catch2)
+  add_executable(synthesize_bench bench/synthesize_bench.cc)
+  target_link_libraries(synthesize_bench PRIVATE retarget_synthesize retarget_composite
+    retarget_testing retarget_catch_runner)
+  add_executable(track_bench bench/track_bench.cc)
+  target_link_libraries(track_bench PRIVATE retarget_track retarget_testing retarget_catch_runner)
   add_executable(bench_fixtures bench/bench_fixtures.cc)
   target_link_libraries(bench_fixtures PRIVATE retarget_testing retarget_catch_runner)
   add_executable(make_example testing/make_example.cc)
