@@ -48,12 +48,12 @@ cv::Mat OutlineMask(const Points& points, const std::vector<int>& outline, const
 // the mask keeps exactly 0. The distance is smooth, so it is computed on the mask scaled
 // down as far as the ramp keeps about 6 px (shrunk to where the mask is whole, so it
 // stays inside), and scaled back up.
-// `peak` is the largest alpha.
+// `mask` has pixels set; `peak` is the largest alpha.
 cv::Mat FeatherAlpha(const cv::Mat& mask, int r, float* peak) {
   cv::Mat alpha;
   if (r == 0) {
     mask.convertTo(alpha, CV_32F, 1.0 / 255);
-    *peak = cv::countNonZero(mask) > 0 ? 1.f : 0.f;
+    *peak = 1.f;
     return alpha;
   }
   const int f = std::clamp(r / 6, 1, 4);

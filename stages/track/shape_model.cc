@@ -9,7 +9,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
+
+#include "pipeline/safe_output.h"
 
 namespace retarget {
 
@@ -173,7 +176,7 @@ ShapeModel ShapeModel::Read(const std::string& path) {
   const size_t n_cascades = in.Count(1, "number of cascades");
   std::vector<float> leaves;
   for (size_t c = 0; c < n_cascades; ++c) {
-    Cascade cascade;
+    Cascade cascade{};
     cascade.first_tree = model.trees_.size();
     cascade.n_trees = in.Count(2, "number of trees");
     for (size_t t = 0; t < cascade.n_trees; ++t) {
@@ -201,20 +204,21 @@ ShapeModel ShapeModel::Read(const std::string& path) {
 
   if (in.Unsigned() != n_cascades) throw std::runtime_error("anchors for a different cascade");
   for (Cascade& cascade : model.cascades_) {
-    const size_t n = in.Count(1, "number of feature pixels");
-    for (size_t i = 0; i < n; ++i) {
+    cascade.first_pixel = model.anchors_.size();
+    cascade.n_pixels = in.Count(1, "number of feature pixels");
+    for (size_t i = 0; i < cascade.n_pixels; ++i) {
       const unsigned long anchor = in.Unsigned();
       if (anchor > UINT32_MAX) throw std::runtime_error("a feature anchored to no point");
-      cascade.anchor.push_back(static_cast<uint32_t>(anchor));
+      model.anchors_.push_back(static_cast<uint32_t>(anchor));
     }
   }
   if (in.Unsigned() != n_cascades) throw std::runtime_error("offsets for a different cascade");
-  for (Cascade& cascade : model.cascades_) {
-    if (in.Unsigned() != cascade.anchor.size())
+  for (const Cascade& cascade : model.cascades_) {
+    if (in.Unsigned() != cascade.n_pixels)
       throw std::runtime_error("offsets and anchors differ in number");
-    for (size_t i = 0; i < cascade.anchor.size(); ++i) {
-      cascade.dx.push_back(in.Float());
-      cascade.dy.push_back(in.Float());
+    for (size_t i = 0; i < cascade.n_pixels; ++i) {
+      model.dx_.push_back(in.Float());
+      model.dy_.push_back(in.Float());
     }
   }
   model.n_leaf_values_ = leaves.size();
@@ -232,11 +236,10 @@ void ShapeModel::Prepare() {
   size_t next_tree = 0;
   for (const Cascade& cascade : cascades_) {
     if (cascade.first_tree != next_tree || cascade.n_trees > trees_.size() - next_tree ||
-        cascade.dx.size() != cascade.anchor.size() || cascade.dy.size() != cascade.anchor.size())
+        cascade.first_pixel > anchors_.size() ||
+        cascade.n_pixels > anchors_.size() - cascade.first_pixel)
       throw std::runtime_error("a cascade that does not fit the model");
     next_tree += cascade.n_trees;
-    for (const uint32_t anchor : cascade.anchor)
-      if (anchor >= n_parts) throw std::runtime_error("a feature anchored to no point");
     for (size_t t = cascade.first_tree; t < next_tree; ++t) {
       const Tree& tree = trees_[t];
       if (tree.first_split > splits_.size() || tree.n_splits > splits_.size() - tree.first_split ||
@@ -245,12 +248,16 @@ void ShapeModel::Prepare() {
         throw std::runtime_error("a tree that does not fit the model");
       for (size_t s = 0; s < tree.n_splits; ++s) {
         const Split& split = splits_[tree.first_split + s];
-        if (split.idx1 >= cascade.anchor.size() || split.idx2 >= cascade.anchor.size())
+        if (split.idx1 >= cascade.n_pixels || split.idx2 >= cascade.n_pixels)
           throw std::runtime_error("a split compares a pixel the cascade does not have");
       }
     }
   }
   if (next_tree != trees_.size()) throw std::runtime_error("trees outside every cascade");
+  if (dx_.size() != anchors_.size() || dy_.size() != anchors_.size())
+    throw std::runtime_error("offsets and anchors differ in number");
+  for (const uint32_t anchor : anchors_)
+    if (anchor >= n_parts) throw std::runtime_error("a feature anchored to no point");
   // The mean shape's side of every cascade's similarity fit, once.
   double mx = 0, my = 0;
   for (size_t i = 0; i < n_parts; ++i) {
@@ -272,7 +279,7 @@ namespace {
 
 // The compiled file: a header, the small arrays in order, then (at a page boundary) the
 // leaves. Native byte order and layout: it is made on the machine that reads it.
-constexpr char kCompiledMagic[8] = {'R', 'T', 'S', 'M', 'O', 'D', '1', '\n'};
+constexpr char kCompiledMagic[8] = {'R', 'T', 'S', 'M', 'O', 'D', '2', '\n'};
 constexpr size_t kPage = 4096;
 
 struct CompiledHeader {
@@ -282,10 +289,6 @@ struct CompiledHeader {
   uint64_t n_shape, n_cascades, n_trees, n_splits, n_anchors, n_leaf_values;
   uint64_t leaves_offset;
 };
-struct CompiledCascade {
-  uint64_t first_tree, n_trees, n_anchors;
-};
-
 // What identifies the source file's version: its size and modification time.
 bool StampOf(const std::string& path, uint64_t* size, int64_t* mtime_ns) {
   struct stat st {};
@@ -325,28 +328,19 @@ void ShapeModel::WriteCompiled(const std::string& compiled, const std::string& s
   std::memcpy(header.magic, kCompiledMagic, sizeof kCompiledMagic);
   if (!StampOf(source, &header.source_size, &header.source_mtime_ns))
     throw std::runtime_error(source + ": " + std::strerror(errno));
-  std::vector<CompiledCascade> cascades;
-  std::vector<uint32_t> anchors;
-  std::vector<float> dx, dy;
-  for (const Cascade& c : cascades_) {
-    cascades.push_back({c.first_tree, c.n_trees, c.anchor.size()});
-    anchors.insert(anchors.end(), c.anchor.begin(), c.anchor.end());
-    dx.insert(dx.end(), c.dx.begin(), c.dx.end());
-    dy.insert(dy.end(), c.dy.begin(), c.dy.end());
-  }
   header.n_shape = initial_shape_.size();
   header.n_cascades = cascades_.size();
   header.n_trees = trees_.size();
   header.n_splits = splits_.size();
-  header.n_anchors = anchors.size();
+  header.n_anchors = anchors_.size();
   header.n_leaf_values = n_leaf_values_;
   std::string out;
   Append(out, &header, 1);
   Append(out, initial_shape_.data(), initial_shape_.size());
-  Append(out, cascades.data(), cascades.size());
-  Append(out, anchors.data(), anchors.size());
-  Append(out, dx.data(), dx.size());
-  Append(out, dy.data(), dy.size());
+  Append(out, cascades_.data(), cascades_.size());
+  Append(out, anchors_.data(), anchors_.size());
+  Append(out, dx_.data(), dx_.size());
+  Append(out, dy_.data(), dy_.size());
   Append(out, trees_.data(), trees_.size());
   Append(out, splits_.data(), splits_.size());
   out.resize((out.size() + kPage - 1) / kPage * kPage, '\0');
@@ -354,26 +348,13 @@ void ShapeModel::WriteCompiled(const std::string& compiled, const std::string& s
   std::memcpy(out.data(), &header, sizeof header);
   Append(out, leaves_.get(), n_leaf_values_);
 
-  const std::string temp = compiled + ".tmp";
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(temp + ": " + std::strerror(errno));
-  size_t done = 0;
-  while (done < out.size()) {
-    const ssize_t n = ::write(fd, out.data() + done, out.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = errno;
-      ::close(fd);
-      ::unlink(temp.c_str());
-      throw std::runtime_error(temp + ": " + std::strerror(e));
-    }
-    done += static_cast<size_t>(n);
+  SafeOutput file(compiled, /*overwrite=*/true);
+  {
+    std::ofstream stream(file.temp_path(), std::ios::binary);
+    stream.write(out.data(), std::streamsize(out.size()));
+    if (!stream.flush()) throw std::runtime_error(compiled + ": cannot be written");
   }
-  if (::close(fd) != 0 || ::rename(temp.c_str(), compiled.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(temp.c_str());
-    throw std::runtime_error(compiled + ": " + std::strerror(e));
-  }
+  file.Commit();
 }
 
 std::optional<ShapeModel> ShapeModel::MapCompiled(const std::string& compiled,
@@ -402,25 +383,11 @@ std::optional<ShapeModel> ShapeModel::MapCompiled(const std::string& compiled,
     return std::nullopt;
   ShapeModel model;
   MappedArrays in(file.get() + sizeof h, file.get() + h.leaves_offset);
-  std::vector<CompiledCascade> cascades;
-  std::vector<uint32_t> anchors;
-  std::vector<float> dx, dy;
-  if (!in.Take(h.n_shape, &model.initial_shape_) || !in.Take(h.n_cascades, &cascades) ||
-      !in.Take(h.n_anchors, &anchors) || !in.Take(h.n_anchors, &dx) || !in.Take(h.n_anchors, &dy) ||
-      !in.Take(h.n_trees, &model.trees_) || !in.Take(h.n_splits, &model.splits_))
+  if (!in.Take(h.n_shape, &model.initial_shape_) || !in.Take(h.n_cascades, &model.cascades_) ||
+      !in.Take(h.n_anchors, &model.anchors_) || !in.Take(h.n_anchors, &model.dx_) ||
+      !in.Take(h.n_anchors, &model.dy_) || !in.Take(h.n_trees, &model.trees_) ||
+      !in.Take(h.n_splits, &model.splits_))
     return std::nullopt;
-  size_t next = 0;
-  for (const CompiledCascade& c : cascades) {
-    if (c.n_anchors > anchors.size() - next) return std::nullopt;
-    Cascade cascade;
-    cascade.first_tree = c.first_tree;
-    cascade.n_trees = c.n_trees;
-    cascade.anchor.assign(anchors.begin() + long(next), anchors.begin() + long(next + c.n_anchors));
-    cascade.dx.assign(dx.begin() + long(next), dx.begin() + long(next + c.n_anchors));
-    cascade.dy.assign(dy.begin() + long(next), dy.begin() + long(next + c.n_anchors));
-    next += c.n_anchors;
-    model.cascades_.push_back(std::move(cascade));
-  }
   model.n_leaf_values_ = h.n_leaf_values;
   model.leaves_ = std::shared_ptr<const float>(
       file, reinterpret_cast<const float*>(file.get() + h.leaves_offset));
@@ -468,10 +435,11 @@ Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
     const double p = sigma > 0 ? (a + d) / sigma : 1, q = sigma > 0 ? (c - b) / sigma : 0;
     const float m00 = float(p), m01 = float(-q), m10 = float(q), m11 = float(p);
 
-    features.resize(cascade.anchor.size());
+    features.resize(cascade.n_pixels);
     for (size_t i = 0; i < features.size(); ++i) {
-      const uint32_t k = cascade.anchor[i];
-      const float dx = cascade.dx[i], dy = cascade.dy[i];
+      const size_t pixel = cascade.first_pixel + i;
+      const uint32_t k = anchors_[pixel];
+      const float dx = dx_[pixel], dy = dy_[pixel];
       const float ux = m00 * dx + m01 * dy + shape[2 * k];
       const float uy = m10 * dx + m11 * dy + shape[2 * k + 1];
       const double x = std::floor(left + width * double(ux) + 0.5);

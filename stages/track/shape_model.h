@@ -61,16 +61,19 @@ class ShapeModel {
   };
   struct Cascade {
     size_t first_tree, n_trees;
-    std::vector<uint32_t> anchor;  // feature pixel i: the shape point it is placed from
-    std::vector<float> dx, dy;     // and its offset from that point in the mean shape
+    size_t first_pixel, n_pixels;  // its feature pixels in anchors_, dx_ and dy_
   };
 
-  void Prepare();  // centred_ and spread_ from initial_shape_
+  // Checks that every index is in range (so Predict needs no checks) and computes centred_
+  // and spread_; std::runtime_error otherwise.
+  void Prepare();
 
   std::vector<float> initial_shape_;  // x0, y0, x1, y1, ... in the unit box
   std::vector<double> centred_;       // the same about its mean, for the similarity fits
   double spread_ = 0;                 // sum of centred_'s squares
   std::vector<Cascade> cascades_;
+  std::vector<uint32_t> anchors_;  // feature pixel i: the shape point it is placed from
+  std::vector<float> dx_, dy_;     // and its offset from that point in the mean shape
   std::vector<Tree> trees_;
   std::vector<Split> splits_;
   // Every leaf's shape increment, initial_shape_.size() each: n_leaf_values_ floats, in a

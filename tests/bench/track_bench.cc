@@ -4,7 +4,6 @@
 // (RMS frame-to-frame change of the error) and ms per frame.
 //   track_bench [FRAMES=300] [PHOTO=image_0010.png] [KEY=VALUE of the track section...]
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
@@ -13,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/config_loader.h"
 #include "stages/track/face_tracker.h"
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/moving_face.h"
@@ -57,19 +57,13 @@ int main(int argc, char** argv) {
   if (argc > 2) options.photo = argv[2];
   const testing::MovingFace clip(options);
   TrackerOptions tracker_options;  // then KEY=VALUE of the track section, to compare settings
-  for (int i = 3; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const size_t eq = arg.find('=');
-    bool known = false;
-    for (const auto& field : TrackerOptions::Table().fields())
-      if (eq != std::string::npos && field.key == arg.substr(0, eq)) {
-        field.load(YAML::Load(arg.substr(eq + 1)), "track." + field.key, tracker_options);
-        known = true;
-      }
-    if (!known) {
-      fmt::print(stderr, "not a track setting: {}\n", arg);
-      return 2;
-    }
+  try {
+    ConfigLoader config({BindSection(tracker_options)});
+    for (int i = 3; i < argc; ++i) config.ApplySet(std::string("track.") + argv[i]);
+    config.Check();
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "{}\n", e.what());
+    return 2;
   }
   const LandmarkDetector68 detector;
   FaceTracker tracker(detector, tracker_options);
