@@ -2,22 +2,25 @@ find_package(Catch2 2 REQUIRED)
 include(Catch)
 
 add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing/mirror_rig.cc
-  testing/moving_face.cc testing/paths.cc testing/face_generator.cc testing/ground_truth.cc)
+  testing/moving_face.cc testing/paths.cc testing/face_generator.cc testing/ground_truth.cc
+  testing/test_photos.cc)
 retarget_target(retarget_testing)
-target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig retarget_track opencv_core opencv_imgproc
-  opencv_imgcodecs)
+target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig retarget_track
+  retarget_decode opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(retarget_testing PRIVATE
   RETARGET_BINARY="$<TARGET_FILE:retarget>" RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(retarget_testing retarget)
 
 # retarget_test(NAME LABEL source...): one Catch2 executable, its cases registered with CTest
-# under LABEL (unit: algorithms and framework, no video; video: the binary on clips).
+# under LABEL (unit: algorithms and framework, no video; video: the binary on clips). A case
+# that prints "SKIPPED: <reason>" (testing/test_photos.h: the research data is absent) is
+# reported as skipped.
 function(retarget_test name label)
   add_executable(${name} ${ARGN})
   retarget_target(${name})
   target_link_libraries(${name} PRIVATE retarget_testing retarget_app Catch2::Catch2WithMain)
   target_compile_definitions(${name} PRIVATE RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  catch_discover_tests(${name} PROPERTIES LABELS ${label})
+  catch_discover_tests(${name} PROPERTIES LABELS ${label} SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endfunction()
 
 retarget_test(pipeline_test unit

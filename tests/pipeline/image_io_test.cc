@@ -4,12 +4,13 @@
 
 #include "stages/decode/image_file.h"
 #include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 using namespace testing;
 
 TEST_CASE("Images are written through OpenCV's codecs, loaded when first used", "[image_io]") {
-  const cv::Mat photo = ReadImageFile(SharedDir() + "/data/faces/takeo.ppm");
+  const cv::Mat photo = LoadTestPhoto(kShippedPhoto).image;
   REQUIRE(photo.type() == CV_8UC3);
   const TempDir dir;
   REQUIRE(WriteImageFile(dir / "copy.png", photo));

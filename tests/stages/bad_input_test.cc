@@ -21,6 +21,7 @@
 #include "tests/testing/helpers.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/synthetic_rig.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 using namespace testing;
@@ -79,7 +80,7 @@ bool OneLine(const std::string& err) { return std::count(err.begin(), err.end(),
 TEST_CASE("No face at all: every frame passed through, with a warning, or a failure if asked",
           "[cli][bad_input][row10]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "empty.mp4";
   WriteMovingFaceClip(clip, Small(), 20, true, 0, 20);
   const JobRun run = RunMainJob(dir, clip, rig);
@@ -99,7 +100,7 @@ TEST_CASE("No face at all: every frame passed through, with a warning, or a fail
 TEST_CASE("A face from frame 40 only is found there and replaced from then on",
           "[cli][bad_input][row10]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "late.mp4";
   WriteMovingFaceClip(clip, Small(), 60, false, 0, 40);
   const JobRun run = RunMainJob(dir, clip, rig);
@@ -115,7 +116,7 @@ TEST_CASE("A face from frame 40 only is found there and replaced from then on",
 
 TEST_CASE("A face that leaves for a second is held, then found again", "[cli][bad_input][row9]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "leaves.mp4";
   WriteMovingFaceClip(clip, Small(), 75, false, 20, 50);  // 30 frames = 1 s without a face
   const JobRun run = RunMainJob(dir, clip, rig);
@@ -132,9 +133,9 @@ TEST_CASE("A face that leaves for a second is held, then found again", "[cli][ba
 TEST_CASE("Two faces: the job follows one person and never jumps to the other",
           "[cli][bad_input][row11]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   MovingFaceOptions o;
-  o.photo = "breakingbad.jpg";  // two men; the annotation is the one on the right
+  o.photo = kTwoFacesPhoto;  // two people; the annotation is the one on the left
   o.size = {480, 270};
   o.face_px = 110;
   const MovingFace face(o);
@@ -170,7 +171,7 @@ TEST_CASE("Two faces: the job follows one person and never jumps to the other",
 TEST_CASE("Faces at the border, tiny or filling the frame: no crash, every frame kept",
           "[cli][bad_input][row14]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   struct Case {
     std::string name;
     double face_px;
@@ -201,7 +202,7 @@ TEST_CASE("Faces at the border, tiny or filling the frame: no crash, every frame
 TEST_CASE("Points no fit can use fall back to the last good frame and never warp garbage",
           "[cli][bad_input][row13]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "ref.mp4";
   WriteMovingFaceClip(clip, Small(), 20, false);
   REQUIRE(RunRetarget({"-q", "track", "-i", clip, "-o", dir / "good.jsonl"}).exit_code == 0);
@@ -245,7 +246,7 @@ TEST_CASE("Points no fit can use fall back to the last good frame and never warp
 
 TEST_CASE("A jump and motion blur lose the face for a moment at most", "[cli][bad_input][row12]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "fast.mp4";
   // Frames 15-19: a heavy motion blur; from frame 20 the picture jumps 60 px to the right.
   WriteMovingFaceClip(clip, Small(), 40, false, -1, -1, [](int t, cv::Mat& frame) {
@@ -425,7 +426,7 @@ TEST_CASE("A full disk fails the run and leaves nothing, the old output intact",
   // The file size limit (RLIMIT_FSIZE, as `ulimit -f` or `prlimit` set it) fails writes with
   // EFBIG as a full disk fails them with ENOSPC, without root or a file system of its own.
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "ref.mp4", out = dir / "out.mp4";
   WriteMovingFaceClip(clip, Small(), 60, true);
   std::ofstream(out) << "precious";
@@ -484,17 +485,17 @@ TEST_CASE("A broken rig fails before decoding, naming the file and key",
     check(yaml + ": no such file");
   }
   SECTION("not YAML") {
-    WriteMirrorRig(rig, "image_0010.png");
+    WriteMirrorRig(rig, kGeneratedPhoto);
     std::ofstream(yaml) << "images: [unclosed\n";
     check(yaml + ": ");
   }
   SECTION("nested ten thousand deep") {
-    WriteMirrorRig(rig, "image_0010.png");
+    WriteMirrorRig(rig, kGeneratedPhoto);
     std::ofstream(yaml) << std::string(10000, '[') << std::string(10000, ']') << "\n";
     check(yaml + ": ");
   }
   SECTION("a photo that is missing") {
-    WriteMirrorRig(rig, "image_0010.png");
+    WriteMirrorRig(rig, kGeneratedPhoto);
     fs::path photo;
     for (const auto& e : fs::directory_iterator(rig))
       if (e.path().extension() == ".png") photo = e.path();
@@ -502,7 +503,7 @@ TEST_CASE("A broken rig fails before decoding, naming the file and key",
     check(photo.filename().string() + ": no such file");
   }
   SECTION("wrong point count") {
-    WriteMirrorRig(rig, "image_0010.png");
+    WriteMirrorRig(rig, kGeneratedPhoto);
     fs::path pts;
     for (const auto& e : fs::directory_iterator(rig))
       if (e.path().extension() == ".pts") pts = e.path();
@@ -510,7 +511,7 @@ TEST_CASE("A broken rig fails before decoding, naming the file and key",
     check("has 67 points");
   }
   SECTION("a bad landmark model") {
-    WriteMirrorRig(rig, "image_0010.png");
+    WriteMirrorRig(rig, kGeneratedPhoto);
     std::ofstream(dir / "model.dat") << "not a model";
     ::setenv("RETARGET_LANDMARK_MODEL", (dir / "model.dat").c_str(), 1);
     // The model loads while the rig and the decoder open: an unusable one is found then,

@@ -8,6 +8,7 @@
 
 #include "pipeline/image_io.h"
 #include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 using namespace testing;
@@ -59,7 +60,7 @@ std::string WithExifOrientation(const std::string& jpeg, int orientation) {
 }  // namespace
 
 TEST_CASE("Photos are read through FFmpeg as upright 8-bit BGR", "[image_file]") {
-  const cv::Mat photo = ReadImageFile(SharedDir() + "/data/faces/takeo.ppm");
+  const cv::Mat photo = LoadTestPhoto(kShippedPhoto).image;
   REQUIRE(photo.type() == CV_8UC3);
   REQUIRE(photo.cols > 100);
   const TempDir dir;

@@ -10,6 +10,7 @@
 #include "stages/rig/pts_io.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/synthetic_rig.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 using namespace testing;
@@ -25,7 +26,7 @@ void Keep(const std::string& path, const std::string& name) {
 
 TEST_CASE("rig check prints each photo's angles and draws a contact sheet", "[cli][rig]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const CommandResult r =
       RunRetarget({"rig", "check", rig.string(), "--preview", dir / "sheet.png"});
   INFO(r.out << r.err);
@@ -52,7 +53,7 @@ TEST_CASE("rig check prints each photo's angles and draws a contact sheet", "[cl
 
 TEST_CASE("render at angles: a face centred on the canvas, turning as asked", "[cli][render]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   double previous_nose_x = -1e9;
   for (int yaw : {-30, 0, 30}) {
     INFO("yaw " << yaw);
@@ -81,19 +82,23 @@ TEST_CASE("render at angles: a face centred on the canvas, turning as asked", "[
 
 TEST_CASE("render onto a reference photo at its pose, composited", "[cli][render]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
-  const std::string faces = SharedDir() + "/data/faces/";
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
+  // The reference: the shipped portrait, its points written 1-based as 300-W files are.
+  const TestPhoto photo = LoadTestPhoto(kShippedPhoto);
+  const std::string reference_file = dir / "reference.png", reference_pts = dir / "reference.pts";
+  REQUIRE(cv::imwrite(reference_file, photo.image));
+  WritePts(reference_pts, photo.points, 1);
   const std::string out = dir / "onto.jpg";
   const CommandResult r =
-      RunRetarget({"render", "--rig", rig.string(), "--reference", faces + "breakingbad.jpg",
-                   "--reference-points", faces + "breakingbad.pts", "-o", out});
+      RunRetarget({"render", "--rig", rig.string(), "--reference", reference_file,
+                   "--reference-points", reference_pts, "-o", out});
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  const cv::Mat reference = cv::imread(faces + "breakingbad.jpg");
+  const cv::Mat reference = photo.image;
   const cv::Mat result = cv::imread(out);
   REQUIRE(result.size() == reference.size());
   // The face changed; far from it nothing did (beyond JPEG's noise).
-  const Points ref_pts = ReadPts(faces + "breakingbad.pts", 1);
+  const Points& ref_pts = photo.points;
   std::vector<cv::Point2f> as_float(ref_pts.begin(), ref_pts.end());
   const cv::Rect face = cv::boundingRect(as_float);
   cv::Mat diff;
@@ -102,7 +107,7 @@ TEST_CASE("render onto a reference photo at its pose, composited", "[cli][render
   cv::Mat outside = cv::Mat::ones(reference.size(), CV_8U) * 255;
   cv::rectangle(outside, face + cv::Size(0, 0) - cv::Point(20, 20) + cv::Size(40, 40), 0, -1);
   CHECK(cv::mean(diff, outside)[1] < 2.5);
-  Keep(out, "render_onto_breakingbad.jpg");
+  Keep(out, "render_onto_astronaut.jpg");
 
   // Bad requests: exit 2 for usage, 1 for inputs; nothing is written.
   CHECK(RunRetarget({"render", "--rig", rig.string(), "-o", dir / "x.png"}).exit_code == 2);
@@ -117,7 +122,7 @@ TEST_CASE("render onto a reference photo at its pose, composited", "[cli][render
         return s;
       }() << "}\n";
   const CommandResult few =
-      RunRetarget({"render", "--rig", rig.string(), "--reference", faces + "breakingbad.jpg",
+      RunRetarget({"render", "--rig", rig.string(), "--reference", reference_file,
                    "--reference-points", dir / "three.pts", "-o", dir / "x.png"});
   CHECK(few.exit_code == 1);
   CHECK(few.err.find("3 known points; at least 4 are needed") != std::string::npos);
@@ -134,7 +139,7 @@ namespace retarget {
 
 TEST_CASE("rig landmarks writes the points of photos that have none", "[cli][rig]") {
   TempDir dir;
-  const auto rig = testing::WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = testing::WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const Points annotated = ReadPts((rig / "b.pts").string(), 0);
   fs::remove(rig / "b.pts");
   const testing::CommandResult check = testing::RunRetarget({"rig", "check", rig.string()});
@@ -149,7 +154,7 @@ TEST_CASE("rig landmarks writes the points of photos that have none", "[cli][rig
   REQUIRE(detected.size() == 68);
   double sum = 0;
   for (int k = 0; k < 68; ++k) sum += cv::norm(detected[k] - annotated[k]);
-  CHECK(sum / 68 < 15.0);  // px, on a face about 450 px wide
+  CHECK(sum / 68 < 15.0);  // px, on a face about 270 px wide
   const testing::CommandResult again = testing::RunRetarget({"rig", "landmarks", rig.string()});
   CHECK(again.out.find("every photo has its points already") != std::string::npos);
 }

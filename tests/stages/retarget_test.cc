@@ -12,6 +12,7 @@
 #include "tests/testing/helpers.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/synthetic_rig.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 using namespace testing;
@@ -24,7 +25,7 @@ MovingFaceOptions Small() { return SmallFaceClip({480, 360}, 140); }
 
 TEST_CASE("The main job: the face replaced, everything else kept", "[cli][retarget]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "ref.mp4";
   WriteMovingFaceClip(clip, Small(), 45);
   // Default output beside the input, with the report.
@@ -63,7 +64,7 @@ TEST_CASE("The main job: the face replaced, everything else kept", "[cli][retarg
 TEST_CASE("Only the face changes: lossless output outside the face equals the input",
           "[cli][retarget]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "ref.mp4";
   WriteMovingFaceClip(clip, Small(), 20, false);
   const CommandResult r =
@@ -100,7 +101,7 @@ TEST_CASE("Only the face changes: lossless output outside the face equals the in
 
 TEST_CASE("retarget track writes a track that drives the job like the tracker", "[cli][retarget]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "ref.mp4";
   WriteMovingFaceClip(clip, Small(), 15, false);
   const CommandResult t = RunRetarget({"track", "-i", clip, "-o", dir / "track.jsonl"});
@@ -122,7 +123,7 @@ TEST_CASE("retarget track writes a track that drives the job like the tracker", 
 
 TEST_CASE("Frames without a face follow track.on_lost", "[cli][retarget][row9]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "gap.mp4";
   WriteMovingFaceClip(clip, Small(), 30, false, 10, 20);  // no face in frames 10-19
   auto statuses = [&](const std::string& policy) {
@@ -168,7 +169,7 @@ namespace retarget {
 TEST_CASE("SIGINT during the main job leaves nothing and keeps the old output",
           "[cli][retarget][row16]") {
   TempDir dir;
-  const auto rig = WriteMirrorRig(dir.path() / "rig", "image_0010.png");
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   const std::string clip = dir / "ref.mp4";
   MovingFaceOptions o = Small();
   WriteMovingFaceClip(clip, o, 240, true);

@@ -1,12 +1,12 @@
-// Kept apart from synthetic_rig.cc: it reads ../shared (helpers.cc), which needs Catch.
-#include <opencv2/imgcodecs.hpp>
+// Kept apart from synthetic_rig.cc: it reads test photos, which needs Catch.
 #include <opencv2/imgproc.hpp>
 
 #include <fstream>
 
 #include "tests/testing/synthetic_rig.h"
 
-#include "tests/testing/helpers.h"
+#include "pipeline/image_io.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget::testing {
 
@@ -24,14 +24,13 @@ Points MirrorIbug68(const Points& points, int width) {
 std::filesystem::path WriteMirrorRig(const std::filesystem::path& folder,
                                      const std::string& photo) {
   std::filesystem::create_directories(folder);
-  const std::string dir = SharedDir() + "/data/faces/";
-  const cv::Mat image = cv::imread(dir + photo);
-  const std::string stem = std::filesystem::path(photo).stem().string();
-  const Points points = ReadPts(dir + stem + ".pts", 1);
+  const TestPhoto test_photo = LoadTestPhoto(photo);
+  const cv::Mat& image = test_photo.image;
+  const Points& points = test_photo.points;
   cv::Mat mirrored;
   cv::flip(image, mirrored, 1);
-  cv::imwrite((folder / "a.png").string(), image);
-  cv::imwrite((folder / "b.png").string(), mirrored);
+  WriteImageFile((folder / "a.png").string(), image);
+  WriteImageFile((folder / "b.png").string(), mirrored);
   WritePts((folder / "a.pts").string(), points, 0);
   WritePts((folder / "b.pts").string(), MirrorIbug68(points, image.cols), 0);
   std::ofstream(folder / "rig.yaml") << "version: 1\nscheme: ibug68\npoints_origin: 0\n"

@@ -1,27 +1,27 @@
 #include "tests/testing/moving_face.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <filesystem>
 
 #include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget::testing {
 
 MovingFaceOptions SmallFaceClip(cv::Size size, double face_px) {
   MovingFaceOptions o;
-  o.photo = "takeo.ppm";
+  o.photo = kShippedPhoto;
   o.size = size;
   o.face_px = face_px;
   return o;
 }
 
 MovingFace::MovingFace(MovingFaceOptions options) : options_(options) {
-  const std::string dir = SharedDir() + "/data/faces/";
-  photo_ = cv::imread(dir + options.photo);
-  points_ = ReadPts(dir + std::filesystem::path(options.photo).stem().string() + ".pts", 1);
+  const TestPhoto photo = LoadTestPhoto(options.photo);
+  photo_ = photo.image;
+  points_ = photo.points;
   std::vector<cv::Point2f> f(points_.begin(), points_.end());
   const cv::Rect2f box = cv::boundingRect(f);
   centre_ = {box.x + box.width / 2.0, box.y + box.height / 2.0};

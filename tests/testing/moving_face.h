@@ -1,6 +1,6 @@
-// A real annotated face (../shared/data/faces) moved along a smooth known path: frames and
-// the true points of each, for tracking tests and benchmarks. Each frame is the photo under
-// a similarity transform (drifting position, a slow turn of the image plane, a zoom) with
+// An annotated face (a test photo, tests/testing/test_photos.h) moved along a smooth known path:
+// frames and the true points of each, for tracking tests and benchmarks. Each frame is the photo
+// under a similarity transform (drifting position, a slow turn of the image plane, a zoom) with
 // fresh sensor noise, so a detector's per-frame jitter shows as it would on video.
 #pragma once
 
@@ -14,7 +14,7 @@
 namespace retarget::testing {
 
 struct MovingFaceOptions {
-  std::string photo = "image_0010.png";
+  std::string photo = "astronaut.png";  // a test photo's name (test_photos.h)
   cv::Size size{1280, 720};
   double face_px = 260;      // face width in the frames
   double noise_sigma = 3.0;  // per-pixel Gaussian noise, 8-bit levels
@@ -23,7 +23,8 @@ struct MovingFaceOptions {
   cv::Point2d centre{0.5, 0.5};  // where the path is centred, as fractions of the frame
 };
 
-// The small clips of the job's tests: takeo.ppm (which no rig in them uses) at this size.
+// The small clips of the job's tests: the shipped photo (their rigs are the generated one) at
+// this size.
 MovingFaceOptions SmallFaceClip(cv::Size size, double face_px);
 
 class MovingFace {

@@ -51,9 +51,9 @@ namespace retarget::testing {
 // swap, so each index takes its mirror partner's point.
 Points MirrorIbug68(const Points& points, int width);
 
-// A two-photo, one-expression ("neutral") rig made from one real annotated photo of
-// ../shared/data/faces (e.g. "image_0010.png"): the photo and its mirror image, a face
-// turned one way and the other. Returns the folder.
+// A two-photo, one-expression ("neutral") rig made from one turned test photo
+// (test_photos.h: "generated.png", or a research photo such as "image_0010.png"): the photo
+// and its mirror image, a face turned one way and the other. Returns the folder.
 std::filesystem::path WriteMirrorRig(const std::filesystem::path& folder, const std::string& photo);
 
 }  // namespace retarget::testing

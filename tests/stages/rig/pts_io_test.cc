@@ -5,6 +5,7 @@
 #include "pipeline/error.h"
 #include "stages/rig/pts_io.h"
 #include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 
@@ -46,7 +47,8 @@ TEST_CASE("Malformed .pts files are refused naming the file and line", "[pts]") 
 }
 
 TEST_CASE("The shared real annotations read as 68 points inside their images", "[pts]") {
-  const std::string dir = testing::SharedDir() + "/data/faces/";
+  SKIP_WITHOUT_RESEARCH_FACES();
+  const std::string dir = testing::ResearchFacesDir() + "/";
   for (const char* name : {"einstein", "breakingbad", "image_0010", "takeo"}) {
     INFO(name);
     const Points p = ReadPts(dir + name + ".pts", 1);

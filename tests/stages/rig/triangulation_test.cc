@@ -7,22 +7,23 @@
 #include "pipeline/error.h"
 #include "stages/rig/triangulation.h"
 #include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 
 TEST_CASE("Auto triangles on real 68-point faces: one orientation, inside the outline, no slivers",
           "[rig][triangles]") {
-  const std::string dir = testing::SharedDir() + "/data/faces/";
-  for (const char* name : {"einstein", "breakingbad", "image_0010"}) {
+  for (const std::string& name : testing::RealPhotos()) {
     INFO(name);
-    const Points shape = ReadPts(dir + name + ".pts", 1);
+    const testing::TestPhoto photo = testing::LoadTestPhoto(name);
+    const Points& shape = photo.points;
     const auto mesh = AutoTriangles(shape, Ibug68Outline());
     CHECK(mesh.size() > 90);  // 68 points with 17 + 10 on the outline: ~100 triangles
     CHECK(mesh.size() < 120);
     CHECK(CheckTriangles(shape, mesh).empty());
     for (const auto& t : mesh) CHECK(SignedArea(shape, t) < 0);
-    if (std::string(name) == "einstein" && std::getenv("RETARGET_TEST_PICTURES")) {
-      cv::Mat image = cv::imread(dir + name + ".jpg");
+    if (name == testing::kShippedPhoto && std::getenv("RETARGET_TEST_PICTURES")) {
+      cv::Mat image = photo.image.clone();
       for (const auto& t : mesh)
         for (int i = 0; i < 3; ++i)
           cv::line(image, shape[t[i]], shape[t[(i + 1) % 3]], {0, 255, 0}, 1, cv::LINE_AA);
@@ -32,14 +33,11 @@ TEST_CASE("Auto triangles on real 68-point faces: one orientation, inside the ou
 }
 
 TEST_CASE("Mesh coverage tells real faces from mirrored and collapsed shapes", "[rig][triangles]") {
-  const std::string dir = testing::SharedDir() + "/data/faces/";
-  const Points reference = ReadPts(dir + "einstein.pts", 1);
+  const Points reference = testing::LoadTestPhoto(testing::kShippedPhoto).points;
   const auto mesh = AutoTriangles(reference, Ibug68Outline());
-  for (const char* name : {"einstein", "breakingbad", "image_0010", "takeo", "image_0001"}) {
+  for (const std::string& name : testing::RealPhotos()) {
     INFO(name);
-    const std::string pts = dir + name + ".pts";
-    if (!std::filesystem::exists(pts)) continue;
-    const Points face = ReadPts(pts, 1);
+    const Points face = testing::LoadTestPhoto(name).points;
     const double c = MeshCoverage(face, mesh);
     CHECK(c < -0.3);  // the rig's sign, about half the box
     CHECK(c > -0.9);

@@ -78,13 +78,15 @@ TEST_CASE("A face that leaves is lost, and found again when it returns",
 #include <opencv2/imgcodecs.hpp>
 
 #include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 
 TEST_CASE("The real 300-VW frame pairs are tracked close to their annotations",
           "[track][tracker]") {
+  SKIP_WITHOUT_RESEARCH_FACES();
   const LandmarkDetector68 detector;
-  const std::string base = testing::SharedDir() + "/data/faces/300vw/";
+  const std::string base = testing::ResearchFacesDir() + "/300vw/";
   auto load = [&](const std::string& clip, const std::string& f, Points* truth) {
     *truth = ReadPts(base + clip + "/annot/" + f + ".pts", 1);
     return cv::imread(base + clip + "/imgs/" + f + ".jpg");
@@ -122,21 +124,24 @@ TEST_CASE("The real 300-VW frame pairs are tracked close to their annotations",
 }
 
 TEST_CASE("With two faces the track stays on one person", "[track][tracker][row11]") {
-  // breakingbad.jpg holds two men; its annotation is the one on the right.
+  // Two people, the annotation on one (breakingbad.jpg: two men, the one on the right).
   const LandmarkDetector68 detector;
-  testing::MovingFaceOptions o;
-  o.photo = "breakingbad.jpg";
-  o.size = {640, 360};
-  o.face_px = 150;
-  const testing::MovingFace clip(o);
-  FaceTracker tracker(detector, {});
-  for (int t = 0; t < 90; ++t) {
-    Points truth;
-    const cv::Mat frame = clip.Frame(t, &truth);
-    const TrackResult r = tracker.Track(frame);
-    INFO("frame " << t);
-    REQUIRE(r.found);
-    CHECK(MeanError(r.points, truth) < 15.0);  // px: on the annotated face, not the other
+  for (const std::string& photo : testing::TwoFacePhotos()) {
+    INFO(photo);
+    testing::MovingFaceOptions o;
+    o.photo = photo;
+    o.size = {640, 360};
+    o.face_px = 150;
+    const testing::MovingFace clip(o);
+    FaceTracker tracker(detector, {});
+    for (int t = 0; t < 90; ++t) {
+      Points truth;
+      const cv::Mat frame = clip.Frame(t, &truth);
+      const TrackResult r = tracker.Track(frame);
+      INFO("frame " << t);
+      REQUIRE(r.found);
+      CHECK(MeanError(r.points, truth) < 15.0);  // px: on the annotated face, not the other
+    }
   }
 }
 

@@ -5,6 +5,7 @@
 #include "pipeline/error.h"
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 
@@ -22,14 +23,14 @@ double NormalisedError(const Points& got, const Points& truth) {
 
 TEST_CASE("dlib's 68 points land on real annotated faces", "[track][landmarks]") {
   const LandmarkDetector68 detector;
-  const std::string dir = testing::SharedDir() + "/data/faces/";
-  for (const char* name : {"image_0010.png", "breakingbad.jpg", "takeo.ppm", "einstein.jpg"}) {
+  // The shipped photo's points are dlib's own (checked by hand): only the research photos'
+  // independent annotations measure the model.
+  for (const std::string& name : testing::RealPhotos()) {
+    if (name == testing::kShippedPhoto) continue;
     INFO(name);
-    const cv::Mat image = cv::imread(dir + name);
-    REQUIRE_FALSE(image.empty());
-    const std::string stem = std::string(name).substr(0, std::string(name).find('.'));
-    const Points truth = ReadPts(dir + stem + ".pts", 1);
-    const Points got = detector.DetectLargest(image);
+    const testing::TestPhoto photo = testing::LoadTestPhoto(name);
+    const Points& truth = photo.points;
+    const Points got = detector.DetectLargest(photo.image);
     REQUIRE(got.size() == 68);
     CHECK(NormalisedError(got, truth) < 0.05);
   }

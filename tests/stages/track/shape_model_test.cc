@@ -20,6 +20,7 @@
 #include "pipeline/error.h"
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 
@@ -57,11 +58,10 @@ struct PhotoFace {
 };
 std::vector<PhotoFace> PhotoFaces() {
   auto detector = dlib::get_frontal_face_detector();
-  const std::string dir = testing::SharedDir() + "/data/faces/";
   std::vector<PhotoFace> faces;
-  for (const char* name : {"image_0010.png", "breakingbad.jpg", "takeo.ppm", "einstein.jpg"}) {
+  for (const std::string& name : testing::RealPhotos()) {
     PhotoFace face{name, {}, {}};
-    cv::cvtColor(cv::imread(dir + name), face.gray, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(testing::LoadTestPhoto(name).image, face.gray, cv::COLOR_BGR2GRAY);
     const auto found = detector(dlib::cv_image<unsigned char>(face.gray));
     INFO(name);
     REQUIRE_FALSE(found.empty());
@@ -296,10 +296,9 @@ TEST_CASE("The face detector serialized at build time finds what dlib's finds",
           "[track][landmarks]") {
   const LandmarkDetector68 ours;
   auto dlibs = dlib::get_frontal_face_detector();
-  const std::string dir = testing::SharedDir() + "/data/faces/";
-  for (const char* name : {"image_0010.png", "breakingbad.jpg", "takeo.ppm", "einstein.jpg"}) {
+  for (const std::string& name : testing::RealPhotos()) {
     INFO(name);
-    const cv::Mat image = cv::imread(dir + name);
+    const cv::Mat image = testing::LoadTestPhoto(name).image;
     cv::Mat gray;
     cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
     const int side = std::max(gray.cols, gray.rows);

@@ -5,6 +5,7 @@
 #include "pipeline/error.h"
 #include "stages/track/track_io.h"
 #include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
 
 namespace retarget {
 using testing::TempDir;
@@ -95,16 +96,29 @@ TEST_CASE("OpenFace CSV: padded names, 1-based frames, failed frames have no fac
 }
 
 TEST_CASE("A folder of 300-VW .pts files: 000001.pts is frame 0", "[track][io]") {
-  const std::string annot = testing::SharedDir() + "/data/faces/300vw/401/annot";
+  TempDir dir;
+  CHECK_THROWS_WITH(OpenTrack(dir.path().string()), Catch::Contains("no .pts files"));
+  CHECK_THROWS_WITH(OpenTrack(dir / "x.txt"), Catch::Contains("no such file"));
+  // The shipped photo's points as frames 0 and 2 of a 300-VW folder (1-based files).
+  const Points points = testing::LoadTestPhoto(testing::kShippedPhoto).points;
+  WritePts(dir / "000001.pts", points, 1);
+  WritePts(dir / "000003.pts", points, 1);
+  auto written = OpenTrack(dir.path().string(), 1);
+  const auto first = written->ForFrame(0);
+  REQUIRE(first);
+  REQUIRE(first->points.size() == 68);
+  CHECK(cv::norm(first->points[30] - points[30]) < 1e-3);
+  CHECK_FALSE(written->ForFrame(1));
+  CHECK(written->ForFrame(2));
+  // The research annotations of a real 300-VW clip, when present.
+  SKIP_WITHOUT_RESEARCH_FACES();
+  const std::string annot = testing::ResearchFacesDir() + "/300vw/401/annot";
   auto reader = OpenTrack(annot, 1);
   CHECK_FALSE(reader->ForFrame(0));
   const auto f = reader->ForFrame(730);  // 000731.pts
   REQUIRE(f);
   CHECK(f->points.size() == 68);
   CHECK(reader->ForFrame(731));
-  TempDir dir;
-  CHECK_THROWS_WITH(OpenTrack(dir.path().string()), Catch::Contains("no .pts files"));
-  CHECK_THROWS_WITH(OpenTrack(dir / "x.txt"), Catch::Contains("no such file"));
 }
 
 }  // namespace retarget
