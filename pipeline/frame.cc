@@ -1,5 +1,8 @@
 #include "pipeline/frame.h"
 
+#include <stdexcept>
+#include <string>
+
 namespace retarget {
 
 const char* ToString(FrameStatus status) {
@@ -8,12 +11,17 @@ const char* ToString(FrameStatus status) {
       return "ok";
     case FrameStatus::kHeld:
       return "held";
-    case FrameStatus::kInterpolated:
-      return "interpolated";
     case FrameStatus::kPassthrough:
       return "passthrough";
   }
   return "?";
+}
+
+SlotId ImageSlot() { return {std::type_index(typeid(cv::Mat)), "image"}; }
+
+void Frame::MissingSlot(const char* name) {
+  throw std::logic_error(std::string("frame has no '") + name +
+                         "': a stage read what no earlier stage provides");
 }
 
 }  // namespace retarget

@@ -1,11 +1,20 @@
 // One video frame on its way through the pipeline, with what each stage found for it.
+//
+// The framework knows pixels and time, nothing of what the stages look for. What a stage
+// finds rides on the frame in a typed slot: any copyable type T with
+//   static constexpr const char* kSlot = "name";
+// is put with frame.Put(value) and read with frame.Find<T>() / frame.Get<T>(). Stages declare
+// the slots they need and provide (SlotOf<T>()), and the runner checks the chain before frame 0
+// (MediaPipe's calculator contracts).
 #pragma once
 
 #include <opencv2/core.hpp>
 
+#include <any>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <typeindex>
 #include <utility>
 #include <vector>
 
@@ -13,41 +22,28 @@ struct AVFrame;  // libav's
 
 namespace retarget {
 
-// What became of a frame (SPEC section 5).
+// What became of a frame.
 enum class FrameStatus {
-  kOk,            // the face was found and replaced
-  kHeld,          // no face found: the last good pose was held
-  kInterpolated,  // no face found: pose interpolated between good frames
-  kPassthrough,   // frame copied unchanged
+  kOk,           // the frame's content was replaced
+  kHeld,         // nothing found in it: the last good result was held
+  kPassthrough,  // frame copied unchanged
 };
+inline constexpr int kFrameStatusCount = 3;
 const char* ToString(FrameStatus status);
 
-// What the face stages found for a frame: plain data, filled in pipeline order.
-struct FaceTrackData {  // Slot::kTrack
-  bool found = false;
-  std::vector<cv::Point2d> points;  // the rig's N points (NaN unknown)
-  double confidence = 0;
+// A kind of per-frame data, for contracts.
+struct SlotId {
+  std::type_index type;
+  const char* name;
+  bool operator<(const SlotId& other) const { return type < other.type; }
+  bool operator==(const SlotId& other) const { return type == other.type; }
 };
-struct FaceFitData {  // Slot::kFit
-  bool ok = false;
-  bool fell_back = false;           // the fit failed; the last good solution is used
-  std::vector<cv::Point2d> points;  // the subject's N points in the frame
-  std::vector<double> weights;      // per rig expression
-  double residual_px = 0;
-  bool extrapolating = false;  // a weight or pose beyond what the rig's photos span
-};
-struct FaceOrientationData {  // Slot::kOrientation
-  bool ok = false;
-  cv::Matx33d rotation = cv::Matx33d::eye();
-  double yaw_deg = 0, pitch_deg = 0, roll_deg = 0;
-  std::vector<double> depth;  // camera-space z per point
-};
-struct FaceImageData {  // Slot::kFace
-  cv::Rect roi;
-  cv::Mat bgr, mask;
-  int drawn = 0, culled = 0;
-  std::vector<std::pair<int, double>> sources;  // rig photo, weight
-};
+template <class T>
+SlotId SlotOf() {
+  return {std::type_index(typeid(T)), T::kSlot};
+}
+// The frame's own pixels (Frame::image), which every source provides.
+SlotId ImageSlot();
 
 struct Frame {
   int64_t index = 0;  // 0-based, in decode order of presentation
@@ -63,14 +59,39 @@ struct Frame {
   bool corrupt = false;  // the decoder reported damage (concealed or repeated frame)
   FrameStatus status = FrameStatus::kPassthrough;
 
-  FaceTrackData track;
-  FaceFitData fit;
-  FaceOrientationData orientation;
-  FaceImageData face;
-  cv::Mat original;  // the reference frame before compositing (only for --debug-video)
-
   // Milliseconds each stage spent on this frame, in pipeline order.
   std::vector<std::pair<std::string, double>> stage_ms;
+
+  // Puts (or replaces) the frame's T.
+  template <class T>
+  T& Put(T value) {
+    for (auto& [type, slot] : slots_)
+      if (type == typeid(T)) return slot.template emplace<T>(std::move(value));
+    slots_.emplace_back(std::type_index(typeid(T)), std::any(std::move(value)));
+    return *std::any_cast<T>(&slots_.back().second);
+  }
+  // The frame's T, or null when no stage has put one.
+  template <class T>
+  const T* Find() const {
+    for (const auto& [type, slot] : slots_)
+      if (type == typeid(T)) return std::any_cast<T>(&slot);
+    return nullptr;
+  }
+  template <class T>
+  T* Find() {
+    return const_cast<T*>(static_cast<const Frame*>(this)->Find<T>());
+  }
+  // The frame's T; a stage reads what its contract needs, so a missing one is a wiring
+  // error (std::logic_error).
+  template <class T>
+  const T& Get() const {
+    if (const T* found = Find<T>()) return *found;
+    MissingSlot(T::kSlot);
+  }
+
+ private:
+  [[noreturn]] static void MissingSlot(const char* name);
+  std::vector<std::pair<std::type_index, std::any>> slots_;
 };
 
 }  // namespace retarget

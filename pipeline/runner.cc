@@ -22,24 +22,6 @@ const OptionTable<RunOptions>& RunOptions::Table() {
   return table;
 }
 
-const char* ToString(Slot slot) {
-  switch (slot) {
-    case Slot::kImage:
-      return "image";
-    case Slot::kTrack:
-      return "track";
-    case Slot::kFit:
-      return "fit";
-    case Slot::kOrientation:
-      return "orientation";
-    case Slot::kFace:
-      return "face";
-    case Slot::kComposite:
-      return "composite";
-  }
-  return "?";
-}
-
 namespace {
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
@@ -82,14 +64,14 @@ Runner::Runner(std::unique_ptr<FrameSource> source, std::vector<std::unique_ptr<
 Runner::~Runner() = default;
 
 void Runner::CheckContracts() const {
-  std::set<Slot> available = source_->contract().provides;
+  std::set<SlotId> available = source_->contract().provides;
   for (const auto& stage : stages_) {
-    for (Slot need : stage->contract().needs) {
+    for (const SlotId& need : stage->contract().needs) {
       if (!available.count(need))
-        throw ConfigError("stage '" + std::string(stage->name()) + "' needs '" + ToString(need) +
+        throw ConfigError("stage '" + std::string(stage->name()) + "' needs '" + need.name +
                           "', which no earlier stage provides");
     }
-    for (Slot p : stage->contract().provides) available.insert(p);
+    for (const SlotId& p : stage->contract().provides) available.insert(p);
   }
 }
 

@@ -35,8 +35,8 @@ struct StageTiming {
 // What a run did: the summary that "does the talking" at the end.
 struct RunSummary {
   int64_t frames = 0;
-  std::array<int64_t, 4> status_counts{};  // indexed by FrameStatus
-  std::vector<StageTiming> timings;        // source first, then stages in order
+  std::array<int64_t, kFrameStatusCount> status_counts{};  // indexed by FrameStatus
+  std::vector<StageTiming> timings;                        // source first, then stages in order
   std::vector<std::pair<std::string, StageSummary>> stages;
   double wall_s = 0;
 };

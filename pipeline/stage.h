@@ -23,13 +23,10 @@
 
 namespace retarget {
 
-// Per-frame data a stage can need or provide.
-enum class Slot { kImage, kTrack, kFit, kOrientation, kFace, kComposite };
-const char* ToString(Slot slot);
-
+// The frame slots (frame.h) a stage reads and the ones it puts.
 struct Contract {
-  std::set<Slot> needs;
-  std::set<Slot> provides;
+  std::set<SlotId> needs;
+  std::set<SlotId> provides;
 };
 
 // What a stage gets to work with. One per stage.
@@ -49,7 +46,7 @@ class FrameSource {
  public:
   virtual ~FrameSource() = default;
   virtual std::string_view name() const = 0;
-  virtual Contract contract() const { return {{}, {Slot::kImage}}; }
+  virtual Contract contract() const { return {{}, {ImageSlot()}}; }
   // Opens the input; fails (RunError) before any other work if it cannot be read.
   virtual StreamInfo open(StageContext& ctx) = 0;
   // Fills the next frame; false at the end of the stream.

@@ -1,4 +1,10 @@
 # One library per stage folder: pure algorithm files plus a thin *_stage adapter.
+
+# The shared face domain: points, head angles, the per-frame face results.
+add_library(retarget_face face/points.cc face/head_pose.cc)
+retarget_target(retarget_face)
+target_link_libraries(retarget_face PUBLIC opencv_core)
+
 add_library(retarget_av av/av_util.cc)
 retarget_target(retarget_av)
 target_link_libraries(retarget_av PUBLIC retarget_framework PkgConfig::LIBAV)
@@ -14,9 +20,9 @@ target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_av open
 
 # The subject rig: .pts I/O, pose bases, head angles (shared by render, fit, orient and
 # synthesize).
-add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/head_pose.cc rig/factorization.cc rig/triangulation.cc rig/rig.cc rig/mean_face.cc rig/rig_model.cc)
+add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/factorization.cc rig/triangulation.cc rig/rig.cc rig/mean_face.cc rig/rig_model.cc)
 retarget_target(retarget_rig)
-target_link_libraries(retarget_rig PUBLIC retarget_framework opencv_core
+target_link_libraries(retarget_rig PUBLIC retarget_face retarget_framework opencv_core
   PRIVATE retarget_decode opencv_imgproc)
 
 # Synthesis: blending weights and the blended triangle-wise texture mapping.
@@ -75,6 +81,6 @@ target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_framework retarg
   PRIVATE Ceres::ceres opencv_calib3d)
 
 # Orientation per frame for blending, culling, depth order and the report.
-add_library(retarget_orient orient/orient_stage.cc)
+add_library(retarget_orient orient/head_orientation.cc orient/orient_stage.cc)
 retarget_target(retarget_orient)
-target_link_libraries(retarget_orient PUBLIC retarget_synthesize retarget_framework)
+target_link_libraries(retarget_orient PUBLIC retarget_rig retarget_framework)

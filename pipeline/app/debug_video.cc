@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "stages/composite/compositor.h"
+#include "stages/face/face_results.h"
 #include "stages/rig/triangulation.h"
 
 namespace retarget {
@@ -21,6 +23,10 @@ void Label(cv::Mat& panel, const std::string& text, int line) {
 
 }  // namespace
 
+Contract DebugVideoStage::contract() const {
+  return {{ImageSlot(), SlotOf<OriginalImage>(), SlotOf<CompositeResult>()}, {}};
+}
+
 void DebugVideoStage::open(const StreamInfo& stream, StageContext& ctx) {
   output_ = std::make_unique<SafeOutput>(path_, overwrite_);
   VideoWriterOptions options;
@@ -32,24 +38,28 @@ void DebugVideoStage::open(const StreamInfo& stream, StageContext& ctx) {
 }
 
 cv::Mat DebugVideoStage::Draw(const Frame& frame) const {
-  const cv::Mat& original = frame.original.empty() ? frame.image : frame.original;
+  const OriginalImage* kept = frame.Find<OriginalImage>();
+  const cv::Mat& original = kept ? kept->image : frame.image;
   const cv::Size full = original.size();
   cv::Mat tracked = original.clone(), synthesized(full, CV_8UC3, cv::Scalar::all(70)),
           sources = synthesized.clone();
-  for (const auto& p : frame.track.points)
-    if (IsKnown(p)) cv::circle(tracked, p, 2, {0, 255, 0}, -1, cv::LINE_AA);
-  if (!frame.face.roi.empty()) {
-    frame.face.bgr.copyTo(synthesized(frame.face.roi), frame.face.mask);
+  if (const TrackResult* track = frame.Find<TrackResult>())
+    for (const auto& p : track->points)
+      if (IsKnown(p)) cv::circle(tracked, p, 2, {0, 255, 0}, -1, cv::LINE_AA);
+  const SynthesizedFace* face = frame.Find<SynthesizedFace>();
+  if (face && !face->roi.empty()) {
+    face->bgr.copyTo(synthesized(face->roi), face->mask);
     cv::Vec3d tint(0, 0, 0);
-    for (const auto& [photo, w] : frame.face.sources)
-      tint += w * cv::Vec3d(kSourceColours[photo % 8].val);
-    cv::Mat face = synthesized(frame.face.roi).clone();
-    cv::Mat colour(face.size(), CV_8UC3, cv::Scalar(tint[0], tint[1], tint[2]));
-    cv::addWeighted(face, 0.45, colour, 0.55, 0, face);
-    face.copyTo(sources(frame.face.roi), frame.face.mask);
+    for (const auto& s : face->sources)
+      tint += s.weight * cv::Vec3d(kSourceColours[s.photo % 8].val);
+    cv::Mat tinted = synthesized(face->roi).clone();
+    cv::Mat colour(tinted.size(), CV_8UC3, cv::Scalar(tint[0], tint[1], tint[2]));
+    cv::addWeighted(tinted, 0.45, colour, 0.55, 0, tinted);
+    tinted.copyTo(sources(face->roi), face->mask);
   }
-  if (frame.fit.ok) {
-    const Points& p = frame.fit.points;
+  const FitResult* fit = frame.Find<FitResult>();
+  if (fit && fit->ok) {
+    const Points& p = fit->points;
     for (const auto& t : rig_.triangles) {
       const bool away = SignedArea(p, t) >= 0;
       for (int i = 0; i < 3; ++i)
@@ -58,23 +68,24 @@ cv::Mat DebugVideoStage::Draw(const Frame& frame) const {
     }
   }
   int line = 1;
-  for (const auto& [photo, w] : frame.face.sources) {
-    const std::string text = fmt::format("{} {:.2f}", rig_.photos[photo].file, w);
-    cv::rectangle(sources, cv::Rect(8, 12 + 22 * line, 14, 14), kSourceColours[photo % 8], -1);
-    cv::putText(sources, text, {28, 24 + 22 * line}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                cv::Scalar::all(255), 1, cv::LINE_AA);
-    ++line;
-  }
+  if (face)
+    for (const auto& s : face->sources) {
+      const std::string text = fmt::format("{} {:.2f}", rig_.photos[s.photo].file, s.weight);
+      cv::rectangle(sources, cv::Rect(8, 12 + 22 * line, 14, 14), kSourceColours[s.photo % 8], -1);
+      cv::putText(sources, text, {28, 24 + 22 * line}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                  cv::Scalar::all(255), 1, cv::LINE_AA);
+      ++line;
+    }
   std::vector<cv::Mat> panels = {tracked, synthesized, sources, frame.image.clone()};
   const char* titles[] = {"reference + tracked points", "synthesized + mesh", "blending sources",
                           "composite"};
   for (int i = 0; i < 4; ++i) Label(panels[i], titles[i], 0);
-  const std::string info =
-      frame.orientation.ok
-          ? fmt::format("frame {}  yaw {:+.1f} pitch {:+.1f} roll {:+.1f}  {}", frame.index,
-                        frame.orientation.yaw_deg, frame.orientation.pitch_deg,
-                        frame.orientation.roll_deg, ToString(frame.status))
-          : fmt::format("frame {}  {}", frame.index, ToString(frame.status));
+  const Orientation* o = frame.Find<Orientation>();
+  const std::string info = o && o->ok
+                               ? fmt::format("frame {}  yaw {:+.1f} pitch {:+.1f} roll {:+.1f}  {}",
+                                             frame.index, o->angles.yaw_deg, o->angles.pitch_deg,
+                                             o->angles.roll_deg, ToString(frame.status))
+                               : fmt::format("frame {}  {}", frame.index, ToString(frame.status));
   Label(panels[3], info, 1);
   // 2 x 2 at half size: the mosaic keeps the frame's size.
   const cv::Size half(full.width / 2, full.height / 2);
@@ -90,7 +101,7 @@ cv::Mat DebugVideoStage::Draw(const Frame& frame) const {
 
 void DebugVideoStage::process(Frame& frame, StageContext&) {
   writer_->Write(Draw(frame), frame.pts, frame.duration);
-  frame.original.release();
+  frame.Put(OriginalImage{});  // the copy is not needed further
 }
 
 StageSummary DebugVideoStage::close(StageContext&) {

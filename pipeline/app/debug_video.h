@@ -15,11 +15,19 @@
 
 namespace retarget {
 
+// The reference frame before compositing.
+struct OriginalImage {
+  static constexpr const char* kSlot = "original";
+  cv::Mat image;
+};
+
 class KeepOriginalStage : public FrameStage {
  public:
   std::string_view name() const override { return "keep"; }
-  Contract contract() const override { return {{Slot::kImage}, {}}; }
-  void process(Frame& frame, StageContext&) override { frame.original = frame.image.clone(); }
+  Contract contract() const override { return {{ImageSlot()}, {SlotOf<OriginalImage>()}}; }
+  void process(Frame& frame, StageContext&) override {
+    frame.Put(OriginalImage{frame.image.clone()});
+  }
 };
 
 class DebugVideoStage : public FrameStage {
@@ -27,7 +35,7 @@ class DebugVideoStage : public FrameStage {
   DebugVideoStage(std::string path, bool overwrite, const Rig& rig)
       : path_(std::move(path)), overwrite_(overwrite), rig_(rig) {}
   std::string_view name() const override { return "debug"; }
-  Contract contract() const override { return {{Slot::kImage, Slot::kComposite}, {}}; }
+  Contract contract() const override;
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;

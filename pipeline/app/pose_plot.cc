@@ -6,19 +6,23 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stages/face/face_results.h"
+
 namespace retarget {
 namespace {}  // namespace
 
 void PosePlot::Add(const Frame& frame, const StreamInfo& stream) {
   Sample s;
   s.time_s = double(frame.pts) * stream.time_base.value();
+  const FitResult* fit = frame.Find<FitResult>();
+  const Orientation* orientation = frame.Find<Orientation>();
   const bool face =
-      frame.fit.ok && frame.orientation.ok && frame.status != FrameStatus::kPassthrough;
+      fit && fit->ok && orientation && orientation->ok && frame.status != FrameStatus::kPassthrough;
   s.face = face ? 1 : 0;
   if (face) {
-    s.yaw = frame.orientation.yaw_deg, s.pitch = frame.orientation.pitch_deg,
-    s.roll = frame.orientation.roll_deg;
-    s.weights = frame.fit.weights;
+    s.yaw = orientation->angles.yaw_deg, s.pitch = orientation->angles.pitch_deg,
+    s.roll = orientation->angles.roll_deg;
+    s.weights = fit->weights;
   }
   s.weights.resize(expressions_.size(), 0.0);
   // Average `stride_` frames into one sample.

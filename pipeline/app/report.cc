@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "pipeline/error.h"
+#include "stages/face/face_results.h"
 
 namespace retarget {
 
@@ -19,27 +20,28 @@ std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const
   std::string out = fmt::format(
       "{{\"frame\": {}, \"pts\": {}, \"time_s\": {}, \"status\": \"{}\"", frame.index, frame.pts,
       Number(double(frame.pts) * stream.time_base.value(), 4), ToString(frame.status));
-  const bool has_face = frame.fit.ok && frame.status != FrameStatus::kPassthrough;
-  if (has_face) {
+  const FitResult* fit = frame.Find<FitResult>();
+  if (fit && fit->ok && frame.status != FrameStatus::kPassthrough) {
     out += ", \"points\": [";
-    for (size_t k = 0; k < frame.fit.points.size(); ++k)
-      out += fmt::format("{}[{}, {}]", k ? ", " : "", Number(frame.fit.points[k].x, 2),
-                         Number(frame.fit.points[k].y, 2));
+    for (size_t k = 0; k < fit->points.size(); ++k)
+      out += fmt::format("{}[{}, {}]", k ? ", " : "", Number(fit->points[k].x, 2),
+                         Number(fit->points[k].y, 2));
     out += "]";
-    if (frame.orientation.ok)
+    const Orientation* orientation = frame.Find<Orientation>();
+    if (orientation && orientation->ok)
       out += fmt::format(
-          ", \"yaw\": {}, \"pitch\": {}, \"roll\": {}", Number(frame.orientation.yaw_deg, 1),
-          Number(frame.orientation.pitch_deg, 1), Number(frame.orientation.roll_deg, 1));
+          ", \"yaw\": {}, \"pitch\": {}, \"roll\": {}", Number(orientation->angles.yaw_deg, 1),
+          Number(orientation->angles.pitch_deg, 1), Number(orientation->angles.roll_deg, 1));
     out += ", \"expression\": {";
-    for (size_t e = 0; e < frame.fit.weights.size(); ++e)
+    for (size_t e = 0; e < fit->weights.size(); ++e)
       out += fmt::format("{}\"{}\": {}", e ? ", " : "", rig.expressions[e],
-                         Number(frame.fit.weights[e], 3));
-    out += fmt::format("}}, \"residual_px\": {}", Number(frame.fit.residual_px, 2));
+                         Number(fit->weights[e], 3));
+    out += fmt::format("}}, \"residual_px\": {}", Number(fit->residual_px, 2));
     out += ", \"sources\": {";
-    for (size_t i = 0; i < frame.face.sources.size(); ++i)
-      out +=
-          fmt::format("{}\"{}\": {}", i ? ", " : "", rig.photos[frame.face.sources[i].first].file,
-                      Number(frame.face.sources[i].second, 3));
+    if (const SynthesizedFace* face = frame.Find<SynthesizedFace>())
+      for (size_t i = 0; i < face->sources.size(); ++i)
+        out += fmt::format("{}\"{}\": {}", i ? ", " : "", rig.photos[face->sources[i].photo].file,
+                           Number(face->sources[i].weight, 3));
     out += "}";
   }
   out += ", \"stage_ms\": {";

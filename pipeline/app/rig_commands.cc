@@ -17,6 +17,7 @@
 #include "pipeline/text.h"
 #include "stages/composite/compositor.h"
 #include "stages/decode/image_file.h"
+#include "stages/orient/head_orientation.h"
 #include "stages/rig/rig_model.h"
 #include "stages/synthesize/face_synthesizer.h"
 #include "stages/track/landmark_detector.h"
@@ -92,7 +93,8 @@ void RunRender(const RenderRequest& request) {
 
   cv::Mat image;
   Points points;
-  SynthesisResult result;
+  Orientation orientation;
+  SynthesizedFace face;
   if (request.angles) {
     cv::Size canvas = request.size;
     if (canvas.area() == 0) {
@@ -108,23 +110,24 @@ void RunRender(const RenderRequest& request) {
     const cv::Point2d shift(canvas.width / 2.0 - (box.x + box.width / 2.0),
                             canvas.height / 2.0 - (box.y + box.height / 2.0));
     for (auto& p : points) p += shift;
-    result = synthesizer.Render(points, weights, canvas);
+    orientation = OrientHead(rig, model, points, weights);
+    face = synthesizer.Render(points, weights, canvas, orientation);
     // PNG keeps the face alone (alpha = the face); other formats get a grey ground.
     const bool alpha = fs::path(request.output).extension() == ".png";
     image = cv::Mat(canvas, alpha ? CV_8UC4 : CV_8UC3,
                     alpha ? cv::Scalar::all(0) : cv::Scalar::all(128));
-    if (!result.face.roi.empty()) {
-      cv::Mat face = result.face.bgr;
+    if (!face.roi.empty()) {
+      cv::Mat pixels = face.bgr;
       if (alpha) {
         std::vector<cv::Mat> channels;
-        cv::split(face, channels);
-        channels.push_back(result.face.mask);
-        cv::merge(channels, face);
+        cv::split(pixels, channels);
+        channels.push_back(face.mask);
+        cv::merge(channels, pixels);
       }
-      face.copyTo(image(result.face.roi), result.face.mask);
+      pixels.copyTo(image(face.roi), face.mask);
     }
     log->info("rendered at yaw {:.1f}, pitch {:.1f}, roll {:.1f} (asked {:.1f}, {:.1f}, {:.1f})",
-              result.angles.yaw_deg, result.angles.pitch_deg, result.angles.roll_deg,
+              orientation.angles.yaw_deg, orientation.angles.pitch_deg, orientation.angles.roll_deg,
               request.angles->yaw_deg, request.angles->pitch_deg, request.angles->roll_deg);
   } else {
     image = ReadImageFile(request.reference);
@@ -146,17 +149,18 @@ void RunRender(const RenderRequest& request) {
     } catch (const RunError& e) {
       throw RunError(request.reference_points + ": " + e.what());
     }
-    result = synthesizer.Render(points, weights, image.size());
-    CompositeFace(image, result.face, points, FaceOutline(rig), request.config.composite);
-    log->info("reference pose: yaw {:.1f}, pitch {:.1f}, roll {:.1f}", result.angles.yaw_deg,
-              result.angles.pitch_deg, result.angles.roll_deg);
+    orientation = OrientHead(rig, model, points, weights);
+    face = synthesizer.Render(points, weights, image.size(), orientation);
+    CompositeFace(image, face, points, FaceOutline(rig), request.config.composite);
+    log->info("reference pose: yaw {:.1f}, pitch {:.1f}, roll {:.1f}", orientation.angles.yaw_deg,
+              orientation.angles.pitch_deg, orientation.angles.roll_deg);
   }
-  if (result.face.roi.empty()) log->warn("the face is outside the canvas: nothing was drawn");
+  if (face.roi.empty()) log->warn("the face is outside the canvas: nothing was drawn");
   std::vector<std::string> sources;
-  for (const auto& s : result.sources)
+  for (const auto& s : face.sources)
     sources.push_back(fmt::format("{} {:.2f}", rig.photos[s.photo].file, s.weight));
-  log->info("texture from {}; {} triangles drawn, {} turned away", Join(sources, ", "),
-            result.face.drawn, result.face.culled);
+  log->info("texture from {}; {} triangles drawn, {} turned away", Join(sources, ", "), face.drawn,
+            face.culled);
   if (!request.points_out.empty()) {
     CheckDestination(request.points_out, request.overwrite);
     WritePts(request.points_out, points, request.points_origin);

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "pipeline/app/config.h"
-#include "stages/rig/head_pose.h"
+#include "stages/face/head_pose.h"
 #include "stages/rig/rig.h"
 #include "stages/track/landmark_detector.h"
 

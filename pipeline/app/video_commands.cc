@@ -68,7 +68,7 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   job.stages.push_back(std::make_unique<FitStage>(*rig, *model, request.config.fit,
                                                   request.config.track.on_lost,
                                                   request.neutral_frame, std::move(expressions)));
-  job.stages.push_back(std::make_unique<OrientStage>(*synthesizer));
+  job.stages.push_back(std::make_unique<OrientStage>(*rig, *model));
   job.stages.push_back(std::make_unique<SynthesizeStage>(*synthesizer));
   if (!request.debug_video.empty()) job.stages.push_back(std::make_unique<KeepOriginalStage>());
   job.stages.push_back(
@@ -102,17 +102,18 @@ class TrackWriterStage : public FrameStage {
   TrackWriterStage(std::string path, bool overwrite)
       : path_(std::move(path)), overwrite_(overwrite) {}
   std::string_view name() const override { return "write"; }
-  Contract contract() const override { return {{Slot::kTrack}, {}}; }
+  Contract contract() const override { return {{SlotOf<TrackResult>()}, {}}; }
   void open(const StreamInfo&, StageContext&) override {
     out_ = std::make_unique<SafeLineFile>(path_, overwrite_);
   }
   void process(Frame& frame, StageContext&) override {
-    if (!frame.track.found) return;
+    const TrackResult& track = frame.Get<TrackResult>();
+    if (!track.found) return;
     TrackedFace face;
     face.frame = frame.index;
-    face.points = frame.track.points;
-    face.confidence = frame.track.confidence;
-    if (frame.track.points.size() == 68) {
+    face.points = track.points;
+    face.confidence = track.confidence;
+    if (track.points.size() == 68) {
       try {
         face.angles = AnglesFromRotation(FitOrthoCamera(Ibug68MeanFace(), face.points).rotation);
       } catch (const RunError&) {

@@ -14,7 +14,10 @@ class CompositeStage : public FrameStage {
   CompositeStage(CompositeOptions options, std::vector<int> outline)
       : options_(options), outline_(std::move(outline)) {}
   std::string_view name() const override { return "composite"; }
-  Contract contract() const override { return {{Slot::kImage, Slot::kFace}, {Slot::kComposite}}; }
+  Contract contract() const override {
+    return {{ImageSlot(), SlotOf<FitResult>(), SlotOf<SynthesizedFace>()},
+            {SlotOf<CompositeResult>()}};
+  }
   void process(Frame& frame, StageContext& ctx) override;
 
  private:

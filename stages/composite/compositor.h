@@ -34,6 +34,7 @@ struct CompositeOptions {
 };
 
 struct CompositeResult {
+  static constexpr const char* kSlot = "composite";
   cv::Rect roi;   // the region that may have changed
   cv::Mat alpha;  // roi-sized, float 0..1 (after `opacity`)
 };

@@ -24,7 +24,7 @@ class EncodeStage : public FrameStage {
   EncodeStage(std::string final_path, bool overwrite, EncodeOptions options)
       : final_path_(std::move(final_path)), overwrite_(overwrite), options_(options) {}
   std::string_view name() const override { return "encode"; }
-  Contract contract() const override { return {{Slot::kImage}, {}}; }
+  Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;

@@ -24,39 +24,35 @@ void FitStage::open(const StreamInfo&, StageContext& ctx) {
 }
 
 void FitStage::process(Frame& frame, StageContext&) {
-  if (!frame.track.found) {
+  const TrackResult& track = frame.Get<TrackResult>();
+  if (!track.found) {
     switch (on_lost_) {
       case LostPolicy::kFail:
         throw RunError(fmt::format("no face in frame {} (track.on_lost: fail)", frame.index));
       case LostPolicy::kPassthrough:
-        frame.fit = {};
+        frame.Put(FitResult{});
         frame.status = FrameStatus::kPassthrough;
         return;
       case LostPolicy::kHold:
-        frame.fit = last_;
+        frame.Put(last_);
         frame.status = last_.ok ? FrameStatus::kHeld : FrameStatus::kPassthrough;
         held_ += last_.ok;
         return;
     }
   }
   const bool neutral = neutral_frame_ && *neutral_frame_ == frame.index;
-  const FitResult r =
-      expressions_ ? fitter_.FitWithWeights(frame.track.points, expressions_->At(frame.index))
-                   : fitter_.Fit(frame.track.points, neutral);
-  frame.fit.ok = r.ok;
-  frame.fit.fell_back = r.fell_back;
-  frame.fit.points = r.points;
-  frame.fit.weights = r.weights;
-  frame.fit.residual_px = r.residual_px;
-  frame.fit.extrapolating = false;
-  for (double w : r.weights) frame.fit.extrapolating |= w < -0.02 || w > 1.02;
+  FitResult& r =
+      frame.Put(expressions_ ? fitter_.FitWithWeights(track.points, expressions_->At(frame.index))
+                             : fitter_.Fit(track.points, neutral));
+  r.extrapolating = false;
+  for (double w : r.weights) r.extrapolating |= w < -0.02 || w > 1.02;
   fell_back_ += r.fell_back;
-  extrapolated_ += frame.fit.extrapolating;
+  extrapolated_ += r.extrapolating;
   // A frame that could not be fitted shows the last good one: held, as for a lost face.
   frame.status = !r.ok         ? FrameStatus::kPassthrough
                  : r.fell_back ? FrameStatus::kHeld
                                : FrameStatus::kOk;
-  if (r.ok && !r.fell_back) last_ = frame.fit;
+  if (r.ok && !r.fell_back) last_ = r;
 }
 
 StageSummary FitStage::close(StageContext&) {

@@ -7,7 +7,6 @@
 #include "pipeline/stage.h"
 #include "stages/fit/expression_track.h"
 #include "stages/fit/frame_fitter.h"
-#include "stages/track/face_tracker.h"
 
 namespace retarget {
 
@@ -16,7 +15,7 @@ class FitStage : public FrameStage {
   FitStage(const Rig& rig, const RigModel& model, FitOptions options, LostPolicy on_lost,
            std::optional<int64_t> neutral_frame, std::unique_ptr<ExpressionTrack> expressions);
   std::string_view name() const override { return "fit"; }
-  Contract contract() const override { return {{Slot::kTrack}, {Slot::kFit}}; }
+  Contract contract() const override { return {{SlotOf<TrackResult>()}, {SlotOf<FitResult>()}}; }
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;
@@ -28,7 +27,7 @@ class FitStage : public FrameStage {
   std::optional<int64_t> neutral_frame_;
   std::unique_ptr<ExpressionTrack> expressions_;
   FrameFitter fitter_;
-  FaceFitData last_;
+  FitResult last_;
   int64_t held_ = 0, fell_back_ = 0, extrapolated_ = 0;
 };
 

@@ -175,7 +175,7 @@ bool FrameFitter::FitPoses(const Points& tracked, std::vector<PoseCoefficients>*
     Points rigid_only(tracked.size(), cv::Point2d(NAN, NAN));
     for (int k : rig_.rigid_points) rigid_only[k] = tracked[k];
     try {
-      start = last_good_.ok ? last_good_.poses[e] : basis.Fit(rigid_only);
+      start = last_good_.result.ok ? last_good_.poses[e] : basis.Fit(rigid_only);
     } catch (const std::exception&) {
       return false;
     }
@@ -240,8 +240,8 @@ bool FrameFitter::FitWeights(const Points& tracked, const std::vector<PoseCoeffi
     if (e != neutral_) others.push_back(e);
   const int m = static_cast<int>(others.size());
   std::vector<double> b(m, 0.0);
-  if (last_good_.ok)
-    for (int j = 0; j < m; ++j) b[j] = last_good_.weights[others[j]];
+  if (last_good_.result.ok)
+    for (int j = 0; j < m; ++j) b[j] = last_good_.result.weights[others[j]];
   ceres::Problem problem;
   for (int k = 0; k < rig_.n_points; ++k) {
     if (!IsKnown(target[k]) || point_weights_[k] <= 0) continue;
@@ -290,43 +290,44 @@ void FrameFitter::RemoveBias(std::vector<double>* weights) const {
 }
 
 FitResult FrameFitter::Fit(const Points& tracked, bool neutral) {
-  FitResult result;
+  FitSolution solution;
+  FitResult& result = solution.result;
   double residual = 0;
   if (static_cast<int>(tracked.size()) != rig_.n_points ||
-      !FitPoses(tracked, &result.poses, &residual)) {
-    FitResult fallback = last_good_;
+      !FitPoses(tracked, &solution.poses, &residual)) {
+    FitResult fallback = last_good_.result;
     fallback.fell_back = true;
     return fallback;
   }
-  const bool weights_ok = FitWeights(tracked, result.poses, &result.weights);
+  const bool weights_ok = FitWeights(tracked, solution.poses, &result.weights);
   if (weights_ok && options_.mode == FitMode::kRelative) {
     if (neutral || bias_.empty()) bias_ = result.weights;  // the performer's neutral frame
     RemoveBias(&result.weights);
   }
   if (!weights_ok) {
-    if (!last_good_.ok) {
+    if (!last_good_.result.ok) {
       result.weights.assign(model_.bases.size(), 0.0);
       result.weights[neutral_] = 1.0;
     } else {
-      result.weights = last_good_.weights;
+      result.weights = last_good_.result.weights;
     }
   }
-  Smooth(&result);
+  Smooth(&solution);
   result.ok = true;
   result.residual_px = residual;
-  result.points = MixExpressions(model_, result.poses, result.weights);
-  last_good_ = result;
+  result.points = MixExpressions(model_, solution.poses, result.weights);
+  last_good_ = solution;
   return result;
 }
 
-void FrameFitter::Smooth(FitResult* result) const {
-  if (!last_good_.ok) return;
+void FrameFitter::Smooth(FitSolution* solution) const {
+  if (!last_good_.result.ok) return;
   // One-pole smoothing toward the previous frame: the solution of a quadratic pull of
   // weight lambda toward it, applied after the robust fit so that the robust loss cannot
   // mistake real motion for outliers. A step is followed with a delay of about lambda frames.
   const double kp = 1.0 / (1.0 + options_.pose_smoothing);
-  for (size_t e = 0; e < result->poses.size(); ++e) {
-    PoseCoefficients& c = result->poses[e];
+  for (size_t e = 0; e < solution->poses.size(); ++e) {
+    PoseCoefficients& c = solution->poses[e];
     const PoseCoefficients& p = last_good_.poses[e];
     for (int i = 0; i < 3; ++i) {
       c.ax[i] = p.ax[i] + kp * (c.ax[i] - p.ax[i]);
@@ -336,26 +337,28 @@ void FrameFitter::Smooth(FitResult* result) const {
     c.ty = p.ty + kp * (c.ty - p.ty);
   }
   const double ke = 1.0 / (1.0 + options_.expression_smoothing);
-  for (size_t e = 0; e < result->weights.size(); ++e)
-    result->weights[e] = last_good_.weights[e] + ke * (result->weights[e] - last_good_.weights[e]);
+  std::vector<double>& w = solution->result.weights;
+  const std::vector<double>& previous = last_good_.result.weights;
+  for (size_t e = 0; e < w.size(); ++e) w[e] = previous[e] + ke * (w[e] - previous[e]);
 }
 
 FitResult FrameFitter::FitWithWeights(const Points& tracked, const std::vector<double>& weights) {
-  FitResult result;
+  FitSolution solution;
+  FitResult& result = solution.result;
   double residual = 0;
   if (static_cast<int>(tracked.size()) != rig_.n_points ||
-      !FitPoses(tracked, &result.poses, &residual)) {
-    FitResult fallback = last_good_;
+      !FitPoses(tracked, &solution.poses, &residual)) {
+    FitResult fallback = last_good_.result;
     fallback.fell_back = true;
     return fallback;
   }
   result.weights = weights;
-  Smooth(&result);
+  Smooth(&solution);
   result.weights = weights;  // imposed weights are not smoothed
   result.ok = true;
   result.residual_px = residual;
-  result.points = MixExpressions(model_, result.poses, result.weights);
-  last_good_ = result;
+  result.points = MixExpressions(model_, solution.poses, result.weights);
+  last_good_ = solution;
   return result;
 }
 

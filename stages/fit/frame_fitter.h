@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "pipeline/options.h"
+#include "stages/face/face_results.h"
 #include "stages/rig/pose_basis.h"
 #include "stages/rig/rig.h"
 #include "stages/rig/rig_model.h"
@@ -47,13 +48,10 @@ struct FitOptions {
   static const OptionTable<FitOptions>& Table();
 };
 
-struct FitResult {
-  bool ok = false;                      // false: nothing fitted yet (no good frame so far)
-  bool fell_back = false;               // this frame failed; the last good solution is returned
+// A frame's solution as the fitter keeps it: the result and each expression's pose.
+struct FitSolution {
+  FitResult result;
   std::vector<PoseCoefficients> poses;  // per expression
-  std::vector<double> weights;          // per expression, sum 1
-  Points points;                        // the subject's N points in the frame
-  double residual_px = 0;               // RMS distance of the fitted rigid points to the tracked
 };
 
 class FrameFitter {
@@ -73,7 +71,7 @@ class FrameFitter {
   bool FitPoses(const Points& tracked, std::vector<PoseCoefficients>* poses, double* residual);
   bool FitWeights(const Points& tracked, const std::vector<PoseCoefficients>& poses,
                   std::vector<double>* weights);
-  void Smooth(FitResult* result) const;
+  void Smooth(FitSolution* solution) const;
   void RemoveBias(std::vector<double>* weights) const;
 
   const Rig& rig_;
@@ -82,7 +80,7 @@ class FrameFitter {
   int neutral_ = 0;                    // the subject's neutral expression
   std::vector<double> point_weights_;  // expression fit weights per point
   std::vector<double> bias_;  // relative mode: the raw weights of the performer's neutral frame
-  FitResult last_good_;
+  FitSolution last_good_;
   double mesh_sign_ = 0;  // the sign of MeshCoverage on the rig's photos (0: no mesh)
 };
 

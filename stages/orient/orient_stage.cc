@@ -10,30 +10,22 @@ namespace {
 constexpr double kCoverageMarginDeg = 10.0;  // beyond the rig's span by more: extrapolating
 }
 
-OrientStage::OrientStage(const FaceSynthesizer& synthesizer) : synthesizer_(synthesizer) {
-  for (const auto& a : synthesizer.model().angles) {
+OrientStage::OrientStage(const Rig& rig, const RigModel& model) : rig_(rig), model_(model) {
+  for (const auto& a : model.angles) {
     rig_yaw_min_ = std::min(rig_yaw_min_, a.yaw_deg);
     rig_yaw_max_ = std::max(rig_yaw_max_, a.yaw_deg);
   }
 }
 
 void OrientStage::process(Frame& frame, StageContext&) {
-  frame.orientation = {};
-  if (!frame.fit.ok) return;
-  const Orientation o = synthesizer_.Orient(frame.fit.points, frame.fit.weights);
-  frame.orientation.ok = o.ok;
-  frame.orientation.rotation = o.rotation;
-  frame.orientation.yaw_deg = o.angles.yaw_deg;
-  frame.orientation.pitch_deg = o.angles.pitch_deg;
-  frame.orientation.roll_deg = o.angles.roll_deg;
-  frame.orientation.depth = o.depth;
+  const FitResult& fit = frame.Get<FitResult>();
+  Orientation& o =
+      frame.Put(fit.ok ? OrientHead(rig_, model_, fit.points, fit.weights) : Orientation{});
   if (!o.ok || frame.status != FrameStatus::kOk) return;
   yaw_min_ = std::min(yaw_min_, o.angles.yaw_deg), yaw_max_ = std::max(yaw_max_, o.angles.yaw_deg);
-  if (o.angles.yaw_deg < rig_yaw_min_ - kCoverageMarginDeg ||
-      o.angles.yaw_deg > rig_yaw_max_ + kCoverageMarginDeg) {
-    ++beyond_;
-    frame.fit.extrapolating = true;
-  }
+  o.beyond_rig = o.angles.yaw_deg < rig_yaw_min_ - kCoverageMarginDeg ||
+                 o.angles.yaw_deg > rig_yaw_max_ + kCoverageMarginDeg;
+  beyond_ += o.beyond_rig;
 }
 
 StageSummary OrientStage::close(StageContext&) {

@@ -12,17 +12,11 @@
 // and dlib; coordinates are returned with pixel centres at integers (origin 0).
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <string>
-#include <vector>
+
+#include "stages/face/points.h"
 
 namespace retarget {
-
-using Points = std::vector<cv::Point2d>;  // NaN coordinates: unknown point
-
-bool IsKnown(const cv::Point2d& p);
-int CountKnown(const Points& points);
 
 // Parses `.pts` text; RunError "<origin_name>: line L: ..." when malformed.
 Points ParsePts(const std::string& text, const std::string& origin_name, int origin);
@@ -32,8 +26,5 @@ Points ReadPts(const std::string& path, int origin);
 std::string FormatPts(const Points& points, int origin);
 // Writes through a SafeOutput (replacing an existing file); RunError on failure.
 void WritePts(const std::string& path, const Points& points, int origin);
-
-// The bounding box of the known points (x0, y0 to x1, y1; empty when none is known).
-cv::Rect2d KnownBounds(const Points& points);
 
 }  // namespace retarget

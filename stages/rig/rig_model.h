@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "stages/face/head_pose.h"
 #include "stages/rig/factorization.h"
-#include "stages/rig/head_pose.h"
 #include "stages/rig/pose_basis.h"
 #include "stages/rig/rig.h"
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "stages/rig/head_pose.h"
+#include "stages/face/head_pose.h"
 
 namespace retarget {
 

@@ -10,12 +10,9 @@
 #include <utility>
 #include <vector>
 
-namespace retarget {
+#include "stages/face/face_results.h"
 
-struct BlendSource {
-  int photo = 0;
-  double weight = 0;
-};
+namespace retarget {
 
 struct BlendOptions {
   int max_sources = 4;

@@ -54,54 +54,17 @@ Points FaceSynthesizer::PointsAt(const HeadAngles& angles,
                    expression_weights);
 }
 
-Orientation FaceSynthesizer::Orient(const Points& points,
-                                    const std::vector<double>& expression_weights) const {
-  Orientation out;
-  // The 3-D shape at this expression mix, and the orientation that best explains the
-  // rigid points.
-  std::vector<cv::Point3d> shape(rig_.n_points, cv::Point3d(0, 0, 0));
-  double total = 0;
-  for (size_t e = 0; e < model_.shapes.size(); ++e) total += expression_weights[e];
-  for (size_t e = 0; e < model_.shapes.size(); ++e) {
-    const double w = total != 0 ? expression_weights[e] / total
-                                : 1.0 / static_cast<double>(model_.shapes.size());
-    for (int k = 0; k < rig_.n_points; ++k) shape[k] += w * model_.shapes[e][k];
-  }
-  std::vector<cv::Point3d> rigid_shape;
-  Points rigid_points;
-  for (int k : rig_.rigid_points)
-    rigid_shape.push_back(shape[k]), rigid_points.push_back(points[k]);
-  try {
-    const OrthoCamera camera = FitOrthoCamera(rigid_shape, rigid_points);
-    out.rotation = camera.rotation;
-  } catch (const RunError&) {
-    return out;  // degenerate points
-  }
-  out.ok = true;
-  out.angles = AnglesFromRotation(out.rotation);
-  for (const auto& x : shape) out.depth.push_back((out.rotation * cv::Vec3d(x.x, x.y, x.z))[2]);
-  return out;
-}
-
-SynthesisResult FaceSynthesizer::Render(const Points& points,
-                                        const std::vector<double>& expression_weights,
-                                        cv::Size canvas) const {
-  return Render(points, expression_weights, canvas, Orient(points, expression_weights));
-}
-
-SynthesisResult FaceSynthesizer::Render(const Points& points,
+SynthesizedFace FaceSynthesizer::Render(const Points& points,
                                         const std::vector<double>& expression_weights,
                                         cv::Size canvas, const Orientation& orientation) const {
-  SynthesisResult result;
-  if (!orientation.ok) return result;
-  result.rotation = orientation.rotation;
-  result.angles = orientation.angles;
-  result.sources =
+  if (!orientation.ok) return {};
+  const std::vector<BlendSource> sources =
       BlendWeights(photo_rotations_, photo_expressions_, orientation.rotation, expression_weights,
                    {options_.max_sources, options_.pose_floor_deg, options_.pose_power});
-  result.face = mapper_.Synthesize(
-      {points, orientation.depth, result.sources, canvas, options_.cull_backfaces});
-  return result;
+  SynthesizedFace face =
+      mapper_.Synthesize({points, orientation.depth, sources, canvas, options_.cull_backfaces});
+  face.sources = sources;
+  return face;
 }
 
 }  // namespace retarget

@@ -1,6 +1,5 @@
-// The subject's face for given points and expression weights: orientation by aligning the
-// rig's 3-D rigid shape to the points (for blending weights, culling and depth order),
-// blending weights, and the texture mapping. Prepared once per rig, used per frame or still.
+// The subject's face for given points and expression weights: the blending weights and the
+// texture mapping. Prepared once per rig, used per frame or still.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -8,6 +7,7 @@
 #include <vector>
 
 #include "pipeline/options.h"
+#include "stages/face/face_results.h"
 #include "stages/rig/rig.h"
 #include "stages/rig/rig_model.h"
 #include "stages/synthesize/blend_weights.h"
@@ -24,20 +24,6 @@ struct SynthesizeOptions {
   static const OptionTable<SynthesizeOptions>& Table();
 };
 
-struct Orientation {
-  bool ok = false;
-  cv::Matx33d rotation = cv::Matx33d::eye();  // of the target head
-  HeadAngles angles;
-  std::vector<double> depth;  // camera-space z per point
-};
-
-struct SynthesisResult {
-  SynthesizedFace face;
-  cv::Matx33d rotation = cv::Matx33d::eye();  // of the target head
-  HeadAngles angles;
-  std::vector<BlendSource> sources;
-};
-
 class FaceSynthesizer {
  public:
   FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options);
@@ -51,14 +37,9 @@ class FaceSynthesizer {
   Points PointsAt(const HeadAngles& angles, const std::vector<double>& expression_weights,
                   double scale, cv::Point2d centre) const;
 
-  // The head's orientation for the subject's `points` (aligning the rig's 3-D rigid shape at
-  // this expression mix to them), and each point's depth.
-  Orientation Orient(const Points& points, const std::vector<double>& expression_weights) const;
-
-  // The face drawn at `points` on a canvas of `canvas` size (orientation computed, or given).
-  SynthesisResult Render(const Points& points, const std::vector<double>& expression_weights,
-                         cv::Size canvas) const;
-  SynthesisResult Render(const Points& points, const std::vector<double>& expression_weights,
+  // The face drawn at `points` on a canvas of `canvas` size, the head at `orientation`
+  // (stages/orient/head_orientation.h); nothing drawn when the orientation is not ok.
+  SynthesizedFace Render(const Points& points, const std::vector<double>& expression_weights,
                          cv::Size canvas, const Orientation& orientation) const;
 
   const RigModel& model() const { return model_; }

@@ -10,7 +10,9 @@ class SynthesizeStage : public FrameStage {
  public:
   explicit SynthesizeStage(const FaceSynthesizer& synthesizer) : synthesizer_(synthesizer) {}
   std::string_view name() const override { return "synthesize"; }
-  Contract contract() const override { return {{Slot::kFit, Slot::kOrientation}, {Slot::kFace}}; }
+  Contract contract() const override {
+    return {{SlotOf<FitResult>(), SlotOf<Orientation>()}, {SlotOf<SynthesizedFace>()}};
+  }
   void process(Frame& frame, StageContext& ctx) override;
 
  private:

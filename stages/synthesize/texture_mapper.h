@@ -12,7 +12,7 @@
 
 #include <vector>
 
-#include "stages/rig/pts_io.h"
+#include "stages/face/face_results.h"
 #include "stages/rig/triangulation.h"
 #include "stages/synthesize/blend_weights.h"
 
@@ -29,15 +29,6 @@ struct FaceRequest {
   std::vector<BlendSource> sources;  // photos and weights (sum 1)
   cv::Size canvas;                   // the target image size
   bool cull = true;                  // false: draw reverse triangles and use every source
-};
-
-struct SynthesizedFace {
-  cv::Rect roi;       // where in the canvas; empty when nothing is visible
-  cv::Mat bgr;        // roi-sized, 8-bit BGR
-  cv::Mat mask;       // roi-sized, 8-bit: 255 where textured
-  cv::Mat triangles;  // roi-sized, 32-bit: triangle index, -1 none
-  int culled = 0;     // reverse (back-facing) triangles not drawn
-  int drawn = 0;
 };
 
 class TextureMapper {

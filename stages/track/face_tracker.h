@@ -18,14 +18,12 @@
 #include <vector>
 
 #include "pipeline/options.h"
-#include "stages/rig/pts_io.h"
+#include "stages/face/face_results.h"
 #include "stages/track/landmark_detector.h"
 
 namespace retarget {
 
 enum class FaceChoice { kLargest, kCentre, kLeftmost, kRightmost };
-// What a frame without a face gets (SPEC section 5).
-enum class LostPolicy { kHold, kPassthrough, kFail };
 
 struct TrackerOptions {
   int redetect_every = 30;       // frames between detections while tracking
@@ -42,13 +40,6 @@ struct TrackerOptions {
   LostPolicy on_lost = LostPolicy::kHold;  // the pipeline's policy for frames without a face
 
   static const OptionTable<TrackerOptions>& Table();
-};
-
-struct TrackResult {
-  bool found = false;
-  Points points;          // 68, when found
-  double confidence = 0;  // 0..1
-  bool detected = false;  // a detection ran this frame
 };
 
 class FaceTracker {

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "stages/rig/head_pose.h"
+#include "stages/face/head_pose.h"
 #include "stages/rig/pts_io.h"
 
 namespace retarget {

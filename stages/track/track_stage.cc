@@ -44,28 +44,26 @@ void TrackStage::open(const StreamInfo&, StageContext& ctx) {
 }
 
 void TrackStage::process(Frame& frame, StageContext&) {
-  frame.track = {};
-  if (imported_) {
-    if (auto face = imported_->ForFrame(frame.index)) {
-      if (static_cast<int>(face->points.size()) != n_points_)
-        throw RunError(fmt::format("track file: frame {} has {} points, the rig has {}",
-                                   frame.index, face->points.size(), n_points_));
-      frame.track.found = CountKnown(face->points) >= 4;
-      if (frame.track.found && !InPicture(face->points, frame.image.size())) {
-        frame.track.found = false;  // a damaged track: no face the picture can show
-        ++outside_;
-      }
-      frame.track.points = std::move(face->points);
-      frame.track.confidence = face->confidence;
-    }
-  } else {
-    const TrackResult r = tracker_->Track(frame.image);
-    frame.track.found = r.found;
-    frame.track.points = r.points;
-    frame.track.confidence = r.confidence;
+  TrackResult& track = frame.Put(imported_ ? Imported(frame) : tracker_->Track(frame.image));
+  (track.found ? found_ : lost_)++;
+  if (track.found && KnownBounds(track.points).width < kSmallFacePx) ++small_;
+}
+
+TrackResult TrackStage::Imported(const Frame& frame) {
+  TrackResult track;
+  auto face = imported_->ForFrame(frame.index);
+  if (!face) return track;
+  if (static_cast<int>(face->points.size()) != n_points_)
+    throw RunError(fmt::format("track file: frame {} has {} points, the rig has {}", frame.index,
+                               face->points.size(), n_points_));
+  track.found = CountKnown(face->points) >= 4;
+  if (track.found && !InPicture(face->points, frame.image.size())) {
+    track.found = false;  // a damaged track: no face the picture can show
+    ++outside_;
   }
-  (frame.track.found ? found_ : lost_)++;
-  if (frame.track.found && KnownBounds(frame.track.points).width < kSmallFacePx) ++small_;
+  track.points = std::move(face->points);
+  track.confidence = face->confidence;
+  return track;
 }
 
 StageSummary TrackStage::close(StageContext&) {

@@ -17,12 +17,14 @@ class TrackStage : public FrameStage {
              DetectorFuture detector = {});
   ~TrackStage() override;
   std::string_view name() const override { return "track"; }
-  Contract contract() const override { return {{Slot::kImage}, {Slot::kTrack}}; }
+  Contract contract() const override { return {{ImageSlot()}, {SlotOf<TrackResult>()}}; }
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;
 
  private:
+  TrackResult Imported(const Frame& frame);
+
   TrackerOptions options_;
   int n_points_;
   std::unique_ptr<TrackReader> imported_;

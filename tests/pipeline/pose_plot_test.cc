@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "pipeline/app/pose_plot.h"
+#include "stages/face/face_results.h"
 
 namespace retarget {
 
@@ -14,10 +15,12 @@ TEST_CASE("The pose plot keeps bounded memory and draws every series", "[plot]")
     Frame f;
     f.index = t, f.pts = t;
     f.status = t % 300 < 30 ? FrameStatus::kPassthrough : FrameStatus::kOk;
-    f.fit.ok = true;
-    f.fit.weights = {0.5 + 0.5 * std::sin(t / 50.0), 0.5 - 0.5 * std::sin(t / 50.0)};
-    f.orientation.ok = true;
-    f.orientation.yaw_deg = 30 * std::sin(t / 90.0);
+    FitResult& fit = f.Put(FitResult{});
+    fit.ok = true;
+    fit.weights = {0.5 + 0.5 * std::sin(t / 50.0), 0.5 - 0.5 * std::sin(t / 50.0)};
+    Orientation& orientation = f.Put(Orientation{});
+    orientation.ok = true;
+    orientation.angles.yaw_deg = 30 * std::sin(t / 90.0);
     plot.Add(f, stream);
   }
   CHECK(plot.samples() < PosePlot::kMaxSamples);

@@ -79,8 +79,15 @@ struct Chain {
   }
 };
 
-const Contract kImageToTrack{{Slot::kImage}, {Slot::kTrack}};
-const Contract kTrackToFit{{Slot::kTrack}, {Slot::kFit}};
+// Two kinds of per-frame data, for contracts.
+struct Found {
+  static constexpr const char* kSlot = "track";
+};
+struct Fitted {
+  static constexpr const char* kSlot = "fit";
+};
+const Contract kImageToTrack{{ImageSlot()}, {SlotOf<Found>()}};
+const Contract kTrackToFit{{SlotOf<Found>()}, {SlotOf<Fitted>()}};
 
 }  // namespace
 
@@ -193,6 +200,32 @@ TEST_CASE("Buffering is bounded by the queues, not by the clip", "[runner]") {
   // Three links of `queue` frames, plus one frame in the hands of each of three threads.
   CHECK(worst_lead <= 3 * queue + 3);
   CHECK(observed == 200);
+}
+
+}  // namespace retarget
+
+namespace retarget {
+namespace {
+struct Count {
+  static constexpr const char* kSlot = "count";
+  int n = 0;
+};
+}  // namespace
+
+TEST_CASE("A frame carries one value per slot type, put, found and replaced", "[runner][frame]") {
+  Frame frame;
+  CHECK(frame.Find<Count>() == nullptr);
+  CHECK_THROWS_WITH(frame.Get<Count>(), Catch::Contains("frame has no 'count'"));
+  frame.Put(Count{3});
+  REQUIRE(frame.Find<Count>());
+  CHECK(frame.Get<Count>().n == 3);
+  frame.Put(Count{5}).n += 1;  // replaced, and the new value is returned
+  CHECK(frame.Get<Count>().n == 6);
+  frame.Find<Count>()->n = 7;
+  const Frame copy = frame;  // frames are copied with their slots
+  CHECK(copy.Get<Count>().n == 7);
+  CHECK(SlotOf<Count>() == SlotOf<Count>());
+  CHECK_FALSE(SlotOf<Count>() == ImageSlot());
 }
 
 }  // namespace retarget

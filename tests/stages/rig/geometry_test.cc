@@ -3,8 +3,8 @@
 
 #include <random>
 
+#include "stages/face/head_pose.h"
 #include "stages/rig/factorization.h"
-#include "stages/rig/head_pose.h"
 #include "stages/rig/pose_basis.h"
 #include "tests/testing/synthetic_rig.h"
 

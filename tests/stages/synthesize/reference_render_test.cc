@@ -8,6 +8,7 @@
 
 #include <cstdlib>
 
+#include "stages/orient/head_orientation.h"
 #include "stages/rig/rig_model.h"
 #include "stages/synthesize/face_synthesizer.h"
 #include "tests/testing/helpers.h"
@@ -67,9 +68,10 @@ TEST_CASE("Reference renders keep looking the same", "[synthesize][reference]") 
     INFO(c.name);
     const cv::Size canvas(160, 160);
     Points p = synthesizer.PointsAt(c.angles, c.weights, 0.8, {80, 84});
-    const SynthesisResult r = synthesizer.Render(p, c.weights, canvas);
+    const SynthesizedFace face =
+        synthesizer.Render(p, c.weights, canvas, OrientHead(rig, model, p, c.weights));
     cv::Mat image(canvas, CV_8UC3, cv::Scalar::all(255));
-    r.face.bgr.copyTo(image(r.face.roi), r.face.mask);
+    face.bgr.copyTo(image(face.roi), face.mask);
     const std::string path = (refs / (c.name + ".png")).string();
     if (update) {
       cv::imwrite(path, image);

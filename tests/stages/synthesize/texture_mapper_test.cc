@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "stages/rig/head_pose.h"
+#include "stages/face/head_pose.h"
 #include "stages/rig/mean_face.h"
 #include "stages/rig/triangulation.h"
 #include "stages/synthesize/blend_weights.h"

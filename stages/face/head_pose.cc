@@ -1,4 +1,4 @@
-#include "stages/rig/head_pose.h"
+#include "stages/face/head_pose.h"
 
 #include <algorithm>
 #include <cmath>
