@@ -26,12 +26,13 @@ track:
   on_lost: hold         # a frame without a face: hold the last face, copy the frame unchanged, or fail (hold, passthrough, fail)
 
 fit:
-  mode: relative             # expression as motion from the performer's neutral frame (performer is not the subject), or the points themselves (self-reenactment) (relative, absolute)
+  mode: relative             # expression as the performer's motion from their own rest face (the performer is not the subject), or the points themselves (self-reenactment) (relative, absolute)
   loss: huber                # robust loss against tracker outliers (huber, cauchy, none)
   loss_px: 2.0               # distance where the robust loss starts to discount a point
-  pose_smoothing: 0.5        # pull of the pose toward the previous frame's; delays motion by about this many frames
+  pose_smoothing: 1.5        # pull of a still head's pose toward the previous frame's (a delay of about this many frames), eased as the head moves faster than a tracker's jitter
   expression_smoothing: 1.0  # pull of the expression weights toward the previous frame's; delays by about this many frames
   max_extrapolation: 0.2     # expression weights may go this far beyond [0, 1]
+  motion_gain: 1.0           # share of the performer's motion that no rig photo shows (a wider mouth, a blink) carried over as motion of the points; 0: the rig's expressions only
   jaw_weight: 0.2            # weight of the jaw-line points (they slide along the silhouette) in the expression fit
   max_iterations: 25         # solver iterations per frame
 

@@ -1,7 +1,7 @@
 # One library per stage folder: pure algorithm files plus a thin *_stage adapter.
 
 # The shared face domain: points, head angles, the per-frame face results.
-add_library(retarget_face face/points.cc face/head_pose.cc)
+add_library(retarget_face face/points.cc face/head_pose.cc face/face_layout.cc)
 retarget_target(retarget_face)
 target_link_libraries(retarget_face PUBLIC opencv_core)
 
@@ -75,9 +75,10 @@ add_custom_command(OUTPUT ${compiled_shape_model}
 add_custom_target(retarget_compiled_shape_model ALL DEPENDS ${compiled_shape_model})
 
 # The per-frame fit of pose coefficients and expression weights (Ceres).
-add_library(retarget_fit fit/frame_fitter.cc fit/expression_track.cc fit/fit_stage.cc)
+add_library(retarget_fit fit/expression_transfer.cc fit/frame_fitter.cc fit/expression_track.cc
+  fit/fit_stage.cc)
 retarget_target(retarget_fit)
-target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_framework retarget_track
+target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_framework
   PRIVATE Ceres::ceres opencv_calib3d)
 
 # Orientation per frame for blending, culling, depth order and the report.

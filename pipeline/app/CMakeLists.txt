@@ -3,7 +3,7 @@ add_library(retarget_app config.cc job.cc cli.cc libav_log.cc rig_commands.cc re
 retarget_target(retarget_app)
 target_link_libraries(retarget_app PUBLIC retarget_framework retarget_decode retarget_encode
   retarget_rig retarget_synthesize retarget_composite retarget_track retarget_fit retarget_orient
-  PRIVATE CLI11::CLI11 PkgConfig::LIBAV opencv_imgproc)
+  PRIVATE CLI11::CLI11 PkgConfig::LIBAV opencv_imgproc nlohmann_json::nlohmann_json)
 
 add_executable(retarget main.cc)
 retarget_target(retarget)

@@ -1,6 +1,7 @@
 #include "pipeline/app/report.h"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 
@@ -10,13 +11,37 @@
 namespace retarget {
 
 namespace {
+
 std::string Number(double v, int digits) {
   if (!std::isfinite(v)) return "null";
   return fmt::format("{:.{}f}", v, digits);
 }
+
+// A JSON string, escaped (names come from the user's rig).
+std::string Quoted(const std::string& text) { return nlohmann::json(text).dump(); }
+
+// {"neutral": 0.62, "smile": 0.38}
+std::string Weights(const std::vector<double>& weights, const std::vector<std::string>& names) {
+  std::string out = "{";
+  for (size_t e = 0; e < weights.size() && e < names.size(); ++e)
+    out += fmt::format("{}{}: {}", e ? ", " : "", Quoted(names[e]), Number(weights[e], 3));
+  return out + "}";
+}
+
 }  // namespace
 
-std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const Rig& rig) {
+std::string NeutralJson(const PerformerNeutral& neutral, const FaceLayout& layout) {
+  if (neutral.empty()) return "";
+  if (neutral.given_frame >= 0)
+    return fmt::format("\"neutral\": {{\"frame\": {}}}", neutral.given_frame);
+  std::string out = fmt::format("\"neutral\": {{\"frames\": {}", neutral.frames);
+  for (size_t r = 0; r < layout.regions.size(); ++r)
+    out += fmt::format(", {}: {}", Quoted(layout.regions[r]), neutral.region_frames[r]);
+  return out + "}";
+}
+
+std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const Rig& rig,
+                             const FaceLayout& layout) {
   std::string out = fmt::format(
       "{{\"frame\": {}, \"pts\": {}, \"time_s\": {}, \"status\": \"{}\"", frame.index, frame.pts,
       Number(double(frame.pts) * stream.time_base.value(), 4), ToString(frame.status));
@@ -32,16 +57,22 @@ std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const
       out += fmt::format(
           ", \"yaw\": {}, \"pitch\": {}, \"roll\": {}", Number(orientation->angles.yaw_deg, 1),
           Number(orientation->angles.pitch_deg, 1), Number(orientation->angles.roll_deg, 1));
-    out += ", \"expression\": {";
-    for (size_t e = 0; e < fit->weights.size(); ++e)
-      out += fmt::format("{}\"{}\": {}", e ? ", " : "", rig.expressions[e],
-                         Number(fit->weights[e], 3));
-    out += fmt::format("}}, \"residual_px\": {}", Number(fit->residual_px, 2));
+    out += ", \"expression\": " + Weights(fit->weights, rig.expressions);
+    if (fit->region_weights.size() > 1) {
+      out += ", \"regions\": {";
+      for (size_t r = 0; r < fit->region_weights.size(); ++r)
+        out += fmt::format("{}{}: {}", r ? ", " : "", Quoted(layout.regions[r]),
+                           Weights(fit->region_weights[r], rig.expressions));
+      out += "}";
+    }
+    out += fmt::format(", \"motion_px\": {}", Number(fit->motion_px, 2));
+    out += fmt::format(", \"residual_px\": {}", Number(fit->residual_px, 2));
     out += ", \"sources\": {";
     if (const SynthesizedFace* face = frame.Find<SynthesizedFace>())
       for (size_t i = 0; i < face->sources.size(); ++i)
-        out += fmt::format("{}\"{}\": {}", i ? ", " : "", rig.photos[face->sources[i].photo].file,
-                           Number(face->sources[i].weight, 3));
+        out +=
+            fmt::format("{}{}: {}", i ? ", " : "", Quoted(rig.photos[face->sources[i].photo].file),
+                        Number(face->sources[i].weight, 3));
     out += "}";
   }
   out += ", \"stage_ms\": {";
@@ -51,11 +82,20 @@ std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const
   return out + "}}";
 }
 
-ReportWriter::ReportWriter(const std::string& path, bool overwrite, const Rig& rig)
-    : out_(path, overwrite), rig_(rig) {}
+ReportWriter::ReportWriter(const std::string& path, bool overwrite, const Rig& rig,
+                           std::string first_line_extra)
+    : out_(path, overwrite),
+      rig_(rig),
+      layout_(LayoutOf(rig)),
+      first_line_extra_(std::move(first_line_extra)) {}
 
 void ReportWriter::Write(const Frame& frame, const StreamInfo& stream) {
-  out_.WriteLine(FormatReportLine(frame, stream, rig_));
+  std::string line = FormatReportLine(frame, stream, rig_, layout_);
+  if (!first_line_extra_.empty()) {
+    line.insert(line.size() - 1, ", " + first_line_extra_);
+    first_line_extra_.clear();
+  }
+  out_.WriteLine(line);
 }
 
 void ReportWriter::Commit() { out_.Commit(); }

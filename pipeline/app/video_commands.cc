@@ -26,6 +26,94 @@
 namespace retarget {
 namespace fs = std::filesystem;
 
+namespace {
+
+// What `retarget track` writes of a frame's track: points, confidence, head angles.
+TrackedFace TrackedFaceOf(const Frame& frame) {
+  const TrackResult& track = frame.Get<TrackResult>();
+  TrackedFace face;
+  face.frame = frame.index;
+  face.points = track.points;
+  face.confidence = track.confidence;
+  if (track.points.size() == 68) {
+    try {
+      face.angles = AnglesFromRotation(FitOrthoCamera(Ibug68MeanFace(), face.points).rotation);
+    } catch (const RunError&) {
+    }
+  }
+  return face;
+}
+
+// Decodes and tracks the whole clip, handing each found face to `on_face` in frame order:
+// `retarget track`, and the main job's first pass.
+RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
+                        DetectorFuture detector,
+                        const std::function<void(const TrackedFace&)>& on_face) {
+  std::vector<std::unique_ptr<FrameStage>> stages;
+  stages.push_back(
+      std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector)));
+  Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
+                config.run);
+  const StreamInfo& stream = runner.Open();
+  Progress progress(stream.frames_expected);
+  int64_t done = 0;
+  RunSummary summary;
+  try {
+    summary = runner.Run(StopRequested(), [&](const Frame& frame) {
+      if (frame.Get<TrackResult>().found) on_face(TrackedFaceOf(frame));
+      progress.Update(++done);
+    });
+  } catch (...) {
+    progress.Finish();
+    throw;
+  }
+  progress.Finish();
+  return summary;
+}
+
+// The performer's rest needs the whole clip: the imported track read through, or the clip
+// tracked first (its points are kept, so the second pass does not track again).
+std::vector<TrackedFace> WholeTrack(const RetargetRequest& request, int n_points,
+                                    DetectorFuture detector, TrackReader* imported) {
+  std::vector<TrackedFace> faces;
+  if (imported) {
+    while (auto face = imported->Next()) faces.push_back(std::move(*face));
+    return faces;
+  }
+  StageLogger("track")->info("first pass: tracking the whole clip for the performer's rest");
+  RunTrackPass(request.input, request.config, n_points, std::move(detector),
+               [&](const TrackedFace& face) { faces.push_back(face); });
+  return faces;
+}
+
+std::unique_ptr<TrackReader> OpenImportedTrack(const RetargetRequest& request) {
+  if (!request.track_file.empty()) return OpenTrack(request.track_file, request.points_origin);
+  if (!request.track_dir.empty()) return OpenTrack(request.track_dir, request.points_origin);
+  return nullptr;
+}
+
+// The performer's rest from the whole track: estimated, or the named frame's face.
+PerformerNeutral NeutralOf(const Rig& rig, const RigModel& model, const FitOptions& options,
+                           const std::vector<TrackedFace>& faces, std::optional<int64_t> named) {
+  const FrameFitter fitter(rig, model, options);
+  std::vector<int64_t> frames;
+  std::vector<Points> shapes;
+  for (const auto& face : faces) {
+    if (static_cast<int>(face.points.size()) != rig.n_points) continue;
+    const CanonicalShape c = fitter.Canonical(face.points);
+    if (!c.ok) continue;
+    if (named && face.frame == *named) return NeutralOfFrame(face.frame, c.shape, fitter.layout());
+    frames.push_back(face.frame);
+    shapes.push_back(c.shape);
+  }
+  if (named)
+    throw ConfigError(
+        fmt::format("--neutral-frame {}: no face that can be fitted in that frame", *named));
+  return EstimatePerformerNeutral(frames, shapes, fitter.layout());
+}
+
+}  // namespace
+
 RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   auto log = StageLogger("rig");
   JobRequest job;
@@ -43,9 +131,9 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
     if (!extra->empty()) CheckDestination(*extra, request.overwrite);
 
   // The landmark models load meanwhile, when the built-in tracker is used.
+  std::unique_ptr<TrackReader> track = OpenImportedTrack(request);
   DetectorFuture detector;
-  if (request.track_file.empty() && request.track_dir.empty())
-    detector = LoadLandmarkDetectorAsync();
+  if (!track) detector = LoadLandmarkDetectorAsync();
   // The rig, prepared once before frame 0; the stages hold references to it.
   const auto rig = std::make_shared<Rig>(LoadRigWithDetector(request.rig_folder, true, detector));
   const auto model = std::make_shared<RigModel>(PrepareRig(*rig));
@@ -55,19 +143,26 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
       std::make_shared<FaceSynthesizer>(*rig, *model, request.config.synthesize);
   log->info("{}: {} photos, {} expressions, angles from {}", rig->folder, rig->photos.size(),
             rig->expressions.size(), ToString(model->orientation_source));
+  const FaceLayout layout = LayoutOf(*rig);
 
-  std::unique_ptr<TrackReader> imported;
-  if (!request.track_file.empty()) imported = OpenTrack(request.track_file, request.points_origin);
-  if (!request.track_dir.empty()) imported = OpenTrack(request.track_dir, request.points_origin);
   std::unique_ptr<ExpressionTrack> expressions;
   if (!request.expression_track.empty())
-    expressions = std::make_unique<ExpressionTrack>(request.expression_track, rig->expressions);
+    expressions = std::make_unique<ExpressionTrack>(request.expression_track, rig->expressions,
+                                                    layout.regions);
+  // Relative mode measures the performer's motion from their own rest, found in the whole
+  // clip first.
+  PerformerNeutral neutral;
+  if (request.config.fit.mode == FitMode::kRelative && !expressions) {
+    std::vector<TrackedFace> faces = WholeTrack(request, rig->n_points, detector, track.get());
+    neutral = NeutralOf(*rig, *model, request.config.fit, faces, request.neutral_frame);
+    track = TrackInMemory(std::move(faces));
+  }
 
   job.stages.push_back(std::make_unique<TrackStage>(request.config.track, rig->n_points,
-                                                    std::move(imported), detector));
+                                                    std::move(track), detector));
   job.stages.push_back(std::make_unique<FitStage>(*rig, *model, request.config.fit,
-                                                  request.config.track.on_lost,
-                                                  request.neutral_frame, std::move(expressions)));
+                                                  request.config.track.on_lost, neutral,
+                                                  std::move(expressions)));
   job.stages.push_back(std::make_unique<OrientStage>(*rig, *model));
   job.stages.push_back(std::make_unique<SynthesizeStage>(*synthesizer));
   if (!request.debug_video.empty()) job.stages.push_back(std::make_unique<KeepOriginalStage>());
@@ -79,7 +174,8 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
         std::make_unique<DebugVideoStage>(request.debug_video, request.overwrite, *rig));
   std::shared_ptr<ReportWriter> report;
   if (!request.report.empty())
-    report = std::make_shared<ReportWriter>(request.report, request.overwrite, *rig);
+    report = std::make_shared<ReportWriter>(request.report, request.overwrite, *rig,
+                                            NeutralJson(neutral, layout));
   std::shared_ptr<PosePlot> plot;
   if (!request.plot.empty()) plot = std::make_shared<PosePlot>(rig->expressions);
   job.on_frame = [report, plot](const Frame& f, const StreamInfo& s) {
@@ -94,68 +190,16 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   return RunJob(std::move(job));
 }
 
-namespace {
-
-// A sink stage that writes the tracker's JSON lines (points, confidence, head angles).
-class TrackWriterStage : public FrameStage {
- public:
-  TrackWriterStage(std::string path, bool overwrite)
-      : path_(std::move(path)), overwrite_(overwrite) {}
-  std::string_view name() const override { return "write"; }
-  Contract contract() const override { return {{SlotOf<TrackResult>()}, {}}; }
-  void open(const StreamInfo&, StageContext&) override {
-    out_ = std::make_unique<SafeLineFile>(path_, overwrite_);
-  }
-  void process(Frame& frame, StageContext&) override {
-    const TrackResult& track = frame.Get<TrackResult>();
-    if (!track.found) return;
-    TrackedFace face;
-    face.frame = frame.index;
-    face.points = track.points;
-    face.confidence = track.confidence;
-    if (track.points.size() == 68) {
-      try {
-        face.angles = AnglesFromRotation(FitOrthoCamera(Ibug68MeanFace(), face.points).rotation);
-      } catch (const RunError&) {
-      }
-    }
-    out_->WriteLine(FormatTrackLine(face));
-  }
-  StageSummary close(StageContext&) override {
-    out_->Commit();
-    return {};
-  }
-
- private:
-  std::string path_;
-  bool overwrite_;
-  std::unique_ptr<SafeLineFile> out_;
-};
-
-}  // namespace
-
 RunSummary RunTrackJob(const TrackRequest& request) {
-  std::error_code ec;
   CheckDestination(request.output, request.overwrite);
   int n_points = 68;
   if (!request.rig_folder.empty())
     n_points = LoadRigWithDetector(request.rig_folder, false).n_points;
-  std::vector<std::unique_ptr<FrameStage>> stages;
-  stages.push_back(std::make_unique<TrackStage>(request.config.track, n_points, nullptr));
-  stages.push_back(std::make_unique<TrackWriterStage>(request.output, request.overwrite));
-  Runner runner(std::make_unique<DecodeSource>(request.input, request.config.decode),
-                std::move(stages), request.config.run);
-  const StreamInfo& stream = runner.Open();
-  Progress progress(stream.frames_expected);
-  int64_t done = 0;
-  RunSummary summary;
-  try {
-    summary = runner.Run(StopRequested(), [&](const Frame&) { progress.Update(++done); });
-  } catch (...) {
-    progress.Finish();
-    throw;
-  }
-  progress.Finish();
+  SafeLineFile out(request.output, request.overwrite);
+  const RunSummary summary =
+      RunTrackPass(request.input, request.config, n_points, {},
+                   [&](const TrackedFace& face) { out.WriteLine(FormatTrackLine(face)); });
+  out.Commit();
   return summary;
 }
 

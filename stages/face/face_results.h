@@ -33,7 +33,14 @@ struct FitResult {
   bool extrapolating = false;   // expression weights beyond what the rig's photos span
   Points points;                // the subject's N points in the frame
   std::vector<double> weights;  // per rig expression, the face's overall mix (sum 1)
-  double residual_px = 0;       // RMS distance of the fitted rigid points to the tracked
+  // Expression by region (FaceLayout): [region][expression], each sums to 1; and each
+  // point's mix of the expressions, [point][expression], for shape and texture alike.
+  std::vector<std::vector<double>> region_weights;
+  std::vector<std::vector<double>> point_weights;
+  // The points as the rig's expressions alone place them, before the motion beyond them.
+  Points rest_points;
+  double motion_px = 0;    // RMS motion beyond the rig's expressions
+  double residual_px = 0;  // RMS distance of the fitted rigid points to the tracked
 };
 
 // The subject's head orientation in a frame, for blending, culling and depth order.

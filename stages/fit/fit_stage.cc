@@ -3,24 +3,39 @@
 #include <fmt/format.h>
 
 #include "pipeline/error.h"
+#include "pipeline/text.h"
 
 namespace retarget {
 
+std::string DescribeNeutral(const PerformerNeutral& neutral, const FaceLayout& layout) {
+  if (neutral.empty()) return "the first frame with a face";
+  if (neutral.given_frame >= 0)
+    return fmt::format("frame {} (--neutral-frame)", neutral.given_frame);
+  std::vector<std::string> regions;
+  for (size_t r = 0; r < layout.regions.size(); ++r)
+    regions.push_back(fmt::format("{} {}", layout.regions[r], neutral.region_frames[r]));
+  return fmt::format("{} frames (each region at rest as in frame: {})", neutral.frames,
+                     Join(regions, ", "));
+}
+
 FitStage::FitStage(const Rig& rig, const RigModel& model, FitOptions options, LostPolicy on_lost,
-                   std::optional<int64_t> neutral_frame,
-                   std::unique_ptr<ExpressionTrack> expressions)
-    : rig_(rig),
-      options_(options),
+                   PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions)
+    : options_(options),
       on_lost_(on_lost),
-      neutral_frame_(neutral_frame),
+      neutral_(std::move(neutral)),
       expressions_(std::move(expressions)),
-      fitter_(rig, model, options) {}
+      fitter_(rig, model, options) {
+  if (!neutral_.empty()) fitter_.SetPerformerNeutral(neutral_.shape);
+}
 
 void FitStage::open(const StreamInfo&, StageContext& ctx) {
-  ctx.log->info("fit: {} mode, pose delay ~{:.1f} frames, expression delay ~{:.1f} frames{}",
-                options_.mode == FitMode::kRelative ? "relative" : "absolute",
-                options_.pose_smoothing, options_.expression_smoothing,
-                expressions_ ? ", expression from keyframes" : "");
+  const std::string how = expressions_ ? "expression from keyframes"
+                          : options_.mode == FitMode::kAbsolute
+                              ? "absolute mode (self-reenactment)"
+                              : "relative mode, the performer's rest from " +
+                                    DescribeNeutral(neutral_, fitter_.layout());
+  ctx.log->info("fit: {}; pose delay ~{:.1f} frames, expression delay ~{:.1f} frames", how,
+                options_.pose_smoothing, options_.expression_smoothing);
 }
 
 void FitStage::process(Frame& frame, StageContext&) {
@@ -40,12 +55,12 @@ void FitStage::process(Frame& frame, StageContext&) {
         return;
     }
   }
-  const bool neutral = neutral_frame_ && *neutral_frame_ == frame.index;
   FitResult& r =
       frame.Put(expressions_ ? fitter_.FitWithWeights(track.points, expressions_->At(frame.index))
-                             : fitter_.Fit(track.points, neutral));
+                             : fitter_.Fit(track.points));
   r.extrapolating = false;
-  for (double w : r.weights) r.extrapolating |= w < -0.02 || w > 1.02;
+  for (const auto& region : r.region_weights)
+    for (double w : region) r.extrapolating |= w < -0.02 || w > 1.02;
   fell_back_ += r.fell_back;
   extrapolated_ += r.extrapolating;
   // A frame that could not be fitted shows the last good one: held, as for a lost face.

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <memory>
-#include <optional>
 
 #include "pipeline/stage.h"
 #include "stages/fit/expression_track.h"
@@ -12,8 +11,10 @@ namespace retarget {
 
 class FitStage : public FrameStage {
  public:
+  // `neutral`: the performer's rest (relative mode), estimated from the whole clip before
+  // the run or taken from a named frame; empty: the first frame fitted.
   FitStage(const Rig& rig, const RigModel& model, FitOptions options, LostPolicy on_lost,
-           std::optional<int64_t> neutral_frame, std::unique_ptr<ExpressionTrack> expressions);
+           PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions);
   std::string_view name() const override { return "fit"; }
   Contract contract() const override { return {{SlotOf<TrackResult>()}, {SlotOf<FitResult>()}}; }
   void open(const StreamInfo& stream, StageContext& ctx) override;
@@ -21,14 +22,17 @@ class FitStage : public FrameStage {
   StageSummary close(StageContext& ctx) override;
 
  private:
-  const Rig& rig_;
   FitOptions options_;
   LostPolicy on_lost_;
-  std::optional<int64_t> neutral_frame_;
+  PerformerNeutral neutral_;
   std::unique_ptr<ExpressionTrack> expressions_;
   FrameFitter fitter_;
   FitResult last_;
   int64_t held_ = 0, fell_back_ = 0, extrapolated_ = 0;
 };
+
+// What the performer's rest was taken from, for the log: "412 frames (mouth at rest as in
+// frame 123, eyes 40, brows 7)" or "frame 12 (--neutral-frame)".
+std::string DescribeNeutral(const PerformerNeutral& neutral, const FaceLayout& layout);
 
 }  // namespace retarget

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pipeline/error.h"
 #include "stages/rig/factorization.h"
 #include "stages/rig/triangulation.h"
 
@@ -16,8 +17,8 @@ const OptionTable<FitOptions>& FitOptions::Table() {
       OptionTable<FitOptions>("fit")
           .Choice("mode", &FitOptions::mode,
                   {{"relative", FitMode::kRelative}, {"absolute", FitMode::kAbsolute}},
-                  "expression as motion from the performer's neutral frame (performer is not the "
-                  "subject), or the points themselves (self-reenactment)")
+                  "expression as the performer's motion from their own rest face (the performer "
+                  "is not the subject), or the points themselves (self-reenactment)")
           .Choice("loss", &FitOptions::loss,
                   {{"huber", RobustLoss::kHuber},
                    {"cauchy", RobustLoss::kCauchy},
@@ -26,13 +27,16 @@ const OptionTable<FitOptions>& FitOptions::Table() {
           .Real("loss_px", &FitOptions::loss_px, 0.1, 100.0,
                 "distance where the robust loss starts to discount a point")
           .Real("pose_smoothing", &FitOptions::pose_smoothing, 0.0, 100.0,
-                "pull of the pose toward the previous frame's; delays motion by about this "
-                "many frames")
+                "pull of a still head's pose toward the previous frame's (a delay of about this "
+                "many frames), eased as the head moves faster than a tracker's jitter")
           .Real("expression_smoothing", &FitOptions::expression_smoothing, 0.0, 100.0,
                 "pull of the expression weights toward the previous frame's; delays by about "
                 "this many frames")
           .Real("max_extrapolation", &FitOptions::max_extrapolation, 0.0, 1.0,
                 "expression weights may go this far beyond [0, 1]")
+          .Real("motion_gain", &FitOptions::motion_gain, 0.0, 2.0,
+                "share of the performer's motion that no rig photo shows (a wider mouth, a "
+                "blink) carried over as motion of the points; 0: the rig's expressions only")
           .Real("jaw_weight", &FitOptions::jaw_weight, 0.0, 1.0,
                 "weight of the jaw-line points (they slide along the silhouette) in the "
                 "expression fit")
@@ -56,41 +60,6 @@ struct PointResidual {
   double p[3];
   cv::Point2d target;
   double w;
-};
-
-// The expression fit: sum_j b_j D_j - d over a point (D_j: displacement of expression j,
-// d: the target displacement), with weights for j != neutral as parameters.
-struct ExpressionResidual {
-  ExpressionResidual(std::vector<cv::Point2d> basis, cv::Point2d displacement, double weight)
-      : d(std::move(basis)), target(displacement), w(weight) {}
-  template <class T>
-  bool operator()(T const* const* blocks, T* r) const {
-    const T* b = blocks[0];
-    T x(0), y(0);
-    for (size_t j = 0; j < d.size(); ++j) x += b[j] * d[j].x, y += b[j] * d[j].y;
-    r[0] = T(w) * (x - T(target.x));
-    r[1] = T(w) * (y - T(target.y));
-    return true;
-  }
-  std::vector<cv::Point2d> d;
-  cv::Point2d target;
-  double w;
-};
-
-// The neutral expression's weight 1 - sum(b) must stay >= -max_extrapolation.
-struct SumResidual {
-  SumResidual(int count, double extrapolation) : n(count), limit(extrapolation) {}
-  template <class T>
-  bool operator()(T const* const* blocks, T* r) const {
-    const T* b = blocks[0];
-    T sum(0);
-    for (int j = 0; j < n; ++j) sum += b[j];
-    const T excess = sum - T(1.0 + limit);
-    r[0] = excess > T(0) ? T(100) * excess : T(0);
-    return true;
-  }
-  int n;
-  double limit;
 };
 
 ceres::LossFunction* MakeLoss(const FitOptions& o) {
@@ -138,17 +107,73 @@ PoseCoefficients FromParams(const std::array<double, 8>& s) {
 // still a third; below this share a shape is taken for a damaged track.
 constexpr double kMinMeshCoverage = 0.1;
 
+// Frame-to-frame motion of the face's points (as a share of its size) that a steady
+// tracker's noise reaches; faster motion eases the pose smoothing.
+constexpr double kPoseNoise = 0.1;
+
+int NeutralExpression(const Rig& rig) {
+  const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), "neutral");
+  return it == rig.expressions.end() ? 0 : static_cast<int>(it - rig.expressions.begin());
+}
+
+// The x, y of a 3-D shape: its canonical view.
+Points Flat(const std::vector<cv::Point3d>& shape) {
+  Points out;
+  for (const auto& p : shape) out.emplace_back(p.x, p.y);
+  return out;
+}
+
+std::vector<Points> FlatShapes(const RigModel& model) {
+  std::vector<Points> out;
+  for (const auto& shape : model.shapes) out.push_back(Flat(shape));
+  return out;
+}
+
+// Whether `motion` turns a triangle over that `rest` has facing the camera.
+bool Folds(const Points& rest, const Points& moved, const std::vector<Triangle>& mesh) {
+  for (const auto& t : mesh) {
+    const double before = SignedArea(rest, t), after = SignedArea(moved, t);
+    if (before * after < 0 && std::abs(before) > 1.0) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 FrameFitter::FrameFitter(const Rig& rig, const RigModel& model, FitOptions options)
-    : rig_(rig), model_(model), options_(options) {
-  const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), "neutral");
-  neutral_ = it == rig.expressions.end() ? 0 : static_cast<int>(it - rig.expressions.begin());
+    : rig_(rig),
+      model_(model),
+      options_(options),
+      neutral_(NeutralExpression(rig)),
+      point_weights_(PointWeights(rig, options.jaw_weight)),
+      transfer_(LayoutOf(rig), Flat(model.shapes[NeutralExpression(rig)]), FlatShapes(model),
+                NeutralExpression(rig), point_weights_,
+                {options.max_extrapolation, options.motion_gain}) {
   if (!rig.photos.empty() && !rig.triangles.empty()) {
     const double c = MeshCoverage(rig.photos[0].points, rig.triangles);
     mesh_sign_ = c > 0 ? 1 : c < 0 ? -1 : 0;
   }
-  point_weights_ = PointWeights(rig, options.jaw_weight);
+  // Self-reenactment: the performer is the subject, at rest in its own neutral.
+  if (options.mode == FitMode::kAbsolute)
+    transfer_.SetPerformerNeutral(Flat(model.shapes[neutral_]), false);
+}
+
+CanonicalShape FrameFitter::Canonical(const Points& tracked) const {
+  return Canonicalize(tracked, model_.shapes[neutral_], rig_.rigid_points);
+}
+
+std::vector<cv::Point3d> FrameFitter::DepthAt(const std::vector<std::vector<double>>& mix) const {
+  std::vector<cv::Point3d> shape = model_.shapes[neutral_];
+  for (size_t k = 0; k < shape.size(); ++k) {
+    shape[k].z = 0;
+    for (size_t e = 0; e < model_.shapes.size(); ++e)
+      shape[k].z += mix[k][e] * model_.shapes[e][k].z;
+  }
+  return shape;
+}
+
+void FrameFitter::SetPerformerNeutral(const Points& neutral) {
+  transfer_.SetPerformerNeutral(neutral, options_.mode == FitMode::kRelative);
 }
 
 bool FrameFitter::FitPoses(const Points& tracked, std::vector<PoseCoefficients>* poses,
@@ -222,110 +247,117 @@ bool FrameFitter::FitPoses(const Points& tracked, std::vector<PoseCoefficients>*
   return true;
 }
 
-bool FrameFitter::FitWeights(const Points& tracked, const std::vector<PoseCoefficients>& poses,
-                             std::vector<double>* weights) {
-  const int n_expr = static_cast<int>(model_.bases.size());
-  weights->assign(n_expr, 0.0);
-  (*weights)[neutral_] = 1.0;
-  if (n_expr == 1) return true;
-  std::vector<Points> views;
-  for (int e = 0; e < n_expr; ++e) views.push_back(model_.bases[e].Synthesize(poses[e]));
-  // The target: the points, as a displacement from the subject's neutral view at this pose.
-  Points target(rig_.n_points, cv::Point2d(NAN, NAN));
-  for (int k = 0; k < rig_.n_points; ++k)
-    if (IsKnown(tracked[k])) target[k] = tracked[k] - views[neutral_][k];
-  // Unknowns: the weights of the expressions other than neutral.
-  std::vector<int> others;
-  for (int e = 0; e < n_expr; ++e)
-    if (e != neutral_) others.push_back(e);
-  const int m = static_cast<int>(others.size());
-  std::vector<double> b(m, 0.0);
-  if (last_good_.result.ok)
-    for (int j = 0; j < m; ++j) b[j] = last_good_.result.weights[others[j]];
-  ceres::Problem problem;
-  for (int k = 0; k < rig_.n_points; ++k) {
-    if (!IsKnown(target[k]) || point_weights_[k] <= 0) continue;
-    std::vector<cv::Point2d> d;
-    for (int e : others) d.push_back(views[e][k] - views[neutral_][k]);
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<ExpressionResidual>(
-        new ExpressionResidual(d, target[k], point_weights_[k]));
-    cost->AddParameterBlock(m);
-    cost->SetNumResiduals(2);
-    // Plain least squares: linear in the weights, so the identity bias comes off exactly.
-    problem.AddResidualBlock(cost, nullptr, b.data());
-  }
-  if (problem.NumResidualBlocks() == 0) return false;
-  auto* sum = new ceres::DynamicAutoDiffCostFunction<SumResidual>(
-      new SumResidual(m, options_.max_extrapolation));
-  sum->AddParameterBlock(m);
-  sum->SetNumResiduals(1);
-  problem.AddResidualBlock(sum, nullptr, b.data());
-  // Relative mode fits the raw weights with room for the performer's identity bias, which is
-  // taken off afterwards; absolute mode bounds them directly.
-  const double room = options_.mode == FitMode::kRelative ? 1.0 : 0.0;
-  for (int j = 0; j < m; ++j) {
-    problem.SetParameterLowerBound(b.data(), j, -options_.max_extrapolation - room);
-    problem.SetParameterUpperBound(b.data(), j, 1.0 + options_.max_extrapolation + room);
-  }
-  ceres::Solver::Summary summary;
-  ceres::Solve(SolverOptions(options_.max_iterations), &problem, &summary);
-  if (!summary.IsSolutionUsable() || !Finite(b.data(), m)) return false;
-  double total = 0;
-  for (int j = 0; j < m; ++j) (*weights)[others[j]] = b[j], total += b[j];
-  (*weights)[neutral_] = 1.0 - total;
-  return true;
+FitResult FrameFitter::Fit(const Points& tracked) { return Solve(tracked, nullptr); }
+
+FitResult FrameFitter::FitWithWeights(const Points& tracked,
+                                      const std::vector<std::vector<double>>& region_weights) {
+  std::vector<std::vector<double>> per_region = region_weights;
+  per_region.resize(transfer_.layout().regions.size(), region_weights.front());
+  const TransferResult imposed = transfer_.Imposed(per_region);
+  return Solve(tracked, &imposed);
 }
 
-void FrameFitter::RemoveBias(std::vector<double>* weights) const {
-  // The performer's face at their neutral frame, seen through the subject's basis, is their
-  // identity bias; what is left is their expression, bounded as in absolute mode.
-  double total = 0;
-  for (size_t e = 0; e < weights->size(); ++e) {
-    if (static_cast<int>(e) == neutral_) continue;
-    double& w = (*weights)[e];
-    w = std::clamp(w - bias_[e], -options_.max_extrapolation, 1.0 + options_.max_extrapolation);
-    total += w;
-  }
-  (*weights)[neutral_] = 1.0 - total;
-}
-
-FitResult FrameFitter::Fit(const Points& tracked, bool neutral) {
-  FitSolution solution;
-  FitResult& result = solution.result;
+FitResult FrameFitter::Solve(const Points& tracked, const TransferResult* imposed) {
+  Solution solution;
   double residual = 0;
-  if (static_cast<int>(tracked.size()) != rig_.n_points ||
-      !FitPoses(tracked, &solution.poses, &residual)) {
+  CanonicalShape canonical;
+  if (static_cast<int>(tracked.size()) == rig_.n_points &&
+      FitPoses(tracked, &solution.poses, &residual))
+    canonical = Canonical(tracked);
+  if (!canonical.ok) {
     FitResult fallback = last_good_.result;
     fallback.fell_back = true;
     return fallback;
   }
-  const bool weights_ok = FitWeights(tracked, solution.poses, &result.weights);
-  if (weights_ok && options_.mode == FitMode::kRelative) {
-    if (neutral || bias_.empty()) bias_ = result.weights;  // the performer's neutral frame
-    RemoveBias(&result.weights);
-  }
-  if (!weights_ok) {
-    if (!last_good_.result.ok) {
-      result.weights.assign(model_.bases.size(), 0.0);
-      result.weights[neutral_] = 1.0;
-    } else {
-      result.weights = last_good_.result.weights;
-    }
+  if (imposed) {
+    solution.expression = *imposed;
+  } else {
+    if (!transfer_.has_neutral()) SetPerformerNeutral(canonical.shape);
+    solution.expression = transfer_.Transfer(canonical.shape);
+    // Expressions move points in depth too (a smile's corners go back): the pose is taken
+    // out again with each point's depth at the expression found, and the fit repeated.
+    const CanonicalShape refined =
+        Canonicalize(tracked, DepthAt(transfer_.PointMix(solution.expression.geometry_weights)),
+                     rig_.rigid_points);
+    if (refined.ok) solution.expression = transfer_.Transfer(refined.shape);
+    for (int k : rig_.rigid_points) solution.expression.motion[k] = {0, 0};  // they set the pose
   }
   Smooth(&solution);
-  result.ok = true;
-  result.residual_px = residual;
-  result.points = MixExpressions(model_, solution.poses, result.weights);
+  if (imposed) solution.expression = *imposed;  // not smoothed
+  solution.result.ok = true;
+  solution.result.residual_px = residual;
+  Place(&solution);
   last_good_ = solution;
-  return result;
+  return solution.result;
 }
 
-void FrameFitter::Smooth(FitSolution* solution) const {
+void FrameFitter::Place(Solution* solution) const {
+  FitResult& r = solution->result;
+  const int n = rig_.n_points;
+  std::vector<Points> views;
+  for (size_t e = 0; e < model_.bases.size(); ++e)
+    views.push_back(model_.bases[e].Synthesize(solution->poses[e]));
+  r.region_weights = solution->expression.region_weights;
+  r.point_weights = transfer_.PointMix(r.region_weights);
+  r.weights = transfer_.OverallMix(r.region_weights);
+  const auto shape_mix = transfer_.PointMix(solution->expression.geometry_weights);
+  r.rest_points.assign(n, cv::Point2d(0, 0));
+  for (int k = 0; k < n; ++k)
+    for (size_t e = 0; e < views.size(); ++e) r.rest_points[k] += shape_mix[k][e] * views[e][k];
+  // The motion, canonical, through the frame's camera: the affine camera of the subject's
+  // neutral 3-D shape onto its view at this pose.
+  r.points = r.rest_points;
+  r.motion_px = 0;
+  cv::Matx<double, 2, 4> camera;
+  try {
+    camera = FitAffineCamera(model_.shapes[neutral_], views[neutral_]);
+  } catch (const RunError&) {
+    return;
+  }
+  Points motion(n);
+  for (int k = 0; k < n; ++k) {
+    const cv::Point2d& m = solution->expression.motion[k];
+    motion[k] = {camera(0, 0) * m.x + camera(0, 1) * m.y, camera(1, 0) * m.x + camera(1, 1) * m.y};
+  }
+  // Motion that would fold the mesh is scaled back until it does not.
+  for (double share = 1.0; share > 0.05; share *= 0.5) {
+    Points moved = r.rest_points;
+    for (int k = 0; k < n; ++k) moved[k] += share * motion[k];
+    if (!Folds(r.rest_points, moved, rig_.triangles)) {
+      r.points = moved;
+      double sum = 0;
+      for (int k = 0; k < n; ++k) sum += share * share * motion[k].dot(motion[k]);
+      r.motion_px = std::sqrt(sum / n);
+      return;
+    }
+  }
+}
+
+double FrameFitter::PoseChange(const Solution& solution) const {
+  const PoseBasis& basis = model_.bases[neutral_];
+  const Points now = basis.Synthesize(solution.poses[neutral_]);
+  const Points before = basis.Synthesize(last_good_.poses[neutral_]);
+  double moved = 0, size = 0;
+  cv::Point2d centre(0, 0);
+  for (const auto& p : before) centre += p * (1.0 / double(before.size()));
+  for (size_t k = 0; k < now.size(); ++k) {
+    moved += (now[k] - before[k]).dot(now[k] - before[k]);
+    size += (before[k] - centre).dot(before[k] - centre);
+  }
+  // In units of the noise: a share of the face's size.
+  const double noise = kPoseNoise * std::sqrt(size / double(now.size()));
+  const double change = std::sqrt(moved / double(now.size())) / std::max(noise, 1e-9);
+  return change * change;
+}
+
+void FrameFitter::Smooth(Solution* solution) const {
   if (!last_good_.result.ok) return;
   // One-pole smoothing toward the previous frame: the solution of a quadratic pull of
   // weight lambda toward it, applied after the robust fit so that the robust loss cannot
   // mistake real motion for outliers. A step is followed with a delay of about lambda frames.
-  const double kp = 1.0 / (1.0 + options_.pose_smoothing);
+  // The pull eases as the head moves faster than a tracker's noise (as a one-euro filter
+  // does): a still head stays put, a turning one is followed without lag.
+  const double kp = 1.0 / (1.0 + options_.pose_smoothing / (1.0 + PoseChange(*solution)));
   for (size_t e = 0; e < solution->poses.size(); ++e) {
     PoseCoefficients& c = solution->poses[e];
     const PoseCoefficients& p = last_good_.poses[e];
@@ -337,29 +369,17 @@ void FrameFitter::Smooth(FitSolution* solution) const {
     c.ty = p.ty + kp * (c.ty - p.ty);
   }
   const double ke = 1.0 / (1.0 + options_.expression_smoothing);
-  std::vector<double>& w = solution->result.weights;
-  const std::vector<double>& previous = last_good_.result.weights;
-  for (size_t e = 0; e < w.size(); ++e) w[e] = previous[e] + ke * (w[e] - previous[e]);
-}
-
-FitResult FrameFitter::FitWithWeights(const Points& tracked, const std::vector<double>& weights) {
-  FitSolution solution;
-  FitResult& result = solution.result;
-  double residual = 0;
-  if (static_cast<int>(tracked.size()) != rig_.n_points ||
-      !FitPoses(tracked, &solution.poses, &residual)) {
-    FitResult fallback = last_good_.result;
-    fallback.fell_back = true;
-    return fallback;
-  }
-  result.weights = weights;
-  Smooth(&solution);
-  result.weights = weights;  // imposed weights are not smoothed
-  result.ok = true;
-  result.residual_px = residual;
-  result.points = MixExpressions(model_, solution.poses, result.weights);
-  last_good_ = solution;
-  return result;
+  TransferResult& now = solution->expression;
+  const TransferResult& before = last_good_.expression;
+  auto pull = [ke](std::vector<std::vector<double>>& w,
+                   const std::vector<std::vector<double>>& w0) {
+    for (size_t r = 0; r < w.size(); ++r)
+      for (size_t e = 0; e < w[r].size(); ++e) w[r][e] = w0[r][e] + ke * (w[r][e] - w0[r][e]);
+  };
+  pull(now.region_weights, before.region_weights);
+  pull(now.geometry_weights, before.geometry_weights);
+  for (size_t k = 0; k < now.motion.size(); ++k)
+    now.motion[k] = before.motion[k] + ke * (now.motion[k] - before.motion[k]);
 }
 
 }  // namespace retarget

@@ -1,31 +1,28 @@
-// The per-frame fit (SPEC section 1 step 3): the pose coefficients of each expression's
-// basis and the expression weights that express a tracked frame, solved with Ceres.
+// The per-frame fit: the subject's face at the performer's pose and expression.
 //
-// - Pose: per expression, the 3+3 coefficients and translation of its basis fitted to the
-//   tracked rigid points (they do not move with expression), robust loss (Huber or Cauchy)
-//   against tracker outliers.
-// - Expression: the weights b_j mixing the expressions' views at that pose (paper eqs.
-//   12-14), fitted on all points; bounded to [-max_extrapolation, 1 + max_extrapolation],
-//   summing to one (the neutral expression takes 1 - the others).
-//   mode relative (performer is not the subject): the weights fitted on the performer's
-//   neutral frame are their identity as the subject's basis sees it; each frame's weights
-//   are taken relative to them, so the performer's face shape does not become an expression
-//   and the subject keeps its own. The subject's views are evaluated at the current pose in
-//   3-D, so turning the head does not leak into the expression. absolute
-//   (self-reenactment): the points themselves are matched.
-// - Smoothing: pose and expression are each pulled toward the previous frame's solution,
-//   after the robust solve (so real motion is never discounted as an outlier): a one-pole
-//   filter whose delay is about pose_smoothing / expression_smoothing frames.
+// - Pose (paper 3.1): per expression, the 3+3 coefficients and translation of its basis
+//   fitted to the tracked rigid points (they do not move with expression), with a robust
+//   loss (Huber or Cauchy) and one trim against tracker outliers (Ceres).
+// - Expression (paper 3.2-3.3, by region; expression_transfer.h): the frame's points with
+//   the pose taken out are compared with the performer's rest. mode relative (the performer
+//   is not the subject): their motion from it, in the subject's proportions, is fitted per
+//   region with bounded expression weights; what the rig cannot show is kept as motion of
+//   the points. The subject keeps its own face: at the performer's rest the output is the
+//   subject's neutral. mode absolute (self-reenactment): the same with the subject's own
+//   neutral as the rest, so the points themselves are matched.
+// - Smoothing: pose, weights and motion each pulled toward the previous frame's, after the
+//   robust solve (so real motion is never discounted as an outlier): a one-pole filter whose
+//   delay is about pose_smoothing / expression_smoothing frames.
 // - Safety: warm start from the previous frame, Ceres silent, termination and finiteness
-//   checked; a failed frame falls back to the last good solution.
+//   checked, motion that would fold the mesh scaled back; a failed frame falls back to the
+//   last good solution.
 #pragma once
 
-#include <optional>
-#include <string>
 #include <vector>
 
 #include "pipeline/options.h"
 #include "stages/face/face_results.h"
+#include "stages/fit/expression_transfer.h"
 #include "stages/rig/pose_basis.h"
 #include "stages/rig/rig.h"
 #include "stages/rig/rig_model.h"
@@ -39,48 +36,60 @@ struct FitOptions {
   FitMode mode = FitMode::kRelative;
   RobustLoss loss = RobustLoss::kHuber;
   double loss_px = 2.0;               // where the robust loss starts to discount a point
-  double pose_smoothing = 0.5;        // temporal weight of pose; delay about this many frames
+  double pose_smoothing = 1.5;        // temporal weight of a still pose; eased by motion
   double expression_smoothing = 1.0;  // temporal weight of expression; delay about as many frames
   double max_extrapolation = 0.2;     // weights may go this far beyond [0, 1]
+  double motion_gain = 1.0;           // share of the motion beyond the rig's photos carried over
   double jaw_weight = kJawWeight;     // ibug68 jaw points' weight in the expression fit
   int max_iterations = 25;
 
   static const OptionTable<FitOptions>& Table();
 };
 
-// A frame's solution as the fitter keeps it: the result and each expression's pose.
-struct FitSolution {
-  FitResult result;
-  std::vector<PoseCoefficients> poses;  // per expression
-};
-
 class FrameFitter {
  public:
   FrameFitter(const Rig& rig, const RigModel& model, FitOptions options);
 
-  // Fits one frame's tracked points (the rig's N points, NaN unknown). In relative mode the
-  // first call with `neutral` true (or, if none, the first fitted frame) sets the performer's
-  // neutral reference.
-  FitResult Fit(const Points& tracked, bool neutral = false);
-  // Imposes expression weights (an expression track) instead of fitting them.
-  FitResult FitWithWeights(const Points& tracked, const std::vector<double>& weights);
+  // A frame's tracked points with the head's pose taken out (for the performer's rest).
+  CanonicalShape Canonical(const Points& tracked) const;
+  // Relative mode: the performer's rest, canonical. Until one is set, the first frame fitted
+  // is taken as it.
+  void SetPerformerNeutral(const Points& neutral);
+
+  // Fits one frame's tracked points (the rig's N points, NaN unknown).
+  FitResult Fit(const Points& tracked);
+  // Imposes expression weights ([region][expression], or one row for every region) instead
+  // of fitting them; no motion beyond the rig.
+  FitResult FitWithWeights(const Points& tracked,
+                           const std::vector<std::vector<double>>& region_weights);
 
   int neutral_expression() const { return neutral_; }
+  const FaceLayout& layout() const { return transfer_.layout(); }
 
  private:
+  // A frame's solution as the fitter keeps it, for warm starts and smoothing.
+  struct Solution {
+    FitResult result;
+    std::vector<PoseCoefficients> poses;  // per expression
+    TransferResult expression;
+  };
+
   bool FitPoses(const Points& tracked, std::vector<PoseCoefficients>* poses, double* residual);
-  bool FitWeights(const Points& tracked, const std::vector<PoseCoefficients>& poses,
-                  std::vector<double>* weights);
-  void Smooth(FitSolution* solution) const;
-  void RemoveBias(std::vector<double>* weights) const;
+  FitResult Solve(const Points& tracked, const TransferResult* imposed);
+  void Smooth(Solution* solution) const;
+  // How far the pose moved since the last frame, squared, in units of a tracker's noise.
+  double PoseChange(const Solution& solution) const;
+  void Place(Solution* solution) const;  // the points from poses, weights and motion
+  // The subject's neutral shape with each point's depth at the expression `mix`.
+  std::vector<cv::Point3d> DepthAt(const std::vector<std::vector<double>>& mix) const;
 
   const Rig& rig_;
   const RigModel& model_;
   FitOptions options_;
   int neutral_ = 0;                    // the subject's neutral expression
   std::vector<double> point_weights_;  // expression fit weights per point
-  std::vector<double> bias_;  // relative mode: the raw weights of the performer's neutral frame
-  FitSolution last_good_;
+  ExpressionTransfer transfer_;
+  Solution last_good_;
   double mesh_sign_ = 0;  // the sign of MeshCoverage on the rig's photos (0: no mesh)
 };
 

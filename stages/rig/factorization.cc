@@ -39,7 +39,7 @@ cv::Point2d OrthoCamera::Project(const cv::Point3d& x) const {
   return {scale * c[0] + centre.x, scale * c[1] + centre.y};
 }
 
-OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& image) {
+cv::Matx<double, 2, 4> FitAffineCamera(const std::vector<cv::Point3d>& world, const Points& image) {
   std::vector<int> use;
   for (size_t k = 0; k < world.size() && k < image.size(); ++k)
     if (IsKnown(image[k])) use.push_back(static_cast<int>(k));
@@ -56,17 +56,27 @@ OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& 
     throw RunError("a camera fit needs points that are not all in one plane");
   cv::Mat sol;
   svd.backSubst(b, sol);  // 4 x 2
+  cv::Matx<double, 2, 4> camera;
+  for (int i = 0; i < 4; ++i)
+    camera(0, i) = sol.at<double>(i, 0), camera(1, i) = sol.at<double>(i, 1);
+  return camera;
+}
+
+OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& image) {
+  const cv::Matx<double, 2, 4> affine = FitAffineCamera(world, image);
   OrthoCamera camera;
-  camera.rotation = RotationFromRows(
-      {sol.at<double>(0, 0), sol.at<double>(1, 0), sol.at<double>(2, 0)},
-      {sol.at<double>(0, 1), sol.at<double>(1, 1), sol.at<double>(2, 1)}, &camera.scale);
+  camera.rotation = RotationFromRows({affine(0, 0), affine(0, 1), affine(0, 2)},
+                                     {affine(1, 0), affine(1, 1), affine(1, 2)}, &camera.scale);
   // The centre that fits best with the orthonormal rows.
   cv::Point2d sum(0, 0);
-  for (int k : use) {
+  int count = 0;
+  for (size_t k = 0; k < world.size() && k < image.size(); ++k) {
+    if (!IsKnown(image[k])) continue;
     const cv::Vec3d c = camera.rotation * cv::Vec3d(world[k].x, world[k].y, world[k].z);
     sum += image[k] - cv::Point2d(camera.scale * c[0], camera.scale * c[1]);
+    ++count;
   }
-  camera.centre = sum * (1.0 / static_cast<double>(use.size()));
+  camera.centre = sum * (1.0 / static_cast<double>(count));
   return camera;
 }
 

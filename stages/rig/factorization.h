@@ -44,9 +44,11 @@ struct OrthoCamera {
 // The rotation whose first two rows are closest to a and b (their mean length is `scale`).
 cv::Matx33d RotationFromRows(const cv::Vec3d& a, const cv::Vec3d& b, double* scale);
 
-// The camera that best maps 3-D points to their images (least squares affine camera made
-// orthonormal); needs 4 or more points not in one plane (RunError otherwise). NaN image
-// points are skipped.
+// The affine camera that best maps 3-D points to their images, least squares: image =
+// A (x, y, z, 1)'. Needs 4 or more known points not in one plane (RunError otherwise); NaN
+// image points are skipped.
+cv::Matx<double, 2, 4> FitAffineCamera(const std::vector<cv::Point3d>& world, const Points& image);
+// That camera made orthonormal (scaled orthographic).
 OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& image);
 
 // dst ~ scale * R * src + t, least squares (Umeyama). `residual` gets the RMS distance.

@@ -25,8 +25,10 @@ std::vector<int> Rig::PhotosOf(int expression) const {
   return out;
 }
 
-std::vector<int> FaceOutline(const Rig& rig) {
-  return rig.scheme == PointScheme::kIbug68 ? Ibug68Outline() : std::vector<int>{};
+std::vector<int> FaceOutline(const Rig& rig) { return LayoutOf(rig).outline; }
+
+FaceLayout LayoutOf(const Rig& rig) {
+  return rig.scheme == PointScheme::kIbug68 ? Ibug68Layout() : GenericLayout(rig.n_points);
 }
 
 std::vector<int> DefaultRigidPoints(PointScheme scheme, int n_points) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "stages/face/face_layout.h"
 #include "stages/rig/pts_io.h"
 #include "stages/rig/triangulation.h"
 
@@ -72,6 +73,8 @@ std::vector<double> CompleteWeights(const std::vector<std::pair<std::string, dou
 // The face outline polygon (point indices) of a rig: ibug68's jaw and brows; none for custom
 // schemes (callers use the convex hull).
 std::vector<int> FaceOutline(const Rig& rig);
+// The regions and features of the rig's points.
+FaceLayout LayoutOf(const Rig& rig);
 
 // Weight of the ibug68 jaw points (0-16) in fits; the others weigh 1.
 inline constexpr double kJawWeight = 0.2;

@@ -39,6 +39,12 @@ class SequentialReader : public TrackReader {
     pending_.reset();
     return face;
   }
+  std::optional<TrackedFace> Next() override {
+    if (!pending_ && !ReadNext()) return std::nullopt;
+    TrackedFace face = std::move(*pending_);
+    pending_.reset();
+    return face;
+  }
 
  protected:
   // Reads the next face into pending_; false at the end of the file.
@@ -193,15 +199,56 @@ class PtsDirReader : public TrackReader {
                                  face.points.size(), points_));
     return face;
   }
+  std::optional<TrackedFace> Next() override {
+    if (frames_.empty() && next_ == 0) {  // the files' frames, in order
+      for (const auto& e : fs::directory_iterator(path_)) {
+        const std::string stem = e.path().stem().string();
+        if (e.path().extension() == ".pts" && !stem.empty() &&
+            stem.find_first_not_of("0123456789") == std::string::npos && stem.size() < 12 &&
+            std::stoll(stem) > 0)
+          frames_.push_back(std::stoll(stem) - 1);
+      }
+      std::sort(frames_.begin(), frames_.end());
+    }
+    if (next_ >= frames_.size()) return std::nullopt;
+    return ForFrame(frames_[next_++]);
+  }
   int points() const override { return points_; }
 
  private:
   std::string path_;
   int origin_;
   int points_ = 0;
+  std::vector<int64_t> frames_;
+  size_t next_ = 0;
+};
+
+class MemoryReader : public TrackReader {
+ public:
+  explicit MemoryReader(std::vector<TrackedFace> faces) : faces_(std::move(faces)) {}
+  std::optional<TrackedFace> ForFrame(int64_t frame) override {
+    while (next_ < faces_.size() && faces_[next_].frame < frame) ++next_;
+    if (next_ < faces_.size() && faces_[next_].frame == frame) return faces_[next_++];
+    return std::nullopt;
+  }
+  std::optional<TrackedFace> Next() override {
+    if (next_ >= faces_.size()) return std::nullopt;
+    return faces_[next_++];
+  }
+  int points() const override {
+    return faces_.empty() ? 0 : static_cast<int>(faces_.front().points.size());
+  }
+
+ private:
+  std::vector<TrackedFace> faces_;
+  size_t next_ = 0;
 };
 
 }  // namespace
+
+std::unique_ptr<TrackReader> TrackInMemory(std::vector<TrackedFace> faces) {
+  return std::make_unique<MemoryReader>(std::move(faces));
+}
 
 TrackedFace ParseTrackLine(const std::string& line, const std::string& where) {
   nlohmann::json j;

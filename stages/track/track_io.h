@@ -36,12 +36,17 @@ class TrackReader {
   // The face of frame `frame` (called with increasing frames), nullopt when there is none.
   // RunError naming the file and line on malformed input.
   virtual std::optional<TrackedFace> ForFrame(int64_t frame) = 0;
+  // The next face in frame order (after those handed out), nullopt at the end.
+  virtual std::optional<TrackedFace> Next() = 0;
   // Points per face in the file (0 until the first face has been read).
   virtual int points() const = 0;
 };
 
 // Opens a JSON lines (.jsonl/.json) or OpenFace (.csv) file, or a folder of .pts files.
 std::unique_ptr<TrackReader> OpenTrack(const std::string& path, int points_origin = 1);
+
+// Faces already read (a first pass over the clip), handed out as a track file would be.
+std::unique_ptr<TrackReader> TrackInMemory(std::vector<TrackedFace> faces);
 
 // One JSON line (no newline) for a tracked face.
 std::string FormatTrackLine(const TrackedFace& face);

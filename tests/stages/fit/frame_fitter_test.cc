@@ -51,7 +51,9 @@ TEST_CASE("Self-reenactment from exact points: points and weights recovered", "[
     const FitResult r = fitter.Fit(truth);
     REQUIRE(r.ok);
     CHECK_FALSE(r.fell_back);
-    CHECK(r.weights[1] == Approx(smile).margin(0.01));
+    // The weights lean toward neutral by about 1% (the ridge against noise); the points are
+    // exact all the same, the motion beyond the rig carrying the rest.
+    CHECK(r.weights[1] == Approx(smile).margin(0.02));
     CHECK(r.weights[0] + r.weights[1] == Approx(1.0));
     CHECK(MaxError(r.points, truth) < kExactPx);
     CHECK(r.residual_px < kExactPx);
@@ -86,7 +88,8 @@ TEST_CASE("Relative mode moves the subject's face, not the performer's shape", "
     return face;
   };
   const Points neutral = ProjectFace(performer("neutral"), {5, 0, 0}, 2.0, {640, 360});
-  FitResult r = fitter.Fit(neutral, true);
+  fitter.SetPerformerNeutral(fitter.Canonical(neutral).shape);
+  FitResult r = fitter.Fit(neutral);
   REQUIRE(r.ok);
   CHECK(r.weights[0] == Approx(1.0).margin(0.02));  // their neutral is our neutral
   const Points smiling = ProjectFace(performer("smile"), {5, 0, 0}, 2.0, {640, 360});
@@ -127,23 +130,31 @@ TEST_CASE("A frame that cannot be fitted falls back to the last good one", "[fit
   CHECK_FALSE(fitter.Fit(truth).fell_back);
 }
 
-TEST_CASE("Pose smoothing delays a step by about its weight in frames", "[fit]") {
+TEST_CASE("Pose smoothing holds a still head steady and follows a moving one", "[fit]") {
   Fixture f;
   FitOptions options = Unsmoothed(FitMode::kAbsolute);
   options.pose_smoothing = 2.0;
-  FrameFitter fitter(f.rig, f.model, options);
-  const Points a = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {600, 360});
-  const Points b = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {640, 360});
-  for (int i = 0; i < 5; ++i) fitter.Fit(a);
-  // After the step, the nose moves part of the way each frame: half way within ~lambda frames.
-  std::vector<double> x;
-  for (int i = 0; i < 12; ++i) x.push_back(fitter.Fit(b).points[30].x - a[30].x);
-  CHECK(x[0] > 5);
-  CHECK(x[0] < 25);
-  CHECK(x[11] == Approx(40).margin(1.0));
-  int half = 0;
-  while (half < 12 && x[half] < 20) ++half;
-  CHECK(half <= 3);
+  // A step the size of a tracker's jitter is followed part of the way each frame, half way
+  // within about lambda frames; a step the size of real motion almost at once.
+  for (const double step : {1.0, 40.0}) {
+    INFO("step " << step << " px");
+    FrameFitter fitter(f.rig, f.model, options);
+    const Points a = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {600, 360});
+    const Points b = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {600 + step, 360});
+    for (int i = 0; i < 5; ++i) fitter.Fit(a);
+    std::vector<double> x;
+    for (int i = 0; i < 12; ++i) x.push_back((fitter.Fit(b).points[30].x - a[30].x) / step);
+    CHECK(x[11] == Approx(1.0).margin(0.03));
+    if (step < 2) {
+      CHECK(x[0] > 0.15);
+      CHECK(x[0] < 0.5);
+      int half = 0;
+      while (half < 12 && x[half] < 0.5) ++half;
+      CHECK(half <= 3);
+    } else {
+      CHECK(x[0] > 0.8);
+    }
+  }
 }
 
 }  // namespace retarget
@@ -160,11 +171,11 @@ TEST_CASE("An expression track imposes interpolated weights over the fitted pose
   std::ofstream(dir / "expr.yaml")
       << "keys: [{frame: 0, smile: 0.0}, {frame: 30, smile: 1.0}, {frame: 40, smile: 0.5}]\n";
   const ExpressionTrack track(dir / "expr.yaml", {"neutral", "smile"});
-  CHECK(track.At(0) == std::vector<double>{1.0, 0.0});
-  CHECK(track.At(15)[1] == Approx(0.5));
-  CHECK(track.At(15)[0] == Approx(0.5));
-  CHECK(track.At(35)[1] == Approx(0.75));
-  CHECK(track.At(100)[1] == Approx(0.5));  // held beyond the last key
+  CHECK(track.At(0)[0] == std::vector<double>{1.0, 0.0});
+  CHECK(track.At(15)[0][1] == Approx(0.5));
+  CHECK(track.At(15)[0][0] == Approx(0.5));
+  CHECK(track.At(35)[0][1] == Approx(0.75));
+  CHECK(track.At(100)[0][1] == Approx(0.5));  // held beyond the last key
   Fixture f;
   FrameFitter fitter(f.rig, f.model, Unsmoothed(FitMode::kAbsolute));
   const Points neutral = ProjectFace(ExpressionFace("neutral"), {12, 0, 0}, 2.0, {640, 360});

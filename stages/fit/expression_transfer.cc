@@ -1,0 +1,506 @@
+#include "stages/fit/expression_transfer.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "pipeline/error.h"
+
+namespace retarget {
+namespace {
+
+// Point motion (in eye distances) that a steady tracker's noise reaches.
+constexpr double kMotionNoise = 0.025;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  return v[mid];
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * double(v.size() - 1) + 0.5))];
+}
+
+cv::Point2d Mean(const Points& p, const std::vector<int>& idx) {
+  cv::Point2d sum(0, 0);
+  for (int i : idx) sum += p[i];
+  return sum * (1.0 / double(idx.size()));
+}
+
+double EyeDistance(const Points& p, const FaceLayout& l) {
+  return cv::norm(Mean(p, l.eyes[0]) - Mean(p, l.eyes[1]));
+}
+
+// The size of a shape without known features: the RMS distance of its points to their mean.
+double ShapeSize(const Points& p) {
+  cv::Point2d mean(0, 0);
+  int n = 0;
+  for (const auto& q : p)
+    if (IsKnown(q)) mean += q, ++n;
+  if (n == 0) return NAN;
+  mean *= 1.0 / n;
+  double sum = 0;
+  for (const auto& q : p)
+    if (IsKnown(q)) sum += (q - mean).dot(q - mean);
+  return std::sqrt(sum / n);
+}
+
+bool AllKnown(const Points& p, const std::vector<int>& idx) {
+  for (int i : idx)
+    if (!IsKnown(p[i])) return false;
+  return true;
+}
+
+// Region measures, each in the shape's units; NaN when a point they need is unknown.
+double MouthOpening(const Points& p, const FaceLayout& l) {
+  return AllKnown(p, {l.lip_centres[0], l.lip_centres[1]})
+             ? p[l.lip_centres[1]].y - p[l.lip_centres[0]].y
+             : NAN;
+}
+double MouthWidth(const Points& p, const FaceLayout& l) {
+  return AllKnown(p, {l.mouth_corners[0], l.mouth_corners[1]})
+             ? cv::norm(p[l.mouth_corners[1]] - p[l.mouth_corners[0]])
+             : NAN;
+}
+// How far the corners sit above the lips' centre (y down: a smile makes it larger).
+double CornerLift(const Points& p, const FaceLayout& l) {
+  const std::vector<int> idx{l.lip_centres[0], l.lip_centres[1], l.mouth_corners[0],
+                             l.mouth_corners[1]};
+  if (!AllKnown(p, idx)) return NAN;
+  return 0.5 * (p[l.lip_centres[0]].y + p[l.lip_centres[1]].y) -
+         0.5 * (p[l.mouth_corners[0]].y + p[l.mouth_corners[1]].y);
+}
+double EyeOpening(const Points& p, const FaceLayout& l) {
+  double sum = 0;
+  for (int e = 0; e < 2; ++e)
+    for (int i = 0; i < 2; ++i) {
+      const int up = l.upper_lids[e][i], low = l.lower_lids[e][i];
+      if (!IsKnown(p[up]) || !IsKnown(p[low])) return NAN;
+      sum += p[low].y - p[up].y;
+    }
+  return sum / 4;
+}
+double EyeWidth(const Points& p, const FaceLayout& l) {
+  double sum = 0;
+  for (int e = 0; e < 2; ++e) {
+    const auto [outer, inner] = l.eye_corners[e];
+    if (!IsKnown(p[outer]) || !IsKnown(p[inner])) return NAN;
+    sum += cv::norm(p[outer] - p[inner]);
+  }
+  return sum / 2;
+}
+// The brows' height above the eyes.
+double BrowHeight(const Points& p, const FaceLayout& l) {
+  std::vector<int> eyes = l.eyes[0];
+  eyes.insert(eyes.end(), l.eyes[1].begin(), l.eyes[1].end());
+  if (!AllKnown(p, eyes) || !AllKnown(p, l.brows)) return NAN;
+  return Mean(p, eyes).y - Mean(p, l.brows).y;
+}
+
+// Per frame, how far a measure is from where it rests: below `low`, 0; then in units of the
+// measure's spread over the clip.
+std::vector<double> Excess(const std::vector<double>& values, double rest, double floor_unit) {
+  std::vector<double> known;
+  for (double v : values)
+    if (std::isfinite(v)) known.push_back(v);
+  const double spread = std::max(Quantile(known, 0.95) - Quantile(known, 0.05), floor_unit);
+  std::vector<double> out;
+  for (double v : values) out.push_back(std::isfinite(v) ? std::max(0.0, v - rest) / spread : 1e9);
+  return out;
+}
+std::vector<double> Deviation(const std::vector<double>& values, double floor_unit) {
+  std::vector<double> known;
+  for (double v : values)
+    if (std::isfinite(v)) known.push_back(v);
+  const double centre = Median(known);
+  const double spread = std::max(Quantile(known, 0.95) - Quantile(known, 0.05), floor_unit);
+  std::vector<double> out;
+  for (double v : values) out.push_back(std::isfinite(v) ? std::abs(v - centre) / spread : 1e9);
+  return out;
+}
+
+// The frames of lowest activity: the `share` of them, at least a few.
+std::vector<size_t> Calmest(const std::vector<double>& activity, double share) {
+  std::vector<size_t> order(activity.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return activity[a] < activity[b]; });
+  size_t keep = std::max<size_t>(std::min<size_t>(5, order.size()),
+                                 static_cast<size_t>(share * double(order.size())));
+  keep = std::min(keep, order.size());
+  while (keep > 1 && activity[order[keep - 1]] >= 1e9) --keep;  // frames missing the region
+  order.resize(keep);
+  return order;
+}
+
+// A bounded quadratic: min 1/2 w'Hw - g'w with lo <= w <= hi and sum(w) <= sum_max. As a
+// least-squares problem for Ceres: with H = L L', |L'w - L^-1 g|^2 is the same up to a
+// constant.
+struct QuadraticResidual {
+  QuadraticResidual(cv::Mat lt, cv::Mat rhs) : lt_(std::move(lt)), rhs_(std::move(rhs)) {}
+  template <class T>
+  bool operator()(T const* const* blocks, T* r) const {
+    const T* w = blocks[0];
+    for (int i = 0; i < lt_.rows; ++i) {
+      T sum = T(-rhs_.at<double>(i));
+      for (int j = 0; j < lt_.cols; ++j) sum += T(lt_.at<double>(i, j)) * w[j];
+      r[i] = sum;
+    }
+    return true;
+  }
+  cv::Mat lt_, rhs_;
+};
+struct SumLimit {
+  SumLimit(int count, double most) : n(count), limit(most) {}
+  template <class T>
+  bool operator()(T const* const* blocks, T* r) const {
+    T sum(0);
+    for (int j = 0; j < n; ++j) sum += blocks[0][j];
+    const T excess = sum - T(limit);
+    r[0] = excess > T(0) ? T(100) * excess : T(0);
+    return true;
+  }
+  int n;
+  double limit;
+};
+
+std::vector<double> SolveBoundedQuadratic(const cv::Mat& h, const cv::Mat& g, double lo, double hi,
+                                          double sum_max) {
+  const int m = h.rows;
+  // Cholesky of H (positive definite: the ridge is in it).
+  cv::Mat l = cv::Mat::zeros(m, m, CV_64F);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j <= i; ++j) {
+      double s = h.at<double>(i, j);
+      for (int k = 0; k < j; ++k) s -= l.at<double>(i, k) * l.at<double>(j, k);
+      if (i == j)
+        l.at<double>(i, i) = std::sqrt(std::max(s, 1e-12));
+      else
+        l.at<double>(i, j) = s / l.at<double>(j, j);
+    }
+  cv::Mat y;  // L y = g
+  cv::solve(l, g, y, cv::DECOMP_LU);
+  std::vector<double> w(m, 0.0);
+  ceres::Problem problem;
+  auto* cost = new ceres::DynamicAutoDiffCostFunction<QuadraticResidual>(
+      new QuadraticResidual(cv::Mat(l.t()), y));
+  cost->AddParameterBlock(m);
+  cost->SetNumResiduals(m);
+  problem.AddResidualBlock(cost, nullptr, w.data());
+  auto* sum = new ceres::DynamicAutoDiffCostFunction<SumLimit>(new SumLimit(m, sum_max));
+  sum->AddParameterBlock(m);
+  sum->SetNumResiduals(1);
+  problem.AddResidualBlock(sum, nullptr, w.data());
+  for (int j = 0; j < m; ++j) {
+    problem.SetParameterLowerBound(w.data(), j, lo);
+    problem.SetParameterUpperBound(w.data(), j, hi);
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 50;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  for (double& v : w)
+    if (!std::isfinite(v)) v = 0;
+  return w;
+}
+
+}  // namespace
+
+CanonicalShape Canonicalize(const Points& image, const std::vector<cv::Point3d>& prior,
+                            const std::vector<int>& rigid) {
+  CanonicalShape out;
+  std::vector<cv::Point3d> world;
+  Points seen;
+  for (int k : rigid)
+    if (IsKnown(image[k])) world.push_back(prior[k]), seen.push_back(image[k]);
+  if (world.size() < 4) return out;
+  try {
+    out.camera = FitOrthoCamera(world, seen);
+    // One trim: a rigid point far off both the others' fit and the camera's (a tracker's
+    // wild point) is left out and the camera fitted again.
+    std::vector<double> error;
+    for (size_t i = 0; i < world.size(); ++i)
+      error.push_back(cv::norm(out.camera.Project(world[i]) - seen[i]));
+    const double limit = 3.0 * Median(error) + 1.0;
+    std::vector<cv::Point3d> kept_world;
+    Points kept;
+    for (size_t i = 0; i < world.size(); ++i)
+      if (error[i] <= limit) kept_world.push_back(world[i]), kept.push_back(seen[i]);
+    if (kept.size() < world.size() && kept.size() >= 5)
+      out.camera = FitOrthoCamera(kept_world, kept);
+  } catch (const RunError&) {
+    return out;
+  }
+  const cv::Matx33d& r = out.camera.rotation;
+  const double s = out.camera.scale;
+  const cv::Matx22d a(r(0, 0), r(0, 1), r(1, 0), r(1, 1));
+  const double det = cv::determinant(a);
+  if (!std::isfinite(s) || s <= 0 || std::abs(det) < 0.2) return out;  // turned too far
+  const cv::Matx22d inv = a.inv();
+  out.shape.assign(image.size(), cv::Point2d(NAN, NAN));
+  for (size_t k = 0; k < image.size(); ++k) {
+    if (!IsKnown(image[k])) continue;
+    const double z = prior[k].z;
+    const cv::Vec2d b((image[k].x - out.camera.centre.x) / s - r(0, 2) * z,
+                      (image[k].y - out.camera.centre.y) / s - r(1, 2) * z);
+    const cv::Vec2d xy = inv * b;
+    out.shape[k] = {xy[0], xy[1]};
+  }
+  out.ok = true;
+  return out;
+}
+
+PerformerNeutral NeutralOfFrame(int64_t frame, const Points& shape, const FaceLayout& layout) {
+  PerformerNeutral n;
+  n.shape = shape;
+  n.region_frames.assign(layout.regions.size(), frame);
+  n.frames = 1;
+  n.given_frame = frame;
+  return n;
+}
+
+PerformerNeutral EstimatePerformerNeutral(const std::vector<int64_t>& frames,
+                                          const std::vector<Points>& shapes,
+                                          const FaceLayout& layout) {
+  PerformerNeutral out;
+  if (shapes.empty()) return out;
+  const size_t n_points = shapes.front().size();
+  const size_t n_regions = layout.regions.size();
+  // Each region's activity per frame.
+  std::vector<std::vector<double>> activity(n_regions, std::vector<double>(shapes.size(), 0.0));
+  std::vector<double> share(n_regions, 0.5);
+  if (layout.has_features()) {
+    std::vector<double> eyes_apart;
+    for (const auto& s : shapes)
+      if (AllKnown(s, layout.eyes[0]) && AllKnown(s, layout.eyes[1]))
+        eyes_apart.push_back(EyeDistance(s, layout));
+    const double unit = 0.02 * (eyes_apart.empty() ? 1.0 : Median(eyes_apart));
+    std::vector<double> opening, width, lift, eyes, brows;
+    for (const auto& s : shapes) {
+      opening.push_back(MouthOpening(s, layout));
+      width.push_back(MouthWidth(s, layout));
+      lift.push_back(CornerLift(s, layout));
+      eyes.push_back(EyeOpening(s, layout));
+      brows.push_back(BrowHeight(s, layout));
+    }
+    auto lowest = [](const std::vector<double>& v) {
+      std::vector<double> known;
+      for (double x : v)
+        if (std::isfinite(x)) known.push_back(x);
+      return Quantile(known, 0.05);
+    };
+    // The mouth rests closed, at its narrowest usual width, its corners low.
+    const auto o = Excess(opening, lowest(opening), unit), w = Excess(width, lowest(width), unit),
+               c = Excess(lift, lowest(lift), unit);
+    const int mouth = layout.region("mouth"), eye = layout.region("eyes"),
+              brow = layout.region("brows");
+    for (size_t f = 0; f < shapes.size(); ++f) activity[mouth][f] = o[f] + w[f] + c[f];
+    activity[eye] = Deviation(eyes, unit);
+    activity[brow] = Deviation(brows, unit);
+    share[mouth] = 0.1;
+    share[eye] = share[brow] = 0.4;
+  }
+  out.shape.assign(n_points, cv::Point2d(NAN, NAN));
+  out.region_frames.assign(n_regions, -1);
+  std::vector<std::vector<size_t>> rest(n_regions);
+  for (size_t r = 0; r < n_regions; ++r) {
+    rest[r] = Calmest(activity[r], share[r]);
+    if (!rest[r].empty()) out.region_frames[r] = frames[rest[r].front()];
+  }
+  for (size_t k = 0; k < n_points; ++k) {
+    std::vector<double> xs, ys;
+    for (size_t f : rest[layout.main_region(static_cast<int>(k))])
+      if (IsKnown(shapes[f][k])) xs.push_back(shapes[f][k].x), ys.push_back(shapes[f][k].y);
+    if (!xs.empty()) out.shape[k] = {Median(xs), Median(ys)};
+  }
+  out.frames = static_cast<int>(shapes.size());
+  return out;
+}
+
+ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral,
+                                       std::vector<Points> expressions, int neutral_expression,
+                                       std::vector<double> point_weights, TransferOptions options)
+    : layout_(std::move(layout)),
+      subject_neutral_(std::move(subject_neutral)),
+      neutral_(neutral_expression),
+      point_weights_(std::move(point_weights)),
+      options_(options) {
+  const size_t n = subject_neutral_.size();
+  for (const auto& e : expressions) {
+    Points offset(n);
+    for (size_t k = 0; k < n; ++k) offset[k] = e[k] - subject_neutral_[k];
+    offsets_.push_back(std::move(offset));
+  }
+  // Motion beyond the rig stays within what a face does: the mouth opens by about half the
+  // eyes' distance, lids and brows move less.
+  size_ = layout_.has_features() ? EyeDistance(subject_neutral_, layout_)
+                                 : 2.0 * ShapeSize(subject_neutral_);
+  const double size = size_;
+  noise_ = kMotionNoise * size_;
+  std::vector<double> region_limit(layout_.regions.size(), 0.3);
+  if (layout_.has_features()) {
+    region_limit[layout_.region("mouth")] = 0.5;
+    region_limit[layout_.region("eyes")] = 0.15;
+    region_limit[layout_.region("brows")] = 0.2;
+  }
+  limit_.assign(n, 0.0);
+  for (size_t k = 0; k < n; ++k)
+    for (size_t r = 0; r < region_limit.size(); ++r)
+      limit_[k] += layout_.membership[k][r] * region_limit[r] * size;
+  scale_.assign(n, cv::Point2d(1, 1));
+  activity_.assign(layout_.regions.size(), std::vector<double>(offsets_.size(), 0.0));
+  for (size_t r = 0; r < layout_.regions.size(); ++r)
+    for (size_t e = 0; e < offsets_.size(); ++e)
+      for (size_t k = 0; k < n; ++k)
+        activity_[r][e] += layout_.membership[k][r] * offsets_[e][k].dot(offsets_[e][k]);
+}
+
+void ExpressionTransfer::SetPerformerNeutral(const Points& neutral, bool scale_regions) {
+  performer_neutral_ = neutral;
+  const size_t n = subject_neutral_.size();
+  std::vector<double> region_scale(layout_.regions.size(), 1.0);
+  if (scale_regions) {
+    auto ratio = [](double subject, double performer) {
+      const double r = subject / performer;
+      return std::isfinite(r) && r > 0 ? std::clamp(r, 0.7, 1.4) : 1.0;
+    };
+    const Points& s = subject_neutral_;
+    const Points& p = performer_neutral_;
+    if (layout_.has_features()) {
+      region_scale[layout_.region("mouth")] = ratio(MouthWidth(s, layout_), MouthWidth(p, layout_));
+      region_scale[layout_.region("eyes")] = ratio(EyeWidth(s, layout_), EyeWidth(p, layout_));
+      region_scale[layout_.region("brows")] = ratio(BrowHeight(s, layout_), BrowHeight(p, layout_));
+    } else {
+      region_scale[0] = ratio(ShapeSize(s), ShapeSize(p));
+    }
+  }
+  for (size_t k = 0; k < n; ++k) {
+    double sk = 0;
+    for (size_t r = 0; r < region_scale.size(); ++r)
+      sk += layout_.membership[k][r] * region_scale[r];
+    scale_[k] = {sk, sk};
+  }
+}
+
+std::vector<double> ExpressionTransfer::FitRegion(int region, const Points& target,
+                                                  bool ridge) const {
+  const int n_expr = static_cast<int>(offsets_.size());
+  std::vector<int> others;
+  for (int e = 0; e < n_expr; ++e)
+    if (e != neutral_) others.push_back(e);
+  const int m = static_cast<int>(others.size());
+  std::vector<double> weights(n_expr, 0.0);
+  weights[neutral_] = 1.0;
+  if (m == 0) return weights;
+  cv::Mat h = cv::Mat::zeros(m, m, CV_64F), g = cv::Mat::zeros(m, 1, CV_64F);
+  for (size_t k = 0; k < target.size(); ++k) {
+    const double c = layout_.membership[k][region] * point_weights_[k];
+    if (c <= 0 || !IsKnown(target[k])) continue;
+    for (int i = 0; i < m; ++i) {
+      const cv::Point2d& oi = offsets_[others[i]][k];
+      g.at<double>(i) += c * oi.dot(target[k]);
+      for (int j = 0; j < m; ++j) h.at<double>(i, j) += c * oi.dot(offsets_[others[j]][k]);
+    }
+  }
+  // The ridge: as if every point of the region asked for no motion, with the weight of a
+  // motion of `ridge` eye distances. An expression that moves the region much less than
+  // that (a smile's brows) keeps its weight there near zero instead of following noise.
+  double mass = 0;
+  for (size_t k = 0; k < target.size(); ++k)
+    if (IsKnown(target[k])) mass += layout_.membership[k][region] * point_weights_[k];
+  const double unit = ridge ? options_.ridge * size_ : 0.0;
+  for (int i = 0; i < m; ++i) h.at<double>(i, i) += unit * unit * mass + 1e-12;
+  const double x = options_.max_extrapolation;
+  const std::vector<double> w = SolveBoundedQuadratic(h, g, -x, 1 + x, 1 + x);
+  double total = 0;
+  for (int j = 0; j < m; ++j) weights[others[j]] = w[j], total += w[j];
+  weights[neutral_] = 1.0 - total;
+  return weights;
+}
+
+std::vector<std::vector<double>> ExpressionTransfer::PointMix(
+    const std::vector<std::vector<double>>& region_weights) const {
+  const size_t n = subject_neutral_.size(), n_expr = offsets_.size();
+  std::vector<std::vector<double>> mix(n, std::vector<double>(n_expr, 0.0));
+  for (size_t k = 0; k < n; ++k)
+    for (size_t r = 0; r < region_weights.size(); ++r)
+      for (size_t e = 0; e < n_expr; ++e)
+        mix[k][e] += layout_.membership[k][r] * region_weights[r][e];
+  return mix;
+}
+
+std::vector<double> ExpressionTransfer::OverallMix(
+    const std::vector<std::vector<double>>& region_weights) const {
+  // Each expression's weight where it acts: its regions' weights, each by how much the
+  // expression moves that region (a smile's weight is the mouth's).
+  const size_t n_expr = offsets_.size();
+  std::vector<double> overall(n_expr, 0.0);
+  double others = 0;
+  for (size_t e = 0; e < n_expr; ++e) {
+    if (static_cast<int>(e) == neutral_) continue;
+    double sum = 0, total = 0;
+    for (size_t r = 0; r < region_weights.size(); ++r)
+      sum += activity_[r][e] * region_weights[r][e], total += activity_[r][e];
+    if (total <= 0) {  // an expression that moves nothing: the plain mean
+      for (size_t r = 0; r < region_weights.size(); ++r) sum += region_weights[r][e];
+      total = double(region_weights.size());
+    }
+    overall[e] = sum / total;
+    others += overall[e];
+  }
+  overall[neutral_] = 1.0 - others;
+  return overall;
+}
+
+TransferResult ExpressionTransfer::Imposed(
+    const std::vector<std::vector<double>>& region_weights) const {
+  TransferResult out;
+  out.region_weights = out.geometry_weights = region_weights;
+  out.motion.assign(subject_neutral_.size(), cv::Point2d(0, 0));
+  return out;
+}
+
+TransferResult ExpressionTransfer::Transfer(const Points& performer) const {
+  const size_t n = subject_neutral_.size();
+  // The performer's motion from rest, in the subject's proportions.
+  Points target(n, cv::Point2d(NAN, NAN));
+  for (size_t k = 0; k < n; ++k)
+    if (IsKnown(performer[k]) && IsKnown(performer_neutral_[k])) {
+      const cv::Point2d d = performer[k] - performer_neutral_[k];
+      target[k] = {scale_[k].x * d.x, scale_[k].y * d.y};
+    }
+  // The weights choose the texture: pulled toward neutral where the rig's expressions move
+  // a region less than noise does. The geometry takes the plain fit, so that what the rig
+  // can show it shows exactly; the rest is motion.
+  TransferResult out;
+  for (size_t r = 0; r < layout_.regions.size(); ++r) {
+    out.region_weights.push_back(FitRegion(static_cast<int>(r), target, true));
+    out.geometry_weights.push_back(FitRegion(static_cast<int>(r), target, false));
+  }
+  // What the weights leave: motion the rig's photos do not show, bounded.
+  const auto mix = PointMix(out.geometry_weights);
+  out.motion.assign(n, cv::Point2d(0, 0));
+  for (size_t k = 0; k < n; ++k) {
+    if (!IsKnown(target[k])) continue;
+    cv::Point2d shown(0, 0);
+    for (size_t e = 0; e < offsets_.size(); ++e) shown += mix[k][e] * offsets_[e][k];
+    // Below a tracker's noise, motion is left out (soft threshold, so it starts smoothly);
+    // the jaw line, a silhouette that slides as the head turns, moves by its weight.
+    cv::Point2d m = target[k] - shown;
+    const double length = cv::norm(m);
+    if (length <= noise_) continue;
+    m *= options_.motion_gain * point_weights_[k] * std::min(length - noise_, limit_[k]) / length;
+    out.motion[k] = m;
+  }
+  return out;
+}
+
+}  // namespace retarget
