@@ -93,23 +93,18 @@ std::unique_ptr<TrackReader> OpenImportedTrack(const RetargetRequest& request) {
 }
 
 // The performer's rest from the whole track: estimated, or the named frame's face.
-PerformerNeutral NeutralOf(const Rig& rig, const RigModel& model, const FitOptions& options,
+PerformerNeutral NeutralOf(const Rig& rig, const RigModel& model,
                            const std::vector<TrackedFace>& faces, std::optional<int64_t> named) {
-  const FrameFitter fitter(rig, model, options);
   std::vector<int64_t> frames;
-  std::vector<Points> shapes;
-  for (const auto& face : faces) {
-    if (static_cast<int>(face.points.size()) != rig.n_points) continue;
-    const CanonicalShape c = fitter.Canonical(face.points);
-    if (!c.ok) continue;
-    if (named && face.frame == *named) return NeutralOfFrame(face.frame, c.shape, fitter.layout());
-    frames.push_back(face.frame);
-    shapes.push_back(c.shape);
-  }
-  if (named)
+  std::vector<Points> images;
+  for (const auto& face : faces)
+    if (static_cast<int>(face.points.size()) == rig.n_points)
+      frames.push_back(face.frame), images.push_back(face.points);
+  PerformerNeutral neutral = PerformerRest(rig, model, frames, images, named);
+  if (named && neutral.empty())
     throw ConfigError(
         fmt::format("--neutral-frame {}: no face that can be fitted in that frame", *named));
-  return EstimatePerformerNeutral(frames, shapes, fitter.layout());
+  return neutral;
 }
 
 }  // namespace
@@ -154,7 +149,7 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   PerformerNeutral neutral;
   if (request.config.fit.mode == FitMode::kRelative && !expressions) {
     std::vector<TrackedFace> faces = WholeTrack(request, rig->n_points, detector, track.get());
-    neutral = NeutralOf(*rig, *model, request.config.fit, faces, request.neutral_frame);
+    neutral = NeutralOf(*rig, *model, faces, request.neutral_frame);
     track = TrackInMemory(std::move(faces));
   }
 

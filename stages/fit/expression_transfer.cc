@@ -114,11 +114,14 @@ std::vector<double> Excess(const std::vector<double>& values, double rest, doubl
   for (double v : values) out.push_back(std::isfinite(v) ? std::max(0.0, v - rest) / spread : 1e9);
   return out;
 }
-std::vector<double> Deviation(const std::vector<double>& values, double floor_unit) {
+// Per frame, how far a measure is from `centre` (its median over the clip when NaN), in
+// units of its spread over the clip.
+std::vector<double> Deviation(const std::vector<double>& values, double floor_unit,
+                              double centre = NAN) {
   std::vector<double> known;
   for (double v : values)
     if (std::isfinite(v)) known.push_back(v);
-  const double centre = Median(known);
+  if (!std::isfinite(centre)) centre = Median(known);
   const double spread = std::max(Quantile(known, 0.95) - Quantile(known, 0.05), floor_unit);
   std::vector<double> out;
   for (double v : values) out.push_back(std::isfinite(v) ? std::abs(v - centre) / spread : 1e9);
@@ -258,23 +261,28 @@ CanonicalShape Canonicalize(const Points& image, const std::vector<cv::Point3d>&
   return out;
 }
 
-PerformerNeutral NeutralOfFrame(int64_t frame, const Points& shape, const FaceLayout& layout) {
+PerformerNeutral NeutralOfFrame(int64_t frame, const Points& image,
+                                const std::vector<cv::Point3d>& prior,
+                                const std::vector<int>& rigid, const FaceLayout& layout) {
   PerformerNeutral n;
-  n.shape = shape;
+  const CanonicalShape c = Canonicalize(image, prior, rigid);
+  if (!c.ok) return n;
+  n.shape = c.shape;
+  for (size_t k = 0; k < prior.size(); ++k)
+    n.shape3d.emplace_back(IsKnown(c.shape[k]) ? c.shape[k].x : prior[k].x,
+                           IsKnown(c.shape[k]) ? c.shape[k].y : prior[k].y, prior[k].z);
   n.region_frames.assign(layout.regions.size(), frame);
   n.frames = 1;
   n.given_frame = frame;
   return n;
 }
 
-PerformerNeutral EstimatePerformerNeutral(const std::vector<int64_t>& frames,
-                                          const std::vector<Points>& shapes,
-                                          const FaceLayout& layout) {
-  PerformerNeutral out;
-  if (shapes.empty()) return out;
-  const size_t n_points = shapes.front().size();
+namespace {
+
+// Per region, the frames (indices into `shapes`) where it is least deformed.
+std::vector<std::vector<size_t>> RestFrames(const std::vector<Points>& shapes,
+                                            const FaceLayout& layout) {
   const size_t n_regions = layout.regions.size();
-  // Each region's activity per frame.
   std::vector<std::vector<double>> activity(n_regions, std::vector<double>(shapes.size(), 0.0));
   std::vector<double> share(n_regions, 0.5);
   if (layout.has_features()) {
@@ -297,9 +305,16 @@ PerformerNeutral EstimatePerformerNeutral(const std::vector<int64_t>& frames,
         if (std::isfinite(x)) known.push_back(x);
       return Quantile(known, 0.05);
     };
-    // The mouth rests closed, at its narrowest usual width, its corners low.
-    const auto o = Excess(opening, lowest(opening), unit), w = Excess(width, lowest(width), unit),
-               c = Excess(lift, lowest(lift), unit);
+    // The mouth rests closed; of the closed frames, a lower-middle width and corner height:
+    // talking stretches the mouth both wider and narrower than it rests, a closed smile
+    // makes it wider and lifts the corners.
+    const auto o = Excess(opening, lowest(opening), unit);
+    std::vector<double> closed_width, closed_lift;
+    const double closed = Quantile(std::vector<double>(o.begin(), o.end()), 0.3);
+    for (size_t f = 0; f < shapes.size(); ++f)
+      if (o[f] <= closed) closed_width.push_back(width[f]), closed_lift.push_back(lift[f]);
+    const auto w = Deviation(width, unit, Quantile(closed_width, 0.25)),
+               c = Deviation(lift, unit, Quantile(closed_lift, 0.25));
     const int mouth = layout.region("mouth"), eye = layout.region("eyes"),
               brow = layout.region("brows");
     for (size_t f = 0; f < shapes.size(); ++f) activity[mouth][f] = o[f] + w[f] + c[f];
@@ -308,20 +323,79 @@ PerformerNeutral EstimatePerformerNeutral(const std::vector<int64_t>& frames,
     share[mouth] = 0.1;
     share[eye] = share[brow] = 0.4;
   }
-  out.shape.assign(n_points, cv::Point2d(NAN, NAN));
-  out.region_frames.assign(n_regions, -1);
   std::vector<std::vector<size_t>> rest(n_regions);
-  for (size_t r = 0; r < n_regions; ++r) {
-    rest[r] = Calmest(activity[r], share[r]);
-    if (!rest[r].empty()) out.region_frames[r] = frames[rest[r].front()];
+  for (size_t r = 0; r < n_regions; ++r) rest[r] = Calmest(activity[r], share[r]);
+  return rest;
+}
+
+// The depth of one point that makes its canonical position the same in every frame it is
+// seen in: canonical(z) = c - d z per frame, so z is the regression of c on d; pulled toward
+// `prior` where the head barely turns (d hardly varies).
+double ConsistentDepth(const std::vector<cv::Point2d>& c, const std::vector<cv::Point2d>& d,
+                       double prior) {
+  const double n = double(c.size());
+  if (c.size() < 2) return prior;
+  cv::Point2d cm(0, 0), dm(0, 0);
+  for (size_t f = 0; f < c.size(); ++f) cm += c[f] * (1 / n), dm += d[f] * (1 / n);
+  double num = 0, den = 0;
+  for (size_t f = 0; f < c.size(); ++f) {
+    num += (d[f] - dm).dot(c[f] - cm);
+    den += (d[f] - dm).dot(d[f] - dm);
   }
-  for (size_t k = 0; k < n_points; ++k) {
-    std::vector<double> xs, ys;
-    for (size_t f : rest[layout.main_region(static_cast<int>(k))])
-      if (IsKnown(shapes[f][k])) xs.push_back(shapes[f][k].x), ys.push_back(shapes[f][k].y);
-    if (!xs.empty()) out.shape[k] = {Median(xs), Median(ys)};
+  // About five degrees of turn across the frames before the clip outweighs the prior.
+  const double pull = 0.01 * n;
+  return (num + pull * prior) / (den + pull);
+}
+
+}  // namespace
+
+PerformerNeutral EstimatePerformerNeutral(const std::vector<int64_t>& frames,
+                                          const std::vector<Points>& images,
+                                          const std::vector<cv::Point3d>& prior,
+                                          const std::vector<int>& rigid, const FaceLayout& layout) {
+  PerformerNeutral out;
+  const size_t n_points = prior.size();
+  std::vector<cv::Point3d> shape = prior;
+  // A few rounds: the pose taken out with the current shape, the rest frames found, their
+  // median canonical shape and the depths that make it hold at every pose.
+  for (int round = 0; round < 3; ++round) {
+    std::vector<CanonicalShape> canonical;
+    std::vector<size_t> used;  // indices into frames
+    for (size_t f = 0; f < images.size(); ++f) {
+      CanonicalShape c = Canonicalize(images[f], shape, rigid);
+      if (c.ok) canonical.push_back(std::move(c)), used.push_back(f);
+    }
+    if (canonical.empty()) return {};
+    std::vector<Points> shapes;
+    for (const auto& c : canonical) shapes.push_back(c.shape);
+    const auto rest = RestFrames(shapes, layout);
+    out.shape.assign(n_points, cv::Point2d(NAN, NAN));
+    out.region_frames.assign(layout.regions.size(), -1);
+    for (size_t r = 0; r < rest.size(); ++r)
+      if (!rest[r].empty()) out.region_frames[r] = frames[used[rest[r].front()]];
+    std::vector<cv::Point3d> next = shape;
+    for (size_t k = 0; k < n_points; ++k) {
+      std::vector<double> xs, ys;
+      std::vector<cv::Point2d> cs, ds;
+      for (size_t i : rest[layout.main_region(static_cast<int>(k))]) {
+        const CanonicalShape& c = canonical[i];
+        if (!IsKnown(c.shape[k])) continue;
+        xs.push_back(c.shape[k].x), ys.push_back(c.shape[k].y);
+        // canonical(z) = c - d z, with d the camera's depth column taken back.
+        const cv::Matx33d& r = c.camera.rotation;
+        const cv::Matx22d inv = cv::Matx22d(r(0, 0), r(0, 1), r(1, 0), r(1, 1)).inv();
+        const cv::Vec2d dk = inv * cv::Vec2d(r(0, 2), r(1, 2));
+        ds.emplace_back(dk[0], dk[1]);
+        cs.push_back(c.shape[k] + cv::Point2d(dk[0], dk[1]) * shape[k].z);
+      }
+      if (xs.empty()) continue;
+      out.shape[k] = {Median(xs), Median(ys)};
+      next[k] = {out.shape[k].x, out.shape[k].y, ConsistentDepth(cs, ds, prior[k].z)};
+    }
+    shape = next;
+    out.frames = static_cast<int>(canonical.size());
   }
-  out.frames = static_cast<int>(shapes.size());
+  out.shape3d = shape;
   return out;
 }
 
@@ -356,6 +430,16 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
     for (size_t r = 0; r < region_limit.size(); ++r)
       limit_[k] += layout_.membership[k][r] * region_limit[r] * size;
   scale_.assign(n, cv::Point2d(1, 1));
+  if (layout_.has_features()) {
+    const auto& l = layout_;
+    // The inner lips' pairs, upper over lower, and each lid's.
+    const int lips = static_cast<int>(l.inner_lips.size());  // 60..67: corner, upper, corner, lower
+    for (int i = 1; i < lips / 2; ++i)
+      closing_pairs_.push_back({l.inner_lips[i], l.inner_lips[lips - i]});
+    for (int e = 0; e < 2; ++e)
+      for (int i = 0; i < 2; ++i)
+        closing_pairs_.push_back({l.upper_lids[e][i], l.lower_lids[e][i]});
+  }
   activity_.assign(layout_.regions.size(), std::vector<double>(offsets_.size(), 0.0));
   for (size_t r = 0; r < layout_.regions.size(); ++r)
     for (size_t e = 0; e < offsets_.size(); ++e)
@@ -487,20 +571,35 @@ TransferResult ExpressionTransfer::Transfer(const Points& performer) const {
   }
   // What the weights leave: motion the rig's photos do not show, bounded.
   const auto mix = PointMix(out.geometry_weights);
+  Points shown(n, cv::Point2d(0, 0));
+  for (size_t k = 0; k < n; ++k)
+    for (size_t e = 0; e < offsets_.size(); ++e) shown[k] += mix[k][e] * offsets_[e][k];
   out.motion.assign(n, cv::Point2d(0, 0));
   for (size_t k = 0; k < n; ++k) {
     if (!IsKnown(target[k])) continue;
-    cv::Point2d shown(0, 0);
-    for (size_t e = 0; e < offsets_.size(); ++e) shown += mix[k][e] * offsets_[e][k];
     // Below a tracker's noise, motion is left out (soft threshold, so it starts smoothly);
     // the jaw line, a silhouette that slides as the head turns, moves by its weight.
-    cv::Point2d m = target[k] - shown;
+    cv::Point2d m = target[k] - shown[k];
     const double length = cv::norm(m);
     if (length <= noise_) continue;
     m *= options_.motion_gain * point_weights_[k] * std::min(length - noise_, limit_[k]) / length;
     out.motion[k] = m;
   }
+  KeepClosedPairsApart(shown, &out.motion);
   return out;
+}
+
+void ExpressionTransfer::KeepClosedPairsApart(const Points& shown, Points* motion) const {
+  // Lips and lids close, they do not pass through each other: a performer resting with the
+  // mouth a little open makes every closed frame "more closed than rest".
+  for (const auto& [upper, lower] : closing_pairs_) {
+    const cv::Point2d up = subject_neutral_[upper] + shown[upper] + (*motion)[upper];
+    const cv::Point2d low = subject_neutral_[lower] + shown[lower] + (*motion)[lower];
+    if (low.y >= up.y) continue;
+    const double meet = 0.5 * (up.y + low.y);
+    (*motion)[upper].y += meet - up.y;
+    (*motion)[lower].y += meet - low.y;
+  }
 }
 
 }  // namespace retarget

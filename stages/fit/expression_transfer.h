@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "stages/face/face_layout.h"
@@ -38,24 +39,31 @@ struct CanonicalShape {
 CanonicalShape Canonicalize(const Points& image, const std::vector<cv::Point3d>& prior,
                             const std::vector<int>& rigid);
 
-// The performer's rest face, canonical.
+// The performer's rest face.
 struct PerformerNeutral {
-  Points shape;                        // per point (NaN: never seen)
+  Points shape;                        // canonical, per point (NaN: never seen)
+  std::vector<cv::Point3d> shape3d;    // the same with depth: the pose is taken out with it
   std::vector<int64_t> region_frames;  // per region: the frame that shows its rest best
   int frames = 0;                      // frames it was estimated from
   int64_t given_frame = -1;            // the frame it was taken from when one was named
   bool empty() const { return shape.empty(); }
 };
 
-// From the canonical shapes of the clip's frames (`frames[i]` is shape i's frame number).
-// Per region, the frames where it is least deformed: the mouth least open, least wide and
-// its corners lowest; the lids and brows near their usual height (blinks, surprise and frowns
-// are brief). Each point takes the median over its main region's rest frames.
+// From the tracked points of the clip's frames (`images[i]` is frame `frames[i]`), starting
+// from `prior` (3-D, the subject's): per region, the frames where it is least deformed (the
+// mouth least open, least wide and its corners lowest; lids and brows near their usual
+// height: blinks, surprise and frowns are brief), each point the median of its main region's
+// rest frames. The performer's own depths come from the head's turns: each point's depth is
+// the one that keeps its rest position the same at every pose, so that later the pose comes
+// out of the performer's points without leaving expression behind.
 PerformerNeutral EstimatePerformerNeutral(const std::vector<int64_t>& frames,
-                                          const std::vector<Points>& shapes,
-                                          const FaceLayout& layout);
-// One named frame as the rest.
-PerformerNeutral NeutralOfFrame(int64_t frame, const Points& shape, const FaceLayout& layout);
+                                          const std::vector<Points>& images,
+                                          const std::vector<cv::Point3d>& prior,
+                                          const std::vector<int>& rigid, const FaceLayout& layout);
+// One named frame as the rest (depths from the prior); empty when its pose cannot be fitted.
+PerformerNeutral NeutralOfFrame(int64_t frame, const Points& image,
+                                const std::vector<cv::Point3d>& prior,
+                                const std::vector<int>& rigid, const FaceLayout& layout);
 
 struct TransferOptions {
   double max_extrapolation = 0.2;  // weights may go this far beyond [0, 1]
@@ -101,6 +109,7 @@ class ExpressionTransfer {
 
  private:
   std::vector<double> FitRegion(int region, const Points& target, bool ridge) const;
+  void KeepClosedPairsApart(const Points& shown, Points* motion) const;
 
   FaceLayout layout_;
   Points subject_neutral_;
@@ -113,7 +122,8 @@ class ExpressionTransfer {
   double size_ = 1;                 // the subject's eye distance (or shape size), canonical
   double noise_ = 0;                // motion below this is taken for the tracker's noise
   std::vector<double> limit_;       // per point: largest motion beyond the rig, canonical
-  std::vector<std::vector<double>> activity_;  // [region][expression]: how much it moves there
+  std::vector<std::vector<double>> activity_;       // [region][expression]: how much it moves there
+  std::vector<std::pair<int, int>> closing_pairs_;  // upper and lower lip or lid points
 };
 
 }  // namespace retarget

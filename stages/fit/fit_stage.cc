@@ -25,7 +25,7 @@ FitStage::FitStage(const Rig& rig, const RigModel& model, FitOptions options, Lo
       neutral_(std::move(neutral)),
       expressions_(std::move(expressions)),
       fitter_(rig, model, options) {
-  if (!neutral_.empty()) fitter_.SetPerformerNeutral(neutral_.shape);
+  fitter_.SetPerformerNeutral(neutral_);
 }
 
 void FitStage::open(const StreamInfo&, StageContext& ctx) {

@@ -154,26 +154,42 @@ FrameFitter::FrameFitter(const Rig& rig, const RigModel& model, FitOptions optio
     mesh_sign_ = c > 0 ? 1 : c < 0 ? -1 : 0;
   }
   // Self-reenactment: the performer is the subject, at rest in its own neutral.
+  performer_shape_ = model.shapes[neutral_];
   if (options.mode == FitMode::kAbsolute)
     transfer_.SetPerformerNeutral(Flat(model.shapes[neutral_]), false);
 }
 
 CanonicalShape FrameFitter::Canonical(const Points& tracked) const {
-  return Canonicalize(tracked, model_.shapes[neutral_], rig_.rigid_points);
+  return Canonicalize(tracked, performer_shape_, rig_.rigid_points);
 }
 
 std::vector<cv::Point3d> FrameFitter::DepthAt(const std::vector<std::vector<double>>& mix) const {
-  std::vector<cv::Point3d> shape = model_.shapes[neutral_];
-  for (size_t k = 0; k < shape.size(); ++k) {
-    shape[k].z = 0;
+  std::vector<cv::Point3d> shape = performer_shape_;
+  const auto& rest = model_.shapes[neutral_];
+  for (size_t k = 0; k < shape.size(); ++k)
     for (size_t e = 0; e < model_.shapes.size(); ++e)
-      shape[k].z += mix[k][e] * model_.shapes[e][k].z;
-  }
+      shape[k].z += mix[k][e] * (model_.shapes[e][k].z - rest[k].z);
   return shape;
 }
 
-void FrameFitter::SetPerformerNeutral(const Points& neutral) {
-  transfer_.SetPerformerNeutral(neutral, options_.mode == FitMode::kRelative);
+void FrameFitter::SetPerformerNeutral(const PerformerNeutral& neutral) {
+  if (neutral.empty()) return;
+  if (!neutral.shape3d.empty()) performer_shape_ = neutral.shape3d;
+  transfer_.SetPerformerNeutral(neutral.shape, options_.mode == FitMode::kRelative);
+}
+
+PerformerNeutral PerformerRest(const Rig& rig, const RigModel& model,
+                               const std::vector<int64_t>& frames,
+                               const std::vector<Points>& images, std::optional<int64_t> named) {
+  const auto& prior = model.shapes[NeutralExpression(rig)];
+  const FaceLayout layout = LayoutOf(rig);
+  if (named) {
+    for (size_t i = 0; i < frames.size(); ++i)
+      if (frames[i] == *named)
+        return NeutralOfFrame(frames[i], images[i], prior, rig.rigid_points, layout);
+    return {};
+  }
+  return EstimatePerformerNeutral(frames, images, prior, rig.rigid_points, layout);
 }
 
 bool FrameFitter::FitPoses(const Points& tracked, std::vector<PoseCoefficients>* poses,
@@ -272,7 +288,9 @@ FitResult FrameFitter::Solve(const Points& tracked, const TransferResult* impose
   if (imposed) {
     solution.expression = *imposed;
   } else {
-    if (!transfer_.has_neutral()) SetPerformerNeutral(canonical.shape);
+    if (!transfer_.has_neutral())
+      SetPerformerNeutral(
+          NeutralOfFrame(0, tracked, performer_shape_, rig_.rigid_points, transfer_.layout()));
     solution.expression = transfer_.Transfer(canonical.shape);
     // Expressions move points in depth too (a smile's corners go back): the pose is taken
     // out again with each point's depth at the expression found, and the fit repeated.

@@ -18,6 +18,7 @@
 //   last good solution.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "pipeline/options.h"
@@ -46,15 +47,21 @@ struct FitOptions {
   static const OptionTable<FitOptions>& Table();
 };
 
+// The performer's rest from the clip's tracked points (`images[i]` is frame `frames[i]`),
+// or the face of the `named` frame (empty when that frame has no face that can be fitted).
+PerformerNeutral PerformerRest(const Rig& rig, const RigModel& model,
+                               const std::vector<int64_t>& frames,
+                               const std::vector<Points>& images, std::optional<int64_t> named);
+
 class FrameFitter {
  public:
   FrameFitter(const Rig& rig, const RigModel& model, FitOptions options);
 
   // A frame's tracked points with the head's pose taken out (for the performer's rest).
   CanonicalShape Canonical(const Points& tracked) const;
-  // Relative mode: the performer's rest, canonical. Until one is set, the first frame fitted
-  // is taken as it.
-  void SetPerformerNeutral(const Points& neutral);
+  // Relative mode: the performer's rest. Until one is set, the first frame fitted is taken
+  // as it.
+  void SetPerformerNeutral(const PerformerNeutral& neutral);
 
   // Fits one frame's tracked points (the rig's N points, NaN unknown).
   FitResult Fit(const Points& tracked);
@@ -89,6 +96,7 @@ class FrameFitter {
   int neutral_ = 0;                    // the subject's neutral expression
   std::vector<double> point_weights_;  // expression fit weights per point
   ExpressionTransfer transfer_;
+  std::vector<cv::Point3d> performer_shape_;  // 3-D, head frame: takes the pose out
   Solution last_good_;
   double mesh_sign_ = 0;  // the sign of MeshCoverage on the rig's photos (0: no mesh)
 };

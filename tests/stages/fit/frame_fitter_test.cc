@@ -88,7 +88,7 @@ TEST_CASE("Relative mode moves the subject's face, not the performer's shape", "
     return face;
   };
   const Points neutral = ProjectFace(performer("neutral"), {5, 0, 0}, 2.0, {640, 360});
-  fitter.SetPerformerNeutral(fitter.Canonical(neutral).shape);
+  fitter.SetPerformerNeutral(PerformerRest(f.rig, f.model, {0}, {neutral}, 0));
   FitResult r = fitter.Fit(neutral);
   REQUIRE(r.ok);
   CHECK(r.weights[0] == Approx(1.0).margin(0.02));  // their neutral is our neutral
