@@ -111,7 +111,7 @@ void RunRender(const RenderRequest& request) {
                             canvas.height / 2.0 - (box.y + box.height / 2.0));
     for (auto& p : points) p += shift;
     orientation = OrientHead(rig, model, points, weights);
-    face = synthesizer.Render(points, weights, canvas, orientation);
+    face = synthesizer.Render(UniformShape(points, weights), canvas, orientation);
     // PNG keeps the face alone (alpha = the face); other formats get a grey ground.
     const bool alpha = fs::path(request.output).extension() == ".png";
     image = cv::Mat(canvas, alpha ? CV_8UC4 : CV_8UC3,
@@ -150,7 +150,7 @@ void RunRender(const RenderRequest& request) {
       throw RunError(request.reference_points + ": " + e.what());
     }
     orientation = OrientHead(rig, model, points, weights);
-    face = synthesizer.Render(points, weights, image.size(), orientation);
+    face = synthesizer.Render(UniformShape(points, weights), image.size(), orientation);
     CompositeFace(image, face, points, FaceOutline(rig), request.config.composite);
     log->info("reference pose: yaw {:.1f}, pitch {:.1f}, roll {:.1f}", orientation.angles.yaw_deg,
               orientation.angles.pitch_deg, orientation.angles.roll_deg);

@@ -14,6 +14,22 @@ int FaceLayout::main_region(int k) const {
   return static_cast<int>(std::max_element(m.begin(), m.end()) - m.begin());
 }
 
+std::vector<std::pair<int, int>> LipPairs(const FaceLayout& l) {
+  // The inner lips' polygon: corner, upper lip, corner, lower lip back.
+  std::vector<std::pair<int, int>> pairs;
+  const int n = static_cast<int>(l.inner_lips.size());
+  for (int i = 1; i < n / 2; ++i) pairs.push_back({l.inner_lips[i], l.inner_lips[n - i]});
+  return pairs;
+}
+
+std::vector<std::pair<int, int>> LidPairs(const FaceLayout& l) {
+  std::vector<std::pair<int, int>> pairs;
+  if (!l.has_features()) return pairs;
+  for (int e = 0; e < 2; ++e)
+    for (int i = 0; i < 2; ++i) pairs.push_back({l.upper_lids[e][i], l.lower_lids[e][i]});
+  return pairs;
+}
+
 FaceLayout GenericLayout(int n_points) {
   FaceLayout layout;
   layout.regions = {"face"};
@@ -55,6 +71,36 @@ FaceLayout Ibug68Layout() {
   l.lower_lids = {{{41, 40}, {46, 47}}};
   l.mouth_corners = {48, 54};
   l.lip_centres = {62, 66};
+  l.outer_lip_centres = {51, 57};
+  l.mouth_mesh = {// The upper lip: outer 48..54 over inner 60..64.
+                  {48, 49, 60},
+                  {60, 49, 61},
+                  {49, 50, 61},
+                  {50, 51, 61},
+                  {61, 51, 62},
+                  {51, 52, 63},
+                  {51, 63, 62},
+                  {52, 53, 63},
+                  {53, 64, 63},
+                  {53, 54, 64},
+                  // The lower lip: outer 54..59, 48 under inner 64..67, 60.
+                  {54, 55, 64},
+                  {64, 55, 65},
+                  {55, 56, 65},
+                  {56, 57, 65},
+                  {65, 57, 66},
+                  {57, 58, 67},
+                  {57, 67, 66},
+                  {58, 59, 67},
+                  {59, 60, 67},
+                  {59, 48, 60},
+                  // The inside, between the inner lips.
+                  {60, 61, 67},
+                  {61, 62, 66},
+                  {61, 66, 67},
+                  {62, 63, 66},
+                  {63, 65, 66},
+                  {63, 64, 65}};
   l.nose_base = 33;
   l.chin = 8;
   return l;

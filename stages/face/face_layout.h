@@ -9,6 +9,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace retarget {
@@ -28,14 +29,23 @@ struct FaceLayout {
   std::array<std::array<int, 2>, 2> upper_lids{};   // per eye, above the lower pair
   std::array<std::array<int, 2>, 2> lower_lids{};
   std::array<int, 2> mouth_corners{};
-  std::array<int, 2> lip_centres{};  // inner lips: upper, lower (the mouth's opening)
+  std::array<int, 2> lip_centres{};        // inner lips: upper, lower (the mouth's opening)
+  std::array<int, 2> outer_lip_centres{};  // outer lips: upper, lower
   int nose_base = -1, chin = -1;
+  // The lips and the mouth's inside as triangles (Delaunay cannot be trusted to keep the two
+  // lips apart across the opening): the outer lip polygon, filled.
+  std::vector<std::array<int, 3>> mouth_mesh;
 
   bool has_features() const { return !inner_lips.empty(); }
   int region(const std::string& name) const;  // index, or -1
   // The region with the largest membership of point k.
   int main_region(int k) const;
 };
+
+// The inner lips' points that meet when the mouth closes, upper with lower; and each eye's
+// upper lid points with the lower ones below them.
+std::vector<std::pair<int, int>> LipPairs(const FaceLayout& layout);
+std::vector<std::pair<int, int>> LidPairs(const FaceLayout& layout);
 
 FaceLayout Ibug68Layout();
 // One region, "face", for any scheme of n points.

@@ -430,16 +430,8 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
     for (size_t r = 0; r < region_limit.size(); ++r)
       limit_[k] += layout_.membership[k][r] * region_limit[r] * size;
   scale_.assign(n, cv::Point2d(1, 1));
-  if (layout_.has_features()) {
-    const auto& l = layout_;
-    // The inner lips' pairs, upper over lower, and each lid's.
-    const int lips = static_cast<int>(l.inner_lips.size());  // 60..67: corner, upper, corner, lower
-    for (int i = 1; i < lips / 2; ++i)
-      closing_pairs_.push_back({l.inner_lips[i], l.inner_lips[lips - i]});
-    for (int e = 0; e < 2; ++e)
-      for (int i = 0; i < 2; ++i)
-        closing_pairs_.push_back({l.upper_lids[e][i], l.lower_lids[e][i]});
-  }
+  closing_pairs_ = LipPairs(layout_);
+  for (const auto& pair : LidPairs(layout_)) closing_pairs_.push_back(pair);
   activity_.assign(layout_.regions.size(), std::vector<double>(offsets_.size(), 0.0));
   for (size_t r = 0; r < layout_.regions.size(); ++r)
     for (size_t e = 0; e < offsets_.size(); ++e)

@@ -307,7 +307,7 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
   }
 
   // Triangles.
-  const Points mean = MeanShape([&] {
+  Points mean = MeanShape([&] {
     std::vector<Points> all;
     for (const auto& p : rig.photos) all.push_back(p.points);
     return all;
@@ -316,7 +316,12 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
       root["triangles"] ? y.Text(root["triangles"], "triangles") : std::string("auto");
   if (triangles == "auto") {
     rig.auto_triangles = true;
+    const FaceLayout layout = LayoutOf(rig);
+    if (layout.has_features())
+      mean = WithMouthOpen(mean, LipPairs(layout), layout.outer_lip_centres[0],
+                           layout.outer_lip_centres[1]);
     rig.triangles = AutoTriangles(mean, FaceOutline(rig));
+    if (!layout.mouth_mesh.empty()) rig.triangles = WithMouthMesh(rig.triangles, layout, mean);
     if (rig.triangles.empty()) y.Fail("triangles", "the points do not make any triangle");
   } else {
     rig.auto_triangles = false;

@@ -99,6 +99,45 @@ bool InsidePolygon(const Points& p, const std::vector<int>& polygon, cv::Point2d
 
 }  // namespace
 
+Points WithMouthOpen(const Points& shape, const std::vector<std::pair<int, int>>& lip_pairs,
+                     int upper_outer, int lower_outer) {
+  Points out = shape;
+  if (lip_pairs.empty()) return out;
+  const cv::Point2d down = shape[lower_outer] - shape[upper_outer];
+  const double height = cv::norm(down);
+  if (height <= 0) return out;
+  const cv::Point2d unit = down * (1.0 / height);
+  const double gap = 0.35 * height;
+  for (const auto& [upper, lower] : lip_pairs) {
+    const double apart = (shape[lower] - shape[upper]).dot(unit);
+    if (apart >= gap) continue;
+    const cv::Point2d mid = 0.5 * (shape[upper] + shape[lower]);
+    out[upper] = mid - unit * (gap / 2);
+    out[lower] = mid + unit * (gap / 2);
+  }
+  return out;
+}
+
+std::vector<Triangle> WithMouthMesh(const std::vector<Triangle>& mesh, const FaceLayout& layout,
+                                    const Points& shape) {
+  std::vector<bool> lips(shape.size(), false);
+  for (int k : layout.outer_lips) lips[k] = true;
+  for (int k : layout.inner_lips) lips[k] = true;
+  std::vector<Triangle> out;
+  double sign = 0;
+  for (const auto& t : mesh) {
+    if (lips[t[0]] && lips[t[1]] && lips[t[2]]) continue;
+    out.push_back(t);
+    sign += SignedArea(shape, t);
+  }
+  for (const auto& m : layout.mouth_mesh) {
+    Triangle t(m[0], m[1], m[2]);
+    if ((SignedArea(shape, t) > 0) != (sign > 0)) std::swap(t[1], t[2]);
+    out.push_back(t);
+  }
+  return out;
+}
+
 std::vector<int> Ibug68Outline() {
   std::vector<int> outline;
   for (int i = 0; i <= 16; ++i) outline.push_back(i);

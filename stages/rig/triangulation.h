@@ -5,8 +5,10 @@
 #include <opencv2/core.hpp>
 
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "stages/face/face_layout.h"
 #include "stages/rig/pts_io.h"
 
 namespace retarget {
@@ -34,6 +36,18 @@ Points MeanShape(const std::vector<Points>& views);
 // first one's majority so that all have the same sign of SignedArea in `shape`.
 std::vector<Triangle> AutoTriangles(const Points& shape, const std::vector<int>& outline,
                                     double min_border_angle_deg = 12.0);
+
+// `shape` with its mouth open: the inner lips' `lip_pairs` (upper, lower) moved apart to a
+// third of the lips' height (`upper_outer` to `lower_outer`). A mean of closed mouths has its
+// inner lips on top of each other, which Delaunay cannot tell apart: triangulated open, the
+// mesh has both lips and an inside that opens.
+Points WithMouthOpen(const Points& shape, const std::vector<std::pair<int, int>>& lip_pairs,
+                     int upper_outer, int lower_outer);
+
+// `mesh` with the mouth's triangles (those of the lips' points only) replaced by the layout's
+// mouth mesh, oriented like the rest on `shape`.
+std::vector<Triangle> WithMouthMesh(const std::vector<Triangle>& mesh, const FaceLayout& layout,
+                                    const Points& shape);
 
 // "i j k" lines, 0-based; RunError "<name>: line L: ..." when malformed or out of range.
 std::vector<Triangle> ParseTriangles(const std::string& text, const std::string& name,

@@ -2,43 +2,67 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "stages/face/head_pose.h"
 
 namespace retarget {
+
+PointBlend BlendPointWeights(const std::vector<cv::Matx33d>& photo_rotations,
+                             const std::vector<int>& photo_expressions,
+                             const cv::Matx33d& target_rotation,
+                             const std::vector<std::vector<double>>& point_mix,
+                             const BlendOptions& options) {
+  const size_t n = photo_rotations.size();
+  const size_t n_expr = point_mix.empty() ? 0 : point_mix.front().size();
+  // Pose weight of each photo, and its share among its expression's photos.
+  std::vector<double> pose(n), per_expression(n_expr, 0.0), share(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const double angle = AngleBetween(photo_rotations[i], target_rotation);
+    pose[i] = 1.0 / (std::pow(angle, options.power) + std::pow(options.floor_deg, options.power));
+    per_expression[photo_expressions[i]] += pose[i];
+  }
+  for (size_t i = 0; i < n; ++i) share[i] = pose[i] / per_expression[photo_expressions[i]];
+  // Each photo's weight at each point: its expression's weight there (negative weights give
+  // no texture), split by pose.
+  std::vector<std::vector<float>> weights(n, std::vector<float>(point_mix.size(), 0.f));
+  std::vector<double> total(n, 0.0);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t k = 0; k < point_mix.size(); ++k) {
+      const double w = std::max(0.0, point_mix[k][photo_expressions[i]]) * share[i];
+      weights[i][k] = static_cast<float>(w);
+      total[i] += w;
+    }
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return total[a] > total[b]; });
+  PointBlend out;
+  double sum = 0;
+  for (size_t i : order) {
+    if (total[i] <= 0 || static_cast<int>(out.sources.size()) >= options.max_sources) break;
+    out.sources.push_back({static_cast<int>(i), total[i]});
+    out.point_weights.push_back(std::move(weights[i]));
+    sum += total[i];
+  }
+  if (out.sources.empty()) {  // every expression weight <= 0: the nearest photo alone
+    const size_t best = std::max_element(pose.begin(), pose.end()) - pose.begin();
+    out.sources = {{static_cast<int>(best), 1.0}};
+    out.point_weights = {std::vector<float>(point_mix.size(), 1.f)};
+    return out;
+  }
+  for (auto& s : out.sources) s.weight /= sum;
+  return out;
+}
 
 std::vector<BlendSource> BlendWeights(const std::vector<cv::Matx33d>& photo_rotations,
                                       const std::vector<int>& photo_expressions,
                                       const cv::Matx33d& target_rotation,
                                       const std::vector<double>& expression_weights,
                                       const BlendOptions& options) {
-  const size_t n = photo_rotations.size();
-  std::vector<double> pose(n);
-  std::vector<double> per_expression(expression_weights.size(), 0.0);
-  for (size_t i = 0; i < n; ++i) {
-    const double angle = AngleBetween(photo_rotations[i], target_rotation);
-    pose[i] = 1.0 / (std::pow(angle, options.power) + std::pow(options.floor_deg, options.power));
-    per_expression[photo_expressions[i]] += pose[i];
-  }
-  std::vector<BlendSource> sources;
-  for (size_t i = 0; i < n; ++i) {
-    const int e = photo_expressions[i];
-    const double b = std::max(0.0, expression_weights[e]);
-    if (b > 0 && per_expression[e] > 0)
-      sources.push_back({static_cast<int>(i), b * pose[i] / per_expression[e]});
-  }
-  std::sort(sources.begin(), sources.end(),
-            [](const BlendSource& a, const BlendSource& b) { return a.weight > b.weight; });
-  if (static_cast<int>(sources.size()) > options.max_sources) sources.resize(options.max_sources);
-  double total = 0;
-  for (const auto& s : sources) total += s.weight;
-  if (total <= 0) {  // every expression weight <= 0: the nearest photo alone
-    size_t best = 0;
-    for (size_t i = 1; i < n; ++i) best = pose[i] > pose[best] ? i : best;
-    return {{static_cast<int>(best), 1.0}};
-  }
-  for (auto& s : sources) s.weight /= total;
-  return sources;
+  return BlendPointWeights(photo_rotations, photo_expressions, target_rotation,
+                           {expression_weights}, options)
+      .sources;
 }
 
 }  // namespace retarget

@@ -20,6 +20,20 @@ struct BlendOptions {
   double power = 2.0;      // the paper's inverse square
 };
 
+// Weights that differ per point (expression by region): each photo's weight at each point,
+// for the `max_sources` photos that weigh most over the face; the sources' weights are those
+// totals, normalised.
+struct PointBlend {
+  std::vector<BlendSource> sources;
+  std::vector<std::vector<float>> point_weights;  // [source][point]
+};
+PointBlend BlendPointWeights(const std::vector<cv::Matx33d>& photo_rotations,
+                             const std::vector<int>& photo_expressions,
+                             const cv::Matx33d& target_rotation,
+                             const std::vector<std::vector<double>>& point_mix,
+                             const BlendOptions& options);
+
+// One mix for the whole face.
 std::vector<BlendSource> BlendWeights(const std::vector<cv::Matx33d>& photo_rotations,
                                       const std::vector<int>& photo_expressions,
                                       const cv::Matx33d& target_rotation,

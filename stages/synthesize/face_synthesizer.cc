@@ -1,5 +1,9 @@
 #include "stages/synthesize/face_synthesizer.h"
 
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+
 #include "pipeline/error.h"
 
 namespace retarget {
@@ -20,6 +24,11 @@ const OptionTable<SynthesizeOptions>& SynthesizeOptions::Table() {
 
 namespace {
 
+// An open mouth (inner lips apart by this share of the eyes' distance) needs an inside.
+constexpr double kOpenMouth = 0.04;
+// A photo gives the inside of a mouth open at least this share as wide as the frame's.
+constexpr double kInsideShare = 0.5;
+
 std::vector<TexturePhoto> Photos(const Rig& rig) {
   std::vector<TexturePhoto> photos;
   for (const auto& p : rig.photos) {
@@ -29,13 +38,59 @@ std::vector<TexturePhoto> Photos(const Rig& rig) {
   return photos;
 }
 
+bool AllIn(const Triangle& t, const std::vector<int>& polygon) {
+  for (int i = 0; i < 3; ++i)
+    if (std::find(polygon.begin(), polygon.end(), t[i]) == polygon.end()) return false;
+  return true;
+}
+
+cv::Point2d Centre(const Points& p, const std::vector<int>& idx) {
+  cv::Point2d sum(0, 0);
+  for (int i : idx) sum += p[i];
+  return sum * (1.0 / double(idx.size()));
+}
+
+// The inner lips' opening over the eyes' distance; 0 without those features.
+double MouthOpening(const Points& p, const FaceLayout& l) {
+  if (!l.has_features()) return 0;
+  const double eyes = cv::norm(Centre(p, l.eyes[0]) - Centre(p, l.eyes[1]));
+  return eyes > 0 ? cv::norm(p[l.lip_centres[1]] - p[l.lip_centres[0]]) / eyes : 0;
+}
+
+double EyeOpening(const Points& p, const FaceLayout& l, int eye) {
+  double sum = 0;
+  for (int i = 0; i < 2; ++i) sum += cv::norm(p[l.lower_lids[eye][i]] - p[l.upper_lids[eye][i]]);
+  return sum / 2;
+}
+
+// Layer 0, drawn first: triangles inside the mouth opening or an eye.
+std::vector<int> Layers(const std::vector<Triangle>& mesh, const FaceLayout& l) {
+  std::vector<int> layers(mesh.size(), 1);
+  if (!l.has_features()) return layers;
+  for (size_t t = 0; t < mesh.size(); ++t)
+    if (AllIn(mesh[t], l.inner_lips) || AllIn(mesh[t], l.eyes[0]) || AllIn(mesh[t], l.eyes[1]))
+      layers[t] = 0;
+  return layers;
+}
+
 }  // namespace
 
+FaceShape UniformShape(const Points& points, const std::vector<double>& expression_weights) {
+  return {points, std::vector<std::vector<double>>(points.size(), expression_weights), {}};
+}
+
 FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options)
-    : rig_(rig), model_(model), options_(options), mapper_(Photos(rig), rig.triangles) {
+    : rig_(rig),
+      model_(model),
+      options_(options),
+      mapper_(Photos(rig), rig.triangles, Layers(rig.triangles, LayoutOf(rig))),
+      layout_(LayoutOf(rig)) {
+  for (const auto& t : rig.triangles)
+    mouth_inside_.push_back(layout_.has_features() && AllIn(t, layout_.inner_lips));
   for (size_t i = 0; i < rig.photos.size(); ++i) {
     photo_rotations_.push_back(model.cameras[i].rotation);
     photo_expressions_.push_back(rig.photos[i].expression);
+    photo_mouth_opening_.push_back(MouthOpening(rig.photos[i].points, layout_));
   }
 }
 
@@ -54,17 +109,76 @@ Points FaceSynthesizer::PointsAt(const HeadAngles& angles,
                    expression_weights);
 }
 
-SynthesizedFace FaceSynthesizer::Render(const Points& points,
-                                        const std::vector<double>& expression_weights,
-                                        cv::Size canvas, const Orientation& orientation) const {
+Points FaceSynthesizer::InteriorPoints(const FaceShape& shape) const {
+  if (!layout_.has_features() || shape.rest.empty()) return {};
+  Points inside = shape.points;
+  for (int eye = 0; eye < 2; ++eye)
+    if (EyeOpening(shape.points, layout_, eye) < EyeOpening(shape.rest, layout_, eye))
+      for (int k : layout_.eyes[eye]) inside[k] = shape.rest[k];
+  return inside;
+}
+
+SynthesizedFace FaceSynthesizer::Render(const FaceShape& shape, cv::Size canvas,
+                                        const Orientation& orientation) const {
   if (!orientation.ok) return {};
-  const std::vector<BlendSource> sources =
-      BlendWeights(photo_rotations_, photo_expressions_, orientation.rotation, expression_weights,
-                   {options_.max_sources, options_.pose_floor_deg, options_.pose_power});
-  SynthesizedFace face =
-      mapper_.Synthesize({points, orientation.depth, sources, canvas, options_.cull_backfaces});
-  face.sources = sources;
+  PointBlend blend =
+      BlendPointWeights(photo_rotations_, photo_expressions_, orientation.rotation, shape.mix,
+                        {options_.max_sources, options_.pose_floor_deg, options_.pose_power});
+  FaceRequest request{shape.points, orientation.depth, blend.sources, canvas,
+                      options_.cull_backfaces};
+  request.point_weights = std::move(blend.point_weights);
+  request.interior_points = InteriorPoints(shape);
+  // An open mouth takes its inside only from photos open about as wide.
+  const double opening = MouthOpening(shape.points, layout_);
+  if (opening > kOpenMouth) {
+    request.excluded.assign(blend.sources.size(), std::vector<bool>(rig_.triangles.size(), false));
+    for (size_t s = 0; s < blend.sources.size(); ++s)
+      if (photo_mouth_opening_[blend.sources[s].photo] < kInsideShare * opening)
+        request.excluded[s] = mouth_inside_;
+  }
+  SynthesizedFace face = mapper_.Synthesize(request);
+  face.sources = blend.sources;
+  if (opening > kOpenMouth) PaintCavity(&face, shape.points);
   return face;
+}
+
+void FaceSynthesizer::PaintCavity(SynthesizedFace* face, const Points& points) const {
+  if (face->roi.empty()) return;
+  // The pixels of the mouth's inside that no photo textured.
+  cv::Mat cavity = cv::Mat::zeros(face->roi.size(), CV_8U);
+  for (int y = 0; y < cavity.rows; ++y) {
+    const int* t = face->triangles.ptr<int>(y);
+    const uchar* m = face->mask.ptr<uchar>(y);
+    uchar* c = cavity.ptr<uchar>(y);
+    for (int x = 0; x < cavity.cols; ++x)
+      c[x] = t[x] >= 0 && mouth_inside_[t[x]] && !m[x] ? 255 : 0;
+  }
+  if (cv::countNonZero(cavity) == 0) return;
+  // Darker away from the lips: the mouth's depth in shadow, smooth (a blurred distance, so no
+  // ridge shows where the distances from two lips meet).
+  const double gap = cv::norm(points[layout_.lip_centres[1]] - points[layout_.lip_centres[0]]);
+  const double reach = std::max(1.0, 0.4 * gap);
+  cv::Mat depth;
+  cv::copyMakeBorder(cavity, depth, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::distanceTransform(depth, depth, cv::DIST_L2, cv::DIST_MASK_3);
+  depth = depth(cv::Rect(1, 1, cavity.cols, cavity.rows)) * (1.0 / reach);
+  cv::min(depth, 1.0, depth);
+  cv::GaussianBlur(depth, depth, {0, 0}, std::max(0.5, reach / 3));
+  const cv::Vec3f edge(40, 38, 92), deep(16, 13, 34);  // BGR: lip shadow to throat
+  for (int y = 0; y < cavity.rows; ++y) {
+    const uchar* c = cavity.ptr<uchar>(y);
+    const float* d = depth.ptr<float>(y);
+    cv::Vec3b* p = face->bgr.ptr<cv::Vec3b>(y);
+    uchar* m = face->mask.ptr<uchar>(y);
+    for (int x = 0; x < cavity.cols; ++x) {
+      if (!c[x]) continue;
+      const float a = std::sqrt(std::min(1.f, d[x]));
+      const cv::Vec3f v = (1 - a) * edge + a * deep;
+      p[x] = cv::Vec3b(cv::saturate_cast<uchar>(v[0]), cv::saturate_cast<uchar>(v[1]),
+                       cv::saturate_cast<uchar>(v[2]));
+      m[x] = 255;
+    }
+  }
 }
 
 }  // namespace retarget

@@ -24,6 +24,17 @@ struct SynthesizeOptions {
   static const OptionTable<SynthesizeOptions>& Table();
 };
 
+// What is drawn: the points, each point's expression mix ([point][expression]) and, for the
+// inside of the eyes, the points as the rig's expressions alone place them (empty: the
+// points).
+struct FaceShape {
+  Points points;
+  std::vector<std::vector<double>> mix;
+  Points rest;
+};
+// One mix for every point.
+FaceShape UniformShape(const Points& points, const std::vector<double>& expression_weights);
+
 class FaceSynthesizer {
  public:
   FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options);
@@ -37,10 +48,14 @@ class FaceSynthesizer {
   Points PointsAt(const HeadAngles& angles, const std::vector<double>& expression_weights,
                   double scale, cv::Point2d centre) const;
 
-  // The face drawn at `points` on a canvas of `canvas` size, the head at `orientation`
+  // The face drawn on a canvas of `canvas` size, the head at `orientation`
   // (stages/orient/head_orientation.h); nothing drawn when the orientation is not ok.
-  SynthesizedFace Render(const Points& points, const std::vector<double>& expression_weights,
-                         cv::Size canvas, const Orientation& orientation) const;
+  // - Texture: each photo weighs by pose and by the expression mix at each point.
+  // - An open mouth takes its inside from photos whose mouth is open about as wide, else it
+  //   is a dark cavity; an eye closing past the rig's shape is drawn open behind lids that
+  //   come down over it (so no eye white is squeezed into a slit).
+  SynthesizedFace Render(const FaceShape& shape, cv::Size canvas,
+                         const Orientation& orientation) const;
 
   const RigModel& model() const { return model_; }
   const Rig& rig() const { return rig_; }
@@ -50,8 +65,16 @@ class FaceSynthesizer {
   const RigModel& model_;
   SynthesizeOptions options_;
   TextureMapper mapper_;
+  // The inside of the mouth where no photo has it: shaded dark toward the middle.
+  void PaintCavity(SynthesizedFace* face, const Points& points) const;
+  // Eyes at the rig's opening where the frame's closes them further.
+  Points InteriorPoints(const FaceShape& shape) const;
+
+  FaceLayout layout_;
+  std::vector<bool> mouth_inside_;            // per triangle
   std::vector<cv::Matx33d> photo_rotations_;  // per rig photo, for the blending weights
   std::vector<int> photo_expressions_;
+  std::vector<double> photo_mouth_opening_;  // per rig photo, over the eyes' distance
 };
 
 }  // namespace retarget

@@ -9,7 +9,8 @@ void SynthesizeStage::process(Frame& frame, StageContext&) {
     frame.Put(SynthesizedFace{});
     return;
   }
-  frame.Put(synthesizer_.Render(fit.points, fit.weights, frame.image.size(), orientation));
+  frame.Put(synthesizer_.Render({fit.points, fit.point_weights, fit.rest_points},
+                                frame.image.size(), orientation));
 }
 
 }  // namespace retarget

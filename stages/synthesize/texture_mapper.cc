@@ -24,8 +24,10 @@ bool Finite(const Points& p) {
 
 }  // namespace
 
-TextureMapper::TextureMapper(std::vector<TexturePhoto> photos, std::vector<Triangle> triangles)
-    : photos_(std::move(photos)), triangles_(std::move(triangles)) {
+TextureMapper::TextureMapper(std::vector<TexturePhoto> photos, std::vector<Triangle> triangles,
+                             std::vector<int> layers)
+    : photos_(std::move(photos)), triangles_(std::move(triangles)), layers_(std::move(layers)) {
+  if (layers_.size() != triangles_.size()) layers_.assign(triangles_.size(), 1);
   for (auto& photo : photos_) {
     // Four channels: cv::remap's vector code samples BGRA much faster than BGR.
     if (photo.image.channels() == 3) cv::cvtColor(photo.image, photo.image, cv::COLOR_BGR2BGRA);
@@ -37,17 +39,20 @@ TextureMapper::TextureMapper(std::vector<TexturePhoto> photos, std::vector<Trian
 
 SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
   SynthesizedFace out;
-  const Points& target = request.points;
-  if (!Finite(target)) return out;  // never warp with NaN
-  std::vector<cv::Point2f> as_float(target.begin(), target.end());
+  const Points& surface = request.points;
+  const Points& interior = request.interior_points.empty() ? surface : request.interior_points;
+  if (!Finite(surface) || !Finite(interior)) return out;  // never warp with NaN
+  auto target_of = [&](int t) -> const Points& { return layers_[t] == 0 ? interior : surface; };
+  std::vector<cv::Point2f> as_float(surface.begin(), surface.end());
+  as_float.insert(as_float.end(), interior.begin(), interior.end());
   const cv::Rect bounds = cv::boundingRect(as_float) + cv::Size(2, 2);
   out.roi = bounds & cv::Rect(cv::Point(0, 0), request.canvas);
   if (out.roi.empty()) return out;
 
-  // Visible triangles, far to near.
+  // Visible triangles: the inside layer first, then far to near.
   std::vector<int> order;
   for (size_t t = 0; t < triangles_.size(); ++t) {
-    if (!request.cull || FrontFacing(target, triangles_[t]))
+    if (!request.cull || FrontFacing(target_of(int(t)), triangles_[t]))
       order.push_back(static_cast<int>(t));
     else
       ++out.culled;
@@ -57,8 +62,9 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
     const Triangle& tri = triangles_[t];
     return request.depth[tri[0]] + request.depth[tri[1]] + request.depth[tri[2]];
   };
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return depth_of(a) > depth_of(b); });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return layers_[a] != layers_[b] ? layers_[a] < layers_[b] : depth_of(a) > depth_of(b);
+  });
   out.drawn = static_cast<int>(order.size());
 
   out.triangles = cv::Mat(out.roi.size(), CV_32S, cv::Scalar(-1));
@@ -66,17 +72,19 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
   for (int t : order) {
     cv::Point pts[3];
     for (int i = 0; i < 3; ++i) {
-      const cv::Point2d p = (target[triangles_[t][i]] - origin) * double(1 << kShift);
+      const cv::Point2d p = (target_of(t)[triangles_[t][i]] - origin) * double(1 << kShift);
       pts[i] = cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
     }
     cv::fillConvexPoly(out.triangles, pts, 3, cv::Scalar(t), cv::LINE_8, kShift);
   }
 
-  // Per source: the affine from canvas pixel to source pixel of each triangle, and its weight.
+  // Per source and triangle: the affine from canvas pixel to source pixel, and the weights
+  // at its corners (zero where the source cannot give texture).
   const int n_sources = static_cast<int>(request.sources.size());
   const int n_tri = static_cast<int>(triangles_.size());
   std::vector<std::vector<cv::Matx23f>> affine(n_sources, std::vector<cv::Matx23f>(n_tri));
-  std::vector<std::vector<float>> weight(n_sources, std::vector<float>(n_tri, 0.f));
+  std::vector<std::vector<cv::Vec3f>> corner(n_sources, std::vector<cv::Vec3f>(n_tri));
+  std::vector<std::vector<bool>> gives(n_sources, std::vector<bool>(n_tri, false));
   for (int s = 0; s < n_sources; ++s) {
     const int photo = request.sources[s].photo;
     if (photo < 0 || photo >= static_cast<int>(photos_.size()))
@@ -84,15 +92,34 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
     const Points& src = photos_[photo].points;
     for (int t : order) {
       if (request.cull && !front_[photo][t]) continue;
+      if (!request.excluded.empty() && request.excluded[s][t]) continue;
       const Triangle& tri = triangles_[t];
+      const Points& target = target_of(t);
+      cv::Vec3f w;
+      for (int i = 0; i < 3; ++i)
+        w[i] = request.point_weights.empty() ? float(request.sources[s].weight)
+                                             : request.point_weights[s][tri[i]];
+      if (w[0] <= 0 && w[1] <= 0 && w[2] <= 0) continue;
       const cv::Point2f from[3] = {cv::Point2f(target[tri[0]] - origin),
                                    cv::Point2f(target[tri[1]] - origin),
                                    cv::Point2f(target[tri[2]] - origin)};
       const cv::Point2f to[3] = {cv::Point2f(src[tri[0]]), cv::Point2f(src[tri[1]]),
                                  cv::Point2f(src[tri[2]])};
       affine[s][t] = cv::Matx23f(cv::Mat(cv::getAffineTransform(from, to)));
-      weight[s][t] = static_cast<float>(request.sources[s].weight);
+      corner[s][t] = w;
+      gives[s][t] = true;
     }
+  }
+  // Per triangle: canvas pixel -> its barycentric coordinates of corners 1 and 2.
+  std::vector<cv::Matx23f> barycentric(n_tri);
+  for (int t : order) {
+    const Triangle& tri = triangles_[t];
+    const Points& target = target_of(t);
+    const cv::Point2f from[3] = {cv::Point2f(target[tri[0]] - origin),
+                                 cv::Point2f(target[tri[1]] - origin),
+                                 cv::Point2f(target[tri[2]] - origin)};
+    const cv::Point2f unit[3] = {{0, 0}, {1, 0}, {0, 1}};
+    barycentric[t] = cv::Matx23f(cv::Mat(cv::getAffineTransform(from, unit)));
   }
 
   // Maps, remaps and the weighted sum, row by row in parallel. The maps are built in
@@ -119,7 +146,7 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
         float u = 0, v = 0, du = 0, dv = 0;
         for (int x = 0; x < size.width; ++x) {
           const int t = tri[x];
-          if (t < 0 || weight[s][t] == 0.f) {
+          if (t < 0 || !gives[s][t]) {
             xy[2 * x] = xy[2 * x + 1] = 0;
             frac[x] = 0;
             current = -2;
@@ -144,22 +171,6 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
   for (int s = 0; s < n_sources; ++s)
     cv::remap(photos_[request.sources[s].photo].image, warped[s], map_xy[s], map_frac[s],
               cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  // Integer weights (1/4096) per source and triangle.
-  std::vector<std::vector<int>> iweight(n_sources, std::vector<int>(n_tri, 0));
-  for (int s = 0; s < n_sources; ++s)
-    for (int t = 0; t < n_tri; ++t)
-      iweight[s][t] = static_cast<int>(std::lround(weight[s][t] * 4096.f));
-  // Each triangle's total weight d, and for dividing by it a multiplier: with m = 2^40 / d + 1,
-  // (n * m) >> 40 is exactly n / d for n <= 255.5 d whenever 255.5 d^2 < 2^40 (d < 65,600;
-  // the weights sum to about 1, so d is about 4096). Three integer divisions a pixel cost
-  // more than the rest of the blend.
-  std::vector<int> totals(n_tri, 0);
-  std::vector<uint64_t> inverse(n_tri, 0);  // 0: divide
-  for (int t = 0; t < n_tri; ++t) {
-    for (int s = 0; s < n_sources; ++s) totals[t] += iweight[s][t];
-    if (totals[t] > 0 && totals[t] < 65600)
-      inverse[t] = (uint64_t{1} << 40) / uint64_t(totals[t]) + 1;
-  }
   out.bgr = cv::Mat::zeros(size, CV_8UC3);
   out.mask = cv::Mat::zeros(size, CV_8U);
   cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& rows) {
@@ -172,25 +183,22 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
       for (int x = 0; x < size.width; ++x) {
         const int t = tri[x];
         if (t < 0) continue;
-        const int total = totals[t];
-        if (total <= 0) continue;  // turned away in every source: no texture
-        int b = 0, g = 0, r = 0;
+        const cv::Matx23f& bc = barycentric[t];
+        const float b1 = bc(0, 0) * float(x) + bc(0, 1) * float(y) + bc(0, 2);
+        const float b2 = bc(1, 0) * float(x) + bc(1, 1) * float(y) + bc(1, 2);
+        float total = 0, b = 0, g = 0, r = 0;
         for (int s = 0; s < n_sources; ++s) {
-          const int w = iweight[s][t];
-          if (w == 0) continue;
+          if (!gives[s][t]) continue;
+          const cv::Vec3f& c = corner[s][t];
+          const float w = std::max(0.f, c[0] + b1 * (c[1] - c[0]) + b2 * (c[2] - c[0]));
           const uchar* v = src[s] + 4 * x;
-          b += w * v[0], g += w * v[1], r += w * v[2];
+          b += w * v[0], g += w * v[1], r += w * v[2], total += w;
         }
-        const int half = total / 2;
-        if (const uint64_t inv = inverse[t]) {
-          dst[3 * x] = static_cast<uchar>((uint64_t(b + half) * inv) >> 40);
-          dst[3 * x + 1] = static_cast<uchar>((uint64_t(g + half) * inv) >> 40);
-          dst[3 * x + 2] = static_cast<uchar>((uint64_t(r + half) * inv) >> 40);
-        } else {
-          dst[3 * x] = static_cast<uchar>((b + half) / total);
-          dst[3 * x + 1] = static_cast<uchar>((g + half) / total);
-          dst[3 * x + 2] = static_cast<uchar>((r + half) / total);
-        }
+        if (total <= 0) continue;  // no source gives texture here
+        const float inv = 1.f / total;
+        dst[3 * x] = static_cast<uchar>(b * inv + 0.5f);
+        dst[3 * x + 1] = static_cast<uchar>(g * inv + 0.5f);
+        dst[3 * x + 2] = static_cast<uchar>(r * inv + 0.5f);
         m[x] = 255;
       }
     }

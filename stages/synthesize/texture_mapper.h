@@ -6,6 +6,12 @@
 // then sampled with one cv::remap through per-triangle affine maps, and the samples are
 // summed with the blending weights. A triangle that is reverse in a source photo (turned
 // away there) takes no texture from it; the other sources' weights are renormalised.
+//
+// Weights may differ per point (a smiling mouth under neutral brows): each pixel takes its
+// triangle's corner weights interpolated, so texture changes smoothly across the mesh.
+// Triangles of layer 0 (the inside of the mouth and eyes) are drawn first, behind the
+// others, and may have points of their own (an eye at its open shape, covered by a lowered
+// lid).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -29,17 +35,26 @@ struct FaceRequest {
   std::vector<BlendSource> sources;  // photos and weights (sum 1)
   cv::Size canvas;                   // the target image size
   bool cull = true;                  // false: draw reverse triangles and use every source
+  // Per source and point, the weight there; empty: each source's weight everywhere.
+  std::vector<std::vector<float>> point_weights;
+  Points interior_points;  // where layer-0 triangles are drawn; empty: `points`
+  // Per source and triangle: true where it must give no texture; empty: none.
+  std::vector<std::vector<bool>> excluded;
 };
 
 class TextureMapper {
  public:
-  TextureMapper(std::vector<TexturePhoto> photos, std::vector<Triangle> triangles);
+  // `layers`: per triangle, 0 for the mouth's and eyes' inside (drawn first), 1 for the rest;
+  // empty: all 1.
+  TextureMapper(std::vector<TexturePhoto> photos, std::vector<Triangle> triangles,
+                std::vector<int> layers = {});
   SynthesizedFace Synthesize(const FaceRequest& request) const;
   const std::vector<Triangle>& triangles() const { return triangles_; }
 
  private:
   std::vector<TexturePhoto> photos_;
   std::vector<Triangle> triangles_;
+  std::vector<int> layers_;
   std::vector<std::vector<bool>> front_;  // [photo][triangle]: faces the camera there
 };
 

@@ -68,8 +68,8 @@ TEST_CASE("Reference renders keep looking the same", "[synthesize][reference]") 
     INFO(c.name);
     const cv::Size canvas(160, 160);
     Points p = synthesizer.PointsAt(c.angles, c.weights, 0.8, {80, 84});
-    const SynthesizedFace face =
-        synthesizer.Render(p, c.weights, canvas, OrientHead(rig, model, p, c.weights));
+    const SynthesizedFace face = synthesizer.Render(UniformShape(p, c.weights), canvas,
+                                                    OrientHead(rig, model, p, c.weights));
     cv::Mat image(canvas, CV_8UC3, cv::Scalar::all(255));
     face.bgr.copyTo(image(face.roi), face.mask);
     const std::string path = (refs / (c.name + ".png")).string();
