@@ -20,7 +20,8 @@ constexpr double kRx = 80, kRy = 115, kRz = 75;
 constexpr double kStep = 2.0;    // mm between grid vertices
 constexpr double kTexel = 0.25;  // mm per texel
 constexpr double kU0 = -90, kV0 = -130, kUSize = 180, kVSize = 250;
-const char* kExpressions[] = {"neutral", "smile", "open", "brows"};
+const char* kExpressions[] = {"neutral", "smile", "open", "brows", "blink"};
+constexpr int kCount = 5;
 
 double EllipsoidZ(double x, double y) {
   const double q = 1 - std::pow((x - kCx) / kRx, 2) - std::pow((y - kCy) / kRy, 2);
@@ -148,7 +149,7 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
   for (const auto& p : Ring()) lat.push_back(p);
   const auto neutral_face = ExpressionFace("neutral");
   std::vector<Tps> motion;
-  for (int e = 0; e < 4; ++e) {
+  for (int e = 0; e < kCount; ++e) {
     const auto face = ExpressionFace(kExpressions[e]);
     std::vector<std::vector<double>> d;
     for (int k = 0; k < 68; ++k) {
@@ -160,7 +161,7 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
   }
   m.cols = int(kUSize / kStep) + 1;
   m.rows = int(kVSize / kStep) + 1;
-  m.offsets.assign(4, std::vector<cv::Point3d>(m.cols * m.rows));
+  m.offsets.assign(kCount, std::vector<cv::Point3d>(m.cols * m.rows));
   for (int r = 0; r < m.rows; ++r)
     for (int c = 0; c < m.cols; ++c) {
       const double x = kU0 + c * kStep, y = kV0 + r * kStep;
@@ -168,7 +169,7 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
       m.valid.push_back(inside);
       const double z = inside ? EllipsoidZ(x, y) + depth({x, y})[0] : kCz;
       m.neutral.emplace_back(x, y, z);
-      for (int e = 1; e < 4; ++e) {
+      for (int e = 1; e < kCount; ++e) {
         const auto d = inside ? motion[e]({x, y}) : std::vector<double>{0, 0, 0};
         m.offsets[e][r * m.cols + c] = {d[0], d[1], d[2]};
       }
@@ -184,7 +185,7 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
   for (int k = 42; k <= 47; ++k) eye_r.push_back(to_tex(landmark(k)));
   for (int k = 48; k <= 59; ++k) outer_lip.push_back(to_tex(landmark(k)));
   for (int k = 60; k <= 67; ++k) inner_lip.push_back(to_tex(landmark(k)));
-  for (int e = 0; e < 4; ++e) {
+  for (int e = 0; e < kCount; ++e) {
     cv::Mat t(tsize, CV_32FC3);
     for (int y = 0; y < tsize.height; ++y)
       for (int x = 0; x < tsize.width; ++x) {
@@ -231,8 +232,21 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
       cv::polylines(t, std::vector<std::vector<cv::Point>>{inner_lip}, true,
                     cv::Scalar(0.12, 0.12, 0.30), 6, cv::LINE_AA);
     }
-    // Eyes: white, iris, pupil, lids.
+    // Eyes: white, iris, pupil, lids; closed (blink), lid skin with the lashes' line.
     for (const auto& eye : {eye_l, eye_r}) {
+      if (e == 4) {
+        cv::Mat lid = cv::Mat::zeros(tsize, CV_8U);
+        cv::fillPoly(lid, std::vector<std::vector<cv::Point>>{eye}, 255);
+        cv::Mat skin_tone(tsize, CV_32FC3, cv::Scalar(skin[0] * 0.9, skin[1] * 0.9, skin[2] * 0.9));
+        skin_tone.copyTo(t, lid);
+        const std::vector<cv::Point> lower(eye.begin() + 3, eye.end());
+        std::vector<cv::Point> lash{eye[0]};
+        lash.insert(lash.end(), lower.begin(), lower.end());
+        lash.push_back(eye[0]);
+        cv::polylines(t, std::vector<std::vector<cv::Point>>{lash}, false,
+                      cv::Scalar(0.1, 0.1, 0.12), 6, cv::LINE_AA);
+        continue;
+      }
       cv::fillPoly(t, std::vector<std::vector<cv::Point>>{eye}, cv::Scalar(0.85, 0.88, 0.9),
                    cv::LINE_AA);
       cv::Point2d centre(0, 0);
@@ -259,9 +273,9 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
 Points FaceGenerator::Render(cv::Mat& image, const HeadAngles& pose, const Weights& expression,
                              const Camera& camera) const {
   const Model& m = BuildModel(seed_, identity_, skin_, iris_hue_, noise_);
-  double w[4] = {1, 0, 0, 0};
+  double w[kCount] = {1, 0, 0, 0, 0};
   double rest = 1;
-  for (int e = 1; e < 4; ++e) {
+  for (int e = 1; e < kCount; ++e) {
     const auto it = expression.find(kExpressions[e]);
     w[e] = it == expression.end() ? 0.0 : it->second;
     rest -= w[e];
@@ -282,7 +296,7 @@ Points FaceGenerator::Render(cv::Mat& image, const HeadAngles& pose, const Weigh
   std::vector<cv::Point3d> world(n);
   for (int i = 0; i < n; ++i) {
     cv::Point3d p = m.neutral[i];
-    for (int e = 1; e < 4; ++e) p += w[e] * m.offsets[e][i];
+    for (int e = 1; e < kCount; ++e) p += w[e] * m.offsets[e][i];
     world[i] = p;
     screen[i] = project(p, &depth[i]);
   }
@@ -329,7 +343,7 @@ Points FaceGenerator::Render(cv::Mat& image, const HeadAngles& pose, const Weigh
         const int ix = std::clamp(int(tx), 0, m.textures[0].cols - 1),
                   iy = std::clamp(int(ty), 0, m.textures[0].rows - 1);
         cv::Vec3f colour(0, 0, 0);
-        for (int e = 0; e < 4; ++e)
+        for (int e = 0; e < kCount; ++e)
           if (w[e] != 0) colour += float(w[e]) * m.textures[e].at<cv::Vec3f>(iy, ix);
         const float s = float(l0 * shade[a] + l1 * shade[b] + l2 * shade[c]);
         image.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * s * colour[0]),

@@ -32,8 +32,8 @@ class FaceGenerator {
  public:
   explicit FaceGenerator(unsigned seed = 1);
 
-  // Expression weights by name: neutral, smile, open, brows (missing ones 0, neutral takes
-  // the rest).
+  // Expression weights by name: neutral, smile, open, brows, blink (missing ones 0, neutral
+  // takes the rest).
   using Weights = std::map<std::string, double>;
 
   // Renders over `background` (its size is the frame's) and returns the 68 true points.

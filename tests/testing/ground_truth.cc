@@ -54,8 +54,26 @@ HeadAngles PoseAt(const ClipSpec& spec, int t) {
 FaceGenerator::Weights ExpressionAt(const ClipSpec& spec, int t) {
   if (!spec.expressions) return {};
   const double s = Seconds(spec, t);
-  return {{"smile", std::max(0.0, std::sin(1.7 * s))},
-          {"open", 0.8 * std::max(0.0, -std::sin(1.7 * s))}};
+  switch (spec.path_kind) {
+    case ExpressionPath::kStandard:
+      return {{"smile", std::max(0.0, std::sin(1.7 * s))},
+              {"open", 0.8 * std::max(0.0, -std::sin(1.7 * s))}};
+    case ExpressionPath::kStartsSmiling:
+      return {{"smile",
+               std::max(1.0 - s, 0.0) + 0.4 * std::pow(std::max(0.0, std::sin(2.1 * s - 3)), 2)}};
+    case ExpressionPath::kTalking: {  // syllables: open 0..0.7, now and then a little smile
+      const double syllable = 0.5 - 0.5 * std::cos(2 * M_PI * 3.1 * s);
+      const double phrase = 0.6 + 0.4 * std::sin(0.9 * s);
+      return {{"open", 0.7 * syllable * phrase},
+              {"smile", 0.25 * std::max(0.0, std::sin(0.7 * s + 1))}};
+    }
+    case ExpressionPath::kBlinking: {  // 5-frame-ish blinks, brows up for about a second
+      const double phase = std::fmod(s, 1.3);
+      const double blink = phase < 0.17 ? std::sin(M_PI * phase / 0.17) : 0.0;
+      return {{"blink", blink}, {"brows", std::pow(std::max(0.0, std::sin(1.3 * s - 1)), 3)}};
+    }
+  }
+  return {};
 }
 
 void WriteGroundTruthClip(const std::filesystem::path& folder, const ClipSpec& spec) {
@@ -74,7 +92,7 @@ void WriteGroundTruthClip(const std::filesystem::path& folder, const ClipSpec& s
     const bool visible = !(t >= spec.gap_from && t < spec.gap_to);
     if (visible) track << FormatTrackLine({t, performer_points, 1.0, pose}) << "\n";
     std::string weights;
-    for (const char* name : {"smile", "open"}) {
+    for (const char* name : {"smile", "open", "brows", "blink"}) {
       const auto it = expression.find(name);
       weights += fmt::format("{}\"{}\": {:.4f}", weights.empty() ? "" : ", ", name,
                              it == expression.end() ? 0.0 : it->second);

@@ -20,6 +20,14 @@
 
 namespace retarget::testing {
 
+// How the performer's expression moves over a clip.
+enum class ExpressionPath {
+  kStandard,       // smile and open mouth come and go, in turn
+  kStartsSmiling,  // a broad smile at frame 0 fading over a second, later small smiles
+  kTalking,        // the mouth opening and closing about three times a second
+  kBlinking,       // a blink about every 1.3 s, the brows raised now and then
+};
+
 struct ClipSpec {
   unsigned performer_seed = 7;
   unsigned subject_seed = 1;
@@ -30,8 +38,9 @@ struct ClipSpec {
   double focal_mm = 0;  // 0: orthographic
   int gap_from = -1, gap_to = -1;
   double yaw_amplitude = 25;
-  bool expressions = true;  // smile and open mouth come and go
-  unsigned path_seed = 0;   // 0: the standard path; else a random smooth path of this seed
+  bool expressions = true;  // false: a neutral face throughout
+  ExpressionPath path_kind = ExpressionPath::kStandard;
+  unsigned path_seed = 0;  // 0: the standard path; else a random smooth path of this seed
 };
 
 // The pose and expression of frame t.

@@ -5,7 +5,7 @@
 //       truth.mkv) and the subject's rig in OUT_FOLDER/rig; keys: size=WxH, rate=30000/1001,
 //       frames=N, scale=px_per_mm, focal_mm=F (0: orthographic), gap=A-B (no face in frames
 //       A..B-1), path_seed=S (a random smooth path), performer=SEED, subject=SEED,
-//       expressions=0|1, third_pose=0|1
+//       expressions=0|1|standard|starts_smiling|talking|blinking, third_pose=0|1
 // The bundled example:
 // OUT_FOLDER/subject/   a rig: neutral, smile and open mouth, each at yaw -20 and +20
 // OUT_FOLDER/reference.mp4   a different generated performer, 640x480, 4 s at 30 fps, turning
@@ -72,9 +72,12 @@ TEST_CASE("make a ground-truth clip") {
       spec.performer_seed = unsigned(std::stoul(v));
     else if (k == "subject")
       spec.subject_seed = unsigned(std::stoul(v));
-    else if (k == "expressions")
+    else if (k == "expressions") {
       spec.expressions = v != "0";
-    else if (k == "third_pose")
+      if (v == "starts_smiling") spec.path_kind = ExpressionPath::kStartsSmiling;
+      if (v == "talking") spec.path_kind = ExpressionPath::kTalking;
+      if (v == "blinking") spec.path_kind = ExpressionPath::kBlinking;
+    } else if (k == "third_pose")
       third_pose = v != "0";
     else
       FAIL("unknown key " + k);

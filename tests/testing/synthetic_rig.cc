@@ -22,6 +22,9 @@ std::vector<cv::Point3d> ExpressionFace(const std::string& expression) {
     for (int k = 5; k <= 11; ++k) f[k] += cv::Point3d(0, 10, 0);
   } else if (expression == "brows") {
     for (int k = 17; k <= 26; ++k) f[k] += cv::Point3d(0, -6, 0);
+  } else if (expression == "blink") {  // the upper lids down onto the lower ones
+    for (const auto& [upper, lower] : {std::pair<int, int>{37, 41}, {38, 40}, {43, 47}, {44, 46}})
+      f[upper] += cv::Point3d(0, f[lower].y - f[upper].y - 0.3, 0);
   }
   return f;
 }

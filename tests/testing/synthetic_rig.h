@@ -14,7 +14,7 @@
 namespace retarget::testing {
 
 // The mean face with an expression applied: "neutral", "smile" (mouth corners out and up),
-// "open" (jaw and lower lip down), "brows" (brows up).
+// "open" (jaw and lower lip down), "brows" (brows up), "blink" (upper lids down to the lower).
 std::vector<cv::Point3d> ExpressionFace(const std::string& expression);
 
 // Scaled orthographic projection: scale px per mm, the head centre at `centre`.

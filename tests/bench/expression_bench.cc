@@ -1,0 +1,339 @@
+// The expression measure: how well the output video carries the performer's expression
+// while keeping the subject's face. For every clip and rig:
+// - retarget runs (relative mode, defaults), then the *output video* is tracked again and
+//   its features compared frame by frame with the performer's (tracked on the input): mouth
+//   width, mouth opening, mouth-corner lift, eye opening and brow height, each over the
+//   eyes' distance, with the head's roll taken out;
+// - corr: their correlation over the clip; amp: the output's standard deviation over the
+//   performer's (features the performer hardly moves are left out, "-");
+// - id: identity, the output's inner face (brows, eyes, nose, mouth) affine-aligned to the
+//   performer's same frame, over the same aligned to the subject's neutral (its rig's neutral
+//   photos tracked the same way), all with the pose taken out, medians over the clip: how
+//   many times closer to the subject's own face it is. Passthrough scores 0, a frozen subject
+//   scores high but no correlation.
+// Clips: the real performers of ../shared/data/video (when present) and generated performers
+// that start smiling, talk and blink. Rigs: a generated subject (neutral + smile, and with
+// open), and a real photo (../shared/data/faces/image_0010.png) warped to those expressions,
+// with its mirror image as a second pose.
+//   expression_bench [WORD...]   only the cases whose "clip rig" name contains every WORD
+//   EXPRESSION_BENCH_ARGS="--set fit.motion_gain=0"   more arguments for every retarget run
+// Targets: corr >= 0.85 and amp 0.6-1.5 for every feature the performer moves, id >= 2.
+#include <fmt/format.h>
+#include <catch2/catch.hpp>
+#include <opencv2/calib3d.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+#include "stages/fit/expression_transfer.h"
+#include "stages/rig/mean_face.h"
+#include "stages/rig/pts_io.h"
+#include "stages/rig/rig.h"
+#include "stages/track/track_io.h"
+#include "tests/testing/catch_runner.h"
+#include "tests/testing/expression_photo.h"
+#include "tests/testing/ground_truth.h"
+#include "tests/testing/helpers.h"
+#include "tests/testing/test_photos.h"
+
+namespace retarget::testing {
+namespace {
+
+std::vector<std::string> g_words;
+namespace fs = std::filesystem;
+
+// The points with the head's pose and the face's size taken out: put in the head frame of
+// the mean 3-D face (fitted on its rigid points), eyes' midpoint at the origin, the eye line
+// along x, the eyes one unit apart. Pose would otherwise move every feature (a nod shortens
+// the brows' height), in the performer and the output alike.
+Points Normalised(const Points& p) {
+  const CanonicalShape c =
+      Canonicalize(p, Ibug68MeanFace(), DefaultRigidPoints(PointScheme::kIbug68, 68));
+  const Points& q = c.ok ? c.shape : p;
+  cv::Point2d left(0, 0), right(0, 0);
+  for (int k = 36; k < 42; ++k) left += q[k] / 6.0;
+  for (int k = 42; k < 48; ++k) right += q[k] / 6.0;
+  const cv::Point2d axis = right - left, mid = 0.5 * (left + right);
+  const double iod = cv::norm(axis), cs = axis.x / iod, sn = axis.y / iod;
+  Points out;
+  for (const auto& v : q) {
+    const cv::Point2d d = v - mid;
+    out.emplace_back((cs * d.x + sn * d.y) / iod, (-sn * d.x + cs * d.y) / iod);
+  }
+  return out;
+}
+
+double Mean(const Points& p, std::initializer_list<int> idx, bool y) {
+  double sum = 0;
+  for (int k : idx) sum += y ? p[k].y : p[k].x;
+  return sum / double(idx.size());
+}
+
+struct Feature {
+  const char* name;
+  double (*of)(const Points&);
+};
+const Feature kFeatures[] = {
+    {"width", [](const Points& n) { return cv::norm(n[54] - n[48]); }},
+    {"open", [](const Points& n) { return n[66].y - n[62].y; }},
+    {"lift",
+     [](const Points& n) {
+       return Mean(n, {62, 66}, true) - Mean(n, {48, 54}, true);
+     }},
+    {"eye",
+     [](const Points& n) {
+       return (n[41].y - n[37].y + n[40].y - n[38].y + n[47].y - n[43].y + n[46].y - n[44].y) / 4;
+     }},
+    {"brow",
+     [](const Points& n) {
+       return Mean(n, {36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47}, true) -
+              Mean(n, {17, 18, 19, 20, 21, 22, 23, 24, 25, 26}, true);
+     }},
+};
+constexpr double kMoves = 0.01;  // a performer's feature std below this: not moved
+
+using Track = std::map<int64_t, Points>;
+
+Track TrackVideo(const std::string& video, const TempDir& dir, const std::string& name) {
+  const std::string out = dir / (name + ".track.jsonl");
+  const CommandResult r = RunRetarget({"-q", "track", "-i", video, "-o", out, "--overwrite"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  Track track;
+  auto reader = OpenTrack(out, 0);
+  while (auto face = reader->Next()) track[face->frame] = face->points;
+  return track;
+}
+
+double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  const double n = double(a.size());
+  const double ma = std::accumulate(a.begin(), a.end(), 0.0) / n;
+  const double mb = std::accumulate(b.begin(), b.end(), 0.0) / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma),
+        sbb += (b[i] - mb) * (b[i] - mb);
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
+}
+
+double Std(const std::vector<double>& a) {
+  const double n = double(a.size());
+  const double m = std::accumulate(a.begin(), a.end(), 0.0) / n;
+  double s = 0;
+  for (double v : a) s += (v - m) * (v - m);
+  return std::sqrt(s / n);
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// RMS of the inner face's points (17..67) after the best affine map of `a` onto `b`, over the
+// eyes' distance of `b`.
+double InnerDistance(const Points& a, const Points& b) {
+  std::vector<cv::Point2f> from, to;
+  for (int k = 17; k < 68; ++k) from.emplace_back(a[k]), to.emplace_back(b[k]);
+  cv::Mat m = cv::Mat::zeros(2, 3, CV_64F);
+  {  // least squares: [x y 1] M' = [x' y']
+    cv::Mat A(int(from.size()), 3, CV_64F), B(int(from.size()), 2, CV_64F);
+    for (int i = 0; i < A.rows; ++i) {
+      A.at<double>(i, 0) = from[i].x, A.at<double>(i, 1) = from[i].y, A.at<double>(i, 2) = 1;
+      B.at<double>(i, 0) = to[i].x, B.at<double>(i, 1) = to[i].y;
+    }
+    cv::Mat x;
+    cv::solve(A, B, x, cv::DECOMP_SVD);
+    m = x.t();
+  }
+  double sum = 0;
+  for (size_t i = 0; i < from.size(); ++i) {
+    const cv::Point2d p(
+        m.at<double>(0, 0) * from[i].x + m.at<double>(0, 1) * from[i].y + m.at<double>(0, 2),
+        m.at<double>(1, 0) * from[i].x + m.at<double>(1, 1) * from[i].y + m.at<double>(1, 2));
+    sum += (p - cv::Point2d(to[i])).dot(p - cv::Point2d(to[i]));
+  }
+  cv::Point2d left(0, 0), right(0, 0);
+  for (int k = 36; k < 42; ++k) left += b[k] / 6.0;
+  for (int k = 42; k < 48; ++k) right += b[k] / 6.0;
+  return std::sqrt(sum / double(from.size())) / cv::norm(right - left);
+}
+
+struct Clip {
+  std::string name, video;
+};
+// A rig, and its subject's neutral face as the tracker sees it, pose taken out: the neutral
+// photos tracked like the videos (the tracker's own bias on a face cancels), normalised,
+// averaged.
+struct RigCase {
+  std::string name, folder;
+  Points neutral;
+};
+
+Points TrackedNeutral(const std::string& folder, const TempDir& dir) {
+  Points sum;
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(folder)) {
+    const std::string file = e.path().filename().string();
+    if (file.rfind("neutral", 0) != 0 || e.path().extension() != ".png") continue;
+    // A one-frame video of the photo, tracked as the clips are.
+    const std::string clip = dir / (fs::path(folder).filename().string() + "." + file + ".mkv");
+    Ffmpeg({"-i", e.path().string(), "-c:v", "ffv1", clip});
+    const std::string out = clip + ".track.jsonl";
+    const CommandResult r = RunRetarget({"-q", "track", "-i", clip, "-o", out, "--overwrite"});
+    REQUIRE(r.exit_code == 0);
+    auto reader = OpenTrack(out, 0);
+    const auto face = reader->Next();
+    if (!face) continue;
+    const Points p = Normalised(face->points);
+    if (sum.empty()) sum.assign(p.size(), cv::Point2d(0, 0));
+    for (size_t k = 0; k < p.size(); ++k) sum[k] += p[k];
+    ++n;
+  }
+  REQUIRE(n > 0);
+  for (auto& p : sum) p *= 1.0 / n;
+  return sum;
+}
+
+// The generated rig without its open-mouth photos.
+void DropExpression(const std::string& folder, const std::string& expression) {
+  std::ifstream in(fs::path(folder) / "rig.yaml");
+  std::string text, line;
+  while (std::getline(in, line)) {
+    if (line.find("expression: " + expression) != std::string::npos) continue;
+    if (line.rfind("expressions:", 0) == 0) {
+      const size_t at = line.find(", " + expression);
+      if (at != std::string::npos) line.erase(at, expression.size() + 2);
+    }
+    text += line + "\n";
+  }
+  std::ofstream(fs::path(folder) / "rig.yaml") << text;
+}
+
+bool Wanted(const std::string& name) {
+  for (const auto& w : g_words)
+    if (name.find(w) == std::string::npos) return false;
+  return true;
+}
+
+struct Verdict {
+  int cases = 0, passed = 0;
+};
+
+void Measure(const Clip& clip, const Track& performer, const RigCase& rig, const TempDir& dir,
+             Verdict* verdict) {
+  const std::string out = dir / (clip.name + "." + rig.name + ".mkv");
+  std::vector<std::string> args{
+      "-q", "--input", clip.video,          "--rig",      rig.folder, "-o",
+      out,  "--set",   "encode.codec=ffv1", "--overwrite"};
+  if (const char* extra = std::getenv("EXPRESSION_BENCH_ARGS")) {  // e.g. to compare settings
+    std::istringstream words(extra);
+    for (std::string w; words >> w;) args.push_back(w);
+  }
+  const CommandResult r = RunRetarget(args);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const Track output = TrackVideo(out, dir, clip.name + "." + rig.name);
+  std::vector<std::vector<double>> perf(std::size(kFeatures)), outv(std::size(kFeatures));
+  std::vector<double> to_performer, to_subject;
+  for (const auto& [frame, p] : performer) {
+    const auto it = output.find(frame);
+    if (it == output.end()) continue;
+    const Points np = Normalised(p), no = Normalised(it->second);
+    for (size_t f = 0; f < std::size(kFeatures); ++f)
+      perf[f].push_back(kFeatures[f].of(np)), outv[f].push_back(kFeatures[f].of(no));
+    to_performer.push_back(InnerDistance(no, np));
+    to_subject.push_back(InnerDistance(no, rig.neutral));
+  }
+  std::string row = fmt::format("{:<18} {:<10} {:>5}", clip.name, rig.name, perf[0].size());
+  bool pass = perf[0].size() > 10;
+  for (size_t f = 0; f < std::size(kFeatures); ++f) {
+    if (perf[f].size() < 10 || Std(perf[f]) < kMoves) {
+      row += fmt::format(" {:>11}", "-");
+      continue;
+    }
+    const double c = Correlation(perf[f], outv[f]), a = Std(outv[f]) / Std(perf[f]);
+    pass &= c >= 0.85 && a >= 0.6 && a <= 1.5;
+    row += fmt::format(" {:>5.2f}/{:<5.2f}", c, a);
+  }
+  const double id = Median(to_performer) / Median(to_subject);
+  pass &= id >= 2;
+  row += fmt::format(" {:>6.2f}  {}", id, pass ? "ok" : "MISSED");
+  fmt::print("{}\n", row);
+  std::fflush(stdout);
+  ++verdict->cases;
+  verdict->passed += pass;
+}
+
+TEST_CASE("expression bench") {
+  TempDir dir;
+  // Clips.
+  std::vector<Clip> clips;
+  if (HaveResearchVideos())
+    for (const char* name : {"d0", "d3", "d10", "d11", "d12", "d18", "d19", "d20"})
+      clips.push_back({name, ResearchVideosDir() + "/" + name + ".mp4"});
+  for (const auto& [name, kind] : {std::pair{"gen-starts-smiling", ExpressionPath::kStartsSmiling},
+                                   std::pair{"gen-talking", ExpressionPath::kTalking},
+                                   std::pair{"gen-blinking", ExpressionPath::kBlinking}}) {
+    ClipSpec spec;
+    spec.path_kind = kind;
+    spec.size = {480, 360};
+    spec.scale = 1.5;
+    spec.frames = 150;
+    spec.yaw_amplitude = 15;
+    const fs::path folder = dir.path() / name;
+    bool needed = false;
+    for (const char* rig : {"gen-ns", "gen-nso", "photo-ns", "photo-nso"})
+      needed |= Wanted(std::string(name) + " " + rig);
+    if (!needed) continue;
+    WriteGroundTruthClip(folder, spec);
+    clips.push_back({name, (folder / "ref.mp4").string()});
+  }
+  // Rigs.
+  std::vector<RigCase> rigs;
+  for (const bool open : {false, true}) {
+    const std::string name = open ? "gen-nso" : "gen-ns";
+    const std::string folder = dir / name;
+    WriteGeneratedRig(folder, 1, 1.5, true);
+    if (!open) DropExpression(folder, "open");
+    rigs.push_back({name, folder, TrackedNeutral(folder, dir)});
+  }
+  if (HaveResearchFaces())
+    for (const bool open : {false, true}) {
+      const std::string name = open ? "photo-nso" : "photo-ns";
+      const std::string folder = dir / name;
+      WritePhotoExpressionRig(folder, "image_0010.png",
+                              open ? std::vector<std::string>{"neutral", "smile", "open"}
+                                   : std::vector<std::string>{"neutral", "smile"});
+      rigs.push_back({name, folder, TrackedNeutral(folder, dir)});
+    }
+  fmt::print(
+      "corr/amp per feature (output video tracked again, against the performer); id: "
+      "times closer to the subject than to the performer\n");
+  fmt::print("{:<18} {:<10} {:>5} {:>11} {:>11} {:>11} {:>11} {:>11} {:>6}\n", "clip", "rig",
+             "frames", "width", "open", "lift", "eye", "brow", "id");
+  Verdict verdict;
+  for (const auto& clip : clips) {
+    bool any = false;
+    for (const auto& rig : rigs) any |= Wanted(clip.name + " " + rig.name);
+    if (!any) continue;
+    const Track performer = TrackVideo(clip.video, dir, clip.name);
+    for (const auto& rig : rigs)
+      if (Wanted(clip.name + " " + rig.name)) Measure(clip, performer, rig, dir, &verdict);
+  }
+  fmt::print("{} of {} cases meet every target\n", verdict.passed, verdict.cases);
+}
+
+}  // namespace
+}  // namespace retarget::testing
+
+int main(int argc, char** argv) {
+  retarget::testing::g_words.assign(argv + 1, argv + argc);
+  return retarget::testing::RunTestCases(argv[0]);
+}
