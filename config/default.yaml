@@ -43,11 +43,15 @@ synthesize:
   pose_power: 2.0       # how fast a photo's weight falls with its angle to the target (paper: 2)
 
 composite:
-  mode: feather          # how the face edge blends: soft alpha edge, or Poisson (gradient) blending (feather, poisson)
-  feather_px: 12         # width of the soft edge inside the face outline
-  color_correct: true    # match the face's low-frequency colour to the reference face under it
-  color_sigma_frac: 0.2  # blur of the lighting match, as a share of the face size
-  fade_frames: 6         # video: frames over which the face fades back in after frames without one
+  mode: feather            # how the face edge blends: soft alpha edge, or Poisson (gradient) blending (feather, poisson)
+  feather_frac: 0.2        # width of the soft edge inside the face outline, a share of the eyes' distance
+  color_correct: true      # take the performer's skin tone and shading (the subject's detail stays)
+  color_sigma_frac: 0.5    # size of the shading taken from the performer, a share of the eyes' distance
+  match_grain: true        # match the face's sharpness and grain to the performer's skin
+  occlusion: true          # keep the frame where something far from the performer's skin colour covers it
+  occlusion_sigmas: 4.0    # distance from the performer's skin colour, in spreads, that counts as cover
+  temporal_smoothing: 4.0  # video: the tone's statistics follow the frames with a delay of about this many frames (no flicker)
+  fade_frames: 6           # video: frames over which the face fades back in after frames without one
 
 encode:
   codec: libx264           # video encoder: H.264 that plays everywhere, or lossless FFV1 (.mkv) (libx264, ffv1)

@@ -67,6 +67,14 @@ std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const
     }
     out += fmt::format(", \"motion_px\": {}", Number(fit->motion_px, 2));
     out += fmt::format(", \"residual_px\": {}", Number(fit->residual_px, 2));
+    if (const SynthesizedFace* face = frame.Find<SynthesizedFace>(); face && !face->roi.empty()) {
+      out += ", \"outline\": [";
+      for (size_t i = 0; i < face->outline.size(); ++i) {
+        const cv::Point2d& p = face->points[face->outline[i]];
+        out += fmt::format("{}[{}, {}]", i ? ", " : "", Number(p.x, 1), Number(p.y, 1));
+      }
+      out += "]";
+    }
     out += ", \"sources\": {";
     if (const SynthesizedFace* face = frame.Find<SynthesizedFace>())
       for (size_t i = 0; i < face->sources.size(); ++i)

@@ -151,7 +151,7 @@ void RunRender(const RenderRequest& request) {
     }
     orientation = OrientHead(rig, model, points, weights);
     face = synthesizer.Render(UniformShape(points, weights), image.size(), orientation);
-    CompositeFace(image, face, points, FaceOutline(rig), request.config.composite);
+    CompositeFace(image, face, reference, LayoutOf(rig), request.config.composite);
     log->info("reference pose: yaw {:.1f}, pitch {:.1f}, roll {:.1f}", orientation.angles.yaw_deg,
               orientation.angles.pitch_deg, orientation.angles.roll_deg);
   }

@@ -161,8 +161,7 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   job.stages.push_back(std::make_unique<OrientStage>(*rig, *model));
   job.stages.push_back(std::make_unique<SynthesizeStage>(*synthesizer));
   if (!request.debug_video.empty()) job.stages.push_back(std::make_unique<KeepOriginalStage>());
-  job.stages.push_back(
-      std::make_unique<CompositeStage>(request.config.composite, FaceOutline(*rig)));
+  job.stages.push_back(std::make_unique<CompositeStage>(request.config.composite, layout));
 
   if (!request.debug_video.empty())
     job.stages.push_back(

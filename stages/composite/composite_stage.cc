@@ -14,8 +14,10 @@ void CompositeStage::process(Frame& frame, StageContext&) {
   ++since_lost_;
   const double opacity =
       options_.fade_frames > 0 ? std::min(1.0, double(since_lost_) / options_.fade_frames) : 1.0;
-  const CompositeResult& drawn = frame.Put(
-      CompositeFace(frame.image, face, frame.Get<FitResult>().points, outline_, options_, opacity));
+  const TrackResult& track = frame.Get<TrackResult>();
+  const CompositeResult& drawn =
+      frame.Put(CompositeFace(frame.image, face, track.found ? track.points : Points{}, layout_,
+                              options_, opacity, &state_));
   frame.changed |= drawn.roi;
 }
 

@@ -1,5 +1,6 @@
-// The composite stage: the synthesized face into the frame; after a stretch without a face
-// it fades back in over fade_frames instead of popping.
+// The composite stage: the synthesized face into the frame, its tone following the
+// performer's smoothly from frame to frame; after a stretch without a face it fades back in
+// over fade_frames instead of popping.
 #pragma once
 
 #include <vector>
@@ -11,18 +12,19 @@ namespace retarget {
 
 class CompositeStage : public FrameStage {
  public:
-  CompositeStage(CompositeOptions options, std::vector<int> outline)
-      : options_(options), outline_(std::move(outline)) {}
+  CompositeStage(CompositeOptions options, FaceLayout layout)
+      : options_(options), layout_(std::move(layout)) {}
   std::string_view name() const override { return "composite"; }
   Contract contract() const override {
-    return {{ImageSlot(), SlotOf<FitResult>(), SlotOf<SynthesizedFace>()},
+    return {{ImageSlot(), SlotOf<TrackResult>(), SlotOf<SynthesizedFace>()},
             {SlotOf<CompositeResult>()}};
   }
   void process(Frame& frame, StageContext& ctx) override;
 
  private:
   CompositeOptions options_;
-  std::vector<int> outline_;
+  FaceLayout layout_;
+  CompositeState state_;
   int since_lost_ = 1 << 20;
 };
 

@@ -14,12 +14,21 @@ const OptionTable<CompositeOptions>& CompositeOptions::Table() {
           .Choice("mode", &CompositeOptions::mode,
                   {{"feather", BlendMode::kFeather}, {"poisson", BlendMode::kPoisson}},
                   "how the face edge blends: soft alpha edge, or Poisson (gradient) blending")
-          .Int("feather_px", &CompositeOptions::feather_px, 0, 200,
-               "width of the soft edge inside the face outline")
+          .Real("feather_frac", &CompositeOptions::feather_frac, 0.0, 1.0,
+                "width of the soft edge inside the face outline, a share of the eyes' distance")
           .Bool("color_correct", &CompositeOptions::color_correct,
-                "match the face's low-frequency colour to the reference face under it")
-          .Real("color_sigma_frac", &CompositeOptions::color_sigma_frac, 0.01, 1.0,
-                "blur of the lighting match, as a share of the face size")
+                "take the performer's skin tone and shading (the subject's detail stays)")
+          .Real("color_sigma_frac", &CompositeOptions::color_sigma_frac, 0.05, 2.0,
+                "size of the shading taken from the performer, a share of the eyes' distance")
+          .Bool("match_grain", &CompositeOptions::match_grain,
+                "match the face's sharpness and grain to the performer's skin")
+          .Bool("occlusion", &CompositeOptions::occlusion,
+                "keep the frame where something far from the performer's skin colour covers it")
+          .Real("occlusion_sigmas", &CompositeOptions::occlusion_sigmas, 1.0, 20.0,
+                "distance from the performer's skin colour, in spreads, that counts as cover")
+          .Real("temporal_smoothing", &CompositeOptions::temporal_smoothing, 0.0, 100.0,
+                "video: the tone's statistics follow the frames with a delay of about this many "
+                "frames (no flicker)")
           .Int("fade_frames", &CompositeOptions::fade_frames, 0, 1000,
                "video: frames over which the face fades back in after frames without one");
   return table;
@@ -27,28 +36,46 @@ const OptionTable<CompositeOptions>& CompositeOptions::Table() {
 
 namespace {
 
+std::vector<cv::Point> Polygon(const Points& points, const std::vector<int>& idx, cv::Point2d at) {
+  std::vector<cv::Point> polygon;
+  for (int i : idx) polygon.emplace_back(cvRound(points[i].x - at.x), cvRound(points[i].y - at.y));
+  return polygon;
+}
+
 cv::Mat OutlineMask(const Points& points, const std::vector<int>& outline, const cv::Rect& roi) {
   std::vector<cv::Point> polygon;
+  const cv::Point2d at(roi.x, roi.y);
   if (outline.empty()) {
-    std::vector<cv::Point2f> all(points.begin(), points.end()), hull;
+    std::vector<cv::Point2f> all, hull;
+    for (const auto& p : points)
+      if (IsKnown(p)) all.emplace_back(p);
     cv::convexHull(all, hull);
-    for (const auto& p : hull)
-      polygon.emplace_back(cvRound(p.x - float(roi.x)), cvRound(p.y - float(roi.y)));
+    for (const auto& p : hull) polygon.emplace_back(cvRound(p.x - at.x), cvRound(p.y - at.y));
   } else {
-    for (int i : outline)
-      polygon.emplace_back(cvRound(points[i].x - roi.x), cvRound(points[i].y - roi.y));
+    polygon = Polygon(points, outline, at);
   }
   cv::Mat mask = cv::Mat::zeros(roi.size(), CV_8U);
   cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{polygon}, 255, cv::LINE_8);
   return mask;
 }
 
+// The face's size: the eyes' distance, or (without features) half the points' box.
+double FaceUnit(const Points& p, const FaceLayout& l) {
+  if (l.has_features()) {
+    cv::Point2d a(0, 0), b(0, 0);
+    for (int k : l.eyes[0]) a += p[k] * (1.0 / 6);
+    for (int k : l.eyes[1]) b += p[k] * (1.0 / 6);
+    return std::max(1.0, cv::norm(a - b));
+  }
+  const cv::Rect2d box = KnownBounds(p);
+  return std::max(1.0, 0.5 * std::max(box.width, box.height));
+}
+
 // Alpha rising smoothly (smoothstep) with the distance inside the mask's edge, where the
 // ROI's edge counts as an edge: 0 on and outside it, 1 from r px in; every pixel outside
 // the mask keeps exactly 0. The distance is smooth, so it is computed on the mask scaled
 // down as far as the ramp keeps about 6 px (shrunk to where the mask is whole, so it
-// stays inside), and scaled back up.
-// `mask` has pixels set; `peak` is the largest alpha.
+// stays inside), and scaled back up. `peak` is the largest alpha.
 cv::Mat FeatherAlpha(const cv::Mat& mask, int r, float* peak) {
   cv::Mat alpha;
   if (r == 0) {
@@ -71,10 +98,9 @@ cv::Mat FeatherAlpha(const cv::Mat& mask, int r, float* peak) {
   cv::copyMakeBorder(small, inside, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
   cv::distanceTransform(inside, distance, cv::DIST_L2, cv::DIST_MASK_5);
   distance = distance(cv::Rect(1, 1, small.cols, small.rows));
-  // Full-size pixels from the small distance: 1 px in a small pixel is f px.
   const float scale = float(f) / float(r), offset = 1.f / float(r);
   cv::Mat ramp(distance.size(), CV_32F);
-  *peak = 0;  // scaled up, a small pixel's alpha reaches the full pixels at its centre
+  *peak = 0;
   for (int y = 0; y < ramp.rows; ++y) {
     const float* d = distance.ptr<float>(y);
     float* a = ramp.ptr<float>(y);
@@ -94,123 +120,326 @@ cv::Mat FeatherAlpha(const cv::Mat& mask, int r, float* peak) {
   return alpha;
 }
 
-// The lighting match of the synthesized face to the reference under it, in YCbCr terms
-// (linear in BGR, so it costs a few operations a pixel where Lab needs two conversions):
-// luma follows the reference locally, as the ratio of the two Gaussian-weighted means over
-// the mask (bounded), chroma by one shift of the mean difference, so the skin tone agrees
-// without blotches. Keeping Cb and Cr while scaling Y by k adds (k - 1) Y to each channel;
-// shifting only chroma adds to channel c the mean difference of c - Y.
-struct LightingMatch {
-  cv::Mat gain;     // roi-sized float: k - 1
-  cv::Mat luma;     // the synthesized face's Y, 8-bit
-  cv::Vec3f shift;  // per channel, BGR
-};
-
-// Gaussian-weighted mean over the mask of the two lumas, as their ratio k, given as the gain
-// k - 1. Low-frequency by definition, so computed on copies scaled down until sigma is about
-// 4 px: a large sigma at full size costs tens of milliseconds per frame.
-cv::Mat LumaGain(const cv::Mat& ref_luma, const cv::Mat& syn_luma, const cv::Mat& mask,
-                 double sigma) {
-  // A whole number of pixels per small pixel, over the part of the ROI they fill: OpenCV's
-  // fast area averaging (a fractional factor takes its general path, several times slower).
-  const int factor = std::max(1, int(sigma / 4.0));
-  const cv::Size small(std::max(1, mask.cols / factor), std::max(1, mask.rows / factor));
-  const cv::Rect whole(0, 0, std::min(mask.cols, small.width * factor),
-                       std::min(mask.rows, small.height * factor));
-  const double s = sigma / factor;
-  auto masked_low = [&](const cv::Mat& luma) {
-    cv::Mat inside, low;
-    cv::bitwise_and(luma(whole), mask(whole), inside);  // the mask is 0 or 255
-    cv::resize(inside, low, small, 0, 0, cv::INTER_AREA);
-    low.convertTo(low, CV_32F);
-    cv::GaussianBlur(low, low, {0, 0}, s);
-    return low;
-  };
-  cv::Mat weight;
-  cv::resize(mask(whole), weight, small, 0, 0, cv::INTER_AREA);
-  weight.convertTo(weight, CV_32F, 1.0 / 255);
-  cv::GaussianBlur(weight, weight, {0, 0}, s);
-  const cv::Mat ref = masked_low(ref_luma), syn = masked_low(syn_luma);
-  // (ref / w + 1) / (syn / w + 1): the +1 keeps black from dividing by zero.
-  cv::Mat gain(small, CV_32F);
-  for (int y = 0; y < small.height; ++y) {
-    const float *r = ref.ptr<float>(y), *q = syn.ptr<float>(y), *w = weight.ptr<float>(y);
-    float* out = gain.ptr<float>(y);
-    for (int x = 0; x < small.width; ++x)
-      out[x] = w[x] > 1e-3f ? std::clamp((r[x] + w[x]) / (q[x] + w[x]), 0.6f, 1.6f) - 1.f : 0.f;
-  }
-  cv::resize(gain, gain, mask.size(), 0, 0, cv::INTER_LINEAR);
-  return gain;
-}
-
-LightingMatch MatchLighting(const cv::Mat& synthesized, const cv::Mat& target, const cv::Mat& mask,
-                            double sigma) {
-  LightingMatch m;
-  cv::Mat ref_luma;
-  cv::cvtColor(synthesized, m.luma, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(target, ref_luma, cv::COLOR_BGR2GRAY);
-  m.gain = LumaGain(ref_luma, m.luma, mask, sigma);
-  cv::Mat stats_mask;  // the mean colour away from the edge, where the mask is sure
-  cv::erode(mask, stats_mask, cv::Mat(), {-1, -1}, 2);
-  if (cv::countNonZero(stats_mask) == 0) stats_mask = mask;
-  const cv::Scalar ref = cv::mean(target, stats_mask), syn = cv::mean(synthesized, stats_mask);
-  auto luma = [](const cv::Scalar& bgr) {
-    return 0.114 * bgr[0] + 0.587 * bgr[1] + 0.299 * bgr[2];
-  };
-  const double dy = luma(ref) - luma(syn);
-  for (int c = 0; c < 3; ++c) m.shift[c] = static_cast<float>(ref[c] - syn[c] - dy);
-  return m;
-}
-
-// One synthesized pixel at (x, y) of the ROI with the lighting match applied.
-inline cv::Vec3b Lit(cv::Vec3b p, const LightingMatch& m, int x, int y) {
-  const float add = m.gain.at<float>(y, x) * float(m.luma.at<uchar>(y, x));
-  for (int c = 0; c < 3; ++c) p[c] = cv::saturate_cast<uchar>(float(p[c]) + add + m.shift[c]);
-  return p;
-}
-
-// The synthesized face with the lighting match applied, where the mask is set.
-cv::Mat ApplyLighting(const cv::Mat& synthesized, const LightingMatch& m, const cv::Mat& mask) {
-  cv::Mat out = synthesized.clone();
-  for (int y = 0; y < out.rows; ++y) {
-    const uchar* in = mask.ptr<uchar>(y);
-    cv::Vec3b* p = out.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < out.cols; ++x)
-      if (in[x]) p[x] = Lit(p[x], m, x, y);
-  }
+// The performer's points with a forehead band above the brows, the way the drawn face has
+// one: each brow point moved up (perpendicular to the eye line) by half the eyes' distance.
+Points WithForehead(const Points& p, const FaceLayout& l, double unit) {
+  Points out = p;
+  cv::Point2d a(0, 0), b(0, 0);
+  for (int k : l.eyes[0]) a += p[k] * (1.0 / 6);
+  for (int k : l.eyes[1]) b += p[k] * (1.0 / 6);
+  const cv::Point2d axis = (b - a) * (1.0 / std::max(1e-9, cv::norm(b - a)));
+  const cv::Point2d up(axis.y, -axis.x);  // y down: the eye line turned a quarter left
+  for (int k : l.brows) out.push_back(p[k] + up * (0.5 * unit));
   return out;
+}
+
+// Skin: inside the outline, without the eyes, brows, lips and nostrils (their colours are not
+// the skin's), and a little in from the outline's edge.
+cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLayout& l,
+                 const cv::Rect& roi, double unit) {
+  cv::Mat skin = OutlineMask(p, outline, roi);
+  if (!l.has_features()) return skin;
+  const cv::Point2d at(roi.x, roi.y);
+  auto thick = [&](double share) {
+    return std::max(1, static_cast<int>(std::lround(share * unit)));
+  };
+  for (const auto& eye : l.eyes) {
+    const auto poly = Polygon(p, eye, at);
+    cv::fillPoly(skin, std::vector<std::vector<cv::Point>>{poly}, 0);
+    cv::polylines(skin, std::vector<std::vector<cv::Point>>{poly}, true, 0, thick(0.12));
+  }
+  for (int side = 0; side < 2; ++side) {
+    const std::vector<int> brow(l.brows.begin() + 5 * side, l.brows.begin() + 5 * side + 5);
+    cv::polylines(skin, std::vector<std::vector<cv::Point>>{Polygon(p, brow, at)}, false, 0,
+                  thick(0.22));
+  }
+  const auto lips = Polygon(p, l.outer_lips, at);
+  cv::fillPoly(skin, std::vector<std::vector<cv::Point>>{lips}, 0);
+  cv::polylines(skin, std::vector<std::vector<cv::Point>>{lips}, true, 0, thick(0.1));
+  cv::polylines(skin, std::vector<std::vector<cv::Point>>{Polygon(p, {31, 32, 33, 34, 35}, at)},
+                false, 0, thick(0.12));
+  cv::erode(skin, skin, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  return skin;
+}
+
+// A robust centre and spread of each Lab channel over `mask`: median and 1.48 MAD (what
+// covers the skin must not widen the skin's own model).
+void RobustStats(const cv::Mat& lab, const cv::Mat& mask, cv::Vec3d* centre, cv::Vec3d* spread) {
+  std::vector<float> values[3];
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3f* p = lab.ptr<cv::Vec3f>(y);
+    const uchar* m = mask.ptr<uchar>(y);
+    for (int x = 0; x < lab.cols; x += 2)
+      if (m[x])
+        for (int c = 0; c < 3; ++c) values[c].push_back(p[x][c]);
+  }
+  for (int c = 0; c < 3; ++c) {
+    auto& v = values[c];
+    if (v.empty()) {
+      (*centre)[c] = 0, (*spread)[c] = 1;
+      continue;
+    }
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    const float median = v[v.size() / 2];
+    for (auto& x : v) x = std::abs(x - median);
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    (*centre)[c] = median;
+    (*spread)[c] = std::max(1.0, 1.4826 * v[v.size() / 2]);
+  }
+}
+
+// Mean and standard deviation of each Lab channel over `mask`.
+void Stats(const cv::Mat& lab, const cv::Mat& mask, cv::Vec3d* mean, cv::Vec3d* stddev) {
+  cv::Scalar m, s;
+  cv::meanStdDev(lab, m, s, mask);
+  *mean = {m[0], m[1], m[2]};
+  *stddev = {std::max(s[0], 0.5), std::max(s[1], 0.5), std::max(s[2], 0.5)};
+}
+
+// The low-pass of `channel` over `mask` (a normalised convolution: what is outside the mask
+// is filled from the skin around it), computed on a copy scaled down as far as sigma allows.
+cv::Mat MaskedLowPass(const cv::Mat& channel, const cv::Mat& mask, double sigma) {
+  const int factor = std::max(1, int(sigma / 4.0));
+  const cv::Size small(std::max(1, channel.cols / factor), std::max(1, channel.rows / factor));
+  cv::Mat weight, value;
+  mask.convertTo(weight, CV_32F, 1.0 / 255);
+  cv::Mat weighted = channel.mul(weight);
+  cv::resize(weighted, value, small, 0, 0, cv::INTER_AREA);
+  cv::resize(weight, weight, small, 0, 0, cv::INTER_AREA);
+  const double s = sigma / factor;
+  cv::GaussianBlur(value, value, {0, 0}, s);
+  cv::GaussianBlur(weight, weight, {0, 0}, s);
+  cv::Mat low = value / cv::max(weight, 1e-4);
+  cv::resize(low, low, channel.size(), 0, 0, cv::INTER_LINEAR);
+  return low;
+}
+
+// The high-frequency energy of `channel` over `mask`: the spread of what a small blur takes.
+double HighFrequency(const cv::Mat& channel, const cv::Mat& mask) {
+  cv::Mat blurred, detail;
+  cv::GaussianBlur(channel, blurred, {0, 0}, 1.0);
+  cv::subtract(channel, blurred, detail);
+  cv::Scalar m, s;
+  cv::meanStdDev(detail, m, s, mask);
+  return s[0];
+}
+
+// Pulls `value` toward its previous one: a delay of about `lag` frames.
+template <class T>
+void Follow(T* previous, const T& value, double lag, bool primed) {
+  if (!primed) {
+    *previous = value;
+    return;
+  }
+  const double k = 1.0 / (1.0 + lag);
+  *previous = *previous + k * (value - *previous);
+}
+
+// The subject's face in the performer's tone, light and look (in Lab, float).
+cv::Mat ToneFace(const cv::Mat& face_lab, const cv::Mat& frame_lab, const cv::Mat& face_skin,
+                 const cv::Mat& frame_skin, double unit, const CompositeOptions& options,
+                 CompositeState* state, bool primed) {
+  cv::Vec3d sm, ss, pm, ps;
+  RobustStats(face_lab, face_skin, &sm, &ss);
+  RobustStats(frame_lab, frame_skin, &pm, &ps);
+  Follow(&state->subject_mean, sm, options.temporal_smoothing, primed);
+  Follow(&state->subject_std, ss, options.temporal_smoothing, primed);
+  Follow(&state->performer_mean, pm, options.temporal_smoothing, primed);
+  Follow(&state->performer_std, ps, options.temporal_smoothing, primed);
+  std::vector<cv::Mat> face, frame;
+  cv::split(face_lab, face);
+  cv::split(frame_lab, frame);
+  // Lightness: the performer's shading for the subject's (both low-passes of the skin,
+  // over the same area), the subject's detail kept.
+  const double sigma = std::max(2.0, options.color_sigma_frac * unit);
+  cv::Mat shading =
+      MaskedLowPass(frame[0], frame_skin, sigma) - MaskedLowPass(face[0], face_skin, sigma);
+  face[0] += shading;
+  // Chroma: mean and spread (Reinhard), the spread's ratio bounded (more would saturate lips
+  // and eyes). Dark pixels (the mouth's inside, pupils, lashes) keep their own: a shift of the
+  // skin's chroma would tint them.
+  cv::Mat weight;
+  cv::min(cv::max((face[0] - 8.0) / 20.0, 0.0), 1.0, weight);
+  for (int c = 1; c < 3; ++c) {
+    const double gain = std::clamp(state->performer_std[c] / state->subject_std[c], 0.5, 1.2);
+    const cv::Mat toned = (face[c] - state->subject_mean[c]) * gain + state->performer_mean[c];
+    face[c] = face[c] + weight.mul(toned - face[c]);
+  }
+  cv::Mat toned;
+  cv::merge(face, toned);
+  return toned;
+}
+
+// The face's sharpness and grain matched to the performer's skin, on lightness as a viewer
+// sees it: a photo sharper than the video is blurred, one cleaner gets grain.
+void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face_skin,
+                const cv::Mat& frame_skin, const CompositeOptions& options, CompositeState* state,
+                bool primed, uint64_t seed) {
+  auto grey = [](const cv::Mat& bgr) {
+    cv::Mat g;
+    cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+    g.convertTo(g, CV_32F);
+    return g;
+  };
+  const cv::Mat face = grey(face_bgr);
+  const double want = HighFrequency(grey(frame_bgr), frame_skin);
+  const double have = HighFrequency(face, face_skin);
+  double blur = 0;
+  if (have > 1.1 * want) {
+    // The blur that brings the energy down to the performer's: bracketed among a few, then
+    // interpolated (the energy falls smoothly with the blur).
+    double s0 = 0, e0 = have;
+    cv::Mat blurred;
+    for (const double s : {0.5, 0.7, 1.0, 1.4, 2.0, 2.8, 4.0}) {
+      cv::GaussianBlur(face, blurred, {0, 0}, s);
+      const double e = HighFrequency(blurred, face_skin);
+      blur = s;
+      if (e <= want) {
+        blur = s0 + (s - s0) * (e0 - want) / std::max(1e-9, e0 - e);
+        break;
+      }
+      s0 = s, e0 = e;
+    }
+  }
+  Follow(&state->blur_sigma, blur, options.temporal_smoothing, primed);
+  // A softer photo is sharpened first (its own detail brought up, an unsharp mask whose
+  // amount raises the energy about in proportion).
+  const double sharpen =
+      have < 0.9 * want ? std::clamp(want / std::max(have, 1e-6) - 1, 0.0, 1.5) : 0;
+  Follow(&state->sharpen, sharpen, options.temporal_smoothing, primed);
+  double now = have;
+  if (state->blur_sigma > 0.3) {  // a soft video is soft in colour too
+    cv::GaussianBlur(face_bgr, face_bgr, {0, 0}, state->blur_sigma);
+    now = HighFrequency(grey(face_bgr), face_skin);
+  } else if (state->sharpen > 0.05) {
+    cv::Mat soft;
+    cv::GaussianBlur(face_bgr, soft, {0, 0}, 1.0);
+    cv::addWeighted(face_bgr, 1 + state->sharpen, soft, -state->sharpen, 0, face_bgr);
+    now = HighFrequency(grey(face_bgr), face_skin);
+  }
+  // What detail cannot bring is sensor noise: grain, kept short of the video's (noise that
+  // is not there would be worse than a little less of it). White noise keeps about 0.8 of its
+  // spread through the high-pass above.
+  const double goal = 0.85 * want;
+  const double grain = now < 0.7 * want ? std::sqrt(goal * goal - now * now) / 0.8 : 0.0;
+  Follow(&state->grain, grain, options.temporal_smoothing, primed);
+  if (state->grain > 0.5) {
+    cv::Mat noise(face_bgr.size(), CV_16S);
+    cv::RNG rng(seed);
+    rng.fill(noise, cv::RNG::NORMAL, 0, state->grain);
+    cv::Mat wide;
+    face_bgr.convertTo(wide, CV_16SC3);
+    cv::Mat noise3;
+    cv::merge(std::vector<cv::Mat>{noise, noise, noise}, noise3);
+    wide += noise3;
+    wide.convertTo(face_bgr, CV_8UC3);
+  }
+}
+
+// Where something that is not skin covers the skin areas of a face: far from that skin's
+// colour (chroma), or far darker. Soft-edged, 0..1.
+cv::Mat Occlusion(const cv::Mat& frame_lab, const cv::Mat& frame_skin, const cv::Mat& area,
+                  double unit, double sigmas) {
+  cv::Vec3d mean, stddev;
+  RobustStats(frame_lab, frame_skin, &mean, &stddev);
+  cv::Mat cover = cv::Mat::zeros(frame_lab.size(), CV_32F);
+  for (int y = 0; y < frame_lab.rows; ++y) {
+    const cv::Vec3f* p = frame_lab.ptr<cv::Vec3f>(y);
+    const uchar* in = area.ptr<uchar>(y);
+    float* c = cover.ptr<float>(y);
+    for (int x = 0; x < frame_lab.cols; ++x) {
+      if (!in[x]) continue;
+      const double da = (p[x][1] - mean[1]) / stddev[1], db = (p[x][2] - mean[2]) / stddev[2];
+      const double dark = (mean[0] - p[x][0]) / stddev[0];
+      const double d = std::max(std::sqrt(da * da + db * db), dark / 1.5);
+      c[x] = static_cast<float>(std::clamp(d - sigmas, 0.0, 1.0));
+    }
+  }
+  const int grow = std::max(1, int(0.03 * unit));
+  cv::dilate(cover, cover,
+             cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * grow + 1, 2 * grow + 1}));
+  cv::GaussianBlur(cover, cover, {0, 0}, std::max(1.0, 0.02 * unit));
+  return cover;
+}
+
+cv::Mat ToLab(const cv::Mat& bgr) {
+  cv::Mat f, lab;
+  bgr.convertTo(f, CV_32FC3, 1.0 / 255);
+  cv::cvtColor(f, lab, cv::COLOR_BGR2Lab);
+  return lab;
+}
+
+cv::Mat ToBgr(const cv::Mat& lab) {
+  cv::Mat f, bgr;
+  cv::cvtColor(lab, f, cv::COLOR_Lab2BGR);
+  f.convertTo(bgr, CV_8UC3, 255);
+  return bgr;
 }
 
 }  // namespace
 
-CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const Points& points,
-                              const std::vector<int>& outline, const CompositeOptions& options,
-                              double opacity) {
+CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const Points& performer,
+                              const FaceLayout& layout, const CompositeOptions& options,
+                              double opacity, CompositeState* state) {
   CompositeResult result;
-  if (face.roi.empty() || opacity <= 0) return result;
+  if (face.roi.empty() || opacity <= 0 || face.points.empty()) return result;
   const cv::Rect roi = face.roi & cv::Rect(0, 0, image.cols, image.rows);
   if (roi.empty()) return result;
   const cv::Rect local(roi.x - face.roi.x, roi.y - face.roi.y, roi.width, roi.height);
+  // Where the face goes: inside its outline, where it was textured.
+  cv::Mat textured;
+  cv::compare(face.mask(local), 0, textured, cv::CMP_GT);
   cv::Mat mask;
-  cv::bitwise_and(OutlineMask(points, outline, roi), face.mask(local), mask);
-  // Alpha rises smoothly with the distance inside the mask's edge, reaching 1 at feather_px:
-  // zero on and outside the edge, so nothing outside the mask changes.
+  cv::bitwise_and(OutlineMask(face.points, face.outline, roi), textured, mask);
   if (cv::countNonZero(mask) == 0) return result;
+  const double unit = FaceUnit(face.points, layout);
   float peak = 0;
-  cv::Mat alpha = FeatherAlpha(mask, std::max(0, options.feather_px), &peak);
+  cv::Mat alpha = FeatherAlpha(mask, int(std::lround(options.feather_frac * unit)), &peak);
   if (peak <= 0) return result;  // too small to show
-  cv::Mat synthesized = face.bgr(local);
+  cv::Mat opaque;
+  face.mask(local).convertTo(opaque, CV_32F, 1.0 / 255);
+  alpha = alpha.mul(opaque);
+
+  CompositeState scratch;
+  if (!state) state = &scratch;
+  const bool primed = state->primed;
   cv::Mat target = image(roi);
-  const bool lit = options.color_correct;
-  LightingMatch light;
-  if (lit) {
-    const cv::Rect box = cv::boundingRect(mask);
-    const double sigma = std::max(3.0, options.color_sigma_frac * std::max(box.width, box.height));
-    light = MatchLighting(synthesized, target, mask, sigma);
+  cv::Mat synthesized = face.bgr(local);
+  // The performer's face where known, else the drawn one; with a forehead band like it.
+  Points theirs = face.points;
+  if (!performer.empty() && performer.size() <= theirs.size()) {
+    Points own(face.points.begin(), face.points.begin() + performer.size());
+    for (size_t k = 0; k < performer.size(); ++k)
+      if (IsKnown(performer[k])) own[k] = performer[k];
+    if (layout.has_features() && theirs.size() == performer.size() + layout.brows.size())
+      own = WithForehead(own, layout, unit);
+    if (own.size() == theirs.size()) theirs = own;
+  }
+  if (options.color_correct || options.match_grain || options.occlusion) {
+    const cv::Mat face_lab = ToLab(synthesized), frame_lab = ToLab(target);
+    cv::Mat face_skin = SkinMask(face.points, face.outline, layout, roi, unit) & textured;
+    const cv::Mat frame_skin = SkinMask(theirs, face.outline, layout, roi, unit);
+    if (cv::countNonZero(face_skin) < 20) face_skin = mask;
+    if (options.color_correct && cv::countNonZero(frame_skin) >= 20)
+      synthesized =
+          ToBgr(ToneFace(face_lab, frame_lab, face_skin, frame_skin, unit, options, state, primed));
+    if (options.match_grain && cv::countNonZero(frame_skin) >= 20) {
+      if (synthesized.datastart == face.bgr.datastart) synthesized = synthesized.clone();
+      MatchGrain(synthesized, target, face_skin, frame_skin, options, state, primed,
+                 static_cast<uint64_t>(roi.x * 7919 + roi.y * 104729 + cv::sum(target)[0]));
+    }
+    if (options.occlusion && layout.has_features() && cv::countNonZero(frame_skin) >= 20) {
+      // The performer's: what covers their skin stays in front. The subject's: what covers
+      // the photo's skin (hair over the forehead, a hand at the chin) is not pasted.
+      const cv::Mat theirs =
+          Occlusion(frame_lab, frame_skin, frame_skin, unit, options.occlusion_sigmas);
+      const cv::Mat own = Occlusion(face_lab, face_skin, face_skin, unit, options.occlusion_sigmas);
+      alpha = alpha.mul(1.0 - cv::max(theirs, own));
+    }
+    state->primed = true;
   }
 
   if (options.mode == BlendMode::kPoisson) {
-    if (lit) synthesized = ApplyLighting(synthesized, light, mask);
     // seamlessClone needs the mask clear of the source's border: pad by a few pixels.
     const int pad = 3;
     cv::Mat src, m;
@@ -219,34 +448,22 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     cv::compare(alpha, 0, clone_mask, cv::CMP_GT);
     cv::copyMakeBorder(clone_mask, m, pad, pad, pad, pad, cv::BORDER_CONSTANT, 0);
     const cv::Rect box = cv::boundingRect(m);
+    if (box.empty()) return result;
     const cv::Point centre(roi.x - pad + box.x + box.width / 2,
                            roi.y - pad + box.y + box.height / 2);
     cv::Mat blended;
     cv::seamlessClone(src(box), image, m(box), centre, blended, cv::NORMAL_CLONE);
-    // Keep only the mask's pixels from the blend (with the opacity), the rest as they were.
-    alpha *= opacity;
-    cv::Mat a3, out, b, t;
-    cv::merge(std::vector<cv::Mat>{alpha, alpha, alpha}, a3);
-    blended(roi).convertTo(b, CV_32FC3);
-    target.convertTo(t, CV_32FC3);
-    out = b.mul(a3) + t.mul(cv::Scalar::all(1.0) - a3);
-    out.convertTo(target, CV_8UC3);
-    result.roi = roi;
-    result.alpha = alpha;
-    return result;
+    synthesized = blended(roi).clone();
   }
-
   if (opacity != 1) alpha *= opacity;
-  // The lighting match (as ApplyLighting) and the blend in one pass.
   for (int y = 0; y < roi.height; ++y) {
     const float* a = alpha.ptr<float>(y);
     const cv::Vec3b* s = synthesized.ptr<cv::Vec3b>(y);
     cv::Vec3b* d = target.ptr<cv::Vec3b>(y);
     for (int x = 0; x < roi.width; ++x) {
       if (a[x] <= 0.f) continue;  // outside the mask
-      const cv::Vec3b p = lit ? Lit(s[x], light, x, y) : s[x];
       for (int c = 0; c < 3; ++c)
-        d[x][c] = cv::saturate_cast<uchar>(a[x] * p[c] + (1.f - a[x]) * d[x][c]);
+        d[x][c] = cv::saturate_cast<uchar>(a[x] * s[x][c] + (1.f - a[x]) * d[x][c]);
     }
   }
   result.roi = roi;

@@ -1,14 +1,21 @@
-// The synthesized inner face laid over a reference image (paper Fig. 5 and 7): hair, face
-// outline and background stay the reference's.
+// The synthesized face laid over the performer's frame so that it belongs to the head it is
+// put on (paper Fig. 5 and 7: hair, outline and background stay the frame's).
 //
-// The mask is the face outline polygon of the synthesized points (ibug68: jaw and brows),
-// intersected with what was textured; alpha rises smoothly with the distance inside its edge
-// over feather_px, so it is zero at the edge and every pixel outside the mask is left exactly
-// as it was. Colour correction matches the synthesized face's low-frequency colour to the
-// reference face under it, in YCbCr terms: luma locally (the ratio of Gaussian means of
-// sigma a share of the face size, bounded), so the reference's lighting falls on the face;
-// chroma by one shift of the mean, so the skin tone agrees without blotches. Poisson blending
-// (cv::seamlessClone) is the alternative.
+// - Where: inside the drawn face's outline (its jaw already on the performer's jaw line, its
+//   top in the forehead band); alpha rises with the distance inside the edge over a feather
+//   that scales with the face, times the face's own opacity (which fades out up the
+//   forehead). Nothing outside the outline changes.
+// - Tone: in CIELAB, on skin only (eyes, brows, lips and nostrils left out of the
+//   statistics): chroma by mean and spread (Reinhard), lightness by the performer's shading,
+//   a low-pass of their skin's lightness taking the place of the subject's, the subject's
+//   detail kept. The statistics are smoothed over time, so the tone does not flicker.
+// - Look: the texture's high-frequency energy matched to the performer's skin, by blurring a
+//   photo sharper than the video, or sharpening one softer (and grain where detail alone
+//   falls short).
+// - Occlusion: where the frame departs far from the performer's own skin in colour (glasses'
+//   frames, a dark strand of hair, a microphone) inside the skin areas, the frame's pixels win.
+//   Things of skin colour (a hand) are not caught.
+// Poisson blending (cv::seamlessClone of the toned face) is the alternative mode.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -16,8 +23,8 @@
 #include <vector>
 
 #include "pipeline/options.h"
-#include "stages/rig/pts_io.h"
-#include "stages/synthesize/texture_mapper.h"
+#include "stages/face/face_layout.h"
+#include "stages/face/face_results.h"
 
 namespace retarget {
 
@@ -25,9 +32,13 @@ enum class BlendMode { kFeather, kPoisson };
 
 struct CompositeOptions {
   BlendMode mode = BlendMode::kFeather;
-  int feather_px = 12;            // width of the soft edge, inside the mask
-  bool color_correct = true;      // match the reference's low-frequency colour
-  double color_sigma_frac = 0.2;  // lighting-matching blur, as a share of the face size
+  double feather_frac = 0.2;      // soft edge inside the outline, a share of the eyes' distance
+  bool color_correct = true;      // the performer's skin tone and shading
+  double color_sigma_frac = 0.5;  // shading low-pass, a share of the eyes' distance
+  bool match_grain = true;        // the performer's sharpness and grain
+  bool occlusion = true;          // the frame wins where something covers the performer's skin
+  double occlusion_sigmas = 4.0;  // how far from the performer's skin colour counts as cover
+  double temporal_smoothing = 4;  // tone statistics: delay of about this many frames
   int fade_frames = 6;            // video: frames over which a face fades back in after a loss
 
   static const OptionTable<CompositeOptions>& Table();
@@ -39,11 +50,19 @@ struct CompositeResult {
   cv::Mat alpha;  // roi-sized, float 0..1 (after `opacity`)
 };
 
-// Composites `face` into `image` (8-bit BGR, modified in place). `outline` lists the point
-// indices of the face outline polygon (empty: the convex hull of all points). `opacity`
-// scales alpha (fades in and out of lost stretches).
-CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const Points& points,
-                              const std::vector<int>& outline, const CompositeOptions& options,
-                              double opacity = 1.0);
+// What compositing carries from frame to frame: the smoothed tone and look.
+struct CompositeState {
+  bool primed = false;
+  cv::Vec3d subject_mean, subject_std, performer_mean, performer_std;  // L, a, b on skin
+  double blur_sigma = 0, sharpen = 0, grain = 0;
+};
+
+// Composites `face` into `image` (8-bit BGR, modified in place). `performer`: the frame's
+// tracked points (the rig's N, NaN unknown; empty: the face's own). `layout` names the
+// features. `opacity` scales alpha (fades in and out of lost stretches). `state`, when
+// given, smooths the tone over frames.
+CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const Points& performer,
+                              const FaceLayout& layout, const CompositeOptions& options,
+                              double opacity = 1.0, CompositeState* state = nullptr);
 
 }  // namespace retarget

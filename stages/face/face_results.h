@@ -64,11 +64,15 @@ struct SynthesizedFace {
   static constexpr const char* kSlot = "face";
   cv::Rect roi;       // where in the frame; empty when nothing is visible
   cv::Mat bgr;        // roi-sized, 8-bit BGR
-  cv::Mat mask;       // roi-sized, 8-bit: 255 where textured
+  cv::Mat mask;       // roi-sized, 8-bit opacity: 255 on the face, less toward the forehead's top
   cv::Mat triangles;  // roi-sized, 32-bit: triangle index, -1 none
   int culled = 0;     // reverse (back-facing) triangles not drawn
   int drawn = 0;
   std::vector<BlendSource> sources;  // photos and weights (sum 1)
+  // Where the face was drawn, in frame pixels: the rig's N points (the jaw on the performer's
+  // outline where it is known), then the points the face is extended by (the forehead).
+  Points points;
+  std::vector<int> outline;  // the drawn face's outline polygon, indices into `points`
 };
 
 }  // namespace retarget

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "pipeline/error.h"
+#include "stages/rig/factorization.h"
 
 namespace retarget {
 
@@ -73,6 +74,30 @@ std::vector<int> Layers(const std::vector<Triangle>& mesh, const FaceLayout& l) 
   return layers;
 }
 
+// The forehead band's height above the brows and its slope back, as shares of the eyes'
+// distance (the head frame's y points down, z away from the camera).
+constexpr double kForeheadHeight = 0.5, kForeheadSlope = 0.15;
+
+// The band above the brows: a strip of triangles from each brow point to the forehead point
+// above it, closed at the temples against the jaw's ends. `first` is the forehead points'
+// first index; oriented like `mesh` on `shape`.
+std::vector<Triangle> ForeheadTriangles(const FaceLayout& l, int first, const Points& shape,
+                                        const std::vector<Triangle>& mesh) {
+  std::vector<Triangle> out;
+  const int n = static_cast<int>(l.brows.size());
+  for (int i = 0; i + 1 < n; ++i) {
+    out.emplace_back(l.brows[i], l.brows[i + 1], first + i);
+    out.emplace_back(l.brows[i + 1], first + i + 1, first + i);
+  }
+  out.emplace_back(l.jaw.front(), l.brows.front(), first);
+  out.emplace_back(l.jaw.back(), first + n - 1, l.brows.back());
+  double sign = 0;
+  for (const auto& t : mesh) sign += SignedArea(shape, t);
+  for (auto& t : out)
+    if ((SignedArea(shape, t) > 0) != (sign > 0)) std::swap(t[1], t[2]);
+  return out;
+}
+
 }  // namespace
 
 FaceShape UniformShape(const Points& points, const std::vector<double>& expression_weights) {
@@ -83,15 +108,37 @@ FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, Synthesi
     : rig_(rig),
       model_(model),
       options_(options),
-      mapper_(Photos(rig), rig.triangles, Layers(rig.triangles, LayoutOf(rig))),
-      layout_(LayoutOf(rig)) {
-  for (const auto& t : rig.triangles)
+      layout_(LayoutOf(rig)),
+      triangles_(rig.triangles) {
+  std::vector<TexturePhoto> photos = Photos(rig);
+  if (layout_.has_features()) {
+    const auto& neutral = model.shapes[0];
+    cv::Point3d left(0, 0, 0), right(0, 0, 0);
+    for (int k : layout_.eyes[0]) left += neutral[k] * (1.0 / 6);
+    for (int k : layout_.eyes[1]) right += neutral[k] * (1.0 / 6);
+    const double eyes = cv::norm(right - left);
+    forehead_offset_ = {0, -kForeheadHeight * eyes, kForeheadSlope * eyes};
+    for (size_t i = 0; i < photos.size(); ++i)
+      AddForehead(&photos[i].points, model.cameras[i].rotation, model.cameras[i].scale);
+    const auto band =
+        ForeheadTriangles(layout_, rig.n_points, photos.front().points, rig.triangles);
+    triangles_.insert(triangles_.end(), band.begin(), band.end());
+  }
+  std::vector<int> layers = Layers(triangles_, layout_);
+  mapper_ = std::make_unique<TextureMapper>(std::move(photos), triangles_, layers);
+  for (const auto& t : triangles_)
     mouth_inside_.push_back(layout_.has_features() && AllIn(t, layout_.inner_lips));
   for (size_t i = 0; i < rig.photos.size(); ++i) {
     photo_rotations_.push_back(model.cameras[i].rotation);
     photo_expressions_.push_back(rig.photos[i].expression);
     photo_mouth_opening_.push_back(MouthOpening(rig.photos[i].points, layout_));
   }
+}
+
+void FaceSynthesizer::AddForehead(Points* points, const cv::Matx33d& rotation, double scale) const {
+  const cv::Vec3d up = rotation * forehead_offset_;
+  for (int b : layout_.brows)
+    points->push_back((*points)[b] + cv::Point2d(scale * up[0], scale * up[1]));
 }
 
 Points FaceSynthesizer::PointsFor(const Points& target,
@@ -121,24 +168,59 @@ Points FaceSynthesizer::InteriorPoints(const FaceShape& shape) const {
 SynthesizedFace FaceSynthesizer::Render(const FaceShape& shape, cv::Size canvas,
                                         const Orientation& orientation) const {
   if (!orientation.ok) return {};
+  const int n = rig_.n_points;
+  // The drawn points: the jaw on the performer's jaw line, the forehead above the brows.
+  Points drawn = shape.points;
+  if (!shape.performer.empty() && layout_.has_features())
+    for (int k : layout_.jaw)
+      if (IsKnown(shape.performer[k])) drawn[k] = shape.performer[k];
+  std::vector<double> depth = orientation.depth;
+  std::vector<std::vector<double>> mix = shape.mix;
+  std::vector<float> alpha;
+  Points interior = InteriorPoints(shape);
+  if (layout_.has_features()) {
+    double scale = 1;
+    try {
+      scale = FitOrthoCamera(model_.shapes[0], shape.points).scale;
+    } catch (const RunError&) {
+      return {};
+    }
+    AddForehead(&drawn, orientation.rotation, scale);
+    const double dz = (orientation.rotation * forehead_offset_)[2];
+    alpha.assign(drawn.size(), 1.f);
+    for (size_t i = 0; i < layout_.brows.size(); ++i) {
+      const int b = layout_.brows[i];
+      if (!depth.empty()) depth.push_back(depth[b] + dz);
+      mix.push_back(mix[b]);
+      alpha[n + i] = 0.f;
+    }
+    if (!interior.empty())
+      for (size_t i = n; i < drawn.size(); ++i) interior.push_back(drawn[i]);
+  }
   PointBlend blend =
-      BlendPointWeights(photo_rotations_, photo_expressions_, orientation.rotation, shape.mix,
+      BlendPointWeights(photo_rotations_, photo_expressions_, orientation.rotation, mix,
                         {options_.max_sources, options_.pose_floor_deg, options_.pose_power});
-  FaceRequest request{shape.points, orientation.depth, blend.sources, canvas,
-                      options_.cull_backfaces};
+  FaceRequest request{drawn, depth, blend.sources, canvas, options_.cull_backfaces};
   request.point_weights = std::move(blend.point_weights);
-  request.interior_points = InteriorPoints(shape);
+  request.interior_points = std::move(interior);
+  request.point_alpha = std::move(alpha);
   // An open mouth takes its inside only from photos open about as wide.
   const double opening = MouthOpening(shape.points, layout_);
   if (opening > kOpenMouth) {
-    request.excluded.assign(blend.sources.size(), std::vector<bool>(rig_.triangles.size(), false));
+    request.excluded.assign(blend.sources.size(), std::vector<bool>(triangles_.size(), false));
     for (size_t s = 0; s < blend.sources.size(); ++s)
       if (photo_mouth_opening_[blend.sources[s].photo] < kInsideShare * opening)
         request.excluded[s] = mouth_inside_;
   }
-  SynthesizedFace face = mapper_.Synthesize(request);
+  SynthesizedFace face = mapper_->Synthesize(request);
   face.sources = blend.sources;
   if (opening > kOpenMouth) PaintCavity(&face, shape.points);
+  // The outline: the jaw, then the forehead's top back (or the rig's outline, if any).
+  face.outline = layout_.has_features() ? layout_.jaw : FaceOutline(rig_);
+  if (layout_.has_features())
+    for (int i = static_cast<int>(layout_.brows.size()) - 1; i >= 0; --i)
+      face.outline.push_back(n + i);
+  face.points = std::move(drawn);
   return face;
 }
 

@@ -4,6 +4,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <memory>
 #include <vector>
 
 #include "pipeline/options.h"
@@ -24,13 +25,14 @@ struct SynthesizeOptions {
   static const OptionTable<SynthesizeOptions>& Table();
 };
 
-// What is drawn: the points, each point's expression mix ([point][expression]) and, for the
-// inside of the eyes, the points as the rig's expressions alone place them (empty: the
-// points).
+// What is drawn: the points, each point's expression mix ([point][expression]); for the
+// inside of the eyes, the points as the rig's expressions alone place them; and the
+// performer's points, whose jaw line the face's outline follows (either empty: not used).
 struct FaceShape {
   Points points;
   std::vector<std::vector<double>> mix;
   Points rest;
+  Points performer;
 };
 // One mix for every point.
 FaceShape UniformShape(const Points& points, const std::vector<double>& expression_weights);
@@ -54,6 +56,11 @@ class FaceSynthesizer {
   // - An open mouth takes its inside from photos whose mouth is open about as wide, else it
   //   is a dark cavity; an eye closing past the rig's shape is drawn open behind lids that
   //   come down over it (so no eye white is squeezed into a slit).
+  // - The outline is the performer's: the jaw points move onto the performer's jaw line and
+  //   the ring between them and the inner face is warped with them, so a wider jaw fits a
+  //   narrower head.
+  // - The face goes on above the brows into the forehead (ibug68), its opacity falling to
+  //   nothing at the band's top, so the face's upper edge lies in smooth skin.
   SynthesizedFace Render(const FaceShape& shape, cv::Size canvas,
                          const Orientation& orientation) const;
 
@@ -64,13 +71,18 @@ class FaceSynthesizer {
   const Rig& rig_;
   const RigModel& model_;
   SynthesizeOptions options_;
-  TextureMapper mapper_;
+  std::unique_ptr<TextureMapper> mapper_;
   // The inside of the mouth where no photo has it: shaded dark toward the middle.
   void PaintCavity(SynthesizedFace* face, const Points& points) const;
+  // The forehead's points above the brows for a head turned `rotation` at `scale` px per
+  // head unit, appended to `points` (the brows' points taken from it).
+  void AddForehead(Points* points, const cv::Matx33d& rotation, double scale) const;
   // Eyes at the rig's opening where the frame's closes them further.
   Points InteriorPoints(const FaceShape& shape) const;
 
   FaceLayout layout_;
+  std::vector<Triangle> triangles_;           // the rig's, then the forehead's
+  cv::Vec3d forehead_offset_;                 // head frame: from a brow point to the band's top
   std::vector<bool> mouth_inside_;            // per triangle
   std::vector<cv::Matx33d> photo_rotations_;  // per rig photo, for the blending weights
   std::vector<int> photo_expressions_;

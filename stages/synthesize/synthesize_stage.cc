@@ -9,7 +9,9 @@ void SynthesizeStage::process(Frame& frame, StageContext&) {
     frame.Put(SynthesizedFace{});
     return;
   }
-  frame.Put(synthesizer_.Render({fit.points, fit.point_weights, fit.rest_points},
+  const TrackResult* track = frame.Find<TrackResult>();
+  frame.Put(synthesizer_.Render({fit.points, fit.point_weights, fit.rest_points,
+                                 track && track->found ? track->points : Points{}},
                                 frame.image.size(), orientation));
 }
 

@@ -122,6 +122,13 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
     barycentric[t] = cv::Matx23f(cv::Mat(cv::getAffineTransform(from, unit)));
   }
 
+  // Per triangle, the opacity at its corners.
+  std::vector<cv::Vec3f> alpha;
+  if (!request.point_alpha.empty())
+    for (const auto& tri : triangles_)
+      alpha.emplace_back(request.point_alpha[tri[0]], request.point_alpha[tri[1]],
+                         request.point_alpha[tri[2]]);
+
   // Maps, remaps and the weighted sum, row by row in parallel. The maps are built in
   // OpenCV's fixed-point form (integer position + 1/32 sub-pixel index), which cv::remap
   // uses as they are instead of converting float maps on every call.
@@ -199,7 +206,12 @@ SynthesizedFace TextureMapper::Synthesize(const FaceRequest& request) const {
         dst[3 * x] = static_cast<uchar>(b * inv + 0.5f);
         dst[3 * x + 1] = static_cast<uchar>(g * inv + 0.5f);
         dst[3 * x + 2] = static_cast<uchar>(r * inv + 0.5f);
-        m[x] = 255;
+        if (alpha.empty()) {
+          m[x] = 255;
+        } else {
+          const cv::Vec3f& a = alpha[t];
+          m[x] = cv::saturate_cast<uchar>(255.f * (a[0] + b1 * (a[1] - a[0]) + b2 * (a[2] - a[0])));
+        }
       }
     }
   });

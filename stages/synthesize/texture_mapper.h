@@ -40,6 +40,8 @@ struct FaceRequest {
   Points interior_points;  // where layer-0 triangles are drawn; empty: `points`
   // Per source and triangle: true where it must give no texture; empty: none.
   std::vector<std::vector<bool>> excluded;
+  // Per point, how opaque the face is there (0..1), interpolated into the mask; empty: 1.
+  std::vector<float> point_alpha;
 };
 
 class TextureMapper {

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "stages/composite/compositor.h"
+#include "stages/face/face_layout.h"
 #include "stages/rig/mean_face.h"
 #include "stages/rig/triangulation.h"
 #include "stages/synthesize/texture_mapper.h"
@@ -64,7 +65,9 @@ int main(int argc, char** argv) {
   for (int i = 0; i < runs + 10; ++i) {
     cv::Mat image = frame.clone();
     const auto start = std::chrono::steady_clock::now();
-    CompositeFace(image, face, target, Ibug68Outline(), CompositeOptions{});
+    face.points = target;
+    face.outline = Ibug68Outline();
+    CompositeFace(image, face, target, Ibug68Layout(), CompositeOptions{});
     const double t =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (i >= 10) composite_ms.push_back(t);

@@ -82,9 +82,14 @@ TEST_CASE("Only the face changes: lossless output outside the face equals the in
   const auto lines = ReadLines(dir / "frames.jsonl");
   for (int i = 0; i < 20; ++i) {
     INFO("frame " << i);
-    // The face region from the report's points, with a margin for the feathered edge.
-    const TrackedFace points = ParseTrackLine(lines[i], "report");
-    std::vector<cv::Point2f> f(points.points.begin(), points.points.end());
+    // The face region: the outline the report says the face was drawn in, with a pixel's
+    // margin for its rasterization.
+    const size_t at = lines[i].find("\"outline\": ");
+    REQUIRE(at != std::string::npos);
+    const std::string outline = lines[i].substr(at + 11, lines[i].find("]]", at) + 2 - at - 11);
+    const TrackedFace drawn =
+        ParseTrackLine("{\"frame\": 0, \"points\": " + outline + "}", "report");
+    std::vector<cv::Point2f> f(drawn.points.begin(), drawn.points.end());
     cv::Rect face = cv::boundingRect(f);
     face = cv::Rect(face.x - 4, face.y - 4, face.width + 8, face.height + 8);
     cv::Mat outside = cv::Mat::ones(plain[i].size(), CV_8U) * 255;

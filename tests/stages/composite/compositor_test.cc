@@ -2,8 +2,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "stages/composite/compositor.h"
+#include "stages/face/face_layout.h"
 #include "stages/rig/mean_face.h"
 #include "stages/rig/triangulation.h"
+#include "stages/synthesize/texture_mapper.h"
 #include "tests/testing/synthetic_rig.h"
 
 namespace retarget {
@@ -11,16 +13,33 @@ using namespace testing;
 
 namespace {
 
-// A synthesized face: the mean face's mesh textured with a flat colour.
-SynthesizedFace FlatFace(const Points& points, cv::Size canvas, cv::Scalar colour) {
-  const cv::Mat texture(canvas, CV_8UC3, colour);
+// A synthesized face: the mean face's mesh textured with `texture` (canvas-sized, the face
+// drawn where its points are), its outline the jaw and brows.
+SynthesizedFace TexturedFace(const Points& points, const cv::Mat& texture) {
   TextureMapper mapper({{texture, points}}, AutoTriangles(points, Ibug68Outline()));
-  return mapper.Synthesize({points, {}, {{0, 1.0}}, canvas});
+  SynthesizedFace face = mapper.Synthesize({points, {}, {{0, 1.0}}, texture.size()});
+  face.points = points;
+  face.outline = Ibug68Outline();
+  return face;
 }
+SynthesizedFace FlatFace(const Points& points, cv::Size canvas, cv::Scalar colour) {
+  return TexturedFace(points, cv::Mat(canvas, CV_8UC3, colour));
+}
+
+cv::Vec3d LabAt(const cv::Mat& bgr, cv::Point at, int r = 3) {
+  cv::Mat f, lab;
+  bgr(cv::Rect(at.x - r, at.y - r, 2 * r + 1, 2 * r + 1)).convertTo(f, CV_32FC3, 1.0 / 255);
+  cv::cvtColor(f, lab, cv::COLOR_BGR2Lab);
+  const cv::Scalar m = cv::mean(lab);
+  return {m[0], m[1], m[2]};
+}
+
+// A cheek, well inside the face: below the left eye, beside the nose.
+cv::Point Cheek(const Points& p) { return cv::Point(0.5 * p[40] + 0.3 * p[31] + 0.2 * p[48]); }
 
 }  // namespace
 
-TEST_CASE("Compositing changes the face and nothing outside its mask", "[composite]") {
+TEST_CASE("Compositing changes the face and nothing outside its outline", "[composite]") {
   const cv::Size canvas(400, 400);
   const Points points = ProjectFace(Ibug68MeanFace(), {10, 0, 0}, 2.0, {200, 200});
   const SynthesizedFace face = FlatFace(points, canvas, {40, 90, 200});
@@ -32,8 +51,8 @@ TEST_CASE("Compositing changes the face and nothing outside its mask", "[composi
       cv::Mat image = original.clone();
       CompositeOptions options;
       options.mode = mode;
-      options.color_correct = correct;
-      const CompositeResult r = CompositeFace(image, face, points, Ibug68Outline(), options);
+      options.color_correct = options.match_grain = options.occlusion = correct;
+      const CompositeResult r = CompositeFace(image, face, points, Ibug68Layout(), options);
       REQUIRE_FALSE(r.roi.empty());
       // Outside the outline polygon every pixel is the original's, exactly.
       cv::Mat inside = cv::Mat::zeros(canvas, CV_8U);
@@ -52,30 +71,103 @@ TEST_CASE("Compositing changes the face and nothing outside its mask", "[composi
       CHECK(cv::norm(cv::Vec3d(diff.at<cv::Vec3b>(nose))) > 20);
     }
   }
-  // Feathering: alpha rises from 0 at the mask's edge to 1 inside it.
+  // Feathering: alpha rises from 0 at the outline to 1 inside, over a share of the face.
   cv::Mat image = original.clone();
-  const CompositeResult r = CompositeFace(image, face, points, Ibug68Outline(), {});
+  const CompositeResult r = CompositeFace(image, face, points, Ibug68Layout(), {});
   double lo = 0, hi = 0;
   cv::minMaxLoc(r.alpha, &lo, &hi);
   CHECK(lo == 0);
   CHECK(hi == Approx(1).margin(1e-3));
   // Opacity scales alpha (fades), and 0 changes nothing.
   image = original.clone();
-  CompositeFace(image, face, points, Ibug68Outline(), {}, 0.0);
+  CompositeFace(image, face, points, Ibug68Layout(), {}, 0.0);
   CHECK(cv::norm(image, original, cv::NORM_INF) == 0);
+  // The face's own opacity (the forehead band's fade) scales alpha where it is below 255.
+  SynthesizedFace faded = face;
+  faded.mask.setTo(128, faded.mask > 0);
+  image = original.clone();
+  const CompositeResult half = CompositeFace(image, faded, points, Ibug68Layout(), {});
+  cv::minMaxLoc(half.alpha, &lo, &hi);
+  CHECK(hi == Approx(128.0 / 255).margin(1e-3));
 }
 
-TEST_CASE("Colour correction takes the reference's tone under the face", "[composite]") {
+TEST_CASE("The face takes the performer's skin tone, measured on skin only", "[composite]") {
   const cv::Size canvas(400, 400);
   const Points points = ProjectFace(Ibug68MeanFace(), {}, 2.0, {200, 200});
   const SynthesizedFace face = FlatFace(points, canvas, {60, 110, 200});  // orange skin
-  cv::Mat image(canvas, CV_8UC3, cv::Scalar(170, 180, 190));              // pale grey
+  // The performer: pale pink skin, with dark red lips and dark eyes that are not skin.
+  cv::Mat performer(canvas, CV_8UC3, cv::Scalar(175, 180, 215));
+  auto fill = [&](std::initializer_list<int> idx, cv::Scalar colour) {
+    std::vector<cv::Point> poly;
+    for (int k : idx) poly.emplace_back(points[k]);
+    cv::fillPoly(performer, std::vector<std::vector<cv::Point>>{poly}, colour);
+  };
+  fill({48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59}, {40, 30, 140});
+  fill({36, 37, 38, 39, 40, 41}, {30, 30, 30});
+  fill({42, 43, 44, 45, 46, 47}, {30, 30, 30});
+  cv::Mat image = performer.clone();
+  CompositeFace(image, face, points, Ibug68Layout(), {});
+  const cv::Vec3d want = LabAt(performer, Cheek(points)), got = LabAt(image, Cheek(points));
+  INFO("performer Lab " << want << ", output " << got);
+  CHECK(cv::norm(want - got) < 3.0);  // CIE76
+  // Without colour correction it stays orange.
+  image = performer.clone();
+  CompositeOptions plain;
+  plain.color_correct = false;
+  CompositeFace(image, face, points, Ibug68Layout(), plain);
+  CHECK(cv::norm(want - LabAt(image, Cheek(points))) > 15.0);
+}
+
+TEST_CASE("The face's sharpness and grain follow the performer's skin", "[composite]") {
+  const cv::Size canvas(400, 400);
+  const Points points = ProjectFace(Ibug68MeanFace(), {}, 2.0, {200, 200});
+  cv::Mat sharp(canvas, CV_8UC3);
+  cv::randn(sharp, cv::Scalar(120, 140, 180), cv::Scalar::all(18));  // a sharp, grainy photo
+  cv::Mat soft(canvas, CV_8UC3);
+  cv::randn(soft, cv::Scalar(120, 140, 180), cv::Scalar::all(18));
+  cv::GaussianBlur(soft, soft, {0, 0}, 1.0);  // a soft webcam frame
+  auto energy = [&](const cv::Mat& image) {
+    cv::Mat grey, blurred;
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    grey.convertTo(grey, CV_32F);
+    cv::GaussianBlur(grey, blurred, {0, 0}, 1.0);
+    cv::Scalar m, s;
+    const cv::Rect cheek(Cheek(points) - cv::Point(10, 10), cv::Size(20, 20));
+    cv::meanStdDev(grey(cheek) - blurred(cheek), m, s);
+    return s[0];
+  };
+  for (const bool sharp_face : {true, false}) {
+    INFO((sharp_face ? "sharp photo on a soft frame" : "clean photo on a grainy frame"));
+    const cv::Mat frame = sharp_face ? soft : sharp;
+    const SynthesizedFace face =
+        sharp_face ? TexturedFace(points, sharp) : FlatFace(points, canvas, {120, 140, 180});
+    cv::Mat image = frame.clone();
+    CompositeFace(image, face, points, Ibug68Layout(), {});
+    const double ratio = energy(image) / energy(frame);
+    INFO("high-frequency ratio " << ratio);
+    CHECK(ratio > 0.7);
+    CHECK(ratio < 1.4);
+  }
+}
+
+TEST_CASE("What covers the performer's skin stays in front of the face", "[composite]") {
+  const cv::Size canvas(400, 400);
+  const Points points = ProjectFace(Ibug68MeanFace(), {}, 2.0, {200, 200});
+  const SynthesizedFace face = FlatFace(points, canvas, {90, 120, 190});
+  cv::Mat performer(canvas, CV_8UC3, cv::Scalar(150, 160, 200));
+  cv::randn(performer, cv::Scalar(150, 160, 200), cv::Scalar::all(4));
+  // A dark bar across a cheek (a glasses' frame, a strand of hair).
+  const cv::Point cheek = Cheek(points);
+  cv::rectangle(performer, cv::Rect(cheek.x - 30, cheek.y - 3, 60, 6), cv::Scalar(20, 20, 25), -1);
+  cv::Mat image = performer.clone();
+  CompositeFace(image, face, points, Ibug68Layout(), {});
+  CHECK(cv::norm(cv::Vec3d(image.at<cv::Vec3b>(cheek)), cv::Vec3d(20, 20, 25)) < 12);
+  // Without it, the face covers the bar.
+  image = performer.clone();
   CompositeOptions options;
-  options.feather_px = 0;
-  CompositeFace(image, face, points, Ibug68Outline(), options);
-  const cv::Vec3b centre = image.at<cv::Vec3b>(cv::Point(points[29]));
-  CHECK(std::abs(centre[0] - 170) < 12);
-  CHECK(std::abs(centre[2] - 190) < 12);
+  options.occlusion = false;
+  CompositeFace(image, face, points, Ibug68Layout(), options);
+  CHECK(cv::norm(cv::Vec3d(image.at<cv::Vec3b>(cheek)), cv::Vec3d(20, 20, 25)) > 60);
 }
 
 }  // namespace retarget
