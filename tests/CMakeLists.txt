@@ -3,7 +3,7 @@ include(Catch)
 
 add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing/mirror_rig.cc
   testing/moving_face.cc testing/paths.cc testing/face_generator.cc testing/ground_truth.cc
-  testing/test_photos.cc testing/expression_photo.cc)
+  testing/test_photos.cc testing/expression_photo.cc testing/bench_cases.cc)
 retarget_target(retarget_testing)
 target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig retarget_track
   retarget_decode retarget_synthesize opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
@@ -63,11 +63,14 @@ if(NOT RETARGET_SANITIZE)
   target_link_libraries(track_bench PRIVATE retarget_track retarget_testing retarget_catch_runner)
   add_executable(expression_bench bench/expression_bench.cc)
   target_link_libraries(expression_bench PRIVATE retarget_testing retarget_fit retarget_catch_runner)
+  add_executable(composite_bench bench/composite_bench.cc)
+  target_link_libraries(composite_bench PRIVATE retarget_testing retarget_catch_runner)
   add_executable(bench_fixtures bench/bench_fixtures.cc)
   target_link_libraries(bench_fixtures PRIVATE retarget_testing retarget_catch_runner)
   add_executable(make_example testing/make_example.cc)
   target_link_libraries(make_example PRIVATE retarget_testing retarget_catch_runner)
-  foreach(tool synthesize_bench track_bench expression_bench bench_fixtures make_example
+  foreach(tool synthesize_bench track_bench expression_bench composite_bench bench_fixtures
+      make_example
       retarget_catch_runner)
     retarget_target(${tool})
   endforeach()

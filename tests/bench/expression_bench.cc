@@ -16,7 +16,7 @@
 // open), and a real photo (../shared/data/faces/image_0010.png) warped to those expressions,
 // with its mirror image as a second pose.
 //   expression_bench [WORD...]   only the cases whose "clip rig" name contains every WORD
-//   EXPRESSION_BENCH_ARGS="--set fit.motion_gain=0"   more arguments for every retarget run
+//   RETARGET_BENCH_ARGS="--set fit.motion_gain=0"   more arguments for every retarget run
 // Targets: corr >= 0.85 and amp 0.6-1.5 for every feature the performer moves, id >= 2.
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
@@ -36,6 +36,7 @@
 #include "stages/rig/pts_io.h"
 #include "stages/rig/rig.h"
 #include "stages/track/track_io.h"
+#include "tests/testing/bench_cases.h"
 #include "tests/testing/catch_runner.h"
 #include "tests/testing/expression_photo.h"
 #include "tests/testing/ground_truth.h"
@@ -98,19 +99,6 @@ const Feature kFeatures[] = {
 };
 constexpr double kMoves = 0.01;  // a performer's feature std below this: not moved
 
-using Track = std::map<int64_t, Points>;
-
-Track TrackVideo(const std::string& video, const TempDir& dir, const std::string& name) {
-  const std::string out = dir / (name + ".track.jsonl");
-  const CommandResult r = RunRetarget({"-q", "track", "-i", video, "-o", out, "--overwrite"});
-  INFO(r.err);
-  REQUIRE(r.exit_code == 0);
-  Track track;
-  auto reader = OpenTrack(out, 0);
-  while (auto face = reader->Next()) track[face->frame] = face->points;
-  return track;
-}
-
 double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
   const double n = double(a.size());
   const double ma = std::accumulate(a.begin(), a.end(), 0.0) / n;
@@ -120,20 +108,6 @@ double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
     sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma),
         sbb += (b[i] - mb) * (b[i] - mb);
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
-}
-
-double Std(const std::vector<double>& a) {
-  const double n = double(a.size());
-  const double m = std::accumulate(a.begin(), a.end(), 0.0) / n;
-  double s = 0;
-  for (double v : a) s += (v - m) * (v - m);
-  return std::sqrt(s / n);
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 // RMS of the inner face's points (17..67) after the best affine map of `a` onto `b`, over the
@@ -165,9 +139,6 @@ double InnerDistance(const Points& a, const Points& b) {
   return std::sqrt(sum / double(from.size())) / cv::norm(right - left);
 }
 
-struct Clip {
-  std::string name, video;
-};
 // A rig, and its subject's neutral face as the tracker sees it, pose taken out: the neutral
 // photos tracked like the videos (the tracker's own bias on a face cancels), normalised,
 // averaged.
@@ -201,44 +172,14 @@ Points TrackedNeutral(const std::string& folder, const TempDir& dir) {
   return sum;
 }
 
-// The generated rig without its open-mouth photos.
-void DropExpression(const std::string& folder, const std::string& expression) {
-  std::ifstream in(fs::path(folder) / "rig.yaml");
-  std::string text, line;
-  while (std::getline(in, line)) {
-    if (line.find("expression: " + expression) != std::string::npos) continue;
-    if (line.rfind("expressions:", 0) == 0) {
-      const size_t at = line.find(", " + expression);
-      if (at != std::string::npos) line.erase(at, expression.size() + 2);
-    }
-    text += line + "\n";
-  }
-  std::ofstream(fs::path(folder) / "rig.yaml") << text;
-}
-
-bool Wanted(const std::string& name) {
-  for (const auto& w : g_words)
-    if (name.find(w) == std::string::npos) return false;
-  return true;
-}
-
 struct Verdict {
   int cases = 0, passed = 0;
 };
 
-void Measure(const Clip& clip, const Track& performer, const RigCase& rig, const TempDir& dir,
+void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, const TempDir& dir,
              Verdict* verdict) {
   const std::string out = dir / (clip.name + "." + rig.name + ".mkv");
-  std::vector<std::string> args{
-      "-q", "--input", clip.video,          "--rig",      rig.folder, "-o",
-      out,  "--set",   "encode.codec=ffv1", "--overwrite"};
-  if (const char* extra = std::getenv("EXPRESSION_BENCH_ARGS")) {  // e.g. to compare settings
-    std::istringstream words(extra);
-    for (std::string w; words >> w;) args.push_back(w);
-  }
-  const CommandResult r = RunRetarget(args);
-  INFO(r.err);
-  REQUIRE(r.exit_code == 0);
+  RetargetLossless(clip.video, rig.folder, out);
   const Track output = TrackVideo(out, dir, clip.name + "." + rig.name);
   std::vector<std::vector<double>> perf(std::size(kFeatures)), outv(std::size(kFeatures));
   std::vector<double> to_performer, to_subject;
@@ -273,44 +214,21 @@ void Measure(const Clip& clip, const Track& performer, const RigCase& rig, const
 
 TEST_CASE("expression bench") {
   TempDir dir;
-  // Clips.
-  std::vector<Clip> clips;
-  if (HaveResearchVideos())
-    for (const char* name : {"d0", "d3", "d10", "d11", "d12", "d18", "d19", "d20"})
-      clips.push_back({name, ResearchVideosDir() + "/" + name + ".mp4"});
-  for (const auto& [name, kind] : {std::pair{"gen-starts-smiling", ExpressionPath::kStartsSmiling},
-                                   std::pair{"gen-talking", ExpressionPath::kTalking},
-                                   std::pair{"gen-blinking", ExpressionPath::kBlinking}}) {
-    ClipSpec spec;
-    spec.path_kind = kind;
-    spec.size = {480, 360};
-    spec.scale = 1.5;
-    spec.frames = 150;
-    spec.yaw_amplitude = 15;
-    const fs::path folder = dir.path() / name;
-    bool needed = false;
-    for (const char* rig : {"gen-ns", "gen-nso", "photo-ns", "photo-nso"})
-      needed |= Wanted(std::string(name) + " " + rig);
-    if (!needed) continue;
-    WriteGroundTruthClip(folder, spec);
-    clips.push_back({name, (folder / "ref.mp4").string()});
-  }
-  // Rigs.
+  const std::vector<std::string> rig_names{"gen-ns", "gen-nso", "photo-ns", "photo-nso"};
+  auto wanted = [&](const std::string& clip) {
+    for (const auto& rig : rig_names)
+      if (Matches(clip + " " + rig, g_words) && BenchRigAvailable(rig)) return true;
+    return false;
+  };
+  std::vector<BenchClip> clips;
+  for (const auto& clip : RealClips())
+    if (wanted(clip.name)) clips.push_back(clip);
+  for (const auto& name : kGeneratedClips)
+    if (wanted(name)) clips.push_back(GeneratedClip(dir, name));
   std::vector<RigCase> rigs;
-  for (const bool open : {false, true}) {
-    const std::string name = open ? "gen-nso" : "gen-ns";
-    const std::string folder = dir / name;
-    WriteGeneratedRig(folder, 1, 1.5, true);
-    if (!open) DropExpression(folder, "open");
-    rigs.push_back({name, folder, TrackedNeutral(folder, dir)});
-  }
-  if (HaveResearchFaces())
-    for (const bool open : {false, true}) {
-      const std::string name = open ? "photo-nso" : "photo-ns";
-      const std::string folder = dir / name;
-      WritePhotoExpressionRig(folder, "image_0010.png",
-                              open ? std::vector<std::string>{"neutral", "smile", "open"}
-                                   : std::vector<std::string>{"neutral", "smile"});
+  for (const auto& name : rig_names)
+    if (BenchRigAvailable(name)) {
+      const std::string folder = BenchRig(dir, name);
       rigs.push_back({name, folder, TrackedNeutral(folder, dir)});
     }
   fmt::print(
@@ -320,12 +238,10 @@ TEST_CASE("expression bench") {
              "frames", "width", "open", "lift", "eye", "brow", "id");
   Verdict verdict;
   for (const auto& clip : clips) {
-    bool any = false;
-    for (const auto& rig : rigs) any |= Wanted(clip.name + " " + rig.name);
-    if (!any) continue;
     const Track performer = TrackVideo(clip.video, dir, clip.name);
     for (const auto& rig : rigs)
-      if (Wanted(clip.name + " " + rig.name)) Measure(clip, performer, rig, dir, &verdict);
+      if (Matches(clip.name + " " + rig.name, g_words))
+        Measure(clip, performer, rig, dir, &verdict);
   }
   fmt::print("{} of {} cases meet every target\n", verdict.passed, verdict.cases);
 }
