@@ -36,6 +36,9 @@ const OptionTable<CompositeOptions>& CompositeOptions::Table() {
 
 namespace {
 
+// The share of the face's own fade (its opacity from 1 down to 0) that is shown fully opaque.
+constexpr double kOpaqueShare = 0.6;
+
 std::vector<cv::Point> Polygon(const Points& points, const std::vector<int>& idx, cv::Point2d at) {
   std::vector<cv::Point> polygon;
   for (int i : idx) polygon.emplace_back(cvRound(points[i].x - at.x), cvRound(points[i].y - at.y));
@@ -188,6 +191,25 @@ void RobustStats(const cv::Mat& lab, const cv::Mat& mask, cv::Vec3d* centre, cv:
   }
 }
 
+// The cheeks, where skin is smoothest: what its sharpness and grain are judged on. The
+// cheeks' polygons drawn two thirds their size about their middles: clear of the jaw's
+// edge (hair, background) and of the nose's and eyes' lines.
+cv::Mat CheekMask(const Points& p, const FaceLayout& l, const cv::Rect& roi, const cv::Mat& skin) {
+  cv::Mat cheeks = cv::Mat::zeros(roi.size(), CV_8U);
+  for (const auto& cheek : l.cheeks) {
+    cv::Point2d centre(0, 0);
+    for (int k : cheek) centre += p[k] * (1.0 / double(cheek.size()));
+    std::vector<cv::Point> poly;
+    for (int k : cheek) {
+      const cv::Point2d q = centre + (p[k] - centre) * (2.0 / 3.0);
+      poly.emplace_back(cvRound(q.x - roi.x), cvRound(q.y - roi.y));
+    }
+    cv::fillPoly(cheeks, std::vector<std::vector<cv::Point>>{poly}, 255);
+  }
+  cheeks &= skin;
+  return cv::countNonZero(cheeks) >= 20 ? cheeks : skin;
+}
+
 // Mean and standard deviation of each Lab channel over `mask`.
 void Stats(const cv::Mat& lab, const cv::Mat& mask, cv::Vec3d* mean, cv::Vec3d* stddev) {
   cv::Scalar m, s;
@@ -255,14 +277,17 @@ cv::Mat ToneFace(const cv::Mat& face_lab, const cv::Mat& frame_lab, const cv::Ma
   cv::Mat shading =
       MaskedLowPass(frame[0], frame_skin, sigma) - MaskedLowPass(face[0], face_skin, sigma);
   face[0] += shading;
-  // Chroma: mean and spread (Reinhard), the spread's ratio bounded (more would saturate lips
-  // and eyes). Dark pixels (the mouth's inside, pupils, lashes) keep their own: a shift of the
-  // skin's chroma would tint them.
+  // Chroma: the performer's skin tone where it lies (their low-pass of the skin's chroma for
+  // the subject's: a flush on the cheeks, a paler forehead), the subject's chroma detail
+  // scaled by the spreads' ratio, bounded (more would saturate lips and eyes). Dark pixels
+  // (the mouth's inside, pupils, lashes) keep their own: a skin's chroma would tint them.
   cv::Mat weight;
   cv::min(cv::max((face[0] - 8.0) / 20.0, 0.0), 1.0, weight);
   for (int c = 1; c < 3; ++c) {
     const double gain = std::clamp(state->performer_std[c] / state->subject_std[c], 0.5, 1.2);
-    const cv::Mat toned = (face[c] - state->subject_mean[c]) * gain + state->performer_mean[c];
+    const cv::Mat own = MaskedLowPass(face[c], face_skin, sigma);
+    const cv::Mat theirs = MaskedLowPass(frame[c], frame_skin, sigma);
+    const cv::Mat toned = (face[c] - own) * gain + theirs;
     face[c] = face[c] + weight.mul(toned - face[c]);
   }
   cv::Mat toned;
@@ -396,8 +421,11 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   float peak = 0;
   cv::Mat alpha = FeatherAlpha(mask, int(std::lround(options.feather_frac * unit)), &peak);
   if (peak <= 0) return result;  // too small to show
+  // The face's own opacity (the forehead band's fade, 1 to 0 up the band) held at 1 over the
+  // band's lower part: brows raised higher than the subject's stay covered.
   cv::Mat opaque;
-  face.mask(local).convertTo(opaque, CV_32F, 1.0 / 255);
+  face.mask(local).convertTo(opaque, CV_32F, 1.0 / (255 * kOpaqueShare));
+  cv::min(opaque, 1.0, opaque);
   alpha = alpha.mul(opaque);
 
   CompositeState scratch;
@@ -425,7 +453,8 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
           ToBgr(ToneFace(face_lab, frame_lab, face_skin, frame_skin, unit, options, state, primed));
     if (options.match_grain && cv::countNonZero(frame_skin) >= 20) {
       if (synthesized.datastart == face.bgr.datastart) synthesized = synthesized.clone();
-      MatchGrain(synthesized, target, face_skin, frame_skin, options, state, primed,
+      MatchGrain(synthesized, target, CheekMask(face.points, layout, roi, face_skin),
+                 CheekMask(theirs, layout, roi, frame_skin), options, state, primed,
                  static_cast<uint64_t>(roi.x * 7919 + roi.y * 104729 + cv::sum(target)[0]));
     }
     if (options.occlusion && layout.has_features() && cv::countNonZero(frame_skin) >= 20) {

@@ -34,7 +34,7 @@ struct CompositeOptions {
   BlendMode mode = BlendMode::kFeather;
   double feather_frac = 0.2;      // soft edge inside the outline, a share of the eyes' distance
   bool color_correct = true;      // the performer's skin tone and shading
-  double color_sigma_frac = 0.5;  // shading low-pass, a share of the eyes' distance
+  double color_sigma_frac = 0.2;  // tone and shading low-pass, a share of the eyes' distance
   bool match_grain = true;        // the performer's sharpness and grain
   bool occlusion = true;          // the frame wins where something covers the performer's skin
   double occlusion_sigmas = 4.0;  // how far from the performer's skin colour counts as cover

@@ -101,6 +101,8 @@ FaceLayout Ibug68Layout() {
                   {62, 63, 66},
                   {63, 65, 66},
                   {63, 64, 65}};
+  l.cheeks[0] = {1, 2, 3, 4, 48, 31, 40, 41};
+  l.cheeks[1] = {15, 14, 13, 12, 54, 35, 47, 46};
   l.nose_base = 33;
   l.chin = 8;
   return l;

@@ -35,6 +35,8 @@ struct FaceLayout {
   // The lips and the mouth's inside as triangles (Delaunay cannot be trusted to keep the two
   // lips apart across the opening): the outer lip polygon, filled.
   std::vector<std::array<int, 3>> mouth_mesh;
+  // The cheeks' polygons: the smooth skin between the eyes, the nose, the mouth and the jaw.
+  std::array<std::vector<int>, 2> cheeks;
 
   bool has_features() const { return !inner_lips.empty(); }
   int region(const std::string& name) const;  // index, or -1

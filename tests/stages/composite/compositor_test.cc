@@ -82,13 +82,18 @@ TEST_CASE("Compositing changes the face and nothing outside its outline", "[comp
   image = original.clone();
   CompositeFace(image, face, points, Ibug68Layout(), {}, 0.0);
   CHECK(cv::norm(image, original, cv::NORM_INF) == 0);
-  // The face's own opacity (the forehead band's fade) scales alpha where it is below 255.
+  // The face's own opacity (the forehead band's fade) scales alpha over the fade's upper part
+  // and holds it at 1 below.
   SynthesizedFace faded = face;
-  faded.mask.setTo(128, faded.mask > 0);
+  faded.mask.setTo(64, faded.mask > 0);
   image = original.clone();
-  const CompositeResult half = CompositeFace(image, faded, points, Ibug68Layout(), {});
-  cv::minMaxLoc(half.alpha, &lo, &hi);
-  CHECK(hi == Approx(128.0 / 255).margin(1e-3));
+  const CompositeResult part = CompositeFace(image, faded, points, Ibug68Layout(), {});
+  cv::minMaxLoc(part.alpha, &lo, &hi);
+  CHECK(hi == Approx(64.0 / 255 / 0.6).margin(1e-3));
+  faded.mask.setTo(200, faded.mask > 0);
+  const CompositeResult full = CompositeFace(image, faded, points, Ibug68Layout(), {});
+  cv::minMaxLoc(full.alpha, &lo, &hi);
+  CHECK(hi == Approx(1).margin(1e-3));
 }
 
 TEST_CASE("The face takes the performer's skin tone, measured on skin only", "[composite]") {
