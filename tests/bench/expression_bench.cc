@@ -8,9 +8,10 @@
 //   performer's (features the performer hardly moves are left out, "-");
 // - id: identity, the output's inner face (brows, eyes, nose, mouth) affine-aligned to the
 //   performer's same frame, over the same aligned to the subject's neutral (its rig's neutral
-//   photos tracked the same way), all with the pose taken out, medians over the clip: how
-//   many times closer to the subject's own face it is. Passthrough scores 0, a frozen subject
-//   scores high but no correlation.
+//   photos tracked the same way), all with the pose taken out, medians over the quarter of
+//   frames where the performer's mouth is least open and wide (at rest, the output should be
+//   the subject's own face): how many times closer to the subject it is. Passthrough scores
+//   0, a frozen subject scores high but no correlation.
 // Clips: the real performers of ../shared/data/video (when present) and generated performers
 // that start smiling, talk and blink. Rigs: a generated subject (neutral + smile, and with
 // open), and a real photo (../shared/data/faces/image_0010.png) warped to those expressions,
@@ -183,6 +184,7 @@ void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, 
   const Track output = TrackVideo(out, dir, clip.name + "." + rig.name);
   std::vector<std::vector<double>> perf(std::size(kFeatures)), outv(std::size(kFeatures));
   std::vector<double> to_performer, to_subject;
+  std::vector<Points> performer_shapes;
   for (const auto& [frame, p] : performer) {
     const auto it = output.find(frame);
     if (it == output.end()) continue;
@@ -191,7 +193,19 @@ void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, 
       perf[f].push_back(kFeatures[f].of(np)), outv[f].push_back(kFeatures[f].of(no));
     to_performer.push_back(InnerDistance(no, np));
     to_subject.push_back(InnerDistance(no, rig.neutral));
+    performer_shapes.push_back(np);
   }
+  // Identity where the performer rests: the quarter of frames with their mouth least open and
+  // least wide (there the output should be the subject's neutral, not the performer's).
+  std::vector<std::pair<double, size_t>> calm;
+  for (size_t i = 0; i < performer_shapes.size(); ++i)
+    calm.emplace_back(kFeatures[1].of(performer_shapes[i]) + kFeatures[0].of(performer_shapes[i]),
+                      i);
+  std::sort(calm.begin(), calm.end());
+  calm.resize(std::max<size_t>(1, calm.size() / 4));
+  std::vector<double> rest_performer, rest_subject;
+  for (const auto& [d, i] : calm)
+    rest_performer.push_back(to_performer[i]), rest_subject.push_back(to_subject[i]);
   std::string row = fmt::format("{:<18} {:<10} {:>5}", clip.name, rig.name, perf[0].size());
   bool pass = perf[0].size() > 10;
   for (size_t f = 0; f < std::size(kFeatures); ++f) {
@@ -203,7 +217,7 @@ void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, 
     pass &= c >= 0.85 && a >= 0.6 && a <= 1.5;
     row += fmt::format(" {:>5.2f}/{:<5.2f}", c, a);
   }
-  const double id = Median(to_performer) / Median(to_subject);
+  const double id = Median(rest_performer) / Median(rest_subject);
   pass &= id >= 2;
   row += fmt::format(" {:>6.2f}  {}", id, pass ? "ok" : "MISSED");
   fmt::print("{}\n", row);
