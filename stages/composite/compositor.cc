@@ -387,6 +387,29 @@ cv::Mat Occlusion(const cv::Mat& frame_lab, const cv::Mat& frame_skin, const cv:
   return cover;
 }
 
+// The performer's brows where the face does not cover them (brows raised above the subject's,
+// or where the photo's forehead is hair and shows the frame): filled from the skin around, so
+// one pair of brows shows, the subject's.
+void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const Points& drawn,
+                         const FaceLayout& l, const cv::Rect& roi, const cv::Mat& alpha,
+                         double unit) {
+  const cv::Point2d at(roi.x, roi.y);
+  auto brows = [&](const Points& p, double width) {
+    cv::Mat m = cv::Mat::zeros(roi.size(), CV_8U);
+    for (int side = 0; side < 2; ++side) {
+      const std::vector<int> brow(l.brows.begin() + 5 * side, l.brows.begin() + 5 * side + 5);
+      cv::polylines(m, std::vector<std::vector<cv::Point>>{Polygon(p, brow, at)}, false, 255,
+                    std::max(1, int(std::lround(width * unit))));
+    }
+    return m;
+  };
+  cv::Mat uncovered = brows(performer, 0.3) & ~brows(drawn, 0.25);
+  uncovered &= alpha < 0.9f;
+  if (cv::countNonZero(uncovered) == 0) return;
+  cv::dilate(uncovered, uncovered, cv::Mat(), {-1, -1}, 1);
+  cv::inpaint(target, uncovered, target, std::max(2.0, 0.05 * unit), cv::INPAINT_TELEA);
+}
+
 cv::Mat ToLab(const cv::Mat& bgr) {
   cv::Mat f, lab;
   bgr.convertTo(f, CV_32FC3, 1.0 / 255);
@@ -484,6 +507,8 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     cv::seamlessClone(src(box), image, m(box), centre, blended, cv::NORMAL_CLONE);
     synthesized = blended(roi).clone();
   }
+  if (layout.has_features() && !performer.empty() && opacity >= 1)
+    EraseUncoveredBrows(target, theirs, face.points, layout, roi, alpha, unit);
   if (opacity != 1) alpha *= opacity;
   for (int y = 0; y < roi.height; ++y) {
     const float* a = alpha.ptr<float>(y);
