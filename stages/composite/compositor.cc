@@ -392,7 +392,7 @@ cv::Mat Occlusion(const cv::Mat& frame_lab, const cv::Mat& frame_skin, const cv:
 // one pair of brows shows, the subject's.
 void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const Points& drawn,
                          const FaceLayout& l, const cv::Rect& roi, const cv::Mat& alpha,
-                         double unit) {
+                         const cv::Mat& inside, double unit) {
   const cv::Point2d at(roi.x, roi.y);
   auto brows = [&](const Points& p, double width) {
     cv::Mat m = cv::Mat::zeros(roi.size(), CV_8U);
@@ -405,8 +405,9 @@ void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const Points&
   };
   cv::Mat uncovered = brows(performer, 0.3) & ~brows(drawn, 0.25);
   uncovered &= alpha < 0.9f;
-  if (cv::countNonZero(uncovered) == 0) return;
   cv::dilate(uncovered, uncovered, cv::Mat(), {-1, -1}, 1);
+  uncovered &= inside;  // nothing outside the face's outline changes
+  if (cv::countNonZero(uncovered) == 0) return;
   cv::inpaint(target, uncovered, target, std::max(2.0, 0.05 * unit), cv::INPAINT_TELEA);
 }
 
@@ -508,7 +509,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     synthesized = blended(roi).clone();
   }
   if (layout.has_features() && !performer.empty() && opacity >= 1)
-    EraseUncoveredBrows(target, theirs, face.points, layout, roi, alpha, unit);
+    EraseUncoveredBrows(target, theirs, face.points, layout, roi, alpha, mask, unit);
   if (opacity != 1) alpha *= opacity;
   for (int y = 0; y < roi.height; ++y) {
     const float* a = alpha.ptr<float>(y);
