@@ -165,14 +165,15 @@ cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLay
   return skin;
 }
 
-// A robust centre and spread of each Lab channel over `mask`: median and 1.48 MAD (what
-// covers the skin must not widen the skin's own model).
+// A robust centre and spread of each channel over `mask`: median and 1.48 MAD (what covers
+// the skin must not widen the skin's own model). `lab`: float, 3 channels.
 void RobustStats(const cv::Mat& lab, const cv::Mat& mask, cv::Vec3d* centre, cv::Vec3d* spread) {
   std::vector<float> values[3];
-  for (int y = 0; y < lab.rows; ++y) {
+  const int step = lab.total() > 4000 ? 2 : 1;  // a sample is as good, and a quarter the cost
+  for (int y = 0; y < lab.rows; y += step) {
     const cv::Vec3f* p = lab.ptr<cv::Vec3f>(y);
     const uchar* m = mask.ptr<uchar>(y);
-    for (int x = 0; x < lab.cols; x += 2)
+    for (int x = 0; x < lab.cols; x += step)
       if (m[x])
         for (int c = 0; c < 3; ++c) values[c].push_back(p[x][c]);
   }
@@ -192,8 +193,8 @@ void RobustStats(const cv::Mat& lab, const cv::Mat& mask, cv::Vec3d* centre, cv:
 }
 
 // The cheeks, where skin is smoothest: what its sharpness and grain are judged on. The
-// cheeks' polygons drawn two thirds their size about their middles: clear of the jaw's
-// edge (hair, background) and of the nose's and eyes' lines.
+// cheeks' polygons drawn two thirds their size about their middles: clear of the jaw's edge
+// (hair, background) and of the nose's and eyes' lines.
 cv::Mat CheekMask(const Points& p, const FaceLayout& l, const cv::Rect& roi, const cv::Mat& skin) {
   cv::Mat cheeks = cv::Mat::zeros(roi.size(), CV_8U);
   for (const auto& cheek : l.cheeks) {
@@ -210,39 +211,40 @@ cv::Mat CheekMask(const Points& p, const FaceLayout& l, const cv::Rect& roi, con
   return cv::countNonZero(cheeks) >= 20 ? cheeks : skin;
 }
 
-// Mean and standard deviation of each Lab channel over `mask`.
-void Stats(const cv::Mat& lab, const cv::Mat& mask, cv::Vec3d* mean, cv::Vec3d* stddev) {
-  cv::Scalar m, s;
-  cv::meanStdDev(lab, m, s, mask);
-  *mean = {m[0], m[1], m[2]};
-  *stddev = {std::max(s[0], 0.5), std::max(s[1], 0.5), std::max(s[2], 0.5)};
-}
-
-// The low-pass of `channel` over `mask` (a normalised convolution: what is outside the mask
-// is filled from the skin around it), computed on a copy scaled down as far as sigma allows.
-cv::Mat MaskedLowPass(const cv::Mat& channel, const cv::Mat& mask, double sigma) {
-  const int factor = std::max(1, int(sigma / 4.0));
-  const cv::Size small(std::max(1, channel.cols / factor), std::max(1, channel.rows / factor));
+// The low-pass of every channel of `image` over `mask` (a normalised convolution: what is
+// outside the mask is filled from the skin around it). Low-frequency, so computed on a copy
+// scaled down until sigma is about 3 px.
+cv::Mat MaskedLowPass(const cv::Mat& image, const cv::Mat& mask, double sigma) {
+  const int factor = std::max(1, int(sigma / 3.0));
+  const cv::Size small(std::max(1, image.cols / factor), std::max(1, image.rows / factor));
   cv::Mat weight, value;
   mask.convertTo(weight, CV_32F, 1.0 / 255);
-  cv::Mat weighted = channel.mul(weight);
-  cv::resize(weighted, value, small, 0, 0, cv::INTER_AREA);
-  cv::resize(weight, weight, small, 0, 0, cv::INTER_AREA);
+  std::vector<cv::Mat> channels(image.channels(), weight);
+  cv::Mat weights;
+  cv::merge(channels, weights);
+  value = image.mul(weights);
+  cv::resize(value, value, small, 0, 0, cv::INTER_AREA);
+  cv::resize(weights, weights, small, 0, 0, cv::INTER_AREA);
   const double s = sigma / factor;
   cv::GaussianBlur(value, value, {0, 0}, s);
-  cv::GaussianBlur(weight, weight, {0, 0}, s);
-  cv::Mat low = value / cv::max(weight, 1e-4);
-  cv::resize(low, low, channel.size(), 0, 0, cv::INTER_LINEAR);
+  cv::GaussianBlur(weights, weights, {0, 0}, s);
+  cv::Mat low = value / cv::max(weights, 1e-4);
+  cv::resize(low, low, image.size(), 0, 0, cv::INTER_LINEAR);
   return low;
 }
 
-// The high-frequency energy of `channel` over `mask`: the spread of what a small blur takes.
-double HighFrequency(const cv::Mat& channel, const cv::Mat& mask) {
-  cv::Mat blurred, detail;
-  cv::GaussianBlur(channel, blurred, {0, 0}, 1.0);
-  cv::subtract(channel, blurred, detail);
+// The high-frequency energy of grey `image` over `mask`: the spread of what a small blur
+// takes, computed over the mask's box only.
+double HighFrequency(const cv::Mat& image, const cv::Mat& mask) {
+  const cv::Rect box = cv::boundingRect(mask);
+  if (box.empty()) return 0;
+  const cv::Rect grown =
+      (box - cv::Point(3, 3) + cv::Size(6, 6)) & cv::Rect(0, 0, image.cols, image.rows);
+  cv::Mat grey, blurred;
+  image(grown).convertTo(grey, CV_32F);
+  cv::GaussianBlur(grey, blurred, {0, 0}, 1.0);
   cv::Scalar m, s;
-  cv::meanStdDev(detail, m, s, mask);
+  cv::meanStdDev(grey - blurred, m, s, mask(grown));
   return s[0];
 }
 
@@ -257,67 +259,136 @@ void Follow(T* previous, const T& value, double lag, bool primed) {
   *previous = *previous + k * (value - *previous);
 }
 
-// The subject's face in the performer's tone, light and look (in Lab, float).
-cv::Mat ToneFace(const cv::Mat& face_lab, const cv::Mat& frame_lab, const cv::Mat& face_skin,
-                 const cv::Mat& frame_skin, double unit, const CompositeOptions& options,
-                 CompositeState* state, bool primed) {
-  cv::Vec3d sm, ss, pm, ps;
-  RobustStats(face_lab, face_skin, &sm, &ss);
-  RobustStats(frame_lab, frame_skin, &pm, &ps);
-  Follow(&state->subject_mean, sm, options.temporal_smoothing, primed);
-  Follow(&state->subject_std, ss, options.temporal_smoothing, primed);
-  Follow(&state->performer_mean, pm, options.temporal_smoothing, primed);
-  Follow(&state->performer_std, ps, options.temporal_smoothing, primed);
-  std::vector<cv::Mat> face, frame;
-  cv::split(face_lab, face);
-  cv::split(frame_lab, frame);
-  // Lightness: the performer's shading for the subject's (both low-passes of the skin,
-  // over the same area), the subject's detail kept.
-  const double sigma = std::max(2.0, options.color_sigma_frac * unit);
-  cv::Mat shading =
-      MaskedLowPass(frame[0], frame_skin, sigma) - MaskedLowPass(face[0], face_skin, sigma);
-  face[0] += shading;
-  // Chroma: the performer's skin tone where it lies (their low-pass of the skin's chroma for
-  // the subject's: a flush on the cheeks, a paler forehead), the subject's chroma detail
-  // scaled by the spreads' ratio, bounded (more would saturate lips and eyes). Dark pixels
-  // (the mouth's inside, pupils, lashes) keep their own: a skin's chroma would tint them.
-  cv::Mat weight;
-  cv::min(cv::max((face[0] - 8.0) / 20.0, 0.0), 1.0, weight);
+// The face and the frame under it at a working scale (the eyes about 32 px apart):
+// everything low-frequency (statistics, shading, tone, occlusion) is the same there and
+// costs a fraction.
+constexpr double kWorkEyes = 32;
+struct WorkScale {
+  double scale = 1;     // working pixels per frame pixel
+  cv::Mat face, frame;  // Lab, float (8-bit Lab units: L 0..255, a and b around 128)
+  cv::Mat face_skin, frame_skin;
+  cv::Vec3d face_centre, face_spread, frame_centre, frame_spread;  // of the skins, robust
+};
+
+cv::Mat SmallLab(const cv::Mat& bgr, cv::Size size) {
+  cv::Mat small, lab;
+  cv::resize(bgr, small, size, 0, 0, cv::INTER_AREA);
+  cv::cvtColor(small, lab, cv::COLOR_BGR2Lab);
+  lab.convertTo(lab, CV_32FC3);
+  return lab;
+}
+
+cv::Mat SmallMask(const cv::Mat& mask, cv::Size size) {
+  cv::Mat small;
+  cv::resize(mask, small, size, 0, 0, cv::INTER_AREA);
+  cv::threshold(small, small, 200, 255, cv::THRESH_BINARY);
+  return small;
+}
+
+// The tone as corrections of the subject's face at the working scale, in YCrCb (what the face
+// is to become, computed in Lab, less what it is): smooth maps, added at full size where a
+// pixel costs a few operations (OpenCV converts 8-bit Lab several times slower than YCrCb).
+struct ToneMaps {
+  cv::Mat y, cr, cb;  // float, working scale
+};
+
+cv::Mat LabToYCrCb(const cv::Mat& lab_float) {
+  cv::Mat lab8, bgr, ycc;
+  lab_float.convertTo(lab8, CV_8UC3);
+  cv::cvtColor(lab8, bgr, cv::COLOR_Lab2BGR);
+  cv::cvtColor(bgr, ycc, cv::COLOR_BGR2YCrCb);
+  ycc.convertTo(ycc, CV_32FC3);
+  return ycc;
+}
+
+// The subject's face in the performer's tone and light, in Lab: lightness by the performer's
+// shading (the two skins' low-passes exchanged, the subject's detail kept); chroma by the
+// performer's skin tone where it lies (their low-pass of the skin's chroma for the
+// subject's: a flush on the cheeks, a paler forehead), the subject's chroma detail scaled by
+// the spreads' ratio, bounded (more would saturate lips and eyes). Dark pixels (the mouth's
+// inside, pupils, lashes) keep their chroma: a skin's would tint them.
+ToneMaps Tone(const WorkScale& w, double unit, const CompositeOptions& options,
+              CompositeState* state, bool primed) {
+  Follow(&state->subject_mean, w.face_centre, options.temporal_smoothing, primed);
+  Follow(&state->subject_std, w.face_spread, options.temporal_smoothing, primed);
+  Follow(&state->performer_mean, w.frame_centre, options.temporal_smoothing, primed);
+  Follow(&state->performer_std, w.frame_spread, options.temporal_smoothing, primed);
+  const double sigma = std::max(1.0, options.color_sigma_frac * unit * w.scale);
+  std::vector<cv::Mat> face, theirs, own;
+  cv::split(w.face, face);
+  cv::split(MaskedLowPass(w.frame, w.frame_skin, sigma), theirs);
+  cv::split(MaskedLowPass(w.face, w.face_skin, sigma), own);
+  std::vector<cv::Mat> toned(3);
+  toned[0] = face[0] + theirs[0] - own[0];
+  cv::Mat dark;  // 8-bit Lab: L 20..70 is 8..28 of 100
+  cv::min(cv::max((face[0] - 20.0) / 50.0, 0.0), 1.0, dark);
   for (int c = 1; c < 3; ++c) {
     const double gain = std::clamp(state->performer_std[c] / state->subject_std[c], 0.5, 1.2);
-    const cv::Mat own = MaskedLowPass(face[c], face_skin, sigma);
-    const cv::Mat theirs = MaskedLowPass(frame[c], frame_skin, sigma);
-    const cv::Mat toned = (face[c] - own) * gain + theirs;
-    face[c] = face[c] + weight.mul(toned - face[c]);
+    const cv::Mat chroma = (face[c] - own[c]) * gain + theirs[c];
+    toned[c] = face[c] + dark.mul(chroma - face[c]);
   }
-  cv::Mat toned;
-  cv::merge(face, toned);
-  return toned;
+  cv::Mat toned_lab;
+  cv::merge(toned, toned_lab);
+  std::vector<cv::Mat> now, then;
+  cv::split(LabToYCrCb(w.face), now);
+  cv::split(LabToYCrCb(toned_lab), then);
+  return {then[0] - now[0], then[1] - now[1], then[2] - now[2]};
+}
+
+// The maps of working scale `factor` up to `size` (the last partial block replicated).
+cv::Mat Upscaled(const cv::Mat& map, int factor, cv::Size size) {
+  cv::Mat up;
+  cv::resize(map, up, {map.cols * factor, map.rows * factor}, 0, 0, cv::INTER_LINEAR);
+  cv::copyMakeBorder(up, up, 0, std::max(0, size.height - up.rows), 0,
+                     std::max(0, size.width - up.cols), cv::BORDER_REPLICATE);
+  return up(cv::Rect(0, 0, size.width, size.height));
+}
+
+// The tone applied at full size.
+cv::Mat ApplyTone(const cv::Mat& face_bgr, const ToneMaps& t, int factor) {
+  cv::Mat ycc;
+  cv::cvtColor(face_bgr, ycc, cv::COLOR_BGR2YCrCb);
+  const cv::Size size = face_bgr.size();
+  const cv::Mat y = Upscaled(t.y, factor, size), cr = Upscaled(t.cr, factor, size),
+                cb = Upscaled(t.cb, factor, size);
+  for (int r = 0; r < size.height; ++r) {
+    cv::Vec3b* p = ycc.ptr<cv::Vec3b>(r);
+    const float *dy = y.ptr<float>(r), *dr = cr.ptr<float>(r), *db = cb.ptr<float>(r);
+    for (int x = 0; x < size.width; ++x) {
+      p[x][0] = cv::saturate_cast<uchar>(p[x][0] + dy[x]);
+      p[x][1] = cv::saturate_cast<uchar>(p[x][1] + dr[x]);
+      p[x][2] = cv::saturate_cast<uchar>(p[x][2] + db[x]);
+    }
+  }
+  cv::Mat bgr;
+  cv::cvtColor(ycc, bgr, cv::COLOR_YCrCb2BGR);
+  return bgr;
 }
 
 // The face's sharpness and grain matched to the performer's skin, on lightness as a viewer
-// sees it: a photo sharper than the video is blurred, one cleaner gets grain.
-void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face_skin,
-                const cv::Mat& frame_skin, const CompositeOptions& options, CompositeState* state,
+// sees it: a photo sharper than the video is blurred, a softer one sharpened, and grain where
+// detail alone falls short. Judged on the cheeks.
+void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face_cheeks,
+                const cv::Mat& frame_cheeks, const CompositeOptions& options, CompositeState* state,
                 bool primed, uint64_t seed) {
-  auto grey = [](const cv::Mat& bgr) {
-    cv::Mat g;
-    cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
-    g.convertTo(g, CV_32F);
-    return g;
-  };
-  const cv::Mat face = grey(face_bgr);
-  const double want = HighFrequency(grey(frame_bgr), frame_skin);
-  const double have = HighFrequency(face, face_skin);
+  cv::Mat face_grey, frame_grey;
+  cv::cvtColor(face_bgr, face_grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(frame_bgr, frame_grey, cv::COLOR_BGR2GRAY);
+  const double want = HighFrequency(frame_grey, frame_cheeks);
+  const double have = HighFrequency(face_grey, face_cheeks);
   double blur = 0;
   if (have > 1.1 * want) {
     // The blur that brings the energy down to the performer's: bracketed among a few, then
     // interpolated (the energy falls smoothly with the blur).
+    const cv::Rect box = cv::boundingRect(face_cheeks);
+    const cv::Rect grown = (box - cv::Point(12, 12) + cv::Size(24, 24)) &
+                           cv::Rect(0, 0, face_grey.cols, face_grey.rows);
+    const cv::Mat patch = face_grey(grown), patch_mask = face_cheeks(grown);
     double s0 = 0, e0 = have;
     cv::Mat blurred;
     for (const double s : {0.5, 0.7, 1.0, 1.4, 2.0, 2.8, 4.0}) {
-      cv::GaussianBlur(face, blurred, {0, 0}, s);
-      const double e = HighFrequency(blurred, face_skin);
+      cv::GaussianBlur(patch, blurred, {0, 0}, s);
+      const double e = HighFrequency(blurred, patch_mask);
       blur = s;
       if (e <= want) {
         blur = s0 + (s - s0) * (e0 - want) / std::max(1e-9, e0 - e);
@@ -326,21 +397,21 @@ void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face
       s0 = s, e0 = e;
     }
   }
-  Follow(&state->blur_sigma, blur, options.temporal_smoothing, primed);
   // A softer photo is sharpened first (its own detail brought up, an unsharp mask whose
   // amount raises the energy about in proportion).
   const double sharpen =
       have < 0.9 * want ? std::clamp(want / std::max(have, 1e-6) - 1, 0.0, 1.5) : 0;
+  Follow(&state->blur_sigma, blur, options.temporal_smoothing, primed);
   Follow(&state->sharpen, sharpen, options.temporal_smoothing, primed);
   double now = have;
   if (state->blur_sigma > 0.3) {  // a soft video is soft in colour too
     cv::GaussianBlur(face_bgr, face_bgr, {0, 0}, state->blur_sigma);
-    now = HighFrequency(grey(face_bgr), face_skin);
+    now = want;
   } else if (state->sharpen > 0.05) {
     cv::Mat soft;
     cv::GaussianBlur(face_bgr, soft, {0, 0}, 1.0);
     cv::addWeighted(face_bgr, 1 + state->sharpen, soft, -state->sharpen, 0, face_bgr);
-    now = HighFrequency(grey(face_bgr), face_skin);
+    now = have * (1 + state->sharpen);
   }
   // What detail cannot bring is sensor noise: grain, kept short of the video's (noise that
   // is not there would be worse than a little less of it). White noise keeps about 0.8 of its
@@ -352,9 +423,8 @@ void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face
     cv::Mat noise(face_bgr.size(), CV_16S);
     cv::RNG rng(seed);
     rng.fill(noise, cv::RNG::NORMAL, 0, state->grain);
-    cv::Mat wide;
+    cv::Mat wide, noise3;
     face_bgr.convertTo(wide, CV_16SC3);
-    cv::Mat noise3;
     cv::merge(std::vector<cv::Mat>{noise, noise, noise}, noise3);
     wide += noise3;
     wide.convertTo(face_bgr, CV_8UC3);
@@ -362,17 +432,15 @@ void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face
 }
 
 // Where something that is not skin covers the skin areas of a face: far from that skin's
-// colour (chroma), or far darker. Soft-edged, 0..1.
-cv::Mat Occlusion(const cv::Mat& frame_lab, const cv::Mat& frame_skin, const cv::Mat& area,
-                  double unit, double sigmas) {
-  cv::Vec3d mean, stddev;
-  RobustStats(frame_lab, frame_skin, &mean, &stddev);
-  cv::Mat cover = cv::Mat::zeros(frame_lab.size(), CV_32F);
-  for (int y = 0; y < frame_lab.rows; ++y) {
-    const cv::Vec3f* p = frame_lab.ptr<cv::Vec3f>(y);
-    const uchar* in = area.ptr<uchar>(y);
+// colour (chroma), or far darker. Soft-edged, 0..1, at the working scale.
+cv::Mat Occlusion(const cv::Mat& lab, const cv::Mat& skin, const cv::Vec3d& mean,
+                  const cv::Vec3d& stddev, double unit, double sigmas) {
+  cv::Mat cover = cv::Mat::zeros(lab.size(), CV_32F);
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3f* p = lab.ptr<cv::Vec3f>(y);
+    const uchar* in = skin.ptr<uchar>(y);
     float* c = cover.ptr<float>(y);
-    for (int x = 0; x < frame_lab.cols; ++x) {
+    for (int x = 0; x < lab.cols; ++x) {
       if (!in[x]) continue;
       const double da = (p[x][1] - mean[1]) / stddev[1], db = (p[x][2] - mean[2]) / stddev[2];
       const double dark = (mean[0] - p[x][0]) / stddev[0];
@@ -383,7 +451,7 @@ cv::Mat Occlusion(const cv::Mat& frame_lab, const cv::Mat& frame_skin, const cv:
   const int grow = std::max(1, int(0.03 * unit));
   cv::dilate(cover, cover,
              cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * grow + 1, 2 * grow + 1}));
-  cv::GaussianBlur(cover, cover, {0, 0}, std::max(1.0, 0.02 * unit));
+  cv::GaussianBlur(cover, cover, {0, 0}, std::max(0.7, 0.02 * unit));
   return cover;
 }
 
@@ -393,9 +461,18 @@ cv::Mat Occlusion(const cv::Mat& frame_lab, const cv::Mat& frame_skin, const cv:
 void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const Points& drawn,
                          const FaceLayout& l, const cv::Rect& roi, const cv::Mat& alpha,
                          const cv::Mat& inside, double unit) {
-  const cv::Point2d at(roi.x, roi.y);
+  // Only the brows' neighbourhood is looked at.
+  Points both;
+  for (int k : l.brows) both.push_back(performer[k]), both.push_back(drawn[k]);
+  const int reach = std::max(4, int(0.3 * unit));
+  const cv::Rect2d spread = KnownBounds(both);
+  const cv::Rect near = cv::Rect(int(spread.x) - roi.x - reach, int(spread.y) - roi.y - reach,
+                                 int(spread.width) + 2 * reach, int(spread.height) + 2 * reach) &
+                        cv::Rect(0, 0, roi.width, roi.height);
+  if (near.empty()) return;
+  const cv::Point2d at(roi.x + near.x, roi.y + near.y);
   auto brows = [&](const Points& p, double width) {
-    cv::Mat m = cv::Mat::zeros(roi.size(), CV_8U);
+    cv::Mat m = cv::Mat::zeros(near.size(), CV_8U);
     for (int side = 0; side < 2; ++side) {
       const std::vector<int> brow(l.brows.begin() + 5 * side, l.brows.begin() + 5 * side + 5);
       cv::polylines(m, std::vector<std::vector<cv::Point>>{Polygon(p, brow, at)}, false, 255,
@@ -404,25 +481,18 @@ void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const Points&
     return m;
   };
   cv::Mat uncovered = brows(performer, 0.3) & ~brows(drawn, 0.25);
-  uncovered &= alpha < 0.9f;
+  uncovered &= alpha(near) < 0.9f;
   cv::dilate(uncovered, uncovered, cv::Mat(), {-1, -1}, 1);
-  uncovered &= inside;  // nothing outside the face's outline changes
+  uncovered &= inside(near);  // nothing outside the face's outline changes
   if (cv::countNonZero(uncovered) == 0) return;
-  cv::inpaint(target, uncovered, target, std::max(2.0, 0.05 * unit), cv::INPAINT_TELEA);
-}
-
-cv::Mat ToLab(const cv::Mat& bgr) {
-  cv::Mat f, lab;
-  bgr.convertTo(f, CV_32FC3, 1.0 / 255);
-  cv::cvtColor(f, lab, cv::COLOR_BGR2Lab);
-  return lab;
-}
-
-cv::Mat ToBgr(const cv::Mat& lab) {
-  cv::Mat f, bgr;
-  cv::cvtColor(lab, f, cv::COLOR_Lab2BGR);
-  f.convertTo(bgr, CV_8UC3, 255);
-  return bgr;
+  // Only around what is filled: inpainting costs by the image it is given.
+  const int margin = std::max(4, int(0.08 * unit));
+  const cv::Rect box =
+      (cv::boundingRect(uncovered) - cv::Point(margin, margin) + cv::Size(2 * margin, 2 * margin)) &
+      cv::Rect(0, 0, near.width, near.height);
+  cv::Mat patch = target(near)(box);
+  uncovered = uncovered(box);
+  cv::inpaint(patch.clone(), uncovered, patch, std::max(2.0, 0.05 * unit), cv::INPAINT_TELEA);
 }
 
 }  // namespace
@@ -468,28 +538,46 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     if (own.size() == theirs.size()) theirs = own;
   }
   if (options.color_correct || options.match_grain || options.occlusion) {
-    const cv::Mat face_lab = ToLab(synthesized), frame_lab = ToLab(target);
-    cv::Mat face_skin = SkinMask(face.points, face.outline, layout, roi, unit) & textured;
+    const cv::Mat face_skin = SkinMask(face.points, face.outline, layout, roi, unit) & textured;
     const cv::Mat frame_skin = SkinMask(theirs, face.outline, layout, roi, unit);
-    if (cv::countNonZero(face_skin) < 20) face_skin = mask;
-    if (options.color_correct && cv::countNonZero(frame_skin) >= 20)
-      synthesized =
-          ToBgr(ToneFace(face_lab, frame_lab, face_skin, frame_skin, unit, options, state, primed));
-    if (options.match_grain && cv::countNonZero(frame_skin) >= 20) {
-      if (synthesized.datastart == face.bgr.datastart) synthesized = synthesized.clone();
-      MatchGrain(synthesized, target, CheekMask(face.points, layout, roi, face_skin),
-                 CheekMask(theirs, layout, roi, frame_skin), options, state, primed,
-                 static_cast<uint64_t>(roi.x * 7919 + roi.y * 104729 + cv::sum(target)[0]));
+    if (cv::countNonZero(frame_skin) >= 20 && cv::countNonZero(face_skin) >= 20) {
+      // A whole number of pixels per working pixel, over the part of the face they fill:
+      // OpenCV's fast area averaging (a fractional factor takes its general path).
+      WorkScale w;
+      const int factor = std::max(1, int(unit / kWorkEyes));
+      w.scale = 1.0 / factor;
+      const cv::Size small(std::max(1, roi.width / factor), std::max(1, roi.height / factor));
+      const cv::Rect whole(0, 0, std::min(roi.width, small.width * factor),
+                           std::min(roi.height, small.height * factor));
+      w.face = SmallLab(synthesized(whole), small);
+      w.frame = SmallLab(target(whole), small);
+      w.face_skin = SmallMask(face_skin(whole), small);
+      w.frame_skin = SmallMask(frame_skin(whole), small);
+      const bool usable =
+          cv::countNonZero(w.face_skin) >= 10 && cv::countNonZero(w.frame_skin) >= 10;
+      RobustStats(w.face, w.face_skin, &w.face_centre, &w.face_spread);
+      RobustStats(w.frame, w.frame_skin, &w.frame_centre, &w.frame_spread);
+      if (options.color_correct && usable)
+        synthesized = ApplyTone(synthesized, Tone(w, unit, options, state, primed), factor);
+      if (options.match_grain) {
+        if (synthesized.datastart == face.bgr.datastart) synthesized = synthesized.clone();
+        MatchGrain(synthesized, target, CheekMask(face.points, layout, roi, face_skin),
+                   CheekMask(theirs, layout, roi, frame_skin), options, state, primed,
+                   static_cast<uint64_t>(roi.x * 7919 + roi.y * 104729 + state->grain * 1e3));
+      }
+      if (options.occlusion && layout.has_features() && usable) {
+        // The performer's: what covers their skin stays in front. The subject's: what covers
+        // the photo's skin (hair over the forehead, a hand at the chin) is not pasted.
+        const double u = unit * w.scale;
+        cv::Mat cover = cv::max(Occlusion(w.frame, w.frame_skin, w.frame_centre, w.frame_spread, u,
+                                          options.occlusion_sigmas),
+                                Occlusion(w.face, w.face_skin, w.face_centre, w.face_spread, u,
+                                          options.occlusion_sigmas));
+        cover = Upscaled(cover, factor, roi.size());
+        alpha = alpha.mul(1.0 - cover);
+      }
+      state->primed = true;
     }
-    if (options.occlusion && layout.has_features() && cv::countNonZero(frame_skin) >= 20) {
-      // The performer's: what covers their skin stays in front. The subject's: what covers
-      // the photo's skin (hair over the forehead, a hand at the chin) is not pasted.
-      const cv::Mat theirs =
-          Occlusion(frame_lab, frame_skin, frame_skin, unit, options.occlusion_sigmas);
-      const cv::Mat own = Occlusion(face_lab, face_skin, face_skin, unit, options.occlusion_sigmas);
-      alpha = alpha.mul(1.0 - cv::max(theirs, own));
-    }
-    state->primed = true;
   }
 
   if (options.mode == BlendMode::kPoisson) {

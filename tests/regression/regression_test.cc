@@ -217,6 +217,16 @@ TEST_CASE("Frame-accuracy regression on generated clips", "[regression]") {
           Run("expression_track", spec, {"--expression-track", keys / "expr.yaml"}, false));
   }
   {
+    // A performer who starts smiling (no neutral first frame), and one talking (the mouth
+    // opening about three times a second): relative mode finds their rest in the clip.
+    ClipSpec spec;
+    spec.path_kind = ExpressionPath::kStartsSmiling;
+    spec.frames = 90;
+    Check("starts_smiling", Run("starts_smiling", spec, {}, true));
+    spec.path_kind = ExpressionPath::kTalking;
+    Check("talking", Run("talking", spec, {}, true));
+  }
+  {
     // The face leaves for a third of a second: held, then found again.
     ClipSpec spec;
     spec.gap_from = 25, spec.gap_to = 35;

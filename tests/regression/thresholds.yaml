@@ -12,3 +12,6 @@ cross_tracker:     {point_rms_px: 9.0, pose_deg: 5.0, face_psnr_db: 17.0, face_s
 expression_track:  {point_rms_px: 7.5, pose_deg: 6.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.2}
 # [5.4 px, 4.1 deg, 19.8 dB, 0.79, 0.58 px]
 face_leaves:       {point_rms_px: 8.0, pose_deg: 6.5, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.0}
+# [placeholder until measured]
+starts_smiling:    {point_rms_px: 99, pose_deg: 99, face_psnr_db: 0, face_ssim: 0, jitter_px: 99}
+talking:           {point_rms_px: 99, pose_deg: 99, face_psnr_db: 0, face_ssim: 0, jitter_px: 99}
