@@ -48,10 +48,12 @@ TrackedFace TrackedFaceOf(const Frame& frame) {
 // `retarget track`, and the main job's first pass.
 RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
                         DetectorFuture detector,
-                        const std::function<void(const TrackedFace&)>& on_face) {
+                        const std::function<void(const TrackedFace&)>& on_face,
+                        std::function<bool(int64_t)> wanted = {}) {
   std::vector<std::unique_ptr<FrameStage>> stages;
-  stages.push_back(
-      std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector)));
+  auto track = std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector));
+  if (wanted) track->TrackOnly(std::move(wanted));
+  stages.push_back(std::move(track));
   Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
                 config.run);
   const StreamInfo& stream = runner.Open();
@@ -71,8 +73,11 @@ RunSummary RunTrackPass(const std::string& input, const Config& config, int n_po
   return summary;
 }
 
-// The performer's rest needs the whole clip: the imported track read through, or the clip
-// tracked first (its points are kept, so the second pass does not track again).
+// The performer's rest needs the whole clip: the imported track read through (and kept, so
+// the run does not read it again), or a quick first pass that tracks every third frame (a
+// rest is a statistic; the run then tracks every frame, beside the encoder) and the named
+// neutral frame.
+constexpr int kRestSampling = 3;
 std::vector<TrackedFace> WholeTrack(const RetargetRequest& request, int n_points,
                                     DetectorFuture detector, TrackReader* imported) {
   std::vector<TrackedFace> faces;
@@ -80,9 +85,13 @@ std::vector<TrackedFace> WholeTrack(const RetargetRequest& request, int n_points
     while (auto face = imported->Next()) faces.push_back(std::move(*face));
     return faces;
   }
-  StageLogger("track")->info("first pass: tracking the whole clip for the performer's rest");
-  RunTrackPass(request.input, request.config, n_points, std::move(detector),
-               [&](const TrackedFace& face) { faces.push_back(face); });
+  StageLogger("track")->info("first pass: every {}rd frame tracked for the performer's rest",
+                             kRestSampling);
+  const std::optional<int64_t> named = request.neutral_frame;
+  RunTrackPass(
+      request.input, request.config, n_points, std::move(detector),
+      [&](const TrackedFace& face) { faces.push_back(face); },
+      [named](int64_t f) { return f % kRestSampling == 0 || (named && f == *named); });
   return faces;
 }
 
@@ -148,9 +157,10 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   // clip first.
   PerformerNeutral neutral;
   if (request.config.fit.mode == FitMode::kRelative && !expressions) {
+    const bool imported = track != nullptr;
     std::vector<TrackedFace> faces = WholeTrack(request, rig->n_points, detector, track.get());
     neutral = NeutralOf(*rig, *model, faces, request.neutral_frame);
-    track = TrackInMemory(std::move(faces));
+    if (imported) track = TrackInMemory(std::move(faces));
   }
 
   job.stages.push_back(std::make_unique<TrackStage>(request.config.track, rig->n_points,

@@ -44,6 +44,10 @@ void TrackStage::open(const StreamInfo&, StageContext& ctx) {
 }
 
 void TrackStage::process(Frame& frame, StageContext&) {
+  if (wanted_ && !wanted_(frame.index)) {
+    frame.Put(TrackResult{});
+    return;
+  }
   TrackResult& track = frame.Put(imported_ ? Imported(frame) : tracker_->Track(frame.image));
   (track.found ? found_ : lost_)++;
   if (track.found && KnownBounds(track.points).width < kSmallFacePx) ++small_;
