@@ -4,6 +4,7 @@
 #include <opencv2/photo.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace retarget {
@@ -270,12 +271,49 @@ struct WorkScale {
   cv::Vec3d face_centre, face_spread, frame_centre, frame_spread;  // of the skins, robust
 };
 
-cv::Mat SmallLab(const cv::Mat& bgr, cv::Size size) {
-  cv::Mat small, lab;
-  cv::resize(bgr, small, size, 0, 0, cv::INTER_AREA);
-  cv::cvtColor(small, lab, cv::COLOR_BGR2Lab);
-  lab.convertTo(lab, CV_32FC3);
+// 8-bit BGR to CIELAB (D65, sRGB), float in OpenCV's 8-bit Lab units (L 0..255, a and b
+// around 128), as cv::cvtColor's 8-bit conversion but several times faster: tables for the
+// sRGB curve and the cube root.
+cv::Mat BgrToLab(const cv::Mat& bgr) {
+  static const auto tables = [] {
+    struct Tables {
+      std::array<float, 256> linear;
+      std::array<float, 4097> root;  // f(t) of CIELAB on t in [0, 1]
+    } t;
+    for (int i = 0; i < 256; ++i) {
+      const double c = i / 255.0;
+      t.linear[i] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    }
+    for (int i = 0; i <= 4096; ++i) {
+      const double v = i / 4096.0;
+      t.root[i] = float(v > 0.008856 ? std::cbrt(v) : 7.787 * v + 16.0 / 116);
+    }
+    return t;
+  }();
+  auto f = [&](float v) {
+    const float x = std::clamp(v, 0.f, 1.f) * 4096.f;
+    const int i = std::min(4095, int(x));
+    return tables.root[i] + (x - float(i)) * (tables.root[i + 1] - tables.root[i]);
+  };
+  cv::Mat lab(bgr.size(), CV_32FC3);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* p = bgr.ptr<cv::Vec3b>(y);
+    cv::Vec3f* o = lab.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      const float b = tables.linear[p[x][0]], g = tables.linear[p[x][1]], r = tables.linear[p[x][2]];
+      const float fx = f((0.412453f * r + 0.357580f * g + 0.180423f * b) / 0.950456f);
+      const float fy = f(0.212671f * r + 0.715160f * g + 0.072169f * b);
+      const float fz = f((0.019334f * r + 0.119193f * g + 0.950227f * b) / 1.088754f);
+      o[x] = {(116.f * fy - 16.f) * 2.55f, 500.f * (fx - fy) + 128.f, 200.f * (fy - fz) + 128.f};
+    }
+  }
   return lab;
+}
+
+cv::Mat SmallLab(const cv::Mat& bgr, cv::Size size) {
+  cv::Mat small;
+  cv::resize(bgr, small, size, 0, 0, cv::INTER_AREA);
+  return BgrToLab(small);
 }
 
 cv::Mat SmallMask(const cv::Mat& mask, cv::Size size) {
