@@ -12,6 +12,9 @@ cross_tracker:     {point_rms_px: 9.0, pose_deg: 5.0, face_psnr_db: 17.0, face_s
 expression_track:  {point_rms_px: 7.5, pose_deg: 6.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.2}
 # [5.4 px, 4.1 deg, 19.8 dB, 0.79, 0.58 px]
 face_leaves:       {point_rms_px: 8.0, pose_deg: 6.5, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.0}
-# [placeholder until measured]
-starts_smiling:    {point_rms_px: 99, pose_deg: 99, face_psnr_db: 0, face_ssim: 0, jitter_px: 99}
-talking:           {point_rms_px: 99, pose_deg: 99, face_psnr_db: 0, face_ssim: 0, jitter_px: 99}
+# The performer's rest found in the clip: one starting with a broad smile [5.3 px, 2.2 deg,
+# 19.3 dB, 0.78, 0.46 px], one talking, the mouth opening three times a second (the built-in
+# tracker follows the generated mouth at about two thirds of its amplitude, which the truth
+# does not) [8.4 px, 2.8 deg, 17.3 dB, 0.74, 1.02 px].
+starts_smiling:    {point_rms_px: 7.0, pose_deg: 4.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 0.8}
+talking:           {point_rms_px: 10.5, pose_deg: 4.5, face_psnr_db: 15.5, face_ssim: 0.66, jitter_px: 1.5}
