@@ -126,7 +126,7 @@ int RunCommandLine(int argc, char** argv) {
   render_cmd
       ->add_option("--points-origin", render.points_origin,
                    "coordinate of the first pixel's centre in .pts files read and written "
-                   "here: 1 (300-W files, the default) or 0")
+                   "here: 0 or 1 (default: the rig's points_origin)")
       ->check(CLI::Range(0, 1));
   render_cmd->add_option("--expression", render.expression,
                          "expression weights, e.g. smile=0.7,neutral=0.3 (default: the first)");

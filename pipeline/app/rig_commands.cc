@@ -89,6 +89,10 @@ void RunRender(const RenderRequest& request) {
   const RigModel model = PrepareRig(rig);
   LogRigWarnings(rig, model, *log);
   const std::vector<double> weights = ParseExpressionWeights(request.expression, rig.expressions);
+  // Point files here are in the rig's convention unless told otherwise.
+  const int origin = request.points_origin >= 0 ? request.points_origin : rig.points_origin;
+  log->debug("points files read and written with pixel centres at {} ({})", origin,
+             request.points_origin >= 0 ? "--points-origin" : "the rig's points_origin");
   const FaceSynthesizer synthesizer(rig, model, request.config.synthesize);
 
   cv::Mat image;
@@ -135,7 +139,7 @@ void RunRender(const RenderRequest& request) {
       throw RunError(request.reference + (fs::exists(request.reference)
                                               ? ": cannot be read as an image"
                                               : ": no such file"));
-    const Points reference = ReadPts(request.reference_points, request.points_origin);
+    const Points reference = ReadPts(request.reference_points, origin);
     if (static_cast<int>(reference.size()) != rig.n_points)
       throw RunError(
           fmt::format("{}: {} points where the rig has {} (write -1 -1 for points not "
@@ -163,7 +167,7 @@ void RunRender(const RenderRequest& request) {
             face.culled);
   if (!request.points_out.empty()) {
     CheckDestination(request.points_out, request.overwrite);
-    WritePts(request.points_out, points, request.points_origin);
+    WritePts(request.points_out, points, origin);
   }
   WriteImageSafely(request.output, image, request.overwrite);
 }

@@ -28,7 +28,8 @@ struct RenderRequest {
   std::string rig_folder;
   std::optional<HeadAngles> angles;         // angles mode
   std::string reference, reference_points;  // reference mode
-  int points_origin = 1;                    // of --reference-points and --points-out
+  // Of --reference-points and --points-out: 0 or 1; -1: the rig's points_origin.
+  int points_origin = -1;
   std::string expression;
   cv::Size size;  // angles mode canvas; 0x0: the rig's median photo size
   std::string output, points_out;

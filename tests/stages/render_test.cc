@@ -70,7 +70,7 @@ TEST_CASE("render at angles: a face centred on the canvas, turning as asked", "[
     std::vector<cv::Mat> channels;
     cv::split(image, channels);
     CHECK(cv::countNonZero(channels[3]) > 640 * 640 / 20);  // a face, not a speck
-    const Points points = ReadPts(pts, 1);
+    const Points points = ReadPts(pts, 0);  // the rig's convention (points_origin: 0)
     REQUIRE(points.size() == 68);
     // Positive yaw moves the nose tip toward image right, relative to the face outline.
     const double nose = points[30].x - (points[0].x + points[16].x) / 2;
@@ -83,11 +83,11 @@ TEST_CASE("render at angles: a face centred on the canvas, turning as asked", "[
 TEST_CASE("render onto a reference photo at its pose, composited", "[cli][render]") {
   TempDir dir;
   const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
-  // The reference: the shipped portrait, its points written 1-based as 300-W files are.
+  // The reference: the shipped portrait, its points in the rig's convention (0-based).
   const TestPhoto photo = LoadTestPhoto(kShippedPhoto);
   const std::string reference_file = dir / "reference.png", reference_pts = dir / "reference.pts";
   REQUIRE(cv::imwrite(reference_file, photo.image));
-  WritePts(reference_pts, photo.points, 1);
+  WritePts(reference_pts, photo.points, 0);
   const std::string out = dir / "onto.jpg";
   const CommandResult r =
       RunRetarget({"render", "--rig", rig.string(), "--reference", reference_file,
@@ -108,6 +108,20 @@ TEST_CASE("render onto a reference photo at its pose, composited", "[cli][render
   cv::rectangle(outside, face + cv::Size(0, 0) - cv::Point(20, 20) + cv::Size(40, 40), 0, -1);
   CHECK(cv::mean(diff, outside)[1] < 2.5);
   Keep(out, "render_onto_astronaut.jpg");
+  // The points written back are in the rig's convention too, and 300-W files are read as
+  // 1-based when told: the same face either way.
+  const std::string out_pts = dir / "face.pts", pts300 = dir / "reference300.pts";
+  WritePts(pts300, photo.points, 1);
+  REQUIRE(RunRetarget({"render", "--rig", rig.string(), "--reference", reference_file,
+                       "--reference-points", reference_file.substr(0, reference_file.size() - 4) +
+                           ".pts", "-o", dir / "again.jpg", "--points-out", out_pts})
+              .exit_code == 0);
+  REQUIRE(RunRetarget({"render", "--rig", rig.string(), "--reference", reference_file,
+                       "--reference-points", pts300, "--points-origin", "1", "-o",
+                       dir / "again300.jpg", "--points-out", dir / "face300.pts"})
+              .exit_code == 0);
+  const Points zero_based = ReadPts(out_pts, 0), one_based = ReadPts(dir / "face300.pts", 1);
+  CHECK(MaxError(zero_based, one_based) < 1e-3);
 
   // Bad requests: exit 2 for usage, 1 for inputs; nothing is written.
   CHECK(RunRetarget({"render", "--rig", rig.string(), "-o", dir / "x.png"}).exit_code == 2);
