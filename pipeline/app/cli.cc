@@ -76,7 +76,7 @@ int RunCommandLine(int argc, char** argv) {
   app.add_option("--rig", main_job.rig_folder, "the subject's rig folder");
   app.add_option("-o,--output", main_job.output,
                  "the output video (default <input>.retargeted.mp4)");
-  app.add_option("--report", main_job.report, "write a JSON line per frame (SPEC section 5)");
+  app.add_option("--report", main_job.report, "write a JSON line per frame (docs/report.md)");
   app.add_option("--debug-video", main_job.debug_video,
                  "also write a 2x2 video: tracked points, synthesized face and mesh, blending "
                  "sources, composite");

@@ -1,4 +1,4 @@
-// The command line (SPEC section 2): parses, runs the chosen command, returns the exit code.
+// The command line (docs/command-line.md): parses, runs the chosen command, returns the exit code.
 // Errors propagate as exceptions to main(), which prints them once.
 #pragma once
 

@@ -1,5 +1,5 @@
 // retarget's entry point: runs the command line and turns an error into one line on stderr
-// and the exit code of SPEC section 2 (0 success, 1 the run failed, 2 bad usage or
+// and the exit code of docs/command-line.md (0 success, 1 the run failed, 2 bad usage or
 // configuration).
 #include <fmt/format.h>
 #include <malloc.h>

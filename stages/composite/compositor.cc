@@ -20,7 +20,8 @@ const OptionTable<CompositeOptions>& CompositeOptions::Table() {
           .Bool("color_correct", &CompositeOptions::color_correct,
                 "take the performer's skin tone and shading (the subject's detail stays)")
           .Real("color_sigma_frac", &CompositeOptions::color_sigma_frac, 0.05, 2.0,
-                "size of the shading taken from the performer, a share of the eyes' distance")
+                "size of the tone and shading taken from the performer, a share of the eyes' "
+                "distance (finer detail stays the subject's)")
           .Bool("match_grain", &CompositeOptions::match_grain,
                 "match the face's sharpness and grain to the performer's skin")
           .Bool("occlusion", &CompositeOptions::occlusion,
@@ -300,7 +301,8 @@ cv::Mat BgrToLab(const cv::Mat& bgr) {
     const cv::Vec3b* p = bgr.ptr<cv::Vec3b>(y);
     cv::Vec3f* o = lab.ptr<cv::Vec3f>(y);
     for (int x = 0; x < bgr.cols; ++x) {
-      const float b = tables.linear[p[x][0]], g = tables.linear[p[x][1]], r = tables.linear[p[x][2]];
+      const float b = tables.linear[p[x][0]], g = tables.linear[p[x][1]],
+                  r = tables.linear[p[x][2]];
       const float fx = f((0.412453f * r + 0.357580f * g + 0.180423f * b) / 0.950456f);
       const float fy = f(0.212671f * r + 0.715160f * g + 0.072169f * b);
       const float fz = f((0.019334f * r + 0.119193f * g + 0.950227f * b) / 1.088754f);

@@ -1,4 +1,4 @@
-// Head angles (SPEC section 4). Head frame: x to image right, y to image down, z away from
+// Head angles (docs/conventions.md). Head frame: x to image right, y to image down, z away from
 // the camera when the subject faces it (the nose tip has negative z). Angles in degrees,
 // defined by their effect on a frontal face: positive yaw moves the nose tip toward image
 // right, positive pitch moves it toward image top (chin up), positive roll turns the face

@@ -1,6 +1,6 @@
-// A coarse mean 3-D face in the ibug68 markup, in millimetres in the head frame (SPEC
-// section 4: x to image right, y down, z away from the camera, nose tip forward). It is the
-// prior where the rig's photos alone cannot fix the 3-D shape (two distinct poses leave the
+// A coarse mean 3-D face in the ibug68 markup, in millimetres in the head frame
+// (docs/conventions.md: x to image right, y down, z away from the camera, nose tip forward). It is
+// the prior where the rig's photos alone cannot fix the 3-D shape (two distinct poses leave the
 // depth scale free) and the default control points of an ibug68 rig.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The subject rig folder (SPEC section 3): rig.yaml, the photos and their points.
+// The subject rig folder (docs/rig.md): rig.yaml, the photos and their points.
 //
 // LoadRig reads and validates everything before any frame is touched: every problem is a
 // ConfigError naming the file, the key and the index ("subject/rig.yaml: images[2].file:
@@ -33,7 +33,7 @@ struct RigPhoto {
 
 struct ControlPoints {
   std::vector<int> indices;
-  std::vector<cv::Point3d> xyz;  // head frame (SPEC section 4)
+  std::vector<cv::Point3d> xyz;  // head frame (docs/conventions.md)
 };
 
 struct Rig {

@@ -2,7 +2,7 @@
 //
 // - Orientation of every photo (camera = scaled orthographic): from control_points when the
 //   rig gives them; else from the factorization of the rigid points of all photos, put in
-//   the head frame of SPEC section 4 by aligning its shape to the mean face (ibug68) or to
+//   the head frame of docs/conventions.md by aligning its shape to the mean face (ibug68) or to
 //   the middle photo (custom); a rig with only two distinct poses leaves the factorization
 //   undetermined, and then (ibug68) each photo's camera is fitted to the mean face's rigid
 //   points instead, with a warning that angles are approximate.

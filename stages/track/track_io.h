@@ -1,4 +1,4 @@
-// Points supplied instead of the built-in tracker (SPEC section 2), read frame by frame
+// Points supplied instead of the built-in tracker (docs/command-line.md), read frame by frame
 // (a file is never held whole), and the JSON lines that `retarget track` writes.
 //
 // - JSON lines: {"frame": 0, "points": [[x, y], ...], "confidence": 0.9, "yaw": ..., ...};

@@ -4,7 +4,7 @@
 # mean |error| of yaw, pitch and roll; face_psnr_db / face_ssim: the output face against the
 # true output frame, inside the face outline; jitter_px: RMS frame-to-frame change of the
 # point error.
-# self_exact is the theory's case (SPEC 7: < 0.05 px for exact orthographic points).
+# self_exact is the theory's case (docs/quality.md: < 0.05 px for exact orthographic points).
 self_exact:        {point_rms_px: 0.05, pose_deg: 1.0, face_psnr_db: 30.0, face_ssim: 0.95, jitter_px: 0.05}
 # [6.0 px, 2.8 deg, 19.4 dB, 0.77, 0.77 px]
 cross_tracker:     {point_rms_px: 9.0, pose_deg: 5.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.2}

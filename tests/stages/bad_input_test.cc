@@ -1,4 +1,4 @@
-// The rows of ../shared/design/BAD_INPUT.md that earlier test files do not already cover,
+// The rows of docs/bad-input.md that earlier test files do not already cover,
 // each through the real binary with its fixture made at test time: faces that are missing,
 // late, several, at the border or tiny (rows 9-14), fit failures from a damaged track
 // (13), size changes and absurd sizes (15), faults of the destination and the process

@@ -113,8 +113,9 @@ TEST_CASE("render onto a reference photo at its pose, composited", "[cli][render
   const std::string out_pts = dir / "face.pts", pts300 = dir / "reference300.pts";
   WritePts(pts300, photo.points, 1);
   REQUIRE(RunRetarget({"render", "--rig", rig.string(), "--reference", reference_file,
-                       "--reference-points", reference_file.substr(0, reference_file.size() - 4) +
-                           ".pts", "-o", dir / "again.jpg", "--points-out", out_pts})
+                       "--reference-points",
+                       reference_file.substr(0, reference_file.size() - 4) + ".pts", "-o",
+                       dir / "again.jpg", "--points-out", out_pts})
               .exit_code == 0);
   REQUIRE(RunRetarget({"render", "--rig", rig.string(), "--reference", reference_file,
                        "--reference-points", pts300, "--points-origin", "1", "-o",

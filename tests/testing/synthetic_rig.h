@@ -21,7 +21,7 @@ std::vector<cv::Point3d> ExpressionFace(const std::string& expression);
 Points ProjectFace(const std::vector<cv::Point3d>& face, const HeadAngles& pose, double scale,
                    cv::Point2d centre);
 
-// SPEC 7: what a rigid orthographic rig's exact points are reproduced within, in px.
+// docs/quality.md: what a rigid orthographic rig's exact points are reproduced within, in px.
 inline constexpr double kExactPx = 0.05;
 
 // The largest distance between corresponding points of a and b.

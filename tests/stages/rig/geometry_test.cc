@@ -31,7 +31,7 @@ Points Project(const std::vector<cv::Point3d>& cloud, const HeadAngles& angles, 
 
 }  // namespace
 
-TEST_CASE("Angle signs follow SPEC section 4", "[rig][angles]") {
+TEST_CASE("Angle signs follow docs/conventions.md", "[rig][angles]") {
   const cv::Vec3d nose(0, 0, -50);  // nose tip of a frontal face
   const cv::Vec3d right_eye(30, -30, -20);
   const cv::Vec3d yawed = RotationFromAngles({20, 0, 0}) * nose;

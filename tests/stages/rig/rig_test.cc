@@ -1,4 +1,4 @@
-// Loading and validating rig folders (SPEC section 3), on synthetic rigs.
+// Loading and validating rig folders (docs/rig.md), on synthetic rigs.
 #include <catch2/catch.hpp>
 
 #include <fstream>
