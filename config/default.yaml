@@ -46,7 +46,7 @@ composite:
   mode: feather            # how the face edge blends: soft alpha edge, or Poisson (gradient) blending (feather, poisson)
   feather_frac: 0.2        # width of the soft edge inside the face outline, a share of the eyes' distance
   color_correct: true      # take the performer's skin tone and shading (the subject's detail stays)
-  color_sigma_frac: 0.2    # size of the shading taken from the performer, a share of the eyes' distance
+  color_sigma_frac: 0.2    # size of the tone and shading taken from the performer, a share of the eyes' distance (finer detail stays the subject's)
   match_grain: true        # match the face's sharpness and grain to the performer's skin
   occlusion: true          # keep the frame where something far from the performer's skin colour covers it
   occlusion_sigmas: 4.0    # distance from the performer's skin colour, in spreads, that counts as cover

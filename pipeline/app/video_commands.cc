@@ -52,10 +52,14 @@ RunSummary RunTrackPass(const std::string& input, const Config& config, int n_po
                         std::function<bool(int64_t)> wanted = {}) {
   std::vector<std::unique_ptr<FrameStage>> stages;
   auto track = std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector));
-  if (wanted) track->TrackOnly(std::move(wanted));
+  DecodeOptions decode = config.decode;
+  if (wanted) {  // a first pass: points of some frames, no picture kept
+    decode.skim = true;
+    decode.picture_wanted = wanted;
+    track->TrackOnly(std::move(wanted));
+  }
   stages.push_back(std::move(track));
-  Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
-                config.run);
+  Runner runner(std::make_unique<DecodeSource>(input, decode), std::move(stages), config.run);
   const StreamInfo& stream = runner.Open();
   Progress progress(stream.frames_expected);
   int64_t done = 0;

@@ -325,20 +325,44 @@ cv::Mat SmallMask(const cv::Mat& mask, cv::Size size) {
   return small;
 }
 
-// The tone as corrections of the subject's face at the working scale, in YCrCb (what the face
-// is to become, computed in Lab, less what it is): smooth maps, added at full size where a
-// pixel costs a few operations (OpenCV converts 8-bit Lab several times slower than YCrCb).
-struct ToneMaps {
-  cv::Mat y, cr, cb;  // float, working scale
+// The tone as a correction of the subject's face at the working scale, in BGR (what the face
+// is to become, computed in Lab, less what it is): a smooth map, added at full size where a
+// pixel costs an addition.
+struct ToneMap {
+  cv::Mat bgr;  // float, 3 channels, working scale
 };
 
-cv::Mat LabToYCrCb(const cv::Mat& lab_float) {
-  cv::Mat lab8, bgr, ycc;
-  lab_float.convertTo(lab8, CV_8UC3);
-  cv::cvtColor(lab8, bgr, cv::COLOR_Lab2BGR);
-  cv::cvtColor(bgr, ycc, cv::COLOR_BGR2YCrCb);
-  ycc.convertTo(ycc, CV_32FC3);
-  return ycc;
+// CIELAB (float, OpenCV's 8-bit units as BgrToLab gives) back to BGR, float 0..255: the
+// inverse of BgrToLab, with a table for the sRGB curve.
+cv::Mat LabToBgr(const cv::Mat& lab) {
+  static const auto gamma = [] {
+    std::array<float, 4097> t;
+    for (int i = 0; i <= 4096; ++i) {
+      const double c = i / 4096.0;
+      t[i] = float(255.0 * (c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055));
+    }
+    return t;
+  }();
+  auto encoded = [&](float v) {
+    const float x = std::clamp(v, 0.f, 1.f) * 4096.f;
+    const int i = std::min(4095, int(x));
+    return gamma[i] + (x - float(i)) * (gamma[i + 1] - gamma[i]);
+  };
+  auto inverse_f = [](float f) { return f > 6.f / 29 ? f * f * f : (f - 16.f / 116) / 7.787f; };
+  cv::Mat bgr(lab.size(), CV_32FC3);
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3f* p = lab.ptr<cv::Vec3f>(y);
+    cv::Vec3f* o = bgr.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < lab.cols; ++x) {
+      const float fy = (p[x][0] / 2.55f + 16.f) / 116.f;
+      const float fx = fy + (p[x][1] - 128.f) / 500.f, fz = fy - (p[x][2] - 128.f) / 200.f;
+      const float X = 0.950456f * inverse_f(fx), Y = inverse_f(fy), Z = 1.088754f * inverse_f(fz);
+      o[x] = {encoded(0.055648f * X - 0.204043f * Y + 1.057311f * Z),
+              encoded(-0.969256f * X + 1.875991f * Y + 0.041556f * Z),
+              encoded(3.240479f * X - 1.53715f * Y - 0.498535f * Z)};
+    }
+  }
+  return bgr;
 }
 
 // The subject's face in the performer's tone and light, in Lab: lightness by the performer's
@@ -347,8 +371,8 @@ cv::Mat LabToYCrCb(const cv::Mat& lab_float) {
 // subject's: a flush on the cheeks, a paler forehead), the subject's chroma detail scaled by
 // the spreads' ratio, bounded (more would saturate lips and eyes). Dark pixels (the mouth's
 // inside, pupils, lashes) keep their chroma: a skin's would tint them.
-ToneMaps Tone(const WorkScale& w, double unit, const CompositeOptions& options,
-              CompositeState* state, bool primed) {
+ToneMap Tone(const WorkScale& w, double unit, const CompositeOptions& options,
+             CompositeState* state, bool primed) {
   Follow(&state->subject_mean, w.face_centre, options.temporal_smoothing, primed);
   Follow(&state->subject_std, w.face_spread, options.temporal_smoothing, primed);
   Follow(&state->performer_mean, w.frame_centre, options.temporal_smoothing, primed);
@@ -369,40 +393,31 @@ ToneMaps Tone(const WorkScale& w, double unit, const CompositeOptions& options,
   }
   cv::Mat toned_lab;
   cv::merge(toned, toned_lab);
-  std::vector<cv::Mat> now, then;
-  cv::split(LabToYCrCb(w.face), now);
-  cv::split(LabToYCrCb(toned_lab), then);
-  return {then[0] - now[0], then[1] - now[1], then[2] - now[2]};
+  return {LabToBgr(toned_lab) - LabToBgr(w.face)};
 }
 
-// The maps of working scale `factor` up to `size` (the last partial block replicated).
+// A map of working scale `factor` up to `size` (the last partial block as the last pixel):
+// one replicated pixel past the map's edge, so the full-size result is a view, not a copy.
 cv::Mat Upscaled(const cv::Mat& map, int factor, cv::Size size) {
-  cv::Mat up;
-  cv::resize(map, up, {map.cols * factor, map.rows * factor}, 0, 0, cv::INTER_LINEAR);
-  cv::copyMakeBorder(up, up, 0, std::max(0, size.height - up.rows), 0,
-                     std::max(0, size.width - up.cols), cv::BORDER_REPLICATE);
+  cv::Mat padded = map, up;
+  const int right = size.width > map.cols * factor, bottom = size.height > map.rows * factor;
+  if (right || bottom) cv::copyMakeBorder(map, padded, 0, bottom, 0, right, cv::BORDER_REPLICATE);
+  cv::resize(padded, up, {padded.cols * factor, padded.rows * factor}, 0, 0, cv::INTER_LINEAR);
   return up(cv::Rect(0, 0, size.width, size.height));
 }
 
 // The tone applied at full size.
-cv::Mat ApplyTone(const cv::Mat& face_bgr, const ToneMaps& t, int factor) {
-  cv::Mat ycc;
-  cv::cvtColor(face_bgr, ycc, cv::COLOR_BGR2YCrCb);
+cv::Mat ApplyTone(const cv::Mat& face_bgr, const ToneMap& t, int factor) {
   const cv::Size size = face_bgr.size();
-  const cv::Mat y = Upscaled(t.y, factor, size), cr = Upscaled(t.cr, factor, size),
-                cb = Upscaled(t.cb, factor, size);
+  const cv::Mat delta = Upscaled(t.bgr, factor, size);
+  cv::Mat toned(size, CV_8UC3);
   for (int r = 0; r < size.height; ++r) {
-    cv::Vec3b* p = ycc.ptr<cv::Vec3b>(r);
-    const float *dy = y.ptr<float>(r), *dr = cr.ptr<float>(r), *db = cb.ptr<float>(r);
-    for (int x = 0; x < size.width; ++x) {
-      p[x][0] = cv::saturate_cast<uchar>(p[x][0] + dy[x]);
-      p[x][1] = cv::saturate_cast<uchar>(p[x][1] + dr[x]);
-      p[x][2] = cv::saturate_cast<uchar>(p[x][2] + db[x]);
-    }
+    const uchar* p = face_bgr.ptr<uchar>(r);
+    const float* d = delta.ptr<float>(r);
+    uchar* o = toned.ptr<uchar>(r);
+    for (int x = 0; x < 3 * size.width; ++x) o[x] = cv::saturate_cast<uchar>(p[x] + d[x]);
   }
-  cv::Mat bgr;
-  cv::cvtColor(ycc, bgr, cv::COLOR_YCrCb2BGR);
-  return bgr;
+  return toned;
 }
 
 // The face's sharpness and grain matched to the performer's skin, on lightness as a viewer
@@ -411,19 +426,23 @@ cv::Mat ApplyTone(const cv::Mat& face_bgr, const ToneMaps& t, int factor) {
 void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face_cheeks,
                 const cv::Mat& frame_cheeks, const CompositeOptions& options, CompositeState* state,
                 bool primed, uint64_t seed) {
-  cv::Mat face_grey, frame_grey;
-  cv::cvtColor(face_bgr, face_grey, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(frame_bgr, frame_grey, cv::COLOR_BGR2GRAY);
-  const double want = HighFrequency(frame_grey, frame_cheeks);
-  const double have = HighFrequency(face_grey, face_cheeks);
+  // Grey only around the cheeks (with room for the blurs below).
+  auto around = [](const cv::Mat& mask, int margin) {
+    const cv::Rect box = cv::boundingRect(mask);
+    return (box - cv::Point(margin, margin) + cv::Size(2 * margin, 2 * margin)) &
+           cv::Rect(0, 0, mask.cols, mask.rows);
+  };
+  const cv::Rect face_box = around(face_cheeks, 12), frame_box = around(frame_cheeks, 4);
+  cv::Mat patch, frame_grey;
+  cv::cvtColor(face_bgr(face_box), patch, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(frame_bgr(frame_box), frame_grey, cv::COLOR_BGR2GRAY);
+  const cv::Mat patch_mask = face_cheeks(face_box);
+  const double want = HighFrequency(frame_grey, frame_cheeks(frame_box));
+  const double have = HighFrequency(patch, patch_mask);
   double blur = 0;
   if (have > 1.1 * want) {
     // The blur that brings the energy down to the performer's: bracketed among a few, then
     // interpolated (the energy falls smoothly with the blur).
-    const cv::Rect box = cv::boundingRect(face_cheeks);
-    const cv::Rect grown = (box - cv::Point(12, 12) + cv::Size(24, 24)) &
-                           cv::Rect(0, 0, face_grey.cols, face_grey.rows);
-    const cv::Mat patch = face_grey(grown), patch_mask = face_cheeks(grown);
     double s0 = 0, e0 = have;
     cv::Mat blurred;
     for (const double s : {0.5, 0.7, 1.0, 1.4, 2.0, 2.8, 4.0}) {
@@ -525,14 +544,30 @@ void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const Points&
   cv::dilate(uncovered, uncovered, cv::Mat(), {-1, -1}, 1);
   uncovered &= inside(near);  // nothing outside the face's outline changes
   if (cv::countNonZero(uncovered) == 0) return;
-  // Only around what is filled: inpainting costs by the image it is given.
+  // Only around what is filled.
   const int margin = std::max(4, int(0.08 * unit));
   const cv::Rect box =
       (cv::boundingRect(uncovered) - cv::Point(margin, margin) + cv::Size(2 * margin, 2 * margin)) &
       cv::Rect(0, 0, near.width, near.height);
   cv::Mat patch = target(near)(box);
   uncovered = uncovered(box);
-  cv::inpaint(patch.clone(), uncovered, patch, std::max(2.0, 0.05 * unit), cv::INPAINT_TELEA);
+  // Filled with the skin's colour around (a low-pass of what is not filled), over an edge
+  // of a pixel or two.
+  cv::Mat patch_f, weight;
+  patch.convertTo(patch_f, CV_32FC3);
+  const cv::Mat skin_colour = MaskedLowPass(patch_f, ~uncovered, std::max(2.0, 0.15 * unit));
+  uncovered.convertTo(weight, CV_32F, 1.0 / 255);
+  cv::GaussianBlur(weight, weight, {0, 0}, std::max(0.8, 0.02 * unit));
+  weight.setTo(1.0, uncovered);
+  weight.setTo(0.0, ~inside(near)(box));
+  for (int y = 0; y < patch.rows; ++y) {
+    const float* w = weight.ptr<float>(y);
+    const cv::Vec3f* f = skin_colour.ptr<cv::Vec3f>(y);
+    cv::Vec3b* d = patch.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < patch.cols; ++x)
+      for (int c = 0; c < 3; ++c)
+        d[x][c] = cv::saturate_cast<uchar>(w[x] * f[x][c] + (1.f - w[x]) * d[x][c]);
+  }
 }
 
 }  // namespace

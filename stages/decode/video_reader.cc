@@ -58,6 +58,7 @@ VideoReader::VideoReader(const std::string& path, VideoReaderOptions options)
             "avcodec_parameters_to_context(" + path + ")");
   decoder_->pkt_timebase = stream->time_base;
   decoder_->thread_count = options_.threads;
+  if (options_.skim) decoder_->skip_loop_filter = AVDISCARD_ALL;
   av::Check(avcodec_open2(decoder_.get(), codec, nullptr),
             fmt::format("avcodec_open2({})", codec->name));
 
@@ -206,8 +207,9 @@ void VideoReader::TakeFrame(AVFrame* frame) {
   if (options_.keep_source && rotate_code_ < 0 && frame->width == info_.width &&
       frame->height == info_.height)
     source = av::FramePtr(av_frame_clone(frame));
-  Deliver(Convert(frame), std::move(source), pts, frame->pkt_duration > 0 ? frame->pkt_duration : 0,
-          damaged);
+  const bool wanted = !options_.picture_wanted || options_.picture_wanted(stats_.frames);
+  Deliver(wanted ? Convert(frame) : cv::Mat(), std::move(source), pts,
+          frame->pkt_duration > 0 ? frame->pkt_duration : 0, damaged);
 }
 
 void VideoReader::RepeatLostBefore(int64_t pts) {

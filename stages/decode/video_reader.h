@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <queue>
 #include <string>
@@ -35,6 +36,11 @@ struct VideoReaderOptions {
   bool strict = false;            // the first decode error ends the run
   double max_error_rate = 0.667;  // share of damaged frames above which the run fails
   bool keep_source = false;       // also give out the decoded picture (DecodedFrame::source)
+  // A quick look (points, not pictures to keep): the decoder skips its deblocking filter.
+  bool skim = false;
+  // Frames (by index) whose picture is wanted; the others come without one (empty bgr).
+  // Empty: every frame's.
+  std::function<bool(int64_t frame)> picture_wanted;
 };
 
 struct DecodedFrame {

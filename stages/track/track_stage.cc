@@ -44,7 +44,7 @@ void TrackStage::open(const StreamInfo&, StageContext& ctx) {
 }
 
 void TrackStage::process(Frame& frame, StageContext&) {
-  if (wanted_ && !wanted_(frame.index)) {
+  if ((wanted_ && !wanted_(frame.index)) || frame.image.empty()) {
     frame.Put(TrackResult{});
     return;
   }

@@ -36,6 +36,32 @@ TEST_CASE("The reader's pixels agree with ffmpeg's decode", "[video][reader]") {
   CHECK(reader.stats().corrupt == 0);
 }
 
+TEST_CASE("A skimming first pass gives every frame, pictures only of those wanted",
+          "[video][reader]") {
+  TempDir dir;
+  const std::string in = dir / "in.mp4";
+  Ffmpeg(
+      {"-f", "lavfi", "-i", "testsrc2=size=160x120:rate=25", "-t", "0.4", "-c:v", "libx264", in});
+  const auto expected = DecodeWithFfmpeg(in);
+  VideoReaderOptions skim;
+  skim.skim = true;
+  skim.picture_wanted = [](int64_t f) { return f % 3 == 0; };
+  VideoReader reader(in, skim);
+  DecodedFrame frame;
+  size_t n = 0;
+  while (reader.Read(&frame)) {
+    REQUIRE(n < expected.size());
+    if (n % 3 == 0) {
+      REQUIRE(!frame.bgr.empty());
+      CHECK(MeanAbsDiff(frame.bgr, expected[n]) < 3.0);  // without deblocking: close, not equal
+    } else {
+      CHECK(frame.bgr.empty());
+    }
+    ++n;
+  }
+  CHECK(n == expected.size());
+}
+
 TEST_CASE("FFV1 output round-trips the frames bit for bit", "[video][reader]") {
   TempDir dir;
   const std::string in = dir / "in.mp4", out = dir / "out.mkv";
