@@ -38,7 +38,7 @@ target_link_libraries(synthesize_test PRIVATE retarget_synthesize retarget_orien
 
 retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/track/track_io_test.cc
   stages/track/face_tracker_test.cc stages/track/shape_model_test.cc)
-target_link_libraries(track_test PRIVATE retarget_track dlib::dlib)
+target_link_libraries(track_test PRIVATE retarget_track retarget_decode dlib::dlib)
 retarget_test(cli_test cli stages/render_test.cc stages/retarget_test.cc)
 retarget_test(composite_test unit stages/composite/compositor_test.cc)
 target_link_libraries(composite_test PRIVATE retarget_composite)

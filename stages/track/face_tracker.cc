@@ -53,6 +53,9 @@ const OptionTable<TrackerOptions>& TrackerOptions::Table() {
 namespace {
 
 constexpr int64_t kReacquireFrames = 60;  // after a loss, prefer the old place this long
+// How far the predictor's rigid points may lie from the flow's, a share of the face's size:
+// a predictor on a good seed stays within about 1%.
+constexpr double kMaxRigidDisagreement = 0.03;
 
 double FaceSize(const Points& p) {
   std::vector<cv::Point2f> f(p.begin(), p.end());
@@ -72,6 +75,21 @@ cv::Rect BoxOf(const Points& p) {
 double Overlap(const cv::Rect& a, const cv::Rect& b) {
   const double i = (a & b).area();
   return i / std::max(1.0, double(a.area() + b.area()) - i);
+}
+
+// How far the predictor's rigid points (temples, nose, eye corners: no expression moves them)
+// lie from where the flow carried them: RMS, a share of the face's size; 0 when the flow
+// holds too few of them to say.
+double RigidDisagreement(const Points& predicted, const Points& flowed) {
+  static const int kRigid[] = {0, 16, 27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
+  double sum = 0;
+  int n = 0;
+  for (int k : kRigid) {
+    if (!IsKnown(flowed[k])) continue;
+    const cv::Point2d d = predicted[k] - flowed[k];
+    sum += d.dot(d), ++n;
+  }
+  return n >= 6 ? std::sqrt(sum / n) / FaceSize(flowed) : 0.0;
 }
 
 }  // namespace
@@ -183,6 +201,7 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
   Points predicted;  // the predictor's points this frame
   Points flowed;     // the previous points moved by optical flow (NaN where it failed)
   int flow_ok = 0;
+  bool seeded = false;  // `predicted` comes from a seed made of the track's own points
 
   if (tracking) {
     // Optical flow on a crop around the face (cheap pyramids), forward and back, scaled
@@ -257,6 +276,7 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
         for (auto& p : seed) p += shift;
       }
       predicted = detector_.Landmarks(gray, SeedBox(seed));
+      seeded = true;
     }
   }
   if (previous_.empty()) {
@@ -268,6 +288,14 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
     flowed.clear();
   }
 
+  // A prediction seeded from the track whose rigid points leave the flow's answers with a
+  // face of another size or shape than the image shows; fed back as the next seed, frame
+  // after frame, that shrinks (or squashes) the track away from the face while every shape
+  // still looks like one. Then the flow carries the points this frame. (A detection is
+  // independent of the track: it corrects the flow's drift.)
+  if (seeded && RigidDisagreement(predicted, flowed) > kMaxRigidDisagreement)
+    for (size_t k = 0; k < predicted.size(); ++k)
+      if (IsKnown(flowed[k])) predicted[k] = flowed[k];
   // Fuse: where flow and predictor agree, mostly the flow; else the predictor.
   const double size = FaceSize(predicted);
   Points fused = predicted;

@@ -1,13 +1,16 @@
 // Makes the benchmarks' inputs from ../shared/data/faces (never shipped):
 //   bench_fixtures clip OUT.mp4 PHOTO FRAMES WIDTH HEIGHT FACE_PX   a moving real face, with sound
 //   bench_fixtures mirror-rig DIR PHOTO                             a two-photo rig of one photo
+//   bench_fixtures bench-rig DIR NAME        a rig of the quality benches (bench_cases.h), by hand
 // The test helpers check with Catch, so the work runs as one test case (catch_runner.h).
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "tests/testing/bench_cases.h"
 #include "tests/testing/catch_runner.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/synthetic_rig.h"
@@ -27,8 +30,13 @@ TEST_CASE("bench fixtures") {
     WriteMovingFaceClip(a[1], o, std::stoi(a[3]));
   } else if (a.size() == 3 && a[0] == "mirror-rig") {
     WriteMirrorRig(a[1], a[2]);
+  } else if (a.size() == 3 && a[0] == "bench-rig") {
+    TempDir dir;
+    std::filesystem::copy(BenchRig(dir, a[2]), a[1], std::filesystem::copy_options::recursive);
   } else {
-    FAIL("usage: bench_fixtures clip OUT PHOTO FRAMES W H FACE_PX | mirror-rig DIR PHOTO");
+    FAIL(
+        "usage: bench_fixtures clip OUT PHOTO FRAMES W H FACE_PX | mirror-rig DIR PHOTO | "
+        "bench-rig DIR NAME");
   }
 }
 

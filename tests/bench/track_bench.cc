@@ -4,6 +4,7 @@
 // (RMS frame-to-frame change of the error) and ms per frame.
 //   track_bench [FRAMES=300] [PHOTO=image_0010.png] [KEY=VALUE of the track section...]
 #include <fmt/format.h>
+#include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
@@ -15,6 +16,7 @@
 #include "pipeline/config_loader.h"
 #include "stages/track/face_tracker.h"
 #include "stages/track/landmark_detector.h"
+#include "tests/testing/catch_runner.h"
 #include "tests/testing/moving_face.h"
 
 using namespace retarget;
@@ -51,20 +53,21 @@ struct Score {
   double jitter() const { return jitter_n ? std::sqrt(jitter_sum / jitter_n) : NAN; }
 };
 
-int main(int argc, char** argv) {
-  const int frames = argc > 1 ? std::atoi(argv[1]) : 300;
+namespace {
+std::vector<std::string> g_args;
+}
+
+// The test helpers check with Catch, so the work runs as one test case (catch_runner.h).
+TEST_CASE("track bench") {
+  const auto& a = g_args;
+  const int frames = a.size() > 0 ? std::atoi(a[0].c_str()) : 300;
   testing::MovingFaceOptions options;
-  if (argc > 2) options.photo = argv[2];
+  if (a.size() > 1) options.photo = a[1];
   const testing::MovingFace clip(options);
   TrackerOptions tracker_options;  // then KEY=VALUE of the track section, to compare settings
-  try {
-    ConfigLoader config({BindSection(tracker_options)});
-    for (int i = 3; i < argc; ++i) config.ApplySet(std::string("track.") + argv[i]);
-    config.Check();
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "{}\n", e.what());
-    return 2;
-  }
+  ConfigLoader config({BindSection(tracker_options)});
+  for (size_t i = 2; i < a.size(); ++i) config.ApplySet("track." + a[i]);
+  config.Check();
   const LandmarkDetector68 detector;
   FaceTracker tracker(detector, tracker_options);
   Score ours, plain;
@@ -95,5 +98,9 @@ int main(int argc, char** argv) {
                s.ms / frames);
   fmt::print("jitter ratio plain/ours: {:.2f}  error ratio ours/plain: {:.2f}\n",
              plain.jitter() / ours.jitter(), ours.error() / plain.error());
-  return 0;
+}
+
+int main(int argc, char** argv) {
+  g_args.assign(argv + 1, argv + argc);
+  return testing::RunTestCases(argv[0]);
 }

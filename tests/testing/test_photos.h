@@ -56,3 +56,13 @@ void ReportSkipped(const std::string& reason);
       return;                                                                          \
     }                                                                                  \
   } while (0)
+
+// The same for the real performers' clips of ../shared/data/video.
+#define SKIP_WITHOUT_RESEARCH_VIDEOS()                                                        \
+  do {                                                                                        \
+    if (!::retarget::testing::HaveResearchVideos()) {                                         \
+      ::retarget::testing::ReportSkipped(                                                     \
+          "needs the real performers' clips of ../shared/data/video, which are not shipped"); \
+      return;                                                                                 \
+    }                                                                                         \
+  } while (0)

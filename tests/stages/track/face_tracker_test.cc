@@ -77,6 +77,7 @@ TEST_CASE("A face that leaves is lost, and found again when it returns",
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "stages/decode/video_reader.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/test_photos.h"
 
@@ -120,6 +121,32 @@ TEST_CASE("The real 300-VW frame pairs are tracked close to their annotations",
     const TrackResult r = tracker.Track(second);
     REQUIRE(r.found);
     CHECK(error(r.points, truth) < 0.05);
+  }
+}
+
+TEST_CASE("A real face keeps its size through a wide-open mouth", "[track][tracker]") {
+  // d18: a frontal performer who opens the mouth wide (frame ~150) and closes it. Once, the
+  // predictor's answer after it, fed back as the next seed, shrank the track to a point
+  // within 50 frames, every shape still face-like.
+  SKIP_WITHOUT_RESEARCH_VIDEOS();
+  const LandmarkDetector68 detector;
+  FaceTracker tracker(detector, {});
+  VideoReader reader(testing::ResearchVideosDir() + "/d18.mp4", {});
+  DecodedFrame frame;
+  std::vector<double> widths;  // the eyes' outer corners apart: no expression moves them
+  while (reader.Read(&frame)) {
+    const TrackResult r = tracker.Track(frame.bgr);
+    REQUIRE(r.found);
+    widths.push_back(cv::norm(r.points[36] - r.points[45]));
+  }
+  REQUIRE(widths.size() > 200);
+  std::vector<double> sorted = widths;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  for (size_t f = 0; f < widths.size(); ++f) {
+    INFO("frame " << f);
+    CHECK(widths[f] > 0.85 * median);
+    CHECK(widths[f] < 1.15 * median);
   }
 }
 
