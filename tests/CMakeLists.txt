@@ -33,7 +33,7 @@ retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.c
   stages/rig/triangulation_test.cc stages/rig/rig_test.cc stages/rig/rig_model_test.cc)
 target_link_libraries(rig_test PRIVATE retarget_rig)
 retarget_test(synthesize_test unit stages/synthesize/texture_mapper_test.cc
-  stages/synthesize/reference_render_test.cc)
+  stages/synthesize/reference_render_test.cc stages/synthesize/synthesize_stage_test.cc)
 target_link_libraries(synthesize_test PRIVATE retarget_synthesize retarget_orient)
 
 retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/track/track_io_test.cc

@@ -159,7 +159,8 @@ void RunRender(const RenderRequest& request) {
     log->info("reference pose: yaw {:.1f}, pitch {:.1f}, roll {:.1f}", orientation.angles.yaw_deg,
               orientation.angles.pitch_deg, orientation.angles.roll_deg);
   }
-  if (face.roi.empty()) log->warn("the face is outside the canvas: nothing was drawn");
+  if (const std::string nothing = NothingDrawn(face); !nothing.empty())
+    throw RunError("nothing was drawn: " + nothing);
   std::vector<std::string> sources;
   for (const auto& s : face.sources)
     sources.push_back(fmt::format("{} {:.2f}", rig.photos[s.photo].file, s.weight));

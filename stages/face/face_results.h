@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <string>
 #include <vector>
 
 #include "stages/face/head_pose.h"
@@ -74,5 +75,17 @@ struct SynthesizedFace {
   Points points;
   std::vector<int> outline;  // the drawn face's outline polygon, indices into `points`
 };
+
+// Why `face` shows (almost) nothing, or "" when it shows a face: outside the canvas, or
+// under a tenth of its triangles drawn (the rest turned away from the camera).
+inline std::string NothingDrawn(const SynthesizedFace& face) {
+  const int total = face.drawn + face.culled;
+  if (face.roi.empty() || face.points.empty()) return "the face is outside the picture";
+  if (face.drawn == 0 || 10 * face.drawn < total)
+    return std::to_string(face.culled) + " of " + std::to_string(total) +
+           " triangles are turned away from the camera (a mesh whose triangles go round the "
+           "wrong way, or a pose beyond what the photos show)";
+  return "";
+}
 
 }  // namespace retarget

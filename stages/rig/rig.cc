@@ -116,6 +116,31 @@ cv::Mat ReadImage(const std::string& path, cv::Size* size, bool load) {
   return load ? image : cv::Mat();
 }
 
+// A triangle file's mesh turned to the project's winding, each triangle on its own (files
+// come in either, or mixed): a triangle without area on the photos' mean shape is an error,
+// one folded in most photos a warning, both naming the file's line.
+void OrientFileTriangles(const Points& mean, const std::string& file, const std::vector<int>& lines,
+                         const RigYaml& y, Rig* rig) {
+  std::vector<Points> photos;
+  for (const auto& p : rig->photos) photos.push_back(p.points);
+  const MeshOrientation o = OrientTriangles(mean, photos, &rig->triangles);
+  auto where = [&](int j) {
+    const Triangle& t = rig->triangles[j];
+    return fmt::format("{}: line {} ({} {} {})", file, lines[j], t[0], t[1], t[2]);
+  };
+  if (!o.degenerate.empty())
+    y.Fail("triangles",
+           where(o.degenerate[0]) + ": degenerate (its points lie on a line in the photos)" +
+               (o.degenerate.size() > 1 ? fmt::format(" (and {} more)", o.degenerate.size() - 1)
+                                        : ""));
+  for (const auto& [j, in] : o.folded) {
+    std::vector<std::string> names;
+    for (int i : in) names.push_back(rig->photos[i].file);
+    rig->warnings.push_back(where(j) + ": folded (its points go round the other way) in " +
+                            Join(names, ", ") + ", which give it no texture");
+  }
+}
+
 }  // namespace
 
 Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
@@ -330,14 +355,15 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
     if (!in) y.Fail("triangles", triangles + ": no such file (or 'auto')");
     std::stringstream text;
     text << in.rdbuf();
+    std::vector<int> lines;
     try {
-      rig.triangles = ParseTriangles(text.str(), triangles, rig.n_points);
+      rig.triangles = ParseTriangles(text.str(), triangles, rig.n_points, &lines);
     } catch (const RunError& e) {
       y.Fail("triangles", e.what());
     }
+    OrientFileTriangles(mean, triangles, lines, y, &rig);
   }
-  // A triangle may face away in a photo (self-occlusion), but on the mean shape the mesh
-  // must be clean: degenerate or inverted triangles there are mistakes in the file.
+  // The automatic mesh is made on the mean shape: it is clean there, or the points are.
   const auto problems = CheckTriangles(mean, rig.triangles);
   if (!problems.empty())
     y.Fail("triangles",

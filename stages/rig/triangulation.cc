@@ -202,8 +202,9 @@ std::vector<Triangle> AutoTriangles(const Points& shape, const std::vector<int>&
   return mesh;
 }
 
-std::vector<Triangle> ParseTriangles(const std::string& text, const std::string& name,
-                                     int n_points) {
+std::vector<Triangle> ParseTriangles(const std::string& text, const std::string& name, int n_points,
+                                     std::vector<int>* lines) {
+  if (lines) lines->clear();
   std::vector<Triangle> mesh;
   std::istringstream in(text);
   std::string line;
@@ -234,6 +235,7 @@ std::vector<Triangle> ParseTriangles(const std::string& text, const std::string&
       throw RunError(
           fmt::format("{}: line {}: a triangle needs three different points", name, line_no));
     mesh.emplace_back(static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]));
+    if (lines) lines->push_back(line_no);
     if (mesh.size() > 100000) throw RunError(name + ": too many triangles");
   }
   if (mesh.empty()) throw RunError(name + ": no triangles");
@@ -256,6 +258,26 @@ std::vector<std::string> CheckTriangles(const Points& shape, const std::vector<T
       problems.push_back(id + ": inverted (its points go round the other way)");
   }
   return problems;
+}
+
+MeshOrientation OrientTriangles(const Points& mean, const std::vector<Points>& photos,
+                                std::vector<Triangle>* mesh, double min_area) {
+  MeshOrientation result;
+  for (size_t j = 0; j < mesh->size(); ++j) {
+    Triangle& t = (*mesh)[j];
+    const double area = SignedArea(mean, t);
+    if (std::abs(area) < min_area) {
+      result.degenerate.push_back(static_cast<int>(j));
+      continue;
+    }
+    if (area > 0) std::swap(t[1], t[2]);
+    std::vector<int> reversed;
+    for (size_t i = 0; i < photos.size(); ++i)
+      if (SignedArea(photos[i], t) > min_area) reversed.push_back(static_cast<int>(i));
+    if (!photos.empty() && 2 * reversed.size() > photos.size())
+      result.folded.emplace_back(static_cast<int>(j), std::move(reversed));
+  }
+  return result;
 }
 
 }  // namespace retarget

@@ -50,8 +50,21 @@ std::vector<Triangle> WithMouthMesh(const std::vector<Triangle>& mesh, const Fac
                                     const Points& shape);
 
 // "i j k" lines, 0-based; RunError "<name>: line L: ..." when malformed or out of range.
-std::vector<Triangle> ParseTriangles(const std::string& text, const std::string& name,
-                                     int n_points);
+// `lines`, when given, gets each triangle's line number.
+std::vector<Triangle> ParseTriangles(const std::string& text, const std::string& name, int n_points,
+                                     std::vector<int>* lines = nullptr);
+
+// A mesh written in either winding, or in both, turned to the project's (counter-clockwise
+// on screen, SignedArea < 0) triangle by triangle on the photos' `mean` shape.
+struct MeshOrientation {
+  std::vector<int> degenerate;  // no area on the mean shape: nothing to orient (an error)
+  // Oriented on the mean, but going round the other way in most photos: folded (those
+  // photos give it no texture; a turned photo folds a few near its silhouette, which is
+  // fine), with the photos it is folded in.
+  std::vector<std::pair<int, std::vector<int>>> folded;
+};
+MeshOrientation OrientTriangles(const Points& mean, const std::vector<Points>& photos,
+                                std::vector<Triangle>* mesh, double min_area = 1e-3);
 
 // The problems of a mesh on `shape`: degenerate (area below min_area) and inverted triangles
 // (sign opposite to the majority), one message each ("triangle 12 (3 4 5): degenerate").

@@ -169,6 +169,8 @@ SynthesizedFace FaceSynthesizer::Render(const FaceShape& shape, cv::Size canvas,
                                         const Orientation& orientation) const {
   if (!orientation.ok) return {};
   const int n = rig_.n_points;
+  if (shape.points.size() != size_t(n) || shape.mix.size() != size_t(n))
+    throw RunError("synthesize: a face needs the rig's points, each with its expression mix");
   // The drawn points: the jaw on the performer's jaw line, the forehead above the brows.
   Points drawn = shape.points;
   if (!shape.performer.empty() && layout_.has_features())

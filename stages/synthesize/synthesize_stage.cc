@@ -1,5 +1,9 @@
 #include "stages/synthesize/synthesize_stage.h"
 
+#include <fmt/format.h>
+
+#include "pipeline/text.h"
+
 namespace retarget {
 
 void SynthesizeStage::process(Frame& frame, StageContext&) {
@@ -10,9 +14,32 @@ void SynthesizeStage::process(Frame& frame, StageContext&) {
     return;
   }
   const TrackResult* track = frame.Find<TrackResult>();
-  frame.Put(synthesizer_.Render({fit.points, fit.point_weights, fit.rest_points,
-                                 track && track->found ? track->points : Points{}},
-                                frame.image.size(), orientation));
+  FaceShape shape{fit.points, fit.point_weights, fit.rest_points,
+                  track && track->found ? track->points : Points{}};
+  SynthesizedFace face = synthesizer_.Render(shape, frame.image.size(), orientation);
+  // A face outside the picture shows nothing, rightly; one turned away is a failure.
+  const std::string nothing = face.roi.empty() ? "" : NothingDrawn(face);
+  if (nothing.empty()) {
+    have_last_ = true;
+    last_shape_ = std::move(shape);
+    last_orientation_ = orientation;
+  } else {
+    ++held_;
+    held_reason_ = nothing;
+    face = have_last_ ? synthesizer_.Render(last_shape_, frame.image.size(), last_orientation_)
+                      : SynthesizedFace{};
+    frame.status = have_last_ ? FrameStatus::kHeld : FrameStatus::kPassthrough;
+  }
+  frame.Put(std::move(face));
+}
+
+StageSummary SynthesizeStage::close(StageContext&) {
+  StageSummary s;
+  s.counts = {{"held", held_}};
+  if (held_ > 0)
+    s.warnings.push_back(fmt::format("{} showed almost nothing ({}): the last good face was held",
+                                     CountOf(held_, "frame"), held_reason_));
+  return s;
 }
 
 }  // namespace retarget

@@ -1,5 +1,9 @@
-// The synthesize stage: the subject's face drawn at the fitted points and orientation.
+// The synthesize stage: the subject's face drawn at the fitted points and orientation. A
+// frame whose face would show (almost) nothing, nearly every triangle turned away, shows the
+// last good one instead: held, as for a fit that failed.
 #pragma once
+
+#include <cstdint>
 
 #include "pipeline/stage.h"
 #include "stages/synthesize/face_synthesizer.h"
@@ -14,9 +18,16 @@ class SynthesizeStage : public FrameStage {
     return {{SlotOf<FitResult>(), SlotOf<Orientation>()}, {SlotOf<SynthesizedFace>()}};
   }
   void process(Frame& frame, StageContext& ctx) override;
+  StageSummary close(StageContext& ctx) override;
 
  private:
   const FaceSynthesizer& synthesizer_;
+  // The last frame that drew a face.
+  bool have_last_ = false;
+  FaceShape last_shape_;
+  Orientation last_orientation_;
+  int64_t held_ = 0;
+  std::string held_reason_;
 };
 
 }  // namespace retarget

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "stages/rig/pts_io.h"
+#include "stages/rig/rig.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/synthetic_rig.h"
 #include "tests/testing/test_photos.h"
@@ -78,6 +79,58 @@ TEST_CASE("render at angles: a face centred on the canvas, turning as asked", "[
     previous_nose_x = nose;
     Keep(out, "render_yaw" + std::to_string(yaw) + ".png");
   }
+}
+
+TEST_CASE("A triangle file in either winding, or mixed, draws the same face", "[cli][render]") {
+  TempDir dir;
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
+  const std::vector<Triangle> mesh = LoadRig(rig.string()).triangles;  // the automatic one
+  std::ofstream reversed(rig / "reversed.txt"), mixed(rig / "mixed.txt");
+  for (size_t j = 0; j < mesh.size(); ++j) {
+    const Triangle& t = mesh[j];
+    reversed << t[0] << " " << t[2] << " " << t[1] << "\n";
+    mixed << t[0] << " " << (j % 2 ? t[2] : t[1]) << " " << (j % 2 ? t[1] : t[2]) << "\n";
+  }
+  reversed.close(), mixed.close();
+  auto render = [&](const std::string& name) {
+    const std::string out = dir / (name + ".png");
+    const CommandResult r = RunRetarget({"render", "--rig", rig.string(), "--yaw", "15", "--size",
+                                         "400x400", "-o", out, "--overwrite"});
+    INFO(name << ": " << r.err);
+    REQUIRE(r.exit_code == 0);
+    return cv::imread(out, cv::IMREAD_UNCHANGED);
+  };
+  const cv::Mat automatic = render("auto");
+  const std::string yaml = (rig / "rig.yaml").string();
+  for (const std::string file : {"reversed.txt", "mixed.txt"}) {
+    INFO(file);
+    std::ifstream in(yaml);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const size_t at = text.find("triangles: ");
+    const size_t end = at == std::string::npos ? at : text.find('\n', at);
+    text = at == std::string::npos ? text + "triangles: " + file + "\n"
+                                   : text.replace(at, end - at, "triangles: " + file);
+    std::ofstream(yaml) << text;
+    const cv::Mat drawn = render(file);
+    REQUIRE(drawn.size() == automatic.size());
+    CHECK(cv::norm(drawn, automatic, cv::NORM_L1) / double(drawn.total()) < 0.5);
+  }
+}
+
+TEST_CASE("A render that draws nothing fails, saying why", "[cli][render]") {
+  TempDir dir;
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
+  const TestPhoto photo = LoadTestPhoto(kShippedPhoto);
+  const std::string reference = dir / "reference.png", far = dir / "far.pts";
+  REQUIRE(cv::imwrite(reference, photo.image));
+  Points away = photo.points;
+  for (auto& p : away) p += cv::Point2d(5000, 0);
+  WritePts(far, away, 0);
+  const CommandResult r = RunRetarget({"render", "--rig", rig.string(), "--reference", reference,
+                                       "--reference-points", far, "-o", dir / "x.png"});
+  CHECK(r.exit_code == 1);
+  CHECK(r.err.find("nothing was drawn: the face is outside the picture") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "x.png"));
 }
 
 TEST_CASE("render onto a reference photo at its pose, composited", "[cli][render]") {

@@ -183,7 +183,9 @@ TEST_CASE("Rig problems are refused naming the file, key and reason", "[rig][loa
     std::ofstream(rig / "mesh.txt") << "36 39 42\n27 28 29\n";
     Replace(yaml, "triangles: auto", "triangles: mesh.txt");
     CHECK(LoadError(rig) ==
-          prefix + "triangles: mesh.txt: triangle 1 (27 28 29): degenerate (no area)");
+          prefix +
+              "triangles: mesh.txt: line 2 (27 28 29): degenerate (its points lie on a line in "
+              "the photos)");
   }
   SECTION("a triangle file pointing at a missing point") {
     std::ofstream(rig / "mesh.txt") << "36 39 420\n";
