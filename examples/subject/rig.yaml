@@ -6,6 +6,7 @@ triangles: auto
 expressions: [neutral, smile, open]
 images:
   - {file: neutral_left.png, expression: neutral}
+  - {file: neutral_front.png, expression: neutral}
   - {file: neutral_right.png, expression: neutral}
   - {file: smile_left.png, expression: smile}
   - {file: smile_right.png, expression: smile}

@@ -6,6 +6,11 @@
 #include "pipeline/text.h"
 
 namespace retarget {
+namespace {
+// How near its bound a weight counts as pressing on it, a share of the bound.
+constexpr double kNearBound = 0.9;
+}  // namespace
+
 
 std::string DescribeNeutral(const PerformerNeutral& neutral, const FaceLayout& layout) {
   if (neutral.empty()) return "the first frame with a face";
@@ -58,9 +63,14 @@ void FitStage::process(Frame& frame, StageContext&) {
   FitResult& r =
       frame.Put(expressions_ ? fitter_.FitWithWeights(track.points, expressions_->At(frame.index))
                              : fitter_.Fit(track.points));
+  // Beyond the photos is where the fit presses on its bound (max_extrapolation): what the
+  // performer does and the rig does not show. A little past 0 or 1 is how a mix of
+  // another person's expressions fits.
+  const double bound = options_.max_extrapolation;
   r.extrapolating = false;
   for (const auto& region : r.region_weights)
-    for (double w : region) r.extrapolating |= w < -0.02 || w > 1.02;
+    for (double w : region)
+      r.extrapolating |= bound > 0 && (w < -kNearBound * bound || w > 1 + kNearBound * bound);
   fell_back_ += r.fell_back;
   extrapolated_ += r.extrapolating;
   // A frame that could not be fitted shows the last good one: held, as for a lost face.

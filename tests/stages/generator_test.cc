@@ -45,12 +45,25 @@ TEST_CASE("The bundled example is a valid rig and clip", "[generator][cli]") {
   const CommandResult r = RunRetarget({"rig", "check", examples + "/subject"});
   INFO(r.out << r.err);
   CHECK(r.exit_code == 0);
-  CHECK(r.out.find("6 photos, 3 expressions (neutral, smile, open)") != std::string::npos);
+  CHECK(r.out.find("7 photos, 3 expressions (neutral, smile, open)") != std::string::npos);
+  CHECK(r.out.find("warning") == std::string::npos);  // three poses: angles from factorization
   const VideoProbe clip = Probe(examples + "/reference.mp4");
   CHECK(clip.width == 640);
   CHECK(clip.height == 480);
   CHECK(clip.frame_times.size() == 120);
   CHECK(clip.audio_streams == 1);
+}
+
+TEST_CASE("The bundled example runs clean: no warning about its own rig or clip",
+          "[generator][cli]") {
+  const std::string examples = SourceDir() + "/examples";
+  TempDir dir;
+  const CommandResult r = RunRetarget(
+      {"--input", examples + "/reference.mp4", "--rig", examples + "/subject", "-o", dir / "out.mp4"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.find("warning") == std::string::npos);
+  CHECK(r.err.find("120 frames (120 ok)") != std::string::npos);
 }
 
 }  // namespace retarget

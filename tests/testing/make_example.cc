@@ -7,7 +7,8 @@
 //       A..B-1), path_seed=S (a random smooth path), performer=SEED, subject=SEED,
 //       expressions=0|1|standard|starts_smiling|talking|blinking, third_pose=0|1
 // The bundled example:
-// OUT_FOLDER/subject/   a rig: neutral, smile and open mouth, each at yaw -20 and +20
+// OUT_FOLDER/subject/   a rig: neutral, smile and open mouth, each at yaw -20 and +20, and
+//                        the neutral face from the front
 // OUT_FOLDER/reference.mp4   a different generated performer, 640x480, 4 s at 30 fps, turning
 //                            and changing expression, with a tone as sound
 // The test helpers check with Catch, so the work runs as one test case (catch_runner.h).
@@ -97,8 +98,12 @@ TEST_CASE("make the example") {
           "scripts/make-example\n"
           "version: 1\nscheme: ibug68\npoints_origin: 0\ntriangles: auto\n"
           "expressions: [neutral, smile, open]\nimages:\n";
+  // Three poses of the neutral face (the factorization fixes the angles from three), two of
+  // each expression.
   for (const char* expression : {"neutral", "smile", "open"}) {
-    for (const auto& [side, yaw] : {std::pair<const char*, double>{"left", -20}, {"right", 20}}) {
+    std::vector<std::pair<const char*, double>> poses{{"left", -20}, {"right", 20}};
+    if (std::string(expression) == "neutral") poses.insert(poses.begin() + 1, {"front", 0});
+    for (const auto& [side, yaw] : poses) {
       const std::string name = std::string(expression) + "_" + side;
       cv::Mat image = Background({360, 400}, 3);
       FaceGenerator::Weights w;
