@@ -11,7 +11,6 @@ namespace {
 constexpr double kNearBound = 0.9;
 }  // namespace
 
-
 std::string DescribeNeutral(const PerformerNeutral& neutral, const FaceLayout& layout) {
   if (neutral.empty()) return "the first frame with a face";
   if (neutral.given_frame >= 0)

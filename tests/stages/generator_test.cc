@@ -58,8 +58,8 @@ TEST_CASE("The bundled example runs clean: no warning about its own rig or clip"
           "[generator][cli]") {
   const std::string examples = SourceDir() + "/examples";
   TempDir dir;
-  const CommandResult r = RunRetarget(
-      {"--input", examples + "/reference.mp4", "--rig", examples + "/subject", "-o", dir / "out.mp4"});
+  const CommandResult r = RunRetarget({"--input", examples + "/reference.mp4", "--rig",
+                                       examples + "/subject", "-o", dir / "out.mp4"});
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.find("warning") == std::string::npos);
