@@ -138,11 +138,12 @@ Points WithForehead(const Points& p, const FaceLayout& l, double unit) {
   return out;
 }
 
-// Skin: inside the outline, without the eyes, brows, lips and nostrils (their colours are not
-// the skin's), and a little in from the outline's edge.
+// Skin: inside the outline (and `also`, when given), without the eyes, brows, lips and
+// nostrils of `p` (their colours are not the skin's), and a little in from the edge.
 cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLayout& l,
-                 const cv::Rect& roi, double unit) {
+                 const cv::Rect& roi, double unit, const cv::Mat& also = {}) {
   cv::Mat skin = OutlineMask(p, outline, roi);
+  if (!also.empty()) skin |= also;
   if (!l.has_features()) return skin;
   const cv::Point2d at(roi.x, roi.y);
   auto thick = [&](double share) {
@@ -156,7 +157,7 @@ cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLay
   for (int side = 0; side < 2; ++side) {
     const std::vector<int> brow(l.brows.begin() + 5 * side, l.brows.begin() + 5 * side + 5);
     cv::polylines(skin, std::vector<std::vector<cv::Point>>{Polygon(p, brow, at)}, false, 0,
-                  thick(0.22));
+                  thick(0.35));  // wide: a brow edge is never cover
   }
   const auto lips = Polygon(p, l.outer_lips, at);
   cv::fillPoly(skin, std::vector<std::vector<cv::Point>>{lips}, 0);
@@ -266,9 +267,11 @@ void Follow(T* previous, const T& value, double lag, bool primed) {
 // costs a fraction.
 constexpr double kWorkEyes = 32;
 struct WorkScale {
-  double scale = 1;     // working pixels per frame pixel
-  cv::Mat face, frame;  // Lab, float (8-bit Lab units: L 0..255, a and b around 128)
-  cv::Mat face_skin, frame_skin;
+  double scale = 1;               // working pixels per frame pixel
+  cv::Mat face, frame;            // Lab, float (8-bit Lab units: L 0..255, a and b around 128)
+  cv::Mat face_skin, frame_skin;  // the skin areas (with the forehead band): the shading
+  cv::Mat face_sure, frame_sure;  // sure skin, below the brows: the statistics
+  cv::Mat frame_cover;            // where the performer's cover is looked for
   cv::Vec3d face_centre, face_spread, frame_centre, frame_spread;  // of the skins, robust
 };
 
@@ -613,9 +616,19 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     if (own.size() == theirs.size()) theirs = own;
   }
   if (options.color_correct || options.match_grain || options.occlusion) {
+    // The skin areas run up the forehead band, whose shading the face takes so that its top
+    // blends; the performer's cover is looked for wherever the face goes (its band wider than
+    // theirs or not). Sure skin lies below the brows: the band may be hair (a fringe, a low
+    // hairline), which in the statistics would pass for skin and hide itself.
+    const std::vector<int>& sure =
+        layout.has_features() && !layout.outline.empty() ? layout.outline : face.outline;
     const cv::Mat face_skin = SkinMask(face.points, face.outline, layout, roi, unit) & textured;
     const cv::Mat frame_skin = SkinMask(theirs, face.outline, layout, roi, unit);
-    if (cv::countNonZero(frame_skin) >= 20 && cv::countNonZero(face_skin) >= 20) {
+    const cv::Mat frame_cover = SkinMask(theirs, face.outline, layout, roi, unit,
+                                         OutlineMask(face.points, face.outline, roi));
+    const cv::Mat face_sure = SkinMask(face.points, sure, layout, roi, unit) & textured;
+    const cv::Mat frame_sure = SkinMask(theirs, sure, layout, roi, unit);
+    if (cv::countNonZero(frame_sure) >= 20 && cv::countNonZero(face_sure) >= 20) {
       // A whole number of pixels per working pixel, over the part of the face they fill:
       // OpenCV's fast area averaging (a fractional factor takes its general path).
       WorkScale w;
@@ -628,23 +641,26 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
       w.frame = SmallLab(target(whole), small);
       w.face_skin = SmallMask(face_skin(whole), small);
       w.frame_skin = SmallMask(frame_skin(whole), small);
+      w.frame_cover = SmallMask(frame_cover(whole), small);
+      w.face_sure = SmallMask(face_sure(whole), small);
+      w.frame_sure = SmallMask(frame_sure(whole), small);
       const bool usable =
-          cv::countNonZero(w.face_skin) >= 10 && cv::countNonZero(w.frame_skin) >= 10;
-      RobustStats(w.face, w.face_skin, &w.face_centre, &w.face_spread);
-      RobustStats(w.frame, w.frame_skin, &w.frame_centre, &w.frame_spread);
+          cv::countNonZero(w.face_sure) >= 10 && cv::countNonZero(w.frame_sure) >= 10;
+      RobustStats(w.face, w.face_sure, &w.face_centre, &w.face_spread);
+      RobustStats(w.frame, w.frame_sure, &w.frame_centre, &w.frame_spread);
       if (options.color_correct && usable)
         synthesized = ApplyTone(synthesized, Tone(w, unit, options, state, primed), factor);
       if (options.match_grain) {
         if (synthesized.datastart == face.bgr.datastart) synthesized = synthesized.clone();
-        MatchGrain(synthesized, target, CheekMask(face.points, layout, roi, face_skin),
-                   CheekMask(theirs, layout, roi, frame_skin), options, state, primed,
+        MatchGrain(synthesized, target, CheekMask(face.points, layout, roi, face_sure),
+                   CheekMask(theirs, layout, roi, frame_sure), options, state, primed,
                    static_cast<uint64_t>(roi.x * 7919 + roi.y * 104729 + state->grain * 1e3));
       }
       if (options.occlusion && layout.has_features() && usable) {
         // The performer's: what covers their skin stays in front. The subject's: what covers
         // the photo's skin (hair over the forehead, a hand at the chin) is not pasted.
         const double u = unit * w.scale;
-        cv::Mat cover = cv::max(Occlusion(w.frame, w.frame_skin, w.frame_centre, w.frame_spread, u,
+        cv::Mat cover = cv::max(Occlusion(w.frame, w.frame_cover, w.frame_centre, w.frame_spread, u,
                                           options.occlusion_sigmas),
                                 Occlusion(w.face, w.face_skin, w.face_centre, w.face_spread, u,
                                           options.occlusion_sigmas));
