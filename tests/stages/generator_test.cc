@@ -1,7 +1,11 @@
 // The synthetic face generator (tests/testing/face_generator) and the bundled example made
 // with it.
 #include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include <fstream>
+#include <iterator>
 
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/face_generator.h"
@@ -64,6 +68,34 @@ TEST_CASE("The bundled example runs clean: no warning about its own rig or clip"
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.find("warning") == std::string::npos);
   CHECK(r.err.find("120 frames (120 ok)") != std::string::npos);
+}
+
+TEST_CASE("The documentation's pictures show the example as it is", "[generator][docs]") {
+  // scripts/make-example makes them; a changed example without them fails here.
+  const std::string pictures = SourceDir() + "/docs/pictures/";
+  const cv::Mat strip = cv::imread(pictures + "example_strip.jpg");
+  const cv::Mat plot = cv::imread(pictures + "example_plot.png");
+  REQUIRE(!strip.empty());
+  REQUIRE(!plot.empty());
+  CHECK(fs::file_size(pictures + "example_strip.jpg") +
+            fs::file_size(pictures + "example_plot.png") <
+        1000000);
+  // The top row: the example clip's frames 0, 30, 60 and 90, 200 px wide each.
+  const auto frames = DecodeWithFfmpeg(SourceDir() + "/examples/reference.mp4");
+  REQUIRE(frames.size() == 120);
+  const int w = 200, h = strip.rows / 2;
+  REQUIRE(strip.cols == 4 * w);
+  for (int i = 0; i < 4; ++i) {
+    INFO("frame " << 30 * i);
+    cv::Mat tile;
+    cv::resize(frames[30 * i], tile, {w, h}, 0, 0, cv::INTER_AREA);
+    CHECK(cv::PSNR(tile, strip(cv::Rect(i * w, 0, w, h))) > 28);
+  }
+  std::ifstream readme(SourceDir() + "/README.md");
+  const std::string text((std::istreambuf_iterator<char>(readme)),
+                         std::istreambuf_iterator<char>());
+  CHECK(text.find("docs/pictures/example_strip.jpg") != std::string::npos);
+  CHECK(text.find("docs/pictures/example_plot.png") != std::string::npos);
 }
 
 }  // namespace retarget
