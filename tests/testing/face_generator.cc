@@ -162,12 +162,28 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
   m.cols = int(kUSize / kStep) + 1;
   m.rows = int(kVSize / kStep) + 1;
   m.offsets.assign(kCount, std::vector<cv::Point3d>(m.cols * m.rows));
+  // The grid inside the ellipse, and the ring of vertices just outside it moved onto the
+  // ellipse: the silhouette follows the ellipse, not the grid's staircase.
+  constexpr double kEdge = 0.995;
+  auto ellipse = [](double x, double y) {
+    return std::pow((x - kCx) / kRx, 2) + std::pow((y - kCy) / kRy, 2);
+  };
+  auto inside_at = [&](int r, int c) {
+    return r >= 0 && c >= 0 && r < m.rows && c < m.cols &&
+           ellipse(kU0 + c * kStep, kV0 + r * kStep) < kEdge;
+  };
   for (int r = 0; r < m.rows; ++r)
     for (int c = 0; c < m.cols; ++c) {
-      const double x = kU0 + c * kStep, y = kV0 + r * kStep;
-      const bool inside = std::pow((x - kCx) / kRx, 2) + std::pow((y - kCy) / kRy, 2) < 0.995;
-      m.valid.push_back(inside);
-      const double z = inside ? EllipsoidZ(x, y) + depth({x, y})[0] : kCz;
+      double x = kU0 + c * kStep, y = kV0 + r * kStep;
+      const bool inside = inside_at(r, c);
+      const bool edge = !inside && (inside_at(r - 1, c) || inside_at(r + 1, c) ||
+                                    inside_at(r, c - 1) || inside_at(r, c + 1));
+      if (edge) {
+        const double shrink = std::sqrt(kEdge / ellipse(x, y));
+        x = kCx + (x - kCx) * shrink, y = kCy + (y - kCy) * shrink;
+      }
+      m.valid.push_back(inside || edge);
+      const double z = inside ? EllipsoidZ(x, y) + depth({x, y})[0] : edge ? EllipsoidZ(x, y) : kCz;
       m.neutral.emplace_back(x, y, z);
       for (int e = 1; e < kCount; ++e) {
         const auto d = inside ? motion[e]({x, y}) : std::vector<double>{0, 0, 0};
@@ -272,6 +288,22 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
 
 Points FaceGenerator::Render(cv::Mat& image, const HeadAngles& pose, const Weights& expression,
                              const Camera& camera) const {
+  // k x k samples a pixel. Pixel centres stay at integers: small x = (big x + 0.5) / k - 0.5;
+  // nearest up and area down give the background back exactly.
+  constexpr int k = 2;
+  cv::Mat big;
+  cv::resize(image, big, {image.cols * k, image.rows * k}, 0, 0, cv::INTER_NEAREST);
+  Camera at = camera;
+  at.scale *= k;
+  at.centre = (camera.centre + cv::Point2d(0.5, 0.5)) * k - cv::Point2d(0.5, 0.5);
+  Points points = RenderAt(big, pose, expression, at);
+  cv::resize(big, image, image.size(), 0, 0, cv::INTER_AREA);
+  for (auto& p : points) p = (p + cv::Point2d(0.5, 0.5)) * (1.0 / k) - cv::Point2d(0.5, 0.5);
+  return points;
+}
+
+Points FaceGenerator::RenderAt(cv::Mat& image, const HeadAngles& pose, const Weights& expression,
+                               const Camera& camera) const {
   const Model& m = BuildModel(seed_, identity_, skin_, iris_hue_, noise_);
   double w[kCount] = {1, 0, 0, 0, 0};
   double rest = 1;
@@ -380,8 +412,9 @@ Points FaceGenerator::Render(cv::Mat& image, const HeadAngles& pose, const Weigh
     cv::Mat layer = cv::Mat::zeros(image.size(), CV_8U);
     cv::fillConvexPoly(layer, poly, 255);
     const double z = zsum / 4 + 25;  // behind the jaw
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x)
+    const cv::Rect box = cv::boundingRect(poly) & cv::Rect(0, 0, W, H);
+    for (int y = box.y; y < box.y + box.height; ++y)
+      for (int x = box.x; x < box.x + box.width; ++x)
         if (layer.at<uchar>(y, x) && z < zbuf.at<double>(y, x)) {
           zbuf.at<double>(y, x) = z;
           image.at<cv::Vec3b>(y, x) =

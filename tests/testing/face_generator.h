@@ -37,12 +37,17 @@ class FaceGenerator {
   using Weights = std::map<std::string, double>;
 
   // Renders over `background` (its size is the frame's) and returns the 68 true points.
+  // Drawn at twice the size and averaged down: smooth silhouettes and hair edges.
   Points Render(cv::Mat& background, const HeadAngles& pose, const Weights& expression,
                 const Camera& camera) const;
   // The 68 landmarks in 3-D (head frame, mm) at this expression.
   std::vector<cv::Point3d> Landmarks(const Weights& expression) const;
 
  private:
+  // Render at the camera's own size: aliased edges.
+  Points RenderAt(cv::Mat& background, const HeadAngles& pose, const Weights& expression,
+                  const Camera& camera) const;
+
   cv::Vec3b Texel(double u, double v, const Weights& expression) const;
 
   unsigned seed_;

@@ -122,9 +122,13 @@ TEST_CASE("make the example") {
   for (int t = 0; t < n; ++t) {
     const double s = t / 30.0;
     cv::Mat image = Background({640, 480}, 5);
+    // At rest, a smile, at rest, an open mouth, at rest: as a performer does.
+    auto bump = [&](double from, double to) {
+      return s <= from || s >= to ? 0.0 : std::pow(std::sin(M_PI * (s - from) / (to - from)), 2);
+    };
     FaceGenerator::Weights w;
-    w["smile"] = std::max(0.0, std::sin(1.6 * s));
-    w["open"] = std::max(0.0, -std::sin(1.6 * s)) * 0.8;
+    w["smile"] = bump(0.5, 1.9);
+    w["open"] = 0.8 * bump(2.3, 3.7);
     const HeadAngles pose{25 * std::sin(0.9 * s), 6 * std::sin(1.3 * s + 1), 4 * std::sin(0.7 * s)};
     performer.Render(image, pose, w, {2.0, {320 + 40 * std::sin(0.5 * s), 250}, 0});
     char name[32];
