@@ -46,23 +46,18 @@ void ReportSkipped(const std::string& reason);
 
 }  // namespace retarget::testing
 
-// At the top of a test case that needs the research photos: without them the test is
-// reported skipped, with the reason, and returns.
-#define SKIP_WITHOUT_RESEARCH_FACES()                                                  \
-  do {                                                                                 \
-    if (!::retarget::testing::HaveResearchFaces()) {                                   \
-      ::retarget::testing::ReportSkipped(                                              \
-          "needs the research photos of ../shared/data/faces, which are not shipped"); \
-      return;                                                                          \
-    }                                                                                  \
+// At the top of a test case that needs research data: without it the test is reported
+// skipped, with the reason, and returns.
+#define SKIP_UNLESS(have, reason)                 \
+  do {                                            \
+    if (!(have)) {                                \
+      ::retarget::testing::ReportSkipped(reason); \
+      return;                                     \
+    }                                             \
   } while (0)
-
-// The same for the real performers' clips of ../shared/data/video.
-#define SKIP_WITHOUT_RESEARCH_VIDEOS()                                                        \
-  do {                                                                                        \
-    if (!::retarget::testing::HaveResearchVideos()) {                                         \
-      ::retarget::testing::ReportSkipped(                                                     \
-          "needs the real performers' clips of ../shared/data/video, which are not shipped"); \
-      return;                                                                                 \
-    }                                                                                         \
-  } while (0)
+#define SKIP_WITHOUT_RESEARCH_FACES()                   \
+  SKIP_UNLESS(::retarget::testing::HaveResearchFaces(), \
+              "needs the research photos of ../shared/data/faces, which are not shipped")
+#define SKIP_WITHOUT_RESEARCH_VIDEOS()                   \
+  SKIP_UNLESS(::retarget::testing::HaveResearchVideos(), \
+              "needs the real performers' clips of ../shared/data/video, which are not shipped")
