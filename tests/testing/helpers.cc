@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <catch2/catch.hpp>
+#include <csignal>
 
 #include <chrono>
 #include <fstream>
@@ -94,13 +95,17 @@ int SpawnWhenWriting(std::vector<std::string> argv, const TempDir& dir, int temp
   args.push_back(nullptr);
   pid_t pid = 0;
   REQUIRE(posix_spawn(&pid, argv[0].c_str(), nullptr, nullptr, args.data(), environ) == 0);
-  for (int i = 0; i < 400; ++i) {
+  // Event-driven: a job opens its outputs after the first pass, which under the sanitizers
+  // on a loaded machine takes a minute; the wait is long only when something is wrong.
+  for (int i = 0; i < 4800; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
     int n = 0;
     for (const auto& name : dir.List()) n += name.find("retarget-tmp") != std::string::npos;
     if (n >= temps) return pid;
   }
-  FAIL("no temporary output appeared");
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  FAIL("no temporary output appeared within 2 minutes");
   return pid;
 }
 
