@@ -114,11 +114,6 @@ void Measure(const BenchClip& clip, const Track& performer, const std::string& r
     const int r = std::max(2, int(0.12 * iod));
     for (const auto& c : Cheeks(p)) {
       de.push_back(cv::norm(MeanLab(in, c, r) - MeanLab(o, c, r)));
-      if (std::getenv("RT_CHEEK") && f % 50 == 0) {
-        const cv::Vec3d a = MeanLab(in, c, r), b = MeanLab(o, c, r);
-        fmt::print("frame {} cheek in {:.1f} {:.1f} {:.1f} out {:.1f} {:.1f} {:.1f}\n", f, a[0],
-                   a[1], a[2], b[0], b[1], b[2]);
-      }
       const double base = HighFrequency(in, c, r);
       if (base > 0.3) hf.push_back(HighFrequency(o, c, r) / base);
     }
