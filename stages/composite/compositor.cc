@@ -152,7 +152,8 @@ cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLay
   for (const auto& eye : l.eyes) {
     const auto poly = Polygon(p, eye, at);
     cv::fillPoly(skin, std::vector<std::vector<cv::Point>>{poly}, 0);
-    cv::polylines(skin, std::vector<std::vector<cv::Point>>{poly}, true, 0, thick(0.12));
+    // Wide: lashes and eyeliner reach well past the lids' points, and are never cover.
+    cv::polylines(skin, std::vector<std::vector<cv::Point>>{poly}, true, 0, thick(0.3));
   }
   for (int side = 0; side < 2; ++side) {
     const std::vector<int> brow(l.brows.begin() + 5 * side, l.brows.begin() + 5 * side + 5);
@@ -272,6 +273,7 @@ struct WorkScale {
   cv::Mat face_skin, frame_skin;  // the skin areas (with the forehead band): the shading
   cv::Mat face_sure, frame_sure;  // sure skin, below the brows: the statistics
   cv::Mat frame_cover;            // where the performer's cover is looked for
+  cv::Mat face_band;              // the subject's forehead band: where its photo's cover is
   cv::Vec3d face_centre, face_spread, frame_centre, frame_spread;  // of the skins, robust
 };
 
@@ -642,6 +644,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
       w.face_skin = SmallMask(face_skin(whole), small);
       w.frame_skin = SmallMask(frame_skin(whole), small);
       w.frame_cover = SmallMask(frame_cover(whole), small);
+      w.face_band = w.face_skin & ~SmallMask(OutlineMask(face.points, sure, roi)(whole), small);
       w.face_sure = SmallMask(face_sure(whole), small);
       w.frame_sure = SmallMask(frame_sure(whole), small);
       const bool usable =
@@ -658,11 +661,12 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
       }
       if (options.occlusion && layout.has_features() && usable) {
         // The performer's: what covers their skin stays in front. The subject's: what covers
-        // the photo's skin (hair over the forehead, a hand at the chin) is not pasted.
+        // the photo's forehead (hair) is not pasted; below the brows, what is dark or not of
+        // skin colour is the subject's own (a beard, a moustache, glasses), and stays.
         const double u = unit * w.scale;
         cv::Mat cover = cv::max(Occlusion(w.frame, w.frame_cover, w.frame_centre, w.frame_spread, u,
                                           options.occlusion_sigmas),
-                                Occlusion(w.face, w.face_skin, w.face_centre, w.face_spread, u,
+                                Occlusion(w.face, w.face_band, w.face_centre, w.face_spread, u,
                                           options.occlusion_sigmas));
         cover = Upscaled(cover, factor, roi.size());
         alpha = alpha.mul(1.0 - cover);
