@@ -66,12 +66,7 @@ cv::Mat OutlineMask(const Points& points, const std::vector<int>& outline, const
 
 // The face's size: the eyes' distance, or (without features) half the points' box.
 double FaceUnit(const Points& p, const FaceLayout& l) {
-  if (l.has_features()) {
-    cv::Point2d a(0, 0), b(0, 0);
-    for (int k : l.eyes[0]) a += p[k] * (1.0 / 6);
-    for (int k : l.eyes[1]) b += p[k] * (1.0 / 6);
-    return std::max(1.0, cv::norm(a - b));
-  }
+  if (l.has_features()) return std::max(1.0, EyeDistance(p, l));
   const cv::Rect2d box = KnownBounds(p);
   return std::max(1.0, 0.5 * std::max(box.width, box.height));
 }
@@ -129,9 +124,7 @@ cv::Mat FeatherAlpha(const cv::Mat& mask, int r, float* peak) {
 // one: each brow point moved up (perpendicular to the eye line) by half the eyes' distance.
 Points WithForehead(const Points& p, const FaceLayout& l, double unit) {
   Points out = p;
-  cv::Point2d a(0, 0), b(0, 0);
-  for (int k : l.eyes[0]) a += p[k] * (1.0 / 6);
-  for (int k : l.eyes[1]) b += p[k] * (1.0 / 6);
+  const cv::Point2d a = Centroid(p, l.eyes[0]), b = Centroid(p, l.eyes[1]);
   const cv::Point2d axis = (b - a) * (1.0 / std::max(1e-9, cv::norm(b - a)));
   const cv::Point2d up(axis.y, -axis.x);  // y down: the eye line turned a quarter left
   for (int k : l.brows) out.push_back(p[k] + up * (0.5 * unit));
@@ -378,9 +371,7 @@ cv::Mat LabToBgr(const cv::Mat& lab) {
 // inside, pupils, lashes) keep their chroma: a skin's would tint them.
 ToneMap Tone(const WorkScale& w, double unit, const CompositeOptions& options,
              CompositeState* state, bool primed) {
-  Follow(&state->subject_mean, w.face_centre, options.temporal_smoothing, primed);
   Follow(&state->subject_std, w.face_spread, options.temporal_smoothing, primed);
-  Follow(&state->performer_mean, w.frame_centre, options.temporal_smoothing, primed);
   Follow(&state->performer_std, w.frame_spread, options.temporal_smoothing, primed);
   const double sigma = std::max(1.0, options.color_sigma_frac * unit * w.scale);
   std::vector<cv::Mat> face, theirs, own;

@@ -5,10 +5,10 @@
 //   top in the forehead band); alpha rises with the distance inside the edge over a feather
 //   that scales with the face, times the face's own opacity (which fades out up the
 //   forehead). Nothing outside the outline changes.
-// - Tone: in CIELAB, on skin only (eyes, brows, lips and nostrils left out of the
-//   statistics): chroma by mean and spread (Reinhard), lightness by the performer's shading,
-//   a low-pass of their skin's lightness taking the place of the subject's, the subject's
-//   detail kept. The statistics are smoothed over time, so the tone does not flicker.
+// - Tone: in CIELAB, on skin only (eyes, brows, lips and nostrils left out): lightness and
+//   chroma by the performer's, a low-pass of their skin taking the place of the subject's
+//   (the subject's detail kept, its chroma detail scaled by the skins' spreads). The spreads
+//   are smoothed over time, so the tone does not flicker.
 // - Look: the texture's high-frequency energy matched to the performer's skin, by blurring a
 //   photo sharper than the video, or sharpening one softer (and grain where detail alone
 //   falls short).
@@ -53,7 +53,7 @@ struct CompositeResult {
 // What compositing carries from frame to frame: the smoothed tone and look.
 struct CompositeState {
   bool primed = false;
-  cv::Vec3d subject_mean, subject_std, performer_mean, performer_std;  // L, a, b on skin
+  cv::Vec3d subject_std, performer_std;  // robust spreads of L, a, b on skin
   double blur_sigma = 0, sharpen = 0, grain = 0;
 };
 

@@ -37,6 +37,10 @@ FaceLayout GenericLayout(int n_points) {
   return layout;
 }
 
+double EyeDistance(const Points& points, const FaceLayout& layout) {
+  return cv::norm(Centroid(points, layout.eyes[0]) - Centroid(points, layout.eyes[1]));
+}
+
 FaceLayout Ibug68Layout() {
   FaceLayout l;
   l.regions = {"mouth", "eyes", "brows"};

@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "stages/face/points.h"
+
 namespace retarget {
 
 struct FaceLayout {
@@ -48,6 +50,17 @@ struct FaceLayout {
 // upper lid points with the lower ones below them.
 std::vector<std::pair<int, int>> LipPairs(const FaceLayout& layout);
 std::vector<std::pair<int, int>> LidPairs(const FaceLayout& layout);
+
+// The centre of the points `idx` of `points` (2-D or 3-D).
+template <class P>
+P Centroid(const std::vector<P>& points, const std::vector<int>& idx) {
+  P sum{};
+  for (int i : idx) sum += points[i];
+  return sum * (1.0 / double(idx.size()));
+}
+
+// The distance between the eyes' centres, the face's unit (a layout with features).
+double EyeDistance(const Points& points, const FaceLayout& layout);
 
 FaceLayout Ibug68Layout();
 // One region, "face", for any scheme of n points.

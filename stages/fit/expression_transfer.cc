@@ -27,16 +27,6 @@ double Quantile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * double(v.size() - 1) + 0.5))];
 }
 
-cv::Point2d Mean(const Points& p, const std::vector<int>& idx) {
-  cv::Point2d sum(0, 0);
-  for (int i : idx) sum += p[i];
-  return sum * (1.0 / double(idx.size()));
-}
-
-double EyeDistance(const Points& p, const FaceLayout& l) {
-  return cv::norm(Mean(p, l.eyes[0]) - Mean(p, l.eyes[1]));
-}
-
 // The size of a shape without known features: the RMS distance of its points to their mean.
 double ShapeSize(const Points& p) {
   cv::Point2d mean(0, 0);
@@ -100,7 +90,7 @@ double BrowHeight(const Points& p, const FaceLayout& l) {
   std::vector<int> eyes = l.eyes[0];
   eyes.insert(eyes.end(), l.eyes[1].begin(), l.eyes[1].end());
   if (!AllKnown(p, eyes) || !AllKnown(p, l.brows)) return NAN;
-  return Mean(p, eyes).y - Mean(p, l.brows).y;
+  return Centroid(p, eyes).y - Centroid(p, l.brows).y;
 }
 
 // Per frame, how far a measure is from where it rests: below `low`, 0; then in units of the

@@ -45,16 +45,10 @@ bool AllIn(const Triangle& t, const std::vector<int>& polygon) {
   return true;
 }
 
-cv::Point2d Centre(const Points& p, const std::vector<int>& idx) {
-  cv::Point2d sum(0, 0);
-  for (int i : idx) sum += p[i];
-  return sum * (1.0 / double(idx.size()));
-}
-
 // The inner lips' opening over the eyes' distance; 0 without those features.
 double MouthOpening(const Points& p, const FaceLayout& l) {
   if (!l.has_features()) return 0;
-  const double eyes = cv::norm(Centre(p, l.eyes[0]) - Centre(p, l.eyes[1]));
+  const double eyes = EyeDistance(p, l);
   return eyes > 0 ? cv::norm(p[l.lip_centres[1]] - p[l.lip_centres[0]]) / eyes : 0;
 }
 
@@ -113,10 +107,8 @@ FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, Synthesi
   std::vector<TexturePhoto> photos = Photos(rig);
   if (layout_.has_features()) {
     const auto& neutral = model.shapes[0];
-    cv::Point3d left(0, 0, 0), right(0, 0, 0);
-    for (int k : layout_.eyes[0]) left += neutral[k] * (1.0 / 6);
-    for (int k : layout_.eyes[1]) right += neutral[k] * (1.0 / 6);
-    const double eyes = cv::norm(right - left);
+    const double eyes =
+        cv::norm(Centroid(neutral, layout_.eyes[1]) - Centroid(neutral, layout_.eyes[0]));
     forehead_offset_ = {0, -kForeheadHeight * eyes, kForeheadSlope * eyes};
     for (size_t i = 0; i < photos.size(); ++i)
       AddForehead(&photos[i].points, model.cameras[i].rotation, model.cameras[i].scale);

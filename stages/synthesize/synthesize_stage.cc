@@ -14,20 +14,19 @@ void SynthesizeStage::process(Frame& frame, StageContext&) {
     return;
   }
   const TrackResult* track = frame.Find<TrackResult>();
-  FaceShape shape{fit.points, fit.point_weights, fit.rest_points,
-                  track && track->found ? track->points : Points{}};
-  SynthesizedFace face = synthesizer_.Render(shape, frame.image.size(), orientation);
-  // A face outside the picture shows nothing, rightly; one turned away is a failure.
+  SynthesizedFace face = synthesizer_.Render({fit.points, fit.point_weights, fit.rest_points,
+                                              track && track->found ? track->points : Points{}},
+                                             frame.image.size(), orientation);
+  // A face outside the picture shows nothing, rightly; one turned away is a failure. (A held
+  // face is shared, not copied: the composite stage only reads it.)
   const std::string nothing = face.roi.empty() ? "" : NothingDrawn(face);
   if (nothing.empty()) {
     have_last_ = true;
-    last_shape_ = std::move(shape);
-    last_orientation_ = orientation;
+    last_ = face;
   } else {
     ++held_;
     held_reason_ = nothing;
-    face = have_last_ ? synthesizer_.Render(last_shape_, frame.image.size(), last_orientation_)
-                      : SynthesizedFace{};
+    face = last_;
     frame.status = have_last_ ? FrameStatus::kHeld : FrameStatus::kPassthrough;
   }
   frame.Put(std::move(face));

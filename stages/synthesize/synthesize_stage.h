@@ -22,10 +22,8 @@ class SynthesizeStage : public FrameStage {
 
  private:
   const FaceSynthesizer& synthesizer_;
-  // The last frame that drew a face.
   bool have_last_ = false;
-  FaceShape last_shape_;
-  Orientation last_orientation_;
+  SynthesizedFace last_;  // the last frame's face that was not a failure
   int64_t held_ = 0;
   std::string held_reason_;
 };

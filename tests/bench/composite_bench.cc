@@ -30,13 +30,6 @@ std::vector<std::string> g_words;
 constexpr int kEvery = 5;
 constexpr int kChanged = 12;
 
-double EyeDistance(const Points& p) {
-  cv::Point2d a(0, 0), b(0, 0);
-  for (int k = 36; k < 42; ++k) a += p[k] / 6.0;
-  for (int k = 42; k < 48; ++k) b += p[k] / 6.0;
-  return cv::norm(a - b);
-}
-
 std::array<cv::Point2d, 2> Cheeks(const Points& p) {
   return {0.4 * p[2] + 0.4 * p[31] + 0.2 * p[40], 0.4 * p[14] + 0.4 * p[35] + 0.2 * p[47]};
 }
@@ -84,10 +77,6 @@ cv::Mat Gradient(const cv::Mat& bgr) {
   return mag;
 }
 
-struct Verdict {
-  int cases = 0, passed = 0;
-};
-
 void Measure(const BenchClip& clip, const Track& performer, const std::string& rig_name,
              const std::string& rig, const TempDir& dir, Verdict* verdict) {
   const std::string out = dir / (clip.name + "." + rig_name + ".mkv");
@@ -99,7 +88,7 @@ void Measure(const BenchClip& clip, const Track& performer, const std::string& r
     const auto it = performer.find(int64_t(f));
     if (it == performer.end()) continue;
     const Points& p = it->second;
-    const double iod = EyeDistance(p);
+    const double iod = EyeDistance68(p);
     const cv::Mat& in = input[f];
     const cv::Mat& o = output[f];
     cv::Mat diff, changed;
@@ -144,16 +133,7 @@ void Measure(const BenchClip& clip, const Track& performer, const std::string& r
 TEST_CASE("composite bench") {
   TempDir dir;
   const std::vector<std::string> rigs{"photo-ns", "glasses-n", "gen-nso"};
-  auto wanted = [&](const std::string& clip) {
-    for (const auto& rig : rigs)
-      if (Matches(clip + " " + rig, g_words) && BenchRigAvailable(rig)) return true;
-    return false;
-  };
-  std::vector<BenchClip> clips;
-  for (const auto& clip : RealClips())
-    if (wanted(clip.name)) clips.push_back(clip);
-  for (const auto& name : kGeneratedClips)
-    if (wanted(name)) clips.push_back(GeneratedClip(dir, name));
+  const std::vector<BenchClip> clips = ClipsFor(dir, rigs, g_words);
   fmt::print("{:<18} {:<10} {:>8} {:>6} {:>6} {:>6}\n", "clip", "rig", "spill", "dE", "seam", "hf");
   Verdict verdict;
   for (const auto& clip : clips) {

@@ -58,9 +58,8 @@ Points Normalised(const Points& p) {
   const CanonicalShape c =
       Canonicalize(p, Ibug68MeanFace(), DefaultRigidPoints(PointScheme::kIbug68, 68));
   const Points& q = c.ok ? c.shape : p;
-  cv::Point2d left(0, 0), right(0, 0);
-  for (int k = 36; k < 42; ++k) left += q[k] / 6.0;
-  for (int k = 42; k < 48; ++k) right += q[k] / 6.0;
+  static const FaceLayout layout = Ibug68Layout();
+  const cv::Point2d left = Centroid(q, layout.eyes[0]), right = Centroid(q, layout.eyes[1]);
   const cv::Point2d axis = right - left, mid = 0.5 * (left + right);
   const double iod = cv::norm(axis), cs = axis.x / iod, sn = axis.y / iod;
   Points out;
@@ -134,10 +133,7 @@ double InnerDistance(const Points& a, const Points& b) {
         m.at<double>(1, 0) * from[i].x + m.at<double>(1, 1) * from[i].y + m.at<double>(1, 2));
     sum += (p - cv::Point2d(to[i])).dot(p - cv::Point2d(to[i]));
   }
-  cv::Point2d left(0, 0), right(0, 0);
-  for (int k = 36; k < 42; ++k) left += b[k] / 6.0;
-  for (int k = 42; k < 48; ++k) right += b[k] / 6.0;
-  return std::sqrt(sum / double(from.size())) / cv::norm(right - left);
+  return std::sqrt(sum / double(from.size())) / EyeDistance68(b);
 }
 
 // A rig, and its subject's neutral face as the tracker sees it, pose taken out: the neutral
@@ -172,10 +168,6 @@ Points TrackedNeutral(const std::string& folder, const TempDir& dir) {
   for (auto& p : sum) p *= 1.0 / n;
   return sum;
 }
-
-struct Verdict {
-  int cases = 0, passed = 0;
-};
 
 void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, const TempDir& dir,
              Verdict* verdict) {
@@ -229,16 +221,7 @@ void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, 
 TEST_CASE("expression bench") {
   TempDir dir;
   const std::vector<std::string> rig_names{"gen-ns", "gen-nso", "photo-ns", "photo-nso"};
-  auto wanted = [&](const std::string& clip) {
-    for (const auto& rig : rig_names)
-      if (Matches(clip + " " + rig, g_words) && BenchRigAvailable(rig)) return true;
-    return false;
-  };
-  std::vector<BenchClip> clips;
-  for (const auto& clip : RealClips())
-    if (wanted(clip.name)) clips.push_back(clip);
-  for (const auto& name : kGeneratedClips)
-    if (wanted(name)) clips.push_back(GeneratedClip(dir, name));
+  const std::vector<BenchClip> clips = ClipsFor(dir, rig_names, g_words);
   std::vector<RigCase> rigs;
   for (const auto& name : rig_names)
     if (BenchRigAvailable(name)) {

@@ -23,6 +23,18 @@ void Keep(const std::string& path, const std::string& name) {
     fs::copy_file(path, fs::path(dir) / name, fs::copy_options::overwrite_existing);
 }
 
+// A reference photo for `render --reference`: `photo` as dir/reference.png, its points moved
+// by `shift` as dir/`points` in the rig's convention (0-based); the image's path.
+std::string WriteReference(const TempDir& dir, const TestPhoto& photo, const std::string& points,
+                           cv::Point2d shift = {}) {
+  const std::string image = dir / "reference.png";
+  REQUIRE(cv::imwrite(image, photo.image));
+  Points moved = photo.points;
+  for (auto& p : moved) p += shift;
+  WritePts(dir / points, moved, 0);
+  return image;
+}
+
 }  // namespace
 
 TEST_CASE("rig check prints each photo's angles and draws a contact sheet", "[cli][rig]") {
@@ -120,12 +132,9 @@ TEST_CASE("A triangle file in either winding, or mixed, draws the same face", "[
 TEST_CASE("A render that draws nothing fails, saying why", "[cli][render]") {
   TempDir dir;
   const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
-  const TestPhoto photo = LoadTestPhoto(kShippedPhoto);
-  const std::string reference = dir / "reference.png", far = dir / "far.pts";
-  REQUIRE(cv::imwrite(reference, photo.image));
-  Points away = photo.points;
-  for (auto& p : away) p += cv::Point2d(5000, 0);
-  WritePts(far, away, 0);
+  const std::string reference =
+      WriteReference(dir, LoadTestPhoto(kShippedPhoto), "far.pts", {5000, 0});
+  const std::string far = dir / "far.pts";
   const CommandResult r = RunRetarget({"render", "--rig", rig.string(), "--reference", reference,
                                        "--reference-points", far, "-o", dir / "x.png"});
   CHECK(r.exit_code == 1);
@@ -138,9 +147,8 @@ TEST_CASE("render onto a reference photo at its pose, composited", "[cli][render
   const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
   // The reference: the shipped portrait, its points in the rig's convention (0-based).
   const TestPhoto photo = LoadTestPhoto(kShippedPhoto);
-  const std::string reference_file = dir / "reference.png", reference_pts = dir / "reference.pts";
-  REQUIRE(cv::imwrite(reference_file, photo.image));
-  WritePts(reference_pts, photo.points, 0);
+  const std::string reference_file = WriteReference(dir, photo, "reference.pts");
+  const std::string reference_pts = dir / "reference.pts";
   const std::string out = dir / "onto.jpg";
   const CommandResult r =
       RunRetarget({"render", "--rig", rig.string(), "--reference", reference_file,

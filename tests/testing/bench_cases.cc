@@ -1,5 +1,7 @@
 #include "tests/testing/bench_cases.h"
 
+#include "stages/face/face_layout.h"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -90,6 +92,26 @@ std::string BenchRig(const TempDir& dir, const std::string& name) {
     FAIL("no bench rig " + name);
   }
   return folder;
+}
+
+std::vector<BenchClip> ClipsFor(const TempDir& dir, const std::vector<std::string>& rigs,
+                                const std::vector<std::string>& words) {
+  auto wanted = [&](const std::string& clip) {
+    for (const auto& rig : rigs)
+      if (Matches(clip + " " + rig, words) && BenchRigAvailable(rig)) return true;
+    return false;
+  };
+  std::vector<BenchClip> clips;
+  for (const auto& clip : RealClips())
+    if (wanted(clip.name)) clips.push_back(clip);
+  for (const auto& name : kGeneratedClips)
+    if (wanted(name)) clips.push_back(GeneratedClip(dir, name));
+  return clips;
+}
+
+double EyeDistance68(const Points& p) {
+  static const FaceLayout layout = Ibug68Layout();
+  return EyeDistance(p, layout);
 }
 
 bool Matches(const std::string& name, const std::vector<std::string>& words) {

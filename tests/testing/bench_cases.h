@@ -38,6 +38,19 @@ bool BenchRigAvailable(const std::string& name);
 // Whether "clip rig" contains every word.
 bool Matches(const std::string& name, const std::vector<std::string>& words);
 
+// The clips (real, then generated, made in `dir`) that some available rig of `rigs` runs on
+// as a case matching `words`.
+std::vector<BenchClip> ClipsFor(const TempDir& dir, const std::vector<std::string>& rigs,
+                                const std::vector<std::string>& words);
+
+// How many cases ran, and how many met every target.
+struct Verdict {
+  int cases = 0, passed = 0;
+};
+
+// The eyes' distance of 68 ibug68 points.
+double EyeDistance68(const Points& p);
+
 // retarget on `clip` with `rig` into a lossless `out` (.mkv), with the words of
 // $RETARGET_BENCH_ARGS added (to compare settings: "--set composite.mode=poisson").
 void RetargetLossless(const std::string& clip, const std::string& rig, const std::string& out);
