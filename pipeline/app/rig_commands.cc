@@ -99,6 +99,11 @@ void RunRender(const RenderRequest& request) {
   Points points;
   Orientation orientation;
   SynthesizedFace face;
+  if (request.angles && !HasHeadAngles(model.orientation_source))
+    throw ConfigError(rig.yaml_path() +
+                      ": rendering at --yaw/--pitch/--roll needs head angles, which two distinct "
+                      "poses of a custom scheme do not fix: add a photo in a third pose or "
+                      "control_points (render by --reference works with these two)");
   if (request.angles) {
     cv::Size canvas = request.size;
     if (canvas.area() == 0) {
@@ -182,6 +187,11 @@ void RunRigCheck(const std::string& folder, const std::string& preview, bool ove
              rig.auto_triangles ? " (auto)" : "");
   fmt::print("head angles from {}; reprojection error {:.2f} px on the rigid points\n",
              ToString(model.orientation_source), model.reprojection_px);
+  fmt::print("supports: render by reference points, the video job{}\n",
+             HasHeadAngles(model.orientation_source)
+                 ? ", render at angles, telling frames turned beyond the rig's photos"
+                 : "; not render at angles nor telling frames turned beyond the rig's photos, "
+                   "which need a third pose or control_points (the angles below are assumed)");
   fmt::print("{:<28} {:<12} {:>7} {:>7} {:>7}\n", "photo", "expression", "yaw", "pitch", "roll");
   double yaw_min = 1e9, yaw_max = -1e9, pitch_min = 1e9, pitch_max = -1e9;
   for (size_t i = 0; i < rig.photos.size(); ++i) {

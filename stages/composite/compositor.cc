@@ -195,6 +195,7 @@ void RobustStats(const cv::Mat& lab, const cv::Mat& mask, cv::Vec3d* centre, cv:
 cv::Mat CheekMask(const Points& p, const FaceLayout& l, const cv::Rect& roi, const cv::Mat& skin) {
   cv::Mat cheeks = cv::Mat::zeros(roi.size(), CV_8U);
   for (const auto& cheek : l.cheeks) {
+    if (cheek.empty()) continue;  // a scheme without features: the skin as a whole
     cv::Point2d centre(0, 0);
     for (int k : cheek) centre += p[k] * (1.0 / double(cheek.size()));
     std::vector<cv::Point> poly;

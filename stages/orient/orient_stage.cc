@@ -22,6 +22,7 @@ void OrientStage::process(Frame& frame, StageContext&) {
   Orientation& o =
       frame.Put(fit.ok ? OrientHead(rig_, model_, fit.points, fit.weights) : Orientation{});
   if (!o.ok || frame.status != FrameStatus::kOk) return;
+  if (!HasHeadAngles(model_.orientation_source)) return;  // no span in degrees to compare
   yaw_min_ = std::min(yaw_min_, o.angles.yaw_deg), yaw_max_ = std::max(yaw_max_, o.angles.yaw_deg);
   o.beyond_rig = o.angles.yaw_deg < rig_yaw_min_ - kCoverageMarginDeg ||
                  o.angles.yaw_deg > rig_yaw_max_ + kCoverageMarginDeg;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "pipeline/error.h"
@@ -19,6 +20,15 @@ cv::Matx33d Symmetric(const double* l) {
   return {l[0], l[1], l[2], l[1], l[3], l[4], l[2], l[4], l[5]};
 }
 
+// Cameras and shape after the metric upgrade by L (Q Q^T = L), in the reference photo's camera
+// frame with its scale as the unit.
+struct MetricShape {
+  bool valid = false;  // false: L is not positive definite
+  std::vector<cv::Matx33d> rotations;
+  std::vector<double> scales;
+  std::vector<cv::Point3d> points;
+};
+
 }  // namespace
 
 cv::Matx33d RotationFromRows(const cv::Vec3d& a, const cv::Vec3d& b, double* scale) {
@@ -32,6 +42,16 @@ cv::Matx33d RotationFromRows(const cv::Vec3d& a, const cv::Vec3d& b, double* sca
   const cv::Vec3d r2(ortho.at<double>(1, 0), ortho.at<double>(1, 1), ortho.at<double>(1, 2));
   const cv::Vec3d r3 = r1.cross(r2);
   return {r1[0], r1[1], r1[2], r2[0], r2[1], r2[2], r3[0], r3[1], r3[2]};
+}
+
+cv::Matx33d MeanRotation(const std::vector<cv::Matx33d>& rotations) {
+  cv::Matx33d sum = cv::Matx33d::zeros();
+  for (const auto& r : rotations) sum += r;
+  cv::Mat w, u, vt;
+  cv::SVD::compute(cv::Mat(sum), w, u, vt);
+  cv::Mat d = cv::Mat::eye(3, 3, CV_64F);
+  d.at<double>(2, 2) = cv::determinant(u * vt) < 0 ? -1 : 1;
+  return cv::Matx33d(cv::Mat(u * d * vt));
 }
 
 cv::Point2d OrthoCamera::Project(const cv::Point3d& x) const {
@@ -113,6 +133,142 @@ Similarity3 AlignSimilarity(const std::vector<cv::Point3d>& src,
   return out;
 }
 
+namespace {
+
+// `clamp`: make L positive definite by clamping its eigenvalues (noise, or an undetermined L);
+// else a non-positive-definite L gives an invalid result.
+MetricShape Upgrade(const cv::Mat& motion, const cv::Mat& shape, cv::Matx33d l, int reference,
+                    bool clamp) {
+  MetricShape out;
+  if (cv::trace(l) < 0) l = -l;
+  cv::Mat eval, evec;
+  cv::eigen(cv::Mat(l), eval, evec);  // rows of evec are eigenvectors, largest first
+  const double largest = std::max(eval.at<double>(0), 1e-12);
+  if (!clamp && eval.at<double>(2) <= 1e-9 * largest) return out;
+  cv::Mat q = cv::Mat::zeros(3, 3, CV_64F);
+  for (int i = 0; i < 3; ++i) {
+    const double e = std::max(eval.at<double>(i), 1e-6 * largest);
+    for (int j = 0; j < 3; ++j) q.at<double>(j, i) = evec.at<double>(i, j) * std::sqrt(e);
+  }
+  const cv::Mat m = motion * q;       // metric motion
+  const cv::Mat s = q.inv() * shape;  // metric shape
+  const int f_count = motion.rows / 2;
+  out.rotations.resize(f_count);
+  out.scales.resize(f_count);
+  for (int f = 0; f < f_count; ++f)
+    out.rotations[f] = RotationFromRows(cv::Vec3d(m.ptr<double>(2 * f)),
+                                        cv::Vec3d(m.ptr<double>(2 * f + 1)), &out.scales[f]);
+  // Head frame = the reference photo's camera frame; its scale becomes the shape's unit.
+  const cv::Matx33d ref = out.rotations[reference];
+  const double ref_scale = out.scales[reference];
+  for (int k = 0; k < s.cols; ++k) {
+    const cv::Vec3d p = ref * cv::Vec3d(s.at<double>(0, k), s.at<double>(1, k), s.at<double>(2, k));
+    out.points.emplace_back(p[0] * ref_scale, p[1] * ref_scale, p[2] * ref_scale);
+  }
+  for (int f = 0; f < f_count; ++f) {
+    out.rotations[f] = out.rotations[f] * ref.t();
+    out.scales[f] /= ref_scale;
+  }
+  out.valid = true;
+  return out;
+}
+
+// The shape's depth spread over its spread across, seen from halfway between the photos.
+double DepthRatio(const MetricShape& m) {
+  const cv::Matx33d mid = MeanRotation(m.rotations);
+  std::vector<cv::Vec3d> seen;
+  cv::Vec3d mean(0, 0, 0);
+  for (const auto& p : m.points) {
+    seen.push_back(mid * cv::Vec3d(p.x, p.y, p.z));
+    mean += seen.back();
+  }
+  mean *= 1.0 / static_cast<double>(seen.size());
+  double across = 0, depth = 0;
+  for (const auto& v : seen) {
+    const cv::Vec3d d = v - mean;
+    across += (d[0] * d[0] + d[1] * d[1]) / 2, depth += d[2] * d[2];
+  }
+  return across > 0 ? std::sqrt(depth / across) : 0;
+}
+
+// The largest angle between two photos' cameras.
+double Spread(const MetricShape& m) {
+  double widest = 0;
+  for (const auto& a : m.rotations)
+    for (const auto& b : m.rotations) {
+      const double c = (cv::trace(a.t() * b) - 1) / 2;
+      widest = std::max(widest, std::acos(std::clamp(c, -1.0, 1.0)));
+    }
+  return widest;
+}
+
+// Two distinct poses leave L = cos(phi) L1 + sin(phi) L2 free (the bas-relief ambiguity:
+// depth trades against the angle between the views). The member whose depth ratio is the
+// assumed one; of the two such (one each side of the shallowest), the one with the smaller
+// angle between the photos, as photos turned less than 90 degrees apart give.
+MetricShape AssumeDepth(const cv::Mat& motion, const cv::Mat& shape, const cv::Matx33d& l1,
+                        const cv::Matx33d& l2, const FactorizationOptions& options) {
+  const auto member = [&](double phi) {
+    return Upgrade(motion, shape, std::cos(phi) * l1 + std::sin(phi) * l2, options.reference_photo,
+                   false);
+  };
+  const double target = options.assumed_depth_ratio;
+  constexpr int kSteps = 720;
+  MetricShape nearest;
+  double nearest_gap = 1e300, best_spread = 1e300, best_phi = NAN;
+  double prev_phi = NAN, prev_gap = NAN;
+  for (int i = 0; i < kSteps; ++i) {
+    const double phi = M_PI * i / kSteps;
+    const MetricShape m = member(phi);
+    if (!m.valid) {
+      prev_phi = NAN;
+      continue;
+    }
+    const double gap = DepthRatio(m) - target;
+    if (std::abs(gap) < nearest_gap) nearest_gap = std::abs(gap), nearest = m;
+    if (std::isfinite(prev_phi) && (gap > 0) != (prev_gap > 0)) {
+      // A crossing between prev_phi and phi: bisect it.
+      double lo = prev_phi, hi = phi, lo_gap = prev_gap;
+      for (int k = 0; k < 40; ++k) {
+        const double mid = (lo + hi) / 2;
+        const MetricShape mm = member(mid);
+        const double g = mm.valid ? DepthRatio(mm) - target : lo_gap;
+        if ((g > 0) == (lo_gap > 0))
+          lo = mid, lo_gap = g;
+        else
+          hi = mid;
+      }
+      const MetricShape crossing = member((lo + hi) / 2);
+      if (crossing.valid && Spread(crossing) < best_spread)
+        best_spread = Spread(crossing), best_phi = (lo + hi) / 2;
+    }
+    prev_phi = phi, prev_gap = gap;
+  }
+  if (std::isfinite(best_phi)) return member(best_phi);
+  if (nearest.valid) return nearest;
+  return Upgrade(motion, shape, l2, options.reference_photo, true);
+}
+
+// True when the shape's middle lies farther from the camera than its rim (a face seen from
+// behind): depth against the squared distance from the centre across.
+bool BulgesAway(const std::vector<cv::Point3d>& points) {
+  cv::Point3d mean(0, 0, 0);
+  for (const auto& p : points) mean += p;
+  mean *= 1.0 / static_cast<double>(points.size());
+  double mean_r2 = 0;
+  for (const auto& p : points)
+    mean_r2 += (p.x - mean.x) * (p.x - mean.x) + (p.y - mean.y) * (p.y - mean.y);
+  mean_r2 /= static_cast<double>(points.size());
+  double cov = 0;
+  for (const auto& p : points) {
+    const double r2 = (p.x - mean.x) * (p.x - mean.x) + (p.y - mean.y) * (p.y - mean.y);
+    cov += (r2 - mean_r2) * (p.z - mean.z);
+  }
+  return cov < 0;
+}
+
+}  // namespace
+
 Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions options) {
   const int f_count = static_cast<int>(photos.size());
   if (f_count < 2) throw RunError("factorization needs two or more photos");
@@ -163,41 +319,24 @@ Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions 
   const double s_max = metric.w.at<double>(0);
   const double s5 = n_sv >= 5 ? metric.w.at<double>(4) : 0.0;
   out.determined = n_sv >= 6 && s5 > 1e-6 * s_max;
-  const cv::Mat l_vec = metric.vt.row(5).clone();
-  cv::Matx33d l = Symmetric(l_vec.ptr<double>());
-  if (cv::trace(l) < 0) l = -l;
-  // L must be positive definite: clamp its eigenvalues (noise, or an undetermined L).
-  cv::Mat eval, evec;
-  cv::eigen(cv::Mat(l), eval, evec);  // rows of evec are eigenvectors
-  const double largest = std::max(eval.at<double>(0), 1e-12);
-  cv::Mat q = cv::Mat::zeros(3, 3, CV_64F);
-  for (int i = 0; i < 3; ++i) {
-    const double e = std::max(eval.at<double>(i), 1e-6 * largest);
-    for (int j = 0; j < 3; ++j) q.at<double>(j, i) = evec.at<double>(i, j) * std::sqrt(e);
+  MetricShape chosen;
+  if (!out.determined && std::isfinite(options.assumed_depth_ratio)) {
+    chosen = AssumeDepth(motion, shape, Symmetric(metric.vt.ptr<double>(4)),
+                         Symmetric(metric.vt.ptr<double>(5)), options);
+    out.depth_assumed = true;
+  } else {
+    chosen =
+        Upgrade(motion, shape, Symmetric(metric.vt.ptr<double>(5)), options.reference_photo, true);
   }
-  const cv::Mat m = motion * q;       // metric motion
-  const cv::Mat s = q.inv() * shape;  // metric shape
-
-  std::vector<cv::Matx33d> rotations(f_count);
-  std::vector<double> scales(f_count);
-  for (int f = 0; f < f_count; ++f)
-    rotations[f] = RotationFromRows(cv::Vec3d(m.ptr<double>(2 * f)),
-                                    cv::Vec3d(m.ptr<double>(2 * f + 1)), &scales[f]);
-  // Head frame = the reference photo's camera frame; its scale becomes the shape's unit.
-  const cv::Matx33d ref = rotations[options.reference_photo];
-  const double ref_scale = scales[options.reference_photo];
-  std::vector<cv::Point3d> points(r_count);
-  for (int k = 0; k < r_count; ++k) {
-    const cv::Vec3d p = ref * cv::Vec3d(s.at<double>(0, k), s.at<double>(1, k), s.at<double>(2, k));
-    points[k] = cv::Point3d(p[0], p[1], p[2]) * ref_scale;
-  }
-  for (int f = 0; f < f_count; ++f) {
-    rotations[f] = rotations[f] * ref.t();
-    scales[f] /= ref_scale;
-  }
-  // The depth mirror: z -> -z in the head frame with R -> D R D (D = diag(1, 1, -1)).
-  if (options.forward_point >= 0 && options.forward_point < r_count &&
-      points[options.forward_point].z > 0) {
+  std::vector<cv::Matx33d>& rotations = chosen.rotations;
+  std::vector<cv::Point3d>& points = chosen.points;
+  const std::vector<double>& scales = chosen.scales;
+  // The depth mirror: z -> -z in the head frame with R -> D R D (D = diag(1, 1, -1)); by the
+  // point said to face the camera, else so that the face bulges toward it.
+  const bool mirrored = options.forward_point >= 0 && options.forward_point < r_count
+                            ? points[options.forward_point].z > 0
+                            : BulgesAway(points);
+  if (mirrored) {
     const cv::Matx33d d(1, 0, 0, 0, 1, 0, 0, 0, -1);
     for (auto& p : points) p.z = -p.z;
     for (auto& r : rotations) r = d * r * d;

@@ -12,4 +12,8 @@ namespace retarget {
 
 const std::vector<cv::Point3d>& Ibug68MeanFace();
 
+// The mean face's RMS depth over its RMS spread across, seen from the front: the depth a rig
+// of two distinct poses is assumed to have (they cannot fix it).
+double TypicalFaceDepthRatio();
+
 }  // namespace retarget

@@ -2,9 +2,23 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "pipeline/error.h"
 
 namespace retarget {
+
+double ViewAngleDeg(const PoseCoefficients& a, const PoseCoefficients& b) {
+  const auto normal = [](const PoseCoefficients& c) {
+    const cv::Vec3d n =
+        cv::Vec3d(c.ax[0], c.ax[1], c.ax[2]).cross(cv::Vec3d(c.ay[0], c.ay[1], c.ay[2]));
+    const double len = cv::norm(n);
+    return len > 0 ? n / len : n;
+  };
+  const double cosine = normal(a).dot(normal(b));
+  return std::acos(std::clamp(cosine, -1.0, 1.0)) * 180.0 / M_PI;
+}
 
 PoseBasis::PoseBasis(const std::vector<Points>& photos) {
   if (photos.size() < 2) throw RunError("a pose basis needs two or more photos");

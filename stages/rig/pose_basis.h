@@ -24,6 +24,12 @@ struct PoseCoefficients {
   double tx = 0, ty = 0;
 };
 
+// The angle in degrees between the directions two views look along, in the basis's own
+// coordinates (the normals of the planes their x and y coefficient rows span). The basis is
+// an affine image of the 3-D shape, so this is not the head's angle, but it is 0 for the
+// same view and grows as the views part: what two photos fix without knowing the angles.
+double ViewAngleDeg(const PoseCoefficients& a, const PoseCoefficients& b);
+
 class PoseBasis {
  public:
   PoseBasis() = default;

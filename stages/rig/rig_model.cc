@@ -18,6 +18,8 @@ const char* ToString(OrientationSource source) {
       return "factorization";
     case OrientationSource::kMeanFace:
       return "mean face";
+    case OrientationSource::kTwoViews:
+      return "two views, depth assumed";
   }
   return "?";
 }
@@ -103,7 +105,9 @@ RigModel PrepareRig(const Rig& rig) {
     std::vector<Points> rigid;
     for (const auto& photo : rig.photos)
       rigid.push_back(PickPoints(photo.points, rig.rigid_points));
-    const Factorization f = Factorize(rigid);
+    FactorizationOptions options;
+    if (!ibug) options.assumed_depth_ratio = TypicalFaceDepthRatio();
+    const Factorization f = Factorize(rigid, options);
     if (f.determined) {
       model.orientation_source = OrientationSource::kFactorization;
       Similarity3 to_head;
@@ -146,9 +150,17 @@ RigModel PrepareRig(const Rig& rig) {
           "angles come from a mean face and are approximate (a photo in a third pose, or "
           "control_points, makes them exact)");
     } else {
-      throw ConfigError(rig.yaml_path() +
-                        ": the photos show fewer than three distinct poses, which do not fix "
-                        "the 3-D shape of a custom scheme: add control_points or a third pose");
+      // Custom scheme, two distinct poses: no mean face to lean on. The head frame halfway
+      // between the photos; depth as a typical face's.
+      model.orientation_source = OrientationSource::kTwoViews;
+      Similarity3 frame;
+      frame.rotation = MeanRotation(f.rotations);
+      model.cameras = CamerasFromFactorization(f, frame);
+      model.warnings.push_back(
+          "the rig's photos show only two distinct poses, which do not fix the 3-D shape: its "
+          "depth is taken as a typical face's, so head angles are approximate; texture blends by "
+          "the photos' own views, and what needs angles (render --yaw/--pitch/--roll, warnings "
+          "about poses beyond the rig's) needs a third pose or control_points");
     }
   }
   for (const auto& c : model.cameras) model.angles.push_back(AnglesFromRotation(c.rotation));

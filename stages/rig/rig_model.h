@@ -4,8 +4,9 @@
 //   rig gives them; else from the factorization of the rigid points of all photos, put in
 //   the head frame of docs/conventions.md by aligning its shape to the mean face (ibug68) or to
 //   the middle photo (custom); a rig with only two distinct poses leaves the factorization
-//   undetermined, and then (ibug68) each photo's camera is fitted to the mean face's rigid
-//   points instead, with a warning that angles are approximate.
+//   undetermined, and then each photo's camera is fitted to the mean face's rigid points
+//   (ibug68) or taken from the member of the two views' family whose depth is a typical
+//   face's (custom), with a warning that angles are approximate.
 // - The 3-D shape of every point per expression, triangulated from its photos' cameras (a
 //   one-photo expression takes its depth from the first expression).
 // - Per expression, the pose basis of its photos (paper eqs. 10-11); a one-photo expression
@@ -24,7 +25,16 @@
 
 namespace retarget {
 
-enum class OrientationSource { kControlPoints, kFactorization, kMeanFace };
+enum class OrientationSource { kControlPoints, kFactorization, kMeanFace, kTwoViews };
+// Whether the rig's head angles are measured (control points, three or more poses) rather
+// than leaned on a mean face or an assumed depth (two poses).
+inline bool AnglesMeasured(OrientationSource s) {
+  return s == OrientationSource::kControlPoints || s == OrientationSource::kFactorization;
+}
+// Whether the rig knows head angles at all, measured or from the mean face: rendering at
+// angles and warnings about poses beyond the rig's need them. Two poses of a custom scheme
+// give only an assumed depth, and so no angles to promise.
+inline bool HasHeadAngles(OrientationSource s) { return s != OrientationSource::kTwoViews; }
 const char* ToString(OrientationSource source);
 
 struct RigModel {

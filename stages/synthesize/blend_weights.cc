@@ -8,17 +8,23 @@
 
 namespace retarget {
 
-PointBlend BlendPointWeights(const std::vector<cv::Matx33d>& photo_rotations,
+std::vector<double> AnglesTo(const std::vector<cv::Matx33d>& photo_rotations,
+                             const cv::Matx33d& target_rotation) {
+  std::vector<double> angles;
+  for (const auto& r : photo_rotations) angles.push_back(AngleBetween(r, target_rotation));
+  return angles;
+}
+
+PointBlend BlendPointWeights(const std::vector<double>& photo_angles_deg,
                              const std::vector<int>& photo_expressions,
-                             const cv::Matx33d& target_rotation,
                              const std::vector<std::vector<double>>& point_mix,
                              const BlendOptions& options) {
-  const size_t n = photo_rotations.size();
+  const size_t n = photo_angles_deg.size();
   const size_t n_expr = point_mix.empty() ? 0 : point_mix.front().size();
   // Pose weight of each photo, and its share among its expression's photos.
   std::vector<double> pose(n), per_expression(n_expr, 0.0), share(n, 0.0);
   for (size_t i = 0; i < n; ++i) {
-    const double angle = AngleBetween(photo_rotations[i], target_rotation);
+    const double angle = photo_angles_deg[i];
     pose[i] = 1.0 / (std::pow(angle, options.power) + std::pow(options.floor_deg, options.power));
     per_expression[photo_expressions[i]] += pose[i];
   }
@@ -60,7 +66,7 @@ std::vector<BlendSource> BlendWeights(const std::vector<cv::Matx33d>& photo_rota
                                       const cv::Matx33d& target_rotation,
                                       const std::vector<double>& expression_weights,
                                       const BlendOptions& options) {
-  return BlendPointWeights(photo_rotations, photo_expressions, target_rotation,
+  return BlendPointWeights(AnglesTo(photo_rotations, target_rotation), photo_expressions,
                            {expression_weights}, options)
       .sources;
 }

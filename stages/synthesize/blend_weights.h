@@ -1,7 +1,8 @@
 // Texture blending weights (paper section 4.1): photos in a similar pose and expression
 // weigh more. A photo's pose weight is 1 / (angle^2 + floor^2), the angle being between its
-// orientation and the target's; each expression's share of the total is its mixing weight
-// b_j (negative weights give no texture), split among its photos by pose weight. The
+// view and the target's (between their orientations, or where angles are not known, between
+// their views in the pose basis's own coefficients); each expression's share of the total is its
+// mixing weight b_j (negative weights give no texture), split among its photos by pose weight. The
 // `max_sources` heaviest photos are kept and renormalised.
 #pragma once
 
@@ -27,13 +28,17 @@ struct PointBlend {
   std::vector<BlendSource> sources;
   std::vector<std::vector<float>> point_weights;  // [source][point]
 };
-PointBlend BlendPointWeights(const std::vector<cv::Matx33d>& photo_rotations,
+// `photo_angles_deg`: per photo, the angle between its view and the target's.
+PointBlend BlendPointWeights(const std::vector<double>& photo_angles_deg,
                              const std::vector<int>& photo_expressions,
-                             const cv::Matx33d& target_rotation,
                              const std::vector<std::vector<double>>& point_mix,
                              const BlendOptions& options);
 
-// One mix for the whole face.
+// The angle between each photo's orientation and the target's, in degrees.
+std::vector<double> AnglesTo(const std::vector<cv::Matx33d>& photo_rotations,
+                             const cv::Matx33d& target_rotation);
+
+// One mix for the whole face, by orientation.
 std::vector<BlendSource> BlendWeights(const std::vector<cv::Matx33d>& photo_rotations,
                                       const std::vector<int>& photo_expressions,
                                       const cv::Matx33d& target_rotation,

@@ -122,6 +122,7 @@ FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, Synthesi
     mouth_inside_.push_back(layout_.has_features() && AllIn(t, layout_.inner_lips));
   for (size_t i = 0; i < rig.photos.size(); ++i) {
     photo_rotations_.push_back(model.cameras[i].rotation);
+    photo_poses_.push_back(model.bases[rig.photos[i].expression].Fit(rig.photos[i].points));
     photo_expressions_.push_back(rig.photos[i].expression);
     photo_mouth_opening_.push_back(MouthOpening(rig.photos[i].points, layout_));
   }
@@ -146,6 +147,26 @@ Points FaceSynthesizer::PointsAt(const HeadAngles& angles,
                                  cv::Point2d centre) const {
   return PointsFor(ControlPointsAt(model_, rig_.n_points, angles, scale, centre),
                    expression_weights);
+}
+
+std::vector<double> FaceSynthesizer::PhotoAngles(const Points& points,
+                                                 const Orientation& orientation) const {
+  if (AnglesMeasured(model_.orientation_source))
+    return AnglesTo(photo_rotations_, orientation.rotation);
+  // Two poses: angles are not known, so each photo's view is compared with the face's in its
+  // expression's basis.
+  std::vector<PoseCoefficients> poses;
+  try {
+    poses = FitPoses(model_, points, PointWeights(rig_));
+  } catch (const RunError&) {
+    return AnglesTo(photo_rotations_, orientation.rotation);
+  }
+  std::vector<double> angles;
+  for (size_t i = 0; i < rig_.photos.size(); ++i) {
+    const int e = rig_.photos[i].expression;
+    angles.push_back(ViewAngleDeg(poses[e], photo_poses_[i]));
+  }
+  return angles;
 }
 
 Points FaceSynthesizer::InteriorPoints(const FaceShape& shape) const {
@@ -192,7 +213,7 @@ SynthesizedFace FaceSynthesizer::Render(const FaceShape& shape, cv::Size canvas,
       for (size_t i = n; i < drawn.size(); ++i) interior.push_back(drawn[i]);
   }
   PointBlend blend =
-      BlendPointWeights(photo_rotations_, photo_expressions_, orientation.rotation, mix,
+      BlendPointWeights(PhotoAngles(shape.points, orientation), photo_expressions_, mix,
                         {options_.max_sources, options_.pose_floor_deg, options_.pose_power});
   FaceRequest request{drawn, depth, blend.sources, canvas, options_.cull_backfaces};
   request.point_weights = std::move(blend.point_weights);

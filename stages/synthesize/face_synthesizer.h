@@ -81,10 +81,14 @@ class FaceSynthesizer {
   Points InteriorPoints(const FaceShape& shape) const;
 
   FaceLayout layout_;
-  std::vector<Triangle> triangles_;           // the rig's, then the forehead's
-  cv::Vec3d forehead_offset_;                 // head frame: from a brow point to the band's top
-  std::vector<bool> mouth_inside_;            // per triangle
-  std::vector<cv::Matx33d> photo_rotations_;  // per rig photo, for the blending weights
+  std::vector<Triangle> triangles_;  // the rig's, then the forehead's
+  cv::Vec3d forehead_offset_;        // head frame: from a brow point to the band's top
+  std::vector<bool> mouth_inside_;   // per triangle
+  // Per rig photo, the angle between its view and the face's (blend_weights.h).
+  std::vector<double> PhotoAngles(const Points& points, const Orientation& orientation) const;
+
+  std::vector<cv::Matx33d> photo_rotations_;   // per rig photo, for the blending weights
+  std::vector<PoseCoefficients> photo_poses_;  // per rig photo, in its expression's basis
   std::vector<int> photo_expressions_;
   std::vector<double> photo_mouth_opening_;  // per rig photo, over the eyes' distance
 };

@@ -2,6 +2,7 @@
 // rig is made from another photo): output, frames, timestamps, audio, report, and that only
 // the face changes.
 #include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <fstream>
@@ -124,6 +125,48 @@ TEST_CASE("retarget track writes a track that drives the job like the tracker", 
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(ReadLines(dir / "frames.jsonl").size() == 15);
+}
+
+TEST_CASE("Two photos in a scheme of one's own: render by points and the job by a track",
+          "[cli][retarget][rig]") {
+  TempDir dir;
+  // The shipped portrait and its mirror, their 68 points declared a custom scheme: nothing
+  // iBUG-specific (no mean face, no features) can help.
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
+  MakeCustomScheme(rig);
+  const CommandResult check = RunRetarget({"rig", "check", rig.string()});
+  INFO(check.out << check.err);
+  REQUIRE(check.exit_code == 0);
+  CHECK(check.out.find("head angles from two views, depth assumed") != std::string::npos);
+  CHECK(check.out.find("not render at angles") != std::string::npos);
+  // Angles are what two views cannot give: asked for, the reason.
+  const CommandResult at =
+      RunRetarget({"render", "--rig", rig.string(), "--yaw", "10", "-o", dir / "at.png"});
+  CHECK(at.exit_code == 2);
+  CHECK(at.err.find("needs head angles") != std::string::npos);
+  CHECK(at.err.find("a third pose or control_points") != std::string::npos);
+  // By reference points it renders.
+  const TestPhoto photo = LoadTestPhoto(kShippedPhoto);
+  REQUIRE(cv::imwrite(dir / "reference.png", photo.image));
+  WritePts(dir / "reference.pts", photo.points, 0);
+  const CommandResult by_points =
+      RunRetarget({"render", "--rig", rig.string(), "--reference", dir / "reference.png",
+                   "--reference-points", dir / "reference.pts", "-o", dir / "onto.png"});
+  INFO(by_points.err);
+  REQUIRE(by_points.exit_code == 0);
+  cv::Mat diff;
+  cv::absdiff(cv::imread(dir / "onto.png"), photo.image, diff);
+  std::vector<cv::Point2f> as_float(photo.points.begin(), photo.points.end());
+  CHECK(cv::mean(diff(cv::boundingRect(as_float)))[1] > 5);  // the face changed
+  // The video job with an imported track: every frame drawn.
+  const std::string clip = dir / "ref.mp4";
+  WriteMovingFaceClip(clip, Small(), 15, false);
+  REQUIRE(RunRetarget({"track", "-i", clip, "-o", dir / "track.jsonl"}).exit_code == 0);
+  const CommandResult job = RunRetarget({"--input", clip, "--rig", rig.string(), "--track-file",
+                                         dir / "track.jsonl", "-o", dir / "o.mp4"});
+  INFO(job.err);
+  REQUIRE(job.exit_code == 0);
+  CHECK(job.err.find("15 frames (15 ok)") != std::string::npos);
 }
 
 TEST_CASE("Frames without a face follow track.on_lost", "[cli][retarget][row9]") {

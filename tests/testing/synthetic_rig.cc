@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "stages/rig/mean_face.h"
 
@@ -73,6 +74,16 @@ std::vector<Points> WriteSyntheticRig(const std::filesystem::path& folder,
   }
   yaml << extra_yaml;
   return written;
+}
+
+void MakeCustomScheme(const std::filesystem::path& folder) {
+  const auto path = folder / "rig.yaml";
+  std::stringstream text;
+  text << std::ifstream(path).rdbuf();
+  std::string yaml = text.str();
+  const std::string from = "scheme: ibug68", to = "scheme: custom";
+  yaml.replace(yaml.find(from), from.size(), to);
+  std::ofstream(path) << yaml;
 }
 
 std::vector<SyntheticPhoto> TwoPoseRig() {

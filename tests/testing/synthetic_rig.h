@@ -40,6 +40,10 @@ std::vector<Points> WriteSyntheticRig(const std::filesystem::path& folder,
                                       const std::string& extra_yaml = "",
                                       cv::Size size = {320, 320}, double scale = 1.6);
 
+// The rig at `folder` re-declared as `scheme: custom` (its 68 points without iBUG's meaning:
+// no mean face, no features, every point rigid).
+void MakeCustomScheme(const std::filesystem::path& folder);
+
 // A two-poses-per-expression rig of neutral and smile at yaw -20 and +20.
 std::vector<SyntheticPhoto> TwoPoseRig();
 

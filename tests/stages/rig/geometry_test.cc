@@ -1,6 +1,7 @@
 // The rig's geometry on synthetic rigid scenes with known answers.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <random>
 
 #include "stages/face/head_pose.h"
@@ -128,6 +129,66 @@ TEST_CASE("Two distinct poses do not determine the factorization, and it says so
                                       Project(cloud, {20, 0, 0}, 2, {0, 0}),
                                       Project(cloud, {20, 0, 0}, 2, {5, 5})};
   CHECK_FALSE(Factorize(photos).determined);
+}
+
+TEST_CASE("Two distinct poses and the depth ratio fix the cameras, the face bulging forward",
+          "[rig][factorization]") {
+  const auto cloud = Cloud(12, 4);
+  // The cloud's own depth ratio, seen from between the photos (yaw 0).
+  cv::Point3d mean(0, 0, 0);
+  for (const auto& p : cloud) mean += p;
+  mean *= 1.0 / static_cast<double>(cloud.size());
+  double across = 0, depth = 0;
+  for (const auto& p : cloud) {
+    const cv::Point3d d = p - mean;
+    across += (d.x * d.x + d.y * d.y) / 2, depth += d.z * d.z;
+  }
+  FactorizationOptions options;
+  options.assumed_depth_ratio = std::sqrt(depth / across);
+  for (const double half : {10.0, 20.0, 35.0}) {
+    INFO("photos at yaw -" << half << " and +" << half);
+    const std::vector<Points> photos = {Project(cloud, {-half, 0, 0}, 2, {0, 0}),
+                                        Project(cloud, {half, 0, 0}, 2, {5, 5})};
+    const Factorization f = Factorize(photos, options);
+    CHECK_FALSE(f.determined);
+    CHECK(f.depth_assumed);
+    CHECK(f.residual_px < 1e-6);
+    CHECK(AngleBetween(f.rotations[0], f.rotations[1]) == Approx(2 * half).margin(0.1));
+  }
+  // A deeper face than assumed: the angle between the photos comes out larger, and the
+  // images are still reproduced exactly.
+  options.assumed_depth_ratio *= 0.8;
+  const std::vector<Points> photos = {Project(cloud, {-20, 0, 0}, 2, {0, 0}),
+                                      Project(cloud, {20, 0, 0}, 2, {0, 0})};
+  const Factorization f = Factorize(photos, options);
+  CHECK(f.residual_px < 1e-6);
+  CHECK(AngleBetween(f.rotations[0], f.rotations[1]) > 40.5);
+}
+
+TEST_CASE("Without a forward point, the face is taken to bulge toward the camera",
+          "[rig][factorization]") {
+  // A dome: the middle nearer the camera (smaller z) than the rim.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<cv::Point3d> dome;
+  for (int i = 0; i < 20; ++i) {
+    const double x = 70 * u(rng), y = 90 * u(rng);
+    dome.emplace_back(x, y, (x * x + y * y) / 250 - 30 + 3 * u(rng));
+  }
+  FactorizationOptions options;
+  options.assumed_depth_ratio = 0.4;
+  for (const double yaw : {15.0, 30.0}) {
+    INFO("photos at yaw 0 and " << yaw);
+    const std::vector<Points> photos = {Project(dome, {0, 0, 0}, 2, {0, 0}),
+                                        Project(dome, {yaw, 0, 0}, 2, {0, 0})};
+    const Factorization f = Factorize(photos, options);  // head frame = the first photo's
+    double mz = 0, mt = 0;
+    for (size_t k = 0; k < dome.size(); ++k) mz += f.shape[k].z, mt += dome[k].z;
+    mz /= dome.size(), mt /= dome.size();
+    double cov = 0;
+    for (size_t k = 0; k < dome.size(); ++k) cov += (f.shape[k].z - mz) * (dome[k].z - mt);
+    CHECK(cov > 0);  // not the depth mirror
+  }
 }
 
 }  // namespace retarget

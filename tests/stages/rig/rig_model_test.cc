@@ -55,6 +55,36 @@ TEST_CASE("Two poses: angles from the mean face, with a warning", "[rig][model]"
   CheckAngles(model.angles[3], {20, 0, 0}, kAngleTolDeg);
 }
 
+TEST_CASE("Two poses of a custom scheme: a typical face's depth fixes the cameras, with a warning",
+          "[rig][model]") {
+  TempDir dir;
+  WriteSyntheticRig(dir.path() / "r",
+                    {{"a.png", "neutral", {-20, 0, 0}}, {"b.png", "neutral", {20, 0, 0}}});
+  MakeCustomScheme(dir.path() / "r");
+  const Rig rig = LoadRig((dir.path() / "r").string());
+  REQUIRE(rig.scheme == PointScheme::kCustom);
+  const RigModel model = PrepareRig(rig);
+  CHECK(model.orientation_source == OrientationSource::kTwoViews);
+  CHECK_FALSE(HasHeadAngles(model.orientation_source));
+  REQUIRE(model.warnings.size() == 1);
+  CHECK(model.warnings[0].find("third pose or control_points") != std::string::npos);
+  CHECK(model.reprojection_px < 0.01);
+  // The subject is the mean face, whose depth is the one assumed: the angles come out exact,
+  // in the frame halfway between the photos.
+  CheckAngles(model.angles[0], {-20, 0, 0}, kAngleTolDeg);
+  CheckAngles(model.angles[1], {20, 0, 0}, kAngleTolDeg);
+  CHECK(model.shapes[0][30].z < model.shapes[0][0].z);  // the nose in front of the jaw's end
+  // A third view from nine marked points is the two photos' linear combination, exactly.
+  const std::vector<int> marked = {36, 39, 42, 45, 31, 35, 48, 54, 8};
+  for (const HeadAngles& a : {HeadAngles{0, 0, 0}, HeadAngles{12, 8, -5}, HeadAngles{-30, -6, 4}}) {
+    INFO("yaw " << a.yaw_deg);
+    const Points truth = ProjectFace(ExpressionFace("neutral"), a, 1.4, {200, 180});
+    Points target(truth.size(), cv::Point2d(NAN, NAN));
+    for (int k : marked) target[k] = truth[k];
+    CHECK(MaxError(MixExpressions(model, FitPoses(model, target), {1.0}), truth) < kExactPx);
+  }
+}
+
 TEST_CASE("Any pose and expression mix synthesizes to within 0.05 px", "[rig][model]") {
   TempDir dir;
   WriteSyntheticRig(dir.path() / "r", TwoPoseRig());

@@ -2,10 +2,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include "stages/face/head_pose.h"
+#include "stages/orient/head_orientation.h"
 #include "stages/rig/mean_face.h"
+#include "stages/rig/rig_model.h"
 #include "stages/rig/triangulation.h"
 #include "stages/synthesize/blend_weights.h"
+#include "stages/synthesize/face_synthesizer.h"
 #include "stages/synthesize/texture_mapper.h"
+#include "tests/testing/helpers.h"
 #include "tests/testing/synthetic_rig.h"
 
 namespace retarget {
@@ -158,6 +162,40 @@ TEST_CASE("Blending weights follow pose and expression similarity", "[synthesize
   options.max_sources = 4;
   w = BlendWeights(rotations, expressions, RotationFromAngles({0, 0, 0}), {1.2, -0.2}, options);
   for (const auto& s : w) CHECK(expressions[s.photo] == 0);
+}
+
+TEST_CASE("Without angles, two photos blend by where the view lies between theirs",
+          "[synthesize][blend]") {
+  TempDir dir;
+  WriteSyntheticRig(dir.path() / "r",
+                    {{"a.png", "neutral", {-20, 0, 0}}, {"b.png", "neutral", {20, 0, 0}}});
+  MakeCustomScheme(dir.path() / "r");
+  const Rig rig = LoadRig((dir.path() / "r").string());
+  const RigModel model = PrepareRig(rig);
+  REQUIRE(model.orientation_source == OrientationSource::kTwoViews);
+  const FaceSynthesizer synthesizer(rig, model, {});
+  const auto weight_of_a = [&](double yaw) {
+    const Points points = ProjectFace(ExpressionFace("neutral"), {yaw, 0, 0}, 1.6, {160, 160});
+    const Orientation o = OrientHead(rig, model, points, {1.0});
+    const SynthesizedFace face = synthesizer.Render(UniformShape(points, {1.0}), {320, 320}, o);
+    double a = 0;
+    for (const auto& src : face.sources) a += src.photo == 0 ? src.weight : 0;
+    return a;
+  };
+  CHECK(weight_of_a(-20) > 0.95);                     // photo a's own view
+  CHECK(weight_of_a(0) == Approx(0.5).margin(0.02));  // halfway
+  CHECK(weight_of_a(-10) > 0.7);
+  CHECK(weight_of_a(20) < 0.05);
+  // The views' angle in the basis is symmetric and grows as they part.
+  const PoseBasis& basis = model.bases[0];
+  const auto coefficients = [&](double yaw) {
+    return basis.Fit(ProjectFace(ExpressionFace("neutral"), {yaw, 0, 0}, 1.6, {160, 160}));
+  };
+  CHECK(ViewAngleDeg(coefficients(-20), basis.PhotoCoefficients(0)) < 0.01);
+  CHECK(ViewAngleDeg(coefficients(0), basis.PhotoCoefficients(0)) ==
+        Approx(ViewAngleDeg(coefficients(0), basis.PhotoCoefficients(1))).epsilon(0.01));
+  CHECK(ViewAngleDeg(coefficients(10), basis.PhotoCoefficients(0)) >
+        ViewAngleDeg(coefficients(0), basis.PhotoCoefficients(0)));
 }
 
 }  // namespace retarget
