@@ -3,7 +3,8 @@ include(Catch)
 
 add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing/mirror_rig.cc
   testing/moving_face.cc testing/paths.cc testing/face_generator.cc testing/ground_truth.cc
-  testing/test_photos.cc testing/expression_photo.cc testing/bench_cases.cc)
+  testing/test_photos.cc testing/expression_photo.cc testing/bench_cases.cc
+  testing/image_measures.cc)
 retarget_target(retarget_testing)
 target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig retarget_track
   retarget_decode retarget_synthesize opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
@@ -33,7 +34,8 @@ retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.c
   stages/rig/triangulation_test.cc stages/rig/rig_test.cc stages/rig/rig_model_test.cc)
 target_link_libraries(rig_test PRIVATE retarget_rig)
 retarget_test(synthesize_test unit stages/synthesize/texture_mapper_test.cc
-  stages/synthesize/reference_render_test.cc stages/synthesize/synthesize_stage_test.cc)
+  stages/synthesize/reference_render_test.cc stages/synthesize/synthesize_stage_test.cc
+  stages/synthesize/two_views_test.cc)
 target_link_libraries(synthesize_test PRIVATE retarget_synthesize retarget_orient)
 
 retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/track/track_io_test.cc

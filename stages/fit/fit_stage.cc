@@ -71,6 +71,7 @@ void FitStage::process(Frame& frame, StageContext&) {
     for (double w : region)
       r.extrapolating |= bound > 0 && (w < -kNearBound * bound || w > 1 + kNearBound * bound);
   fell_back_ += r.fell_back;
+  not_fitted_ += !r.ok;
   extrapolated_ += r.extrapolating;
   // A frame that could not be fitted shows the last good one: held, as for a lost face.
   frame.status = !r.ok         ? FrameStatus::kPassthrough
@@ -83,7 +84,13 @@ StageSummary FitStage::close(StageContext&) {
   StageSummary s;
   s.counts = {{"held", held_},
               {"fits fallen back", fell_back_},
-              {"expression extrapolated", extrapolated_}};
+              {"expression extrapolated", extrapolated_},
+              {"not fitted", not_fitted_}};
+  if (not_fitted_)
+    s.warnings.push_back(fmt::format(
+        "{} frames could not be fitted before a first good one (fewer than four of the rig's "
+        "rigid points known, or a shape no face makes) and are shown unchanged",
+        not_fitted_));
   if (extrapolated_)
     s.warnings.push_back(
         fmt::format("{} frames needed expression weights beyond the rig's photos "

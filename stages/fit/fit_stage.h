@@ -28,7 +28,7 @@ class FitStage : public FrameStage {
   std::unique_ptr<ExpressionTrack> expressions_;
   FrameFitter fitter_;
   FitResult last_;
-  int64_t held_ = 0, fell_back_ = 0, extrapolated_ = 0;
+  int64_t held_ = 0, fell_back_ = 0, extrapolated_ = 0, not_fitted_ = 0;
 };
 
 // What the performer's rest was taken from, for the log: "412 frames (mouth at rest as in

@@ -305,6 +305,11 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
     }
   } else {
     rig.rigid_points = DefaultRigidPoints(rig.scheme, rig.n_points);
+    if (rig.scheme == PointScheme::kCustom && rig.expressions.size() > 1)
+      rig.warnings.push_back(
+          "scheme custom without rigid_points: every point is taken as rigid, though the "
+          "expressions move some of them, which misleads the head's angles and the fit; list "
+          "the points that do not move (eye corners, nose) as rigid_points");
   }
   if (rig.rigid_points.size() < 4)
     y.Fail("rigid_points", "at least 4 points that do not move with expression are needed");

@@ -13,6 +13,7 @@
 #include "stages/track/track_io.h"
 #include "tests/testing/ground_truth.h"
 #include "tests/testing/helpers.h"
+#include "tests/testing/image_measures.h"
 
 namespace retarget {
 using namespace testing;
@@ -36,20 +37,6 @@ std::vector<std::string> Lines(const std::string& path) {
 double Number(const std::string& line, const std::string& key) {
   const size_t at = line.find("\"" + key + "\": ");
   return at == std::string::npos ? NAN : std::stod(line.substr(at + key.size() + 4));
-}
-
-double Ssim(const cv::Mat& a, const cv::Mat& b) {  // grey, 8-bit, same size
-  cv::Mat x, y;
-  a.convertTo(x, CV_32F), b.convertTo(y, CV_32F);
-  const double c1 = 6.5025, c2 = 58.5225;
-  cv::Mat mx, my, sxx, syy, sxy;
-  cv::GaussianBlur(x, mx, {11, 11}, 1.5), cv::GaussianBlur(y, my, {11, 11}, 1.5);
-  cv::GaussianBlur(x.mul(x), sxx, {11, 11}, 1.5), cv::GaussianBlur(y.mul(y), syy, {11, 11}, 1.5);
-  cv::GaussianBlur(x.mul(y), sxy, {11, 11}, 1.5);
-  sxx -= mx.mul(mx), syy -= my.mul(my), sxy -= mx.mul(my);
-  cv::Mat num = (2 * mx.mul(my) + c1).mul(2 * sxy + c2);
-  cv::Mat den = (mx.mul(mx) + my.mul(my) + c1).mul(sxx + syy + c2);
-  return cv::mean(num / den)[0];
 }
 
 // Runs retarget on a generated clip and compares with its truth.
@@ -143,13 +130,7 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
     cv::erode(mask, mask, cv::Mat(), {-1, -1}, 3);
     const cv::Rect box = cv::boundingRect(mask) & cv::Rect(0, 0, mask.cols, mask.rows);
     if (box.area() < 100) continue;
-    cv::Mat diff;
-    cv::absdiff(got_frames[i], want_frames[i], diff);
-    diff.convertTo(diff, CV_32FC3);
-    diff = diff.mul(diff);
-    const cv::Scalar mse = cv::mean(diff, mask);
-    const double frame_psnr =
-        10 * std::log10(255.0 * 255.0 / std::max(1e-6, (mse[0] + mse[1] + mse[2]) / 3));
+    const double frame_psnr = Psnr(got_frames[i], want_frames[i], mask);
     psnr += frame_psnr;
     if (frame_psnr < m.worst_psnr) m.worst_psnr = frame_psnr, m.worst_psnr_frame = int(i);
     cv::Mat g1, g2;

@@ -1,0 +1,35 @@
+// Image comparison measures for tests and benches: PSNR and SSIM over a mask, and a
+// thin-plate-spline warp (the peer that the paper's method is measured against).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "stages/rig/pts_io.h"
+
+namespace retarget::testing {
+
+// Peak signal-to-noise ratio in dB of a against b (8-bit, same size and type) over the
+// non-zero pixels of `mask` (empty: everywhere).
+double Psnr(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {});
+
+// Structural similarity (Wang et al. 2004: 11x11 Gaussian window, sigma 1.5) of the grey
+// images of a and b, averaged over `mask` (empty: everywhere).
+double Ssim(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {});
+
+// The 2-D thin-plate spline through `from` -> `to` (known points only, 3 or more), with its
+// affine part: exact at the points, smooth (least bending) between them.
+class ThinPlateSpline {
+ public:
+  ThinPlateSpline(const Points& from, const Points& to);
+  cv::Point2d operator()(const cv::Point2d& p) const;
+
+ private:
+  Points centres_;
+  cv::Mat coefficients_;  // (n + 3) x 2: the kernels' weights, then the affine part
+};
+
+// `image` warped so that its points `from` land on `to` (a thin-plate spline through the
+// known points of both), on a canvas of `size`.
+cv::Mat WarpThinPlate(const cv::Mat& image, const Points& from, const Points& to, cv::Size size);
+
+}  // namespace retarget::testing
