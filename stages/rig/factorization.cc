@@ -54,6 +54,22 @@ cv::Matx33d MeanRotation(const std::vector<cv::Matx33d>& rotations) {
   return cv::Matx33d(cv::Mat(u * d * vt));
 }
 
+double DepthRatio(const std::vector<cv::Point3d>& points, const cv::Matx33d& view) {
+  std::vector<cv::Vec3d> seen;
+  cv::Vec3d mean(0, 0, 0);
+  for (const auto& p : points) {
+    seen.push_back(view * cv::Vec3d(p.x, p.y, p.z));
+    mean += seen.back();
+  }
+  mean *= 1.0 / static_cast<double>(seen.size());
+  double across = 0, depth = 0;
+  for (const auto& v : seen) {
+    const cv::Vec3d d = v - mean;
+    across += (d[0] * d[0] + d[1] * d[1]) / 2, depth += d[2] * d[2];
+  }
+  return across > 0 ? std::sqrt(depth / across) : 0;
+}
+
 cv::Point2d OrthoCamera::Project(const cv::Point3d& x) const {
   const cv::Vec3d c = rotation * cv::Vec3d(x.x, x.y, x.z);
   return {scale * c[0] + centre.x, scale * c[1] + centre.y};
@@ -173,22 +189,9 @@ MetricShape Upgrade(const cv::Mat& motion, const cv::Mat& shape, cv::Matx33d l, 
   return out;
 }
 
-// The shape's depth spread over its spread across, seen from halfway between the photos.
-double DepthRatio(const MetricShape& m) {
-  const cv::Matx33d mid = MeanRotation(m.rotations);
-  std::vector<cv::Vec3d> seen;
-  cv::Vec3d mean(0, 0, 0);
-  for (const auto& p : m.points) {
-    seen.push_back(mid * cv::Vec3d(p.x, p.y, p.z));
-    mean += seen.back();
-  }
-  mean *= 1.0 / static_cast<double>(seen.size());
-  double across = 0, depth = 0;
-  for (const auto& v : seen) {
-    const cv::Vec3d d = v - mean;
-    across += (d[0] * d[0] + d[1] * d[1]) / 2, depth += d[2] * d[2];
-  }
-  return across > 0 ? std::sqrt(depth / across) : 0;
+// The shape's depth ratio seen from halfway between the photos.
+double MidwayDepthRatio(const MetricShape& m) {
+  return DepthRatio(m.points, MeanRotation(m.rotations));
 }
 
 // The largest angle between two photos' cameras.
@@ -224,7 +227,7 @@ MetricShape AssumeDepth(const cv::Mat& motion, const cv::Mat& shape, const cv::M
       prev_phi = NAN;
       continue;
     }
-    const double gap = DepthRatio(m) - target;
+    const double gap = MidwayDepthRatio(m) - target;
     if (std::abs(gap) < nearest_gap) nearest_gap = std::abs(gap), nearest = m;
     if (std::isfinite(prev_phi) && (gap > 0) != (prev_gap > 0)) {
       // A crossing between prev_phi and phi: bisect it.
@@ -232,7 +235,7 @@ MetricShape AssumeDepth(const cv::Mat& motion, const cv::Mat& shape, const cv::M
       for (int k = 0; k < 40; ++k) {
         const double mid = (lo + hi) / 2;
         const MetricShape mm = member(mid);
-        const double g = mm.valid ? DepthRatio(mm) - target : lo_gap;
+        const double g = mm.valid ? MidwayDepthRatio(mm) - target : lo_gap;
         if ((g > 0) == (lo_gap > 0))
           lo = mid, lo_gap = g;
         else

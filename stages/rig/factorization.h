@@ -52,6 +52,10 @@ struct OrthoCamera {
 // The rotation whose first two rows are closest to a and b (their mean length is `scale`).
 cv::Matx33d RotationFromRows(const cv::Vec3d& a, const cv::Vec3d& b, double* scale);
 
+// A shape's RMS depth over its RMS spread across, seen through `view` (camera = view * head).
+double DepthRatio(const std::vector<cv::Point3d>& points,
+                  const cv::Matx33d& view = cv::Matx33d::eye());
+
 // The rotation nearest to the mean of `rotations` (chordal mean): for two, halfway between.
 cv::Matx33d MeanRotation(const std::vector<cv::Matx33d>& rotations);
 

@@ -1,6 +1,6 @@
 #include "stages/rig/mean_face.h"
 
-#include <cmath>
+#include "stages/rig/factorization.h"
 
 namespace retarget {
 
@@ -62,17 +62,6 @@ const std::vector<cv::Point3d>& Ibug68MeanFace() {
   return face;
 }
 
-double TypicalFaceDepthRatio() {
-  const auto& face = Ibug68MeanFace();
-  cv::Point3d mean(0, 0, 0);
-  for (const auto& p : face) mean += p;
-  mean *= 1.0 / static_cast<double>(face.size());
-  double across = 0, depth = 0;
-  for (const auto& p : face) {
-    const cv::Point3d d = p - mean;
-    across += (d.x * d.x + d.y * d.y) / 2, depth += d.z * d.z;
-  }
-  return std::sqrt(depth / across);
-}
+double TypicalFaceDepthRatio() { return DepthRatio(Ibug68MeanFace()); }
 
 }  // namespace retarget

@@ -86,6 +86,12 @@ void MakeCustomScheme(const std::filesystem::path& folder) {
   std::ofstream(path) << yaml;
 }
 
+std::filesystem::path WriteTwoPhotoCustomRig(const std::filesystem::path& folder) {
+  WriteSyntheticRig(folder, {{"a.png", "neutral", {-20, 0, 0}}, {"b.png", "neutral", {20, 0, 0}}});
+  MakeCustomScheme(folder);
+  return folder;
+}
+
 std::vector<SyntheticPhoto> TwoPoseRig() {
   return {{"neutral_left.png", "neutral", {-20, 0, 0}},
           {"neutral_right.png", "neutral", {20, 0, 0}},

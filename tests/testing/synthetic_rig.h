@@ -44,6 +44,10 @@ std::vector<Points> WriteSyntheticRig(const std::filesystem::path& folder,
 // no mean face, no features, every point rigid).
 void MakeCustomScheme(const std::filesystem::path& folder);
 
+// A rig of two neutral photos at yaw -20 and +20 in scheme custom (the paper's own case:
+// two views and nothing else); returns the folder.
+std::filesystem::path WriteTwoPhotoCustomRig(const std::filesystem::path& folder);
+
 // A two-poses-per-expression rig of neutral and smile at yaw -20 and +20.
 std::vector<SyntheticPhoto> TwoPoseRig();
 

@@ -134,17 +134,8 @@ TEST_CASE("Two distinct poses do not determine the factorization, and it says so
 TEST_CASE("Two distinct poses and the depth ratio fix the cameras, the face bulging forward",
           "[rig][factorization]") {
   const auto cloud = Cloud(12, 4);
-  // The cloud's own depth ratio, seen from between the photos (yaw 0).
-  cv::Point3d mean(0, 0, 0);
-  for (const auto& p : cloud) mean += p;
-  mean *= 1.0 / static_cast<double>(cloud.size());
-  double across = 0, depth = 0;
-  for (const auto& p : cloud) {
-    const cv::Point3d d = p - mean;
-    across += (d.x * d.x + d.y * d.y) / 2, depth += d.z * d.z;
-  }
   FactorizationOptions options;
-  options.assumed_depth_ratio = std::sqrt(depth / across);
+  options.assumed_depth_ratio = DepthRatio(cloud);  // its own, seen from between the photos
   for (const double half : {10.0, 20.0, 35.0}) {
     INFO("photos at yaw -" << half << " and +" << half);
     const std::vector<Points> photos = {Project(cloud, {-half, 0, 0}, 2, {0, 0}),

@@ -58,10 +58,7 @@ TEST_CASE("Two poses: angles from the mean face, with a warning", "[rig][model]"
 TEST_CASE("Two poses of a custom scheme: a typical face's depth fixes the cameras, with a warning",
           "[rig][model]") {
   TempDir dir;
-  WriteSyntheticRig(dir.path() / "r",
-                    {{"a.png", "neutral", {-20, 0, 0}}, {"b.png", "neutral", {20, 0, 0}}});
-  MakeCustomScheme(dir.path() / "r");
-  const Rig rig = LoadRig((dir.path() / "r").string());
+  const Rig rig = LoadRig(WriteTwoPhotoCustomRig(dir.path() / "r").string());
   REQUIRE(rig.scheme == PointScheme::kCustom);
   const RigModel model = PrepareRig(rig);
   CHECK(model.orientation_source == OrientationSource::kTwoViews);

@@ -167,10 +167,7 @@ TEST_CASE("Blending weights follow pose and expression similarity", "[synthesize
 TEST_CASE("Without angles, two photos blend by where the view lies between theirs",
           "[synthesize][blend]") {
   TempDir dir;
-  WriteSyntheticRig(dir.path() / "r",
-                    {{"a.png", "neutral", {-20, 0, 0}}, {"b.png", "neutral", {20, 0, 0}}});
-  MakeCustomScheme(dir.path() / "r");
-  const Rig rig = LoadRig((dir.path() / "r").string());
+  const Rig rig = LoadRig(WriteTwoPhotoCustomRig(dir.path() / "r").string());
   const RigModel model = PrepareRig(rig);
   REQUIRE(model.orientation_source == OrientationSource::kTwoViews);
   const FaceSynthesizer synthesizer(rig, model, {});
