@@ -4,11 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <numeric>
 
 #include "pipeline/error.h"
-#include "stages/face/head_pose.h"
 
 namespace retarget {
 namespace {
@@ -271,37 +269,8 @@ PerformerNeutral NeutralOfFrame(int64_t frame, const Points& image,
 
 namespace {
 
-// The calmest frames overall, and the calmest of each pose (10-degree bins of yaw and pitch)
-// that are calm at all (below the activity of the calmest `3 share`, at most half): a rest
-// seen at several poses, so that the depths which make it one shape are found, and a tracker's
-// pose-dependent reading of it (a turned mouth read as more closed) is not taken for the rest.
-std::vector<size_t> CalmestAtEachPose(const std::vector<double>& activity, double share,
-                                      const std::vector<HeadAngles>& poses) {
-  std::vector<size_t> rest = Calmest(activity, share);
-  std::vector<double> known;
-  for (double a : activity)
-    if (a < 1e9) known.push_back(a);
-  if (known.empty() || poses.size() != activity.size()) return rest;
-  const double calm = Quantile(known, std::min(0.5, 3 * share));
-  std::map<std::pair<int, int>, std::vector<size_t>> bins;
-  for (size_t f = 0; f < poses.size(); ++f)
-    bins[{int(std::lround(poses[f].yaw_deg / 10)), int(std::lround(poses[f].pitch_deg / 10))}]
-        .push_back(f);
-  for (const auto& [bin, members] : bins) {
-    std::vector<double> own;
-    for (size_t f : members) own.push_back(activity[f]);
-    for (size_t i : Calmest(own, share))
-      if (own[i] <= calm && std::find(rest.begin(), rest.end(), members[i]) == rest.end())
-        rest.push_back(members[i]);
-  }
-  std::stable_sort(rest.begin(), rest.end(),
-                   [&](size_t a, size_t b) { return activity[a] < activity[b]; });
-  return rest;
-}
-
-// Per region, the frames (indices into `shapes`) where it is least deformed, at each pose.
+// Per region, the frames (indices into `shapes`) where it is least deformed.
 std::vector<std::vector<size_t>> RestFrames(const std::vector<Points>& shapes,
-                                            const std::vector<HeadAngles>& poses,
                                             const FaceLayout& layout) {
   const size_t n_regions = layout.regions.size();
   std::vector<std::vector<double>> activity(n_regions, std::vector<double>(shapes.size(), 0.0));
@@ -345,7 +314,7 @@ std::vector<std::vector<size_t>> RestFrames(const std::vector<Points>& shapes,
     share[eye] = share[brow] = 0.4;
   }
   std::vector<std::vector<size_t>> rest(n_regions);
-  for (size_t r = 0; r < n_regions; ++r) rest[r] = CalmestAtEachPose(activity[r], share[r], poses);
+  for (size_t r = 0; r < n_regions; ++r) rest[r] = Calmest(activity[r], share[r]);
   return rest;
 }
 
@@ -388,12 +357,8 @@ PerformerNeutral EstimatePerformerNeutral(const std::vector<int64_t>& frames,
     }
     if (canonical.empty()) return {};
     std::vector<Points> shapes;
-    std::vector<HeadAngles> poses;
-    for (const auto& c : canonical) {
-      shapes.push_back(c.shape);
-      poses.push_back(AnglesFromRotation(c.camera.rotation));
-    }
-    const auto rest = RestFrames(shapes, poses, layout);
+    for (const auto& c : canonical) shapes.push_back(c.shape);
+    const auto rest = RestFrames(shapes, layout);
     out.shape.assign(n_points, cv::Point2d(NAN, NAN));
     out.region_frames.assign(layout.regions.size(), -1);
     for (size_t r = 0; r < rest.size(); ++r)
