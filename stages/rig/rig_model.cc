@@ -85,93 +85,94 @@ std::vector<OrthoCamera> CamerasFromFactorization(const Factorization& f,
 
 }  // namespace
 
-RigModel PrepareRig(const Rig& rig) {
-  RigModel model;
-  const int n_photos = static_cast<int>(rig.photos.size());
-  const bool ibug = rig.scheme == PointScheme::kIbug68;
+namespace {
 
-  // 1. Cameras.
+// The head frame of a custom scheme's factorization: that of the middle photo (smallest
+// total angle to the others).
+Similarity3 MiddlePhotoFrame(const Factorization& f) {
+  const size_t n = f.rotations.size();
+  size_t middle = 0;
+  double best = 1e300;
+  for (size_t i = 0; i < n; ++i) {
+    double sum = 0;
+    for (size_t j = 0; j < n; ++j) sum += AngleBetween(f.rotations[i], f.rotations[j]);
+    if (sum < best) best = sum, middle = i;
+  }
+  Similarity3 frame;
+  frame.rotation = f.rotations[middle];
+  return frame;
+}
+
+// An ibug68 factorization in the mean face's head frame; the depth mirror too is tried and
+// the better fit kept.
+std::vector<OrthoCamera> MeanFaceFrameCameras(const Factorization& f, const Rig& rig) {
+  const auto prior = Pick(Ibug68MeanFace(), rig.rigid_points);
+  const Similarity3 to_head = AlignSimilarity(f.shape, prior);
+  std::vector<cv::Point3d> mirrored = f.shape;
+  for (auto& p : mirrored) p.z = -p.z;
+  const Similarity3 flipped = AlignSimilarity(mirrored, prior);
+  if (flipped.residual >= to_head.residual) return CamerasFromFactorization(f, to_head);
+  Factorization g = f;
+  const cv::Matx33d d(1, 0, 0, 0, 1, 0, 0, 0, -1);
+  for (auto& r : g.rotations) r = d * r * d;
+  g.shape = mirrored;  // (D R D)(D F) projects like R F: the images are unchanged
+  return CamerasFromFactorization(g, flipped);
+}
+
+// Step 1: every photo's camera, and where the angles come from.
+void PrepareCameras(const Rig& rig, RigModel* model) {
+  const bool ibug = rig.scheme == PointScheme::kIbug68;
   if (rig.control_points) {
-    model.orientation_source = OrientationSource::kControlPoints;
+    model->orientation_source = OrientationSource::kControlPoints;
     for (const auto& photo : rig.photos) {
       try {
-        model.cameras.push_back(FitOrthoCamera(
+        model->cameras.push_back(FitOrthoCamera(
             rig.control_points->xyz, PickPoints(photo.points, rig.control_points->indices)));
       } catch (const RunError& e) {
         throw ConfigError(rig.yaml_path() + ": control_points: " + e.what());
       }
     }
-  } else {
-    std::vector<Points> rigid;
-    for (const auto& photo : rig.photos)
-      rigid.push_back(PickPoints(photo.points, rig.rigid_points));
-    FactorizationOptions options;
-    if (!ibug) options.assumed_depth_ratio = TypicalFaceDepthRatio();
-    const Factorization f = Factorize(rigid, options);
-    if (f.determined) {
-      model.orientation_source = OrientationSource::kFactorization;
-      Similarity3 to_head;
-      if (ibug) {
-        // Align to the mean face; try the depth mirror too and keep the better fit.
-        const auto prior = Pick(Ibug68MeanFace(), rig.rigid_points);
-        to_head = AlignSimilarity(f.shape, prior);
-        std::vector<cv::Point3d> mirrored = f.shape;
-        for (auto& p : mirrored) p.z = -p.z;
-        const Similarity3 flipped = AlignSimilarity(mirrored, prior);
-        if (flipped.residual < to_head.residual) {
-          Factorization g = f;
-          const cv::Matx33d d(1, 0, 0, 0, 1, 0, 0, 0, -1);
-          for (auto& r : g.rotations) r = d * r * d;
-          g.shape = mirrored;  // (D R D)(D F) projects like R F: the images are unchanged
-          model.cameras = CamerasFromFactorization(g, flipped);
-        } else {
-          model.cameras = CamerasFromFactorization(f, to_head);
-        }
-      } else {
-        // Custom scheme: the head frame of the middle photo (smallest total angle to others).
-        int middle = 0;
-        double best = 1e300;
-        for (int i = 0; i < n_photos; ++i) {
-          double sum = 0;
-          for (int j = 0; j < n_photos; ++j) sum += AngleBetween(f.rotations[i], f.rotations[j]);
-          if (sum < best) best = sum, middle = i;
-        }
-        Similarity3 frame;
-        frame.rotation = f.rotations[middle];
-        model.cameras = CamerasFromFactorization(f, frame);
-      }
-    } else if (ibug) {
-      model.orientation_source = OrientationSource::kMeanFace;
-      const auto prior = Pick(Ibug68MeanFace(), rig.rigid_points);
-      for (const auto& photo : rig.photos)
-        model.cameras.push_back(FitOrthoCamera(prior, PickPoints(photo.points, rig.rigid_points)));
-      model.warnings.push_back(
-          "the rig's photos show only two distinct poses, which do not fix the 3-D shape: head "
-          "angles come from a mean face and are approximate (a photo in a third pose, or "
-          "control_points, makes them exact)");
-    } else {
-      // Custom scheme, two distinct poses: no mean face to lean on. The head frame halfway
-      // between the photos; depth as a typical face's.
-      model.orientation_source = OrientationSource::kTwoViews;
-      Similarity3 frame;
-      frame.rotation = MeanRotation(f.rotations);
-      model.cameras = CamerasFromFactorization(f, frame);
-      model.warnings.push_back(
-          "the rig's photos show only two distinct poses, which do not fix the 3-D shape: its "
-          "depth is taken as a typical face's, so head angles are approximate; texture blends by "
-          "the photos' own views, and what needs angles (render --yaw/--pitch/--roll, warnings "
-          "about poses beyond the rig's) needs a third pose or control_points");
-    }
+    return;
   }
-  for (const auto& c : model.cameras) model.angles.push_back(AnglesFromRotation(c.rotation));
-  std::vector<double> scales;
-  for (const auto& c : model.cameras) scales.push_back(c.scale);
-  std::nth_element(scales.begin(), scales.begin() + scales.size() / 2, scales.end());
-  model.median_scale = scales[scales.size() / 2];
+  std::vector<Points> rigid;
+  for (const auto& photo : rig.photos) rigid.push_back(PickPoints(photo.points, rig.rigid_points));
+  FactorizationOptions options;
+  if (!ibug) options.assumed_depth_ratio = TypicalFaceDepthRatio();
+  const Factorization f = Factorize(rigid, options);
+  if (f.determined) {
+    model->orientation_source = OrientationSource::kFactorization;
+    model->cameras =
+        ibug ? MeanFaceFrameCameras(f, rig) : CamerasFromFactorization(f, MiddlePhotoFrame(f));
+  } else if (ibug) {
+    model->orientation_source = OrientationSource::kMeanFace;
+    const auto prior = Pick(Ibug68MeanFace(), rig.rigid_points);
+    for (const auto& photo : rig.photos)
+      model->cameras.push_back(FitOrthoCamera(prior, PickPoints(photo.points, rig.rigid_points)));
+    model->warnings.push_back(
+        "the rig's photos show only two distinct poses, which do not fix the 3-D shape: head "
+        "angles come from a mean face and are approximate (a photo in a third pose, or "
+        "control_points, makes them exact)");
+  } else {
+    // Custom scheme, two distinct poses: no mean face to lean on. The head frame halfway
+    // between the photos; depth as a typical face's.
+    model->orientation_source = OrientationSource::kTwoViews;
+    Similarity3 frame;
+    frame.rotation = MeanRotation(f.rotations);
+    model->cameras = CamerasFromFactorization(f, frame);
+    model->warnings.push_back(
+        "the rig's photos show only two distinct poses, which do not fix the 3-D shape: its "
+        "depth is taken as a typical face's, so head angles are approximate; texture blends by "
+        "the photos' own views, and what needs angles (render --yaw/--pitch/--roll, warnings "
+        "about poses beyond the rig's) needs a third pose or control_points");
+  }
+}
 
-  // 2. 3-D shapes per expression.
+// Step 2: the 3-D shape of every point per expression, triangulated from its photos'
+// cameras; a one-photo expression borrows its depth from the first multi-photo one. Returns
+// that expression (-1: none).
+int PrepareShapes(const Rig& rig, RigModel* model) {
   const int n_expr = static_cast<int>(rig.expressions.size());
-  model.shapes.assign(n_expr, std::vector<cv::Point3d>(rig.n_points));
+  model->shapes.assign(n_expr, std::vector<cv::Point3d>(rig.n_points));
   std::vector<int> order;  // multi-photo expressions first: one-photo ones borrow their depth
   for (int e = 0; e < n_expr; ++e)
     if (rig.PhotosOf(e).size() > 1) order.push_back(e);
@@ -181,47 +182,71 @@ RigModel PrepareRig(const Rig& rig) {
   for (int e : order) {
     const auto photos = rig.PhotosOf(e);
     std::vector<OrthoCamera> cams;
-    for (int i : photos) cams.push_back(model.cameras[i]);
+    for (int i : photos) cams.push_back(model->cameras[i]);
     for (int k = 0; k < rig.n_points; ++k) {
       std::vector<cv::Point2d> image;
       for (int i : photos) image.push_back(rig.photos[i].points[k]);
       const double fallback =
           photos.size() == 1
-              ? (depth_source >= 0 ? model.shapes[depth_source][k].z : Ibug68MeanFace()[k].z)
+              ? (depth_source >= 0 ? model->shapes[depth_source][k].z : Ibug68MeanFace()[k].z)
               : NAN;
-      model.shapes[e][k] = Triangulate(cams, image, fallback);
+      model->shapes[e][k] = Triangulate(cams, image, fallback);
     }
   }
+  return depth_source;
+}
+
+// The RMS of the cameras on the rigid points, in pixels.
+double ReprojectionPx(const Rig& rig, const RigModel& model) {
   double sum = 0;
   int count = 0;
-  for (int i = 0; i < n_photos; ++i)
+  for (size_t i = 0; i < rig.photos.size(); ++i)
     for (int k : rig.rigid_points) {
       const cv::Point2d d = model.cameras[i].Project(model.shapes[rig.photos[i].expression][k]) -
                             rig.photos[i].points[k];
       sum += d.dot(d), ++count;
     }
-  model.reprojection_px = std::sqrt(sum / std::max(1, count));
+  return std::sqrt(sum / std::max(1, count));
+}
 
-  // 3. Bases; a one-photo expression gets a virtual view from the camera most unlike its own.
-  for (int e = 0; e < n_expr; ++e) {
+// Step 3: per expression, the pose basis of its photos; a one-photo expression gets a
+// virtual view from the camera most unlike its own.
+void PrepareBases(const Rig& rig, RigModel* model) {
+  for (int e = 0; e < static_cast<int>(rig.expressions.size()); ++e) {
     const auto photos = rig.PhotosOf(e);
     std::vector<Points> views;
     for (int i : photos) views.push_back(rig.photos[i].points);
     if (photos.size() == 1) {
-      int other = -1;
+      size_t other = 0;
       double farthest = -1;
-      for (int i = 0; i < n_photos; ++i) {
-        const double a = AngleBetween(model.cameras[i].rotation, model.cameras[photos[0]].rotation);
+      for (size_t i = 0; i < rig.photos.size(); ++i) {
+        const double a =
+            AngleBetween(model->cameras[i].rotation, model->cameras[photos[0]].rotation);
         if (a > farthest) farthest = a, other = i;
       }
       Points virtual_view;
-      for (const auto& x : model.shapes[e]) virtual_view.push_back(model.cameras[other].Project(x));
+      for (const auto& x : model->shapes[e])
+        virtual_view.push_back(model->cameras[other].Project(x));
       views.push_back(virtual_view);
     }
-    model.bases.emplace_back(views);
+    model->bases.emplace_back(views);
   }
+}
 
-  // 4. Control points for angle requests: the given ones, else the rigid points' 3-D.
+}  // namespace
+
+RigModel PrepareRig(const Rig& rig) {
+  RigModel model;
+  PrepareCameras(rig, &model);
+  for (const auto& c : model.cameras) model.angles.push_back(AnglesFromRotation(c.rotation));
+  std::vector<double> scales;
+  for (const auto& c : model.cameras) scales.push_back(c.scale);
+  std::nth_element(scales.begin(), scales.begin() + scales.size() / 2, scales.end());
+  model.median_scale = scales[scales.size() / 2];
+  const int depth_source = PrepareShapes(rig, &model);
+  model.reprojection_px = ReprojectionPx(rig, model);
+  PrepareBases(rig, &model);
+  // Step 4: control points for angle requests: the given ones, else the rigid points' 3-D.
   if (rig.control_points) {
     model.control_indices = rig.control_points->indices;
     model.control_xyz = rig.control_points->xyz;
