@@ -3,6 +3,9 @@
 // same run. Prints mean point error normalised by the face box diagonal, lost frames, jitter
 // (RMS frame-to-frame change of the error) and ms per frame.
 //   track_bench [FRAMES=300] [PHOTO=image_0010.png] [KEY=VALUE of the track section...]
+// PHOTO `yaw=D` or `pitch=D`: instead, the generated head (tests/testing/face_generator.h)
+// turning smoothly from the front to D degrees and back, twice over the clip, drifting
+// across the frame, with sensor noise (large-pose tracking).
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,6 +21,7 @@
 #include "stages/track/face_tracker.h"
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/catch_runner.h"
+#include "tests/testing/face_generator.h"
 #include "tests/testing/moving_face.h"
 
 using namespace retarget;
@@ -25,13 +30,16 @@ struct Score {
   double error_sum = 0, jitter_sum = 0, ms = 0;
   int error_n = 0, jitter_n = 0, lost = 0;
   Points previous_error;
+  std::vector<double> frame_error;  // per frame, mean error/diag (NaN: lost)
   void Add(const Points& got, const Points& truth, bool found, double frame_ms) {
     ms += frame_ms;
     if (!found) {
       ++lost;
       previous_error.clear();
+      frame_error.push_back(NAN);
       return;
     }
+    double frame_sum = 0;
     std::vector<cv::Point2f> t(truth.begin(), truth.end());
     const cv::Rect2f box = cv::boundingRect(t);
     const double diagonal = std::hypot(box.width, box.height);
@@ -39,8 +47,10 @@ struct Score {
     for (size_t k = 0; k < truth.size(); ++k) {
       error.push_back((got[k] - truth[k]) * (1.0 / diagonal));
       error_sum += cv::norm(error.back());
+      frame_sum += cv::norm(error.back());
       ++error_n;
     }
+    frame_error.push_back(frame_sum / double(truth.size()));
     if (!previous_error.empty())
       for (size_t k = 0; k < error.size(); ++k) {
         const cv::Point2d d = error[k] - previous_error[k];
@@ -50,12 +60,60 @@ struct Score {
     previous_error = error;
   }
   double error() const { return error_n ? error_sum / error_n : NAN; }
+  // The mean error over the frames where `other` found the face (and this did).
+  double ErrorWhere(const Score& other) const {
+    double sum = 0;
+    int n = 0;
+    for (size_t t = 0; t < frame_error.size() && t < other.frame_error.size(); ++t)
+      if (std::isfinite(frame_error[t]) && std::isfinite(other.frame_error[t]))
+        sum += frame_error[t], ++n;
+    return n ? sum / n : NAN;
+  }
   double jitter() const { return jitter_n ? std::sqrt(jitter_sum / jitter_n) : NAN; }
 };
 
 namespace {
 std::vector<std::string> g_args;
-}
+
+// The generated head turning to `degrees` of yaw or pitch and back, twice over `frames`.
+class TurningHead {
+ public:
+  TurningHead(const std::string& spec, int frames) : frames_(frames) {
+    const size_t eq = spec.find('=');
+    pitch_ = spec.substr(0, eq) == "pitch";
+    degrees_ = std::stod(spec.substr(eq + 1));
+  }
+  cv::Mat Frame(int t, Points* truth) const {
+    cv::Mat frame(720, 1280, CV_8UC3);
+    cv::RNG rng(static_cast<uint64_t>(t) + 1);
+    const double phase = std::sin(2 * M_PI * t / frames_);
+    const double turn = degrees_ * phase * phase;  // 0 -> degrees -> 0, twice
+    testing::Camera camera;
+    camera.scale = 1.7;
+    camera.centre = {640 + 60 * std::sin(2 * M_PI * t / (0.7 * frames_)), 360};
+    const HeadAngles pose = pitch_ ? HeadAngles{0, turn, 0} : HeadAngles{turn, 0, 0};
+    frame.setTo(cv::Scalar(110, 120, 130));
+    *truth = generator_.Render(frame, pose, {{"neutral", 1.0}}, camera);
+    cv::Mat noise(frame.size(), CV_16SC3);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 3);
+    cv::Mat noisy;
+    frame.convertTo(noisy, CV_16SC3);
+    noisy += noise;
+    noisy.convertTo(frame, CV_8UC3);
+    return frame;
+  }
+  std::string Name() const {
+    return fmt::format("the generated head turning to {} {:.0f}", pitch_ ? "pitch" : "yaw",
+                       degrees_);
+  }
+
+ private:
+  int frames_;
+  bool pitch_ = false;
+  double degrees_ = 0;
+  testing::FaceGenerator generator_{7};
+};
+}  // namespace
 
 // The test helpers check with Catch, so the work runs as one test case (catch_runner.h).
 TEST_CASE("track bench") {
@@ -63,7 +121,13 @@ TEST_CASE("track bench") {
   const int frames = a.size() > 0 ? std::atoi(a[0].c_str()) : 300;
   testing::MovingFaceOptions options;
   if (a.size() > 1) options.photo = a[1];
-  const testing::MovingFace clip(options);
+  const bool generated = options.photo.find('=') != std::string::npos;
+  std::unique_ptr<testing::MovingFace> photo_clip;
+  std::unique_ptr<TurningHead> head;
+  if (generated)
+    head = std::make_unique<TurningHead>(options.photo, frames);
+  else
+    photo_clip = std::make_unique<testing::MovingFace>(options);
   TrackerOptions tracker_options;  // then KEY=VALUE of the track section, to compare settings
   ConfigLoader config({BindSection(tracker_options)});
   for (size_t i = 2; i < a.size(); ++i) config.ApplySet("track." + a[i]);
@@ -73,7 +137,7 @@ TEST_CASE("track bench") {
   Score ours, plain;
   for (int t = 0; t < frames; ++t) {
     Points truth;
-    const cv::Mat frame = clip.Frame(t, &truth);
+    const cv::Mat frame = generated ? head->Frame(t, &truth) : photo_clip->Frame(t, &truth);
     auto start = std::chrono::steady_clock::now();
     const TrackResult r = tracker.Track(frame);
     double ms =
@@ -87,17 +151,23 @@ TEST_CASE("track bench") {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     plain.Add(p, truth, !boxes.empty(), ms);
   }
-  fmt::print("tracking {} frames of {} ({}x{}, face {} px, noise sigma {})\n", frames,
-             options.photo, options.size.width, options.size.height, options.face_px,
-             options.noise_sigma);
+  if (generated)
+    fmt::print("tracking {} frames of {} (1280x720, noise sigma 3)\n", frames, head->Name());
+  else
+    fmt::print("tracking {} frames of {} ({}x{}, face {} px, noise sigma {})\n", frames,
+               options.photo, options.size.width, options.size.height, options.face_px,
+               options.noise_sigma);
   fmt::print("{:<22} {:>12} {:>6} {:>12} {:>10}\n", "", "error/diag", "lost", "jitter/diag",
              "ms/frame");
   for (const auto& [name, s] : {std::pair<const char*, const Score&>{"retarget tracker", ours},
                                 std::pair<const char*, const Score&>{"plain dlib", plain}})
     fmt::print("{:<22} {:>12.4f} {:>6} {:>12.5f} {:>10.2f}\n", name, s.error(), s.lost, s.jitter(),
                s.ms / frames);
-  fmt::print("jitter ratio plain/ours: {:.2f}  error ratio ours/plain: {:.2f}\n",
-             plain.jitter() / ours.jitter(), ours.error() / plain.error());
+  fmt::print(
+      "jitter ratio plain/ours: {:.2f}  error ratio ours/plain: {:.2f}, where both find "
+      "the face: {:.2f}\n",
+      plain.jitter() / ours.jitter(), ours.error() / plain.error(),
+      ours.ErrorWhere(plain) / plain.ErrorWhere(ours));
 }
 
 int main(int argc, char** argv) {
