@@ -18,6 +18,10 @@
 
 namespace retarget {
 
+// PoseBasis::conditioning() below which photos are one pose (the third basis vector is
+// noise).
+inline constexpr double kMinPoseConditioning = 0.01;
+
 // The coefficients of one view in a basis.
 struct PoseCoefficients {
   std::array<double, 3> ax{}, ay{};

@@ -64,9 +64,8 @@ std::vector<double> CompleteWeights(const std::vector<std::pair<std::string, dou
 namespace {
 
 constexpr double kMaxImageMegapixels = 100;
-// PoseBasis::conditioning() of an expression's photos: below the first they are one pose
-// (the third basis vector is noise), below the second the basis is weak.
-constexpr double kMinPoseConditioning = 0.01;
+// PoseBasis::conditioning() of an expression's photos: below kMinPoseConditioning
+// (pose_basis.h) they are one pose, below this the basis is weak.
 constexpr double kGoodPoseConditioning = 0.03;
 
 // Reads rig.yaml's keys with messages naming the file and key.

@@ -154,7 +154,11 @@ void PrepareCameras(const Rig& rig, RigModel* model) {
         "control_points, makes them exact)");
   } else {
     // Custom scheme, two distinct poses: no mean face to lean on. The head frame halfway
-    // between the photos; depth as a typical face's.
+    // between the photos; depth as a typical face's. One pose fixes nothing.
+    if (PoseBasis(rigid).conditioning() < kMinPoseConditioning)
+      throw ConfigError(rig.yaml_path() +
+                        ": the photos show the rigid points in one pose only, which fixes no "
+                        "3-D shape: add a photo of the head turned, or control_points");
     model->orientation_source = OrientationSource::kTwoViews;
     Similarity3 frame;
     frame.rotation = MeanRotation(f.rotations);

@@ -82,6 +82,17 @@ TEST_CASE("Two poses of a custom scheme: a typical face's depth fixes the camera
   }
 }
 
+TEST_CASE("A custom scheme's photos in one pose are refused, saying what to add", "[rig][model]") {
+  TempDir dir;
+  WriteSyntheticRig(dir.path() / "r",
+                    {{"n.png", "neutral", {10, 0, 0}}, {"s.png", "smile", {10, 0, 0}}},
+                    "rigid_points: [27, 28, 29, 30, 31, 35, 36, 39, 42, 45]\n");
+  MakeCustomScheme(dir.path() / "r");
+  const Rig rig = LoadRig((dir.path() / "r").string());
+  CHECK_THROWS_WITH(PrepareRig(rig), Catch::Contains("one pose only") &&
+                                         Catch::Contains("add a photo of the head turned"));
+}
+
 TEST_CASE("Any pose and expression mix synthesizes to within 0.05 px", "[rig][model]") {
   TempDir dir;
   WriteSyntheticRig(dir.path() / "r", TwoPoseRig());
