@@ -35,3 +35,17 @@ build_tree() {
   fi
   cmake --build "$dir" -j"$(nproc)"
 }
+
+# measure NAME COMMAND...: runs COMMAND, adding its wall seconds and peak RSS (KB) to the
+# caller's associative arrays times[NAME] and rss[NAME] (declare -A them); its output goes to
+# $work/out and $work/err ($work: the caller's scratch folder).
+measure() {
+  local name=$1; shift
+  /usr/bin/time -f "%e %M" -o "$work/t" "$@" >"$work/out" 2>"$work/err"
+  local t m
+  read -r t m < "$work/t"
+  times[$name]+="$t "; rss[$name]+="$m "
+}
+
+# median: the median of the numbers on standard input.
+median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{a[NR]=$1} END {print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2)}'; }

@@ -192,8 +192,8 @@ PerformerNeutral PerformerRest(const Rig& rig, const RigModel& model,
   return EstimatePerformerNeutral(frames, images, prior, rig.rigid_points, layout);
 }
 
-bool FrameFitter::FitPoses(const Points& tracked, std::vector<PoseCoefficients>* poses,
-                           double* residual) {
+bool FrameFitter::FitPosesRobustly(const Points& tracked, std::vector<PoseCoefficients>* poses,
+                                   double* residual) {
   int known = 0;
   for (int k : rig_.rigid_points) known += IsKnown(tracked[k]);
   if (known < 4) return false;
@@ -278,7 +278,7 @@ FitResult FrameFitter::Solve(const Points& tracked, const TransferResult* impose
   double residual = 0;
   CanonicalShape canonical;
   if (static_cast<int>(tracked.size()) == rig_.n_points &&
-      FitPoses(tracked, &solution.poses, &residual))
+      FitPosesRobustly(tracked, &solution.poses, &residual))
     canonical = Canonical(tracked);
   if (!canonical.ok) {
     FitResult fallback = last_good_.result;

@@ -81,7 +81,10 @@ class FrameFitter {
     TransferResult expression;
   };
 
-  bool FitPoses(const Points& tracked, std::vector<PoseCoefficients>* poses, double* residual);
+  // Each expression's pose fitted to the tracked rigid points with a robust loss and one trim
+  // of wild points (rig_model.h's FitPoses is the plain least squares of a reference image).
+  bool FitPosesRobustly(const Points& tracked, std::vector<PoseCoefficients>* poses,
+                        double* residual);
   FitResult Solve(const Points& tracked, const TransferResult* imposed);
   void Smooth(Solution* solution) const;
   // How far the pose moved since the last frame, squared, in units of a tracker's noise.
