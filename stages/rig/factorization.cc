@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "pipeline/error.h"
+#include "stages/face/head_pose.h"
 
 namespace retarget {
 namespace {
@@ -19,15 +20,6 @@ cv::Vec<double, 6> Quadratic(const cv::Vec3d& a, const cv::Vec3d& b) {
 cv::Matx33d Symmetric(const double* l) {
   return {l[0], l[1], l[2], l[1], l[3], l[4], l[2], l[4], l[5]};
 }
-
-// Cameras and shape after the metric upgrade by L (Q Q^T = L), in the reference photo's camera
-// frame with its scale as the unit.
-struct MetricShape {
-  bool valid = false;  // false: L is not positive definite
-  std::vector<cv::Matx33d> rotations;
-  std::vector<double> scales;
-  std::vector<cv::Point3d> points;
-};
 
 }  // namespace
 
@@ -151,6 +143,15 @@ Similarity3 AlignSimilarity(const std::vector<cv::Point3d>& src,
 
 namespace {
 
+// Cameras and shape after the metric upgrade by L (Q Q^T = L), in the reference photo's camera
+// frame with its scale as the unit.
+struct MetricShape {
+  bool valid = false;  // false: L is not positive definite
+  std::vector<cv::Matx33d> rotations;
+  std::vector<double> scales;
+  std::vector<cv::Point3d> points;
+};
+
 // `clamp`: make L positive definite by clamping its eigenvalues (noise, or an undetermined L);
 // else a non-positive-definite L gives an invalid result.
 MetricShape Upgrade(const cv::Mat& motion, const cv::Mat& shape, cv::Matx33d l, int reference,
@@ -194,14 +195,11 @@ double MidwayDepthRatio(const MetricShape& m) {
   return DepthRatio(m.points, MeanRotation(m.rotations));
 }
 
-// The largest angle between two photos' cameras.
+// The largest angle between two photos' cameras, in degrees.
 double Spread(const MetricShape& m) {
   double widest = 0;
   for (const auto& a : m.rotations)
-    for (const auto& b : m.rotations) {
-      const double c = (cv::trace(a.t() * b) - 1) / 2;
-      widest = std::max(widest, std::acos(std::clamp(c, -1.0, 1.0)));
-    }
+    for (const auto& b : m.rotations) widest = std::max(widest, AngleBetween(a, b));
   return widest;
 }
 
@@ -242,8 +240,8 @@ MetricShape AssumeDepth(const cv::Mat& motion, const cv::Mat& shape, const cv::M
           hi = mid;
       }
       const MetricShape crossing = member((lo + hi) / 2);
-      if (crossing.valid && Spread(crossing) < best_spread)
-        best_spread = Spread(crossing), best_phi = (lo + hi) / 2;
+      const double spread = crossing.valid ? Spread(crossing) : 1e300;
+      if (spread < best_spread) best_spread = spread, best_phi = (lo + hi) / 2;
     }
     prev_phi = phi, prev_gap = gap;
   }
@@ -255,18 +253,17 @@ MetricShape AssumeDepth(const cv::Mat& motion, const cv::Mat& shape, const cv::M
 // True when the shape's middle lies farther from the camera than its rim (a face seen from
 // behind): depth against the squared distance from the centre across.
 bool BulgesAway(const std::vector<cv::Point3d>& points) {
+  const double n = static_cast<double>(points.size());
   cv::Point3d mean(0, 0, 0);
-  for (const auto& p : points) mean += p;
-  mean *= 1.0 / static_cast<double>(points.size());
+  for (const auto& p : points) mean += p * (1 / n);
+  std::vector<double> r2;
   double mean_r2 = 0;
-  for (const auto& p : points)
-    mean_r2 += (p.x - mean.x) * (p.x - mean.x) + (p.y - mean.y) * (p.y - mean.y);
-  mean_r2 /= static_cast<double>(points.size());
-  double cov = 0;
   for (const auto& p : points) {
-    const double r2 = (p.x - mean.x) * (p.x - mean.x) + (p.y - mean.y) * (p.y - mean.y);
-    cov += (r2 - mean_r2) * (p.z - mean.z);
+    r2.push_back((p.x - mean.x) * (p.x - mean.x) + (p.y - mean.y) * (p.y - mean.y));
+    mean_r2 += r2.back() / n;
   }
+  double cov = 0;
+  for (size_t k = 0; k < points.size(); ++k) cov += (r2[k] - mean_r2) * (points[k].z - mean.z);
   return cov < 0;
 }
 

@@ -136,6 +136,11 @@ void PrepareCameras(const Rig& rig, RigModel* model) {
   }
   std::vector<Points> rigid;
   for (const auto& photo : rig.photos) rigid.push_back(PickPoints(photo.points, rig.rigid_points));
+  // One pose fixes nothing (ibug68 leans on the mean face instead).
+  if (!ibug && PoseBasis(rigid).conditioning() < kMinPoseConditioning)
+    throw ConfigError(rig.yaml_path() +
+                      ": the photos show the rigid points in one pose only, which fixes no "
+                      "3-D shape: add a photo of the head turned, or control_points");
   FactorizationOptions options;
   if (!ibug) options.assumed_depth_ratio = TypicalFaceDepthRatio();
   const Factorization f = Factorize(rigid, options);
@@ -154,11 +159,7 @@ void PrepareCameras(const Rig& rig, RigModel* model) {
         "control_points, makes them exact)");
   } else {
     // Custom scheme, two distinct poses: no mean face to lean on. The head frame halfway
-    // between the photos; depth as a typical face's. One pose fixes nothing.
-    if (PoseBasis(rigid).conditioning() < kMinPoseConditioning)
-      throw ConfigError(rig.yaml_path() +
-                        ": the photos show the rigid points in one pose only, which fixes no "
-                        "3-D shape: add a photo of the head turned, or control_points");
+    // between the photos; depth as a typical face's.
     model->orientation_source = OrientationSource::kTwoViews;
     Similarity3 frame;
     frame.rotation = MeanRotation(f.rotations);

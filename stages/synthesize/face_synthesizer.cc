@@ -103,6 +103,7 @@ FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, Synthesi
       model_(model),
       options_(options),
       layout_(LayoutOf(rig)),
+      fit_weights_(PointWeights(rig)),
       triangles_(rig.triangles) {
   std::vector<TexturePhoto> photos = Photos(rig);
   if (layout_.has_features()) {
@@ -138,7 +139,7 @@ Points FaceSynthesizer::PointsFor(const Points& target,
                                   const std::vector<double>& expression_weights,
                                   const std::vector<double>& point_weights) const {
   return MixExpressions(
-      model_, FitPoses(model_, target, point_weights.empty() ? PointWeights(rig_) : point_weights),
+      model_, FitPoses(model_, target, point_weights.empty() ? fit_weights_ : point_weights),
       expression_weights);
 }
 
@@ -157,7 +158,7 @@ std::vector<double> FaceSynthesizer::PhotoAngles(const Points& points,
   // expression's basis.
   std::vector<PoseCoefficients> poses;
   try {
-    poses = FitPoses(model_, points, PointWeights(rig_));
+    poses = FitPoses(model_, points, fit_weights_);
   } catch (const RunError&) {
     return AnglesTo(photo_rotations_, orientation.rotation);
   }

@@ -81,6 +81,7 @@ class FaceSynthesizer {
   Points InteriorPoints(const FaceShape& shape) const;
 
   FaceLayout layout_;
+  std::vector<double> fit_weights_;  // per point, PointWeights(rig)
   std::vector<Triangle> triangles_;  // the rig's, then the forehead's
   cv::Vec3d forehead_offset_;        // head frame: from a brow point to the band's top
   std::vector<bool> mouth_inside_;   // per triangle

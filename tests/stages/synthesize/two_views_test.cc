@@ -102,7 +102,7 @@ Points Marked(const Points& all) {
   return marked;
 }
 
-std::string fmt_frame(int t) {
+std::string FrameName(int t) {
   char name[32];
   std::snprintf(name, sizeof name, "f%03d.png", t);
   return name;
@@ -194,7 +194,7 @@ TEST_CASE("Fig. 5 through the video job: nine imported points per frame fit like
                                smiling ? half_smile : FaceGenerator::Weights{{"neutral", 1.0}});
     for (int i = 0; i < kHold; ++i) {
       const int t = static_cast<int>(frames.size());
-      REQUIRE(cv::imwrite(dir / fmt_frame(t), view.image));
+      REQUIRE(cv::imwrite(dir / FrameName(t), view.image));
       few << FormatTrackLine({t, Marked(view.points), 1.0, std::nullopt}) << "\n";
       all << FormatTrackLine({t, view.points, 1.0, std::nullopt}) << "\n";
       frames.push_back(view);
