@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 namespace retarget {
 
@@ -40,6 +41,26 @@ namespace {
 
 // The share of the face's own fade (its opacity from 1 down to 0) that is shown fully opaque.
 constexpr double kOpaqueShare = 0.6;
+
+// How much darker than skin, against its lightness's spread, counts as far from it: over this
+// share of the spreads that count (shading darkens skin more than it moves its chroma).
+constexpr double kDarkShare = 1.5;
+
+// The performer's brows looked for in the frame: a run of pixels darker than the skin by
+// kBrowDarker spreads of its lightness, that starts at most kBrowRunStart above the brows'
+// points, is no taller than kBrowRunLongest, and has skin above it for kBrowSkinAbove (as
+// shares of the eyes' distance).
+constexpr double kBrowDarker = 2.5;
+constexpr double kBrowRunStart = 0.35, kBrowRunLongest = 0.3, kBrowSkinAbove = 0.1;
+constexpr double kBrowPastEnds = 0.1;  // how far a brow is looked for past its end points
+
+// A brow is filled from the skin around it where at least this share of what is around is
+// skin; less (its end in the hair), and in proportion less of it is filled.
+constexpr double kFillSupport = 0.4;
+
+// What a brow is filled from is no darker than the skin's centre by this many spreads of its
+// lightness: a brow's soft edge is not.
+constexpr double kFillDarkest = 1.0;
 
 std::vector<cv::Point> Polygon(const Points& points, const std::vector<int>& idx, cv::Point2d at) {
   std::vector<cv::Point> polygon;
@@ -211,8 +232,9 @@ cv::Mat CheekMask(const Points& p, const FaceLayout& l, const cv::Rect& roi, con
 
 // The low-pass of every channel of `image` over `mask` (a normalised convolution: what is
 // outside the mask is filled from the skin around it). Low-frequency, so computed on a copy
-// scaled down until sigma is about 3 px.
-cv::Mat MaskedLowPass(const cv::Mat& image, const cv::Mat& mask, double sigma) {
+// scaled down until sigma is about 3 px. `support`: the share of the mask around each pixel.
+cv::Mat MaskedLowPass(const cv::Mat& image, const cv::Mat& mask, double sigma,
+                      cv::Mat* support = nullptr) {
   const int factor = std::max(1, int(sigma / 3.0));
   const cv::Size small(std::max(1, image.cols / factor), std::max(1, image.rows / factor));
   cv::Mat weight, value;
@@ -228,6 +250,10 @@ cv::Mat MaskedLowPass(const cv::Mat& image, const cv::Mat& mask, double sigma) {
   cv::GaussianBlur(weights, weights, {0, 0}, s);
   cv::Mat low = value / cv::max(weights, 1e-4);
   cv::resize(low, low, image.size(), 0, 0, cv::INTER_LINEAR);
+  if (support) {
+    cv::extractChannel(weights, *support, 0);
+    cv::resize(*support, *support, image.size(), 0, 0, cv::INTER_LINEAR);
+  }
   return low;
 }
 
@@ -487,6 +513,109 @@ void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face
   }
 }
 
+// How far a pixel is from the skin's colour, in spreads: its chroma's distance, or how much
+// darker it is over kDarkShare (lighter is light, not cover). What counts as cover past
+// `sigmas`.
+double SkinDistance(const cv::Vec3f& p, const cv::Vec3d& centre, const cv::Vec3d& spread) {
+  const double da = (p[1] - centre[1]) / spread[1], db = (p[2] - centre[2]) / spread[2];
+  const double dark = (centre[0] - p[0]) / spread[0];
+  return std::max(std::sqrt(da * da + db * db), dark / kDarkShare);
+}
+
+// A skin's colour: its robust centre and spread (Lab, as BgrToLab gives), and the distance
+// in spreads past which a pixel is not that skin.
+struct SkinColour {
+  cv::Vec3d centre, spread;
+  double sigmas = 4;
+};
+
+// Whether a pixel is as dark against the skin as a brow is.
+bool BrowDark(const cv::Vec3f& p, const SkinColour& skin) {
+  return (skin.centre[0] - p[0]) / skin.spread[0] > kBrowDarker;
+}
+
+// The skin of the forehead band as only what is lit skin there: above the brows, what is
+// darker is what is left of a brow or hair, not shading, and would darken the shading the
+// face takes. `band`: the band's part of `skin`; all at the working scale.
+void KeepLitSkin(cv::Mat* skin, const cv::Mat& band, const cv::Mat& lab, const SkinColour& colour) {
+  cv::Mat unlit = cv::Mat::zeros(lab.size(), CV_8U);
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3f* p = lab.ptr<cv::Vec3f>(y);
+    const uchar* in = band.ptr<uchar>(y);
+    uchar* u = unlit.ptr<uchar>(y);
+    for (int x = 0; x < lab.cols; ++x)
+      if (in[x] && p[x][0] < colour.centre[0] - kFillDarkest * colour.spread[0]) u[x] = 255;
+  }
+  cv::dilate(unlit, unlit, cv::Mat());  // with their soft edges
+  *skin &= ~unlit;
+}
+
+// The performer's own brows as the frame shows them: from each brow's points up the face,
+// a run of pixels far darker than the skin that starts near the points and ends in lighter
+// skin within a brow's height (a run that goes on is hair, and stays cover). The points of
+// some brows (heavy or made up) lie along their lower edge or below it, so the brows are
+// found in the image rather than drawn from the points alone. Looked at around the brows in
+// `image` (past the face's box: what lies above them tells a brow from hair), `factor` times
+// smaller; the mask returned is `roi`'s, full size. `skin`: the performer's.
+cv::Mat FrameBrows(const cv::Mat& image, const Points& p, const FaceLayout& l, const cv::Rect& roi,
+                   double unit, int factor, const SkinColour& skin) {
+  Points brow_points;
+  for (int k : l.brows) brow_points.push_back(p[k]);
+  const int reach = int(std::ceil((kBrowRunStart + kBrowRunLongest + kBrowSkinAbove) * unit)) + 2;
+  const cv::Rect2d spread = KnownBounds(brow_points);
+  const cv::Rect around = cv::Rect(int(spread.x) - reach, int(spread.y) - reach,
+                                   int(spread.width) + 2 * reach, int(spread.height) + 2 * reach) &
+                          cv::Rect(0, 0, image.cols, image.rows);
+  cv::Mat brows = cv::Mat::zeros(roi.size(), CV_8U);
+  if (around.width < factor || around.height < factor) return brows;
+  const cv::Size small_size(around.width / factor, around.height / factor);
+  const cv::Mat lab = SmallLab(image(cv::Rect(around.tl(), small_size * factor)), small_size);
+  const double s_unit = unit / factor;
+  auto small = [&](cv::Point2d q) { return (q - cv::Point2d(around.tl())) * (1.0 / factor); };
+  auto full = [&](cv::Point2d q) {
+    const cv::Point2d at = q * double(factor) + cv::Point2d(around.tl() - roi.tl());
+    return cv::Point(cvRound(at.x), cvRound(at.y));
+  };
+  const cv::Point2d a = Centroid(p, l.eyes[0]), b = Centroid(p, l.eyes[1]);
+  const cv::Point2d axis = (b - a) * (1.0 / std::max(1e-9, cv::norm(b - a)));
+  const cv::Point2d up(axis.y, -axis.x);
+  const cv::Rect inside(0, 0, lab.cols, lab.rows);
+  // 1 far darker than the skin, 0 not, -1 not seen (past the image's edge).
+  auto dark = [&](cv::Point2d q) {
+    const cv::Point at(cvRound(q.x), cvRound(q.y));
+    if (!inside.contains(at)) return -1;
+    return BrowDark(lab.at<cv::Vec3f>(at), skin) ? 1 : 0;
+  };
+  const double start = kBrowRunStart * s_unit, longest = kBrowRunLongest * s_unit;
+  const double skin_after = std::max(1.0, kBrowSkinAbove * s_unit);
+  for (size_t i = 0; i + 1 < l.brows.size(); ++i) {
+    if (i % 5 == 4) continue;  // from one brow to the other is no brow
+    cv::Point2d from = small(p[l.brows[i]]), to = small(p[l.brows[i + 1]]);
+    // A brow reaches a little past its end points.
+    const cv::Point2d past =
+        (to - from) * (kBrowPastEnds * s_unit / std::max(1e-9, cv::norm(to - from)));
+    if (i % 5 == 0) from -= past;
+    if (i % 5 == 3) to += past;
+    const int steps = std::max(1, int(std::ceil(2 * cv::norm(to - from))));
+    for (int k = 0; k <= steps; ++k) {
+      const cv::Point2d foot = from + (to - from) * (double(k) / steps);
+      // The run's first pixel, near the points; then past its last.
+      double s = 0;
+      while (s <= start && dark(foot + up * s) == 0) s += 0.5;
+      if (s > start || dark(foot + up * s) < 0) continue;
+      const double first = s;
+      while (s <= first + longest && dark(foot + up * s) == 1) s += 0.5;
+      if (s > first + longest) continue;  // hair: it goes on
+      bool skin_above = true;             // seen: a brow ends in the forehead
+      for (double t = s; t <= s + skin_after && skin_above; t += 0.5)
+        skin_above = dark(foot + up * t) == 0;
+      if (skin_above)  // drawn full size, into the face's box
+        cv::line(brows, full(foot + up * first), full(foot + up * s), 255, factor + 1);
+    }
+  }
+  return brows;
+}
+
 // Where something that is not skin covers the skin areas of a face: far from that skin's
 // colour (chroma), or far darker. Soft-edged, 0..1, at the working scale.
 cv::Mat Occlusion(const cv::Mat& lab, const cv::Mat& skin, const cv::Vec3d& mean,
@@ -498,10 +627,7 @@ cv::Mat Occlusion(const cv::Mat& lab, const cv::Mat& skin, const cv::Vec3d& mean
     float* c = cover.ptr<float>(y);
     for (int x = 0; x < lab.cols; ++x) {
       if (!in[x]) continue;
-      const double da = (p[x][1] - mean[1]) / stddev[1], db = (p[x][2] - mean[2]) / stddev[2];
-      const double dark = (mean[0] - p[x][0]) / stddev[0];
-      const double d = std::max(std::sqrt(da * da + db * db), dark / 1.5);
-      c[x] = static_cast<float>(std::clamp(d - sigmas, 0.0, 1.0));
+      c[x] = static_cast<float>(std::clamp(SkinDistance(p[x], mean, stddev) - sigmas, 0.0, 1.0));
     }
   }
   const int grow = std::max(1, int(0.03 * unit));
@@ -513,14 +639,16 @@ cv::Mat Occlusion(const cv::Mat& lab, const cv::Mat& skin, const cv::Vec3d& mean
 
 // The performer's brows where the face does not cover them (brows raised above the subject's,
 // or where the photo's forehead is hair and shows the frame): filled from the skin around, so
-// one pair of brows shows, the subject's.
-void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const Points& drawn,
-                         const FaceLayout& l, const cv::Rect& roi, const cv::Mat& alpha,
-                         const cv::Mat& inside, double unit) {
+// one pair of brows shows, the subject's. The performer's brows: along their points, and
+// `seen`, as the frame shows them (empty when not looked for).
+void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const cv::Mat& seen,
+                         const Points& drawn, const FaceLayout& l, const cv::Rect& roi,
+                         const cv::Mat& alpha, const cv::Mat& inside, double unit,
+                         const SkinColour* skin) {
   // Only the brows' neighbourhood is looked at.
   Points both;
   for (int k : l.brows) both.push_back(performer[k]), both.push_back(drawn[k]);
-  const int reach = std::max(4, int(0.3 * unit));
+  const int reach = std::max(4, int((kBrowRunStart + kBrowRunLongest) * unit));
   const cv::Rect2d spread = KnownBounds(both);
   const cv::Rect near = cv::Rect(int(spread.x) - roi.x - reach, int(spread.y) - roi.y - reach,
                                  int(spread.width) + 2 * reach, int(spread.height) + 2 * reach) &
@@ -536,7 +664,8 @@ void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const Points&
     }
     return m;
   };
-  cv::Mat uncovered = brows(performer, 0.3) & ~brows(drawn, 0.25);
+  cv::Mat uncovered = brows(performer, 0.3);
+  if (!seen.empty()) uncovered |= seen(near);
   uncovered &= alpha(near) < 0.9f;
   cv::dilate(uncovered, uncovered, cv::Mat(), {-1, -1}, 1);
   uncovered &= inside(near);  // nothing outside the face's outline changes
@@ -548,15 +677,32 @@ void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const Points&
       cv::Rect(0, 0, near.width, near.height);
   cv::Mat patch = target(near)(box);
   uncovered = uncovered(box);
-  // Filled with the skin's colour around (a low-pass of what is not filled), over an edge
+  // Filled with the skin's colour around (a low-pass of what is not filled and, where the
+  // skin is known, looks like lit skin: lids, lashes and a brow's edge are not), over an edge
   // of a pixel or two.
+  cv::Mat source = ~uncovered;
+  if (skin) {
+    const cv::Mat lab = BgrToLab(patch);
+    for (int y = 0; y < patch.rows; ++y) {
+      const cv::Vec3f* q = lab.ptr<cv::Vec3f>(y);
+      uchar* m = source.ptr<uchar>(y);
+      for (int x = 0; x < patch.cols; ++x)
+        if (q[x][0] < skin->centre[0] - kFillDarkest * skin->spread[0] ||
+            SkinDistance(q[x], skin->centre, skin->spread) > skin->sigmas)
+          m[x] = 0;
+    }
+    if (cv::countNonZero(source) < 20) source = ~uncovered;
+  }
   cv::Mat patch_f, weight;
   patch.convertTo(patch_f, CV_32FC3);
-  const cv::Mat skin_colour = MaskedLowPass(patch_f, ~uncovered, std::max(2.0, 0.15 * unit));
+  cv::Mat support;
+  const cv::Mat skin_colour = MaskedLowPass(patch_f, source, std::max(2.0, 0.15 * unit), &support);
   uncovered.convertTo(weight, CV_32F, 1.0 / 255);
   cv::GaussianBlur(weight, weight, {0, 0}, std::max(0.8, 0.02 * unit));
   weight.setTo(1.0, uncovered);
   weight.setTo(0.0, ~inside(near)(box));
+  // Where little skin lies around (a brow's end in the hair), the frame stays.
+  weight = weight.mul(cv::min(support * (1.0 / kFillSupport), 1.0));
   for (int y = 0; y < patch.rows; ++y) {
     const float* w = weight.ptr<float>(y);
     const cv::Vec3f* f = skin_colour.ptr<cv::Vec3f>(y);
@@ -594,6 +740,8 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   cv::min(opaque, 1.0, opaque);
   alpha = alpha.mul(opaque);
 
+  cv::Mat frame_brows;  // the performer's brows as the frame shows them, when looked for
+  std::optional<SkinColour> frame_skin_colour;
   CompositeState scratch;
   if (!state) state = &scratch;
   const bool primed = state->primed;
@@ -643,6 +791,22 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
           cv::countNonZero(w.face_sure) >= 10 && cv::countNonZero(w.frame_sure) >= 10;
       RobustStats(w.face, w.face_sure, &w.face_centre, &w.face_spread);
       RobustStats(w.frame, w.frame_sure, &w.frame_centre, &w.frame_spread);
+      if (layout.has_features() && !performer.empty() && usable) {
+        // The performer's brows, wherever they lie, are neither their skin nor cover.
+        frame_skin_colour = SkinColour{w.frame_centre, w.frame_spread, options.occlusion_sigmas};
+        frame_brows = FrameBrows(image, theirs, layout, roi, unit, factor, *frame_skin_colour);
+        cv::Mat small_brows;
+        cv::resize(frame_brows(whole), small_brows, small, 0, 0, cv::INTER_AREA);
+        small_brows = small_brows > 0;
+        w.frame_skin &= ~small_brows;
+        w.frame_cover &= ~small_brows;
+        const cv::Mat frame_band =
+            w.frame_skin & ~SmallMask(OutlineMask(theirs, sure, roi)(whole), small);
+        KeepLitSkin(&w.frame_skin, frame_band, w.frame, *frame_skin_colour);
+      }
+      if (layout.has_features() && usable)
+        KeepLitSkin(&w.face_skin, w.face_band, w.face,
+                    SkinColour{w.face_centre, w.face_spread, options.occlusion_sigmas});
       if (options.color_correct && usable)
         synthesized = ApplyTone(synthesized, Tone(w, unit, options, state, primed), factor);
       if (options.match_grain) {
@@ -684,7 +848,8 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     synthesized = blended(roi).clone();
   }
   if (layout.has_features() && !performer.empty() && opacity >= 1)
-    EraseUncoveredBrows(target, theirs, face.points, layout, roi, alpha, mask, unit);
+    EraseUncoveredBrows(target, theirs, frame_brows, face.points, layout, roi, alpha, mask, unit,
+                        frame_skin_colour ? &*frame_skin_colour : nullptr);
   if (opacity != 1) alpha *= opacity;
   for (int y = 0; y < roi.height; ++y) {
     const float* a = alpha.ptr<float>(y);

@@ -34,6 +34,54 @@ cv::Vec3d LabAt(const cv::Mat& bgr, cv::Point at, int r = 3) {
   return {m[0], m[1], m[2]};
 }
 
+// A flat face of `colour` with a forehead band the way the synthesizer draws one: each brow
+// point moved up by half the eyes' distance, the face's opacity fading from 1 at the brows to
+// 0 at the band's top, the outline the jaw and then the band's top back.
+SynthesizedFace FlatFaceWithForehead(const Points& points, cv::Size canvas, cv::Scalar colour) {
+  const FaceLayout layout = Ibug68Layout();
+  Points all = points;
+  const double unit = EyeDistance(points, layout);
+  for (int b : layout.brows) all.push_back(points[b] + cv::Point2d(0, -0.5 * unit));
+  std::vector<int> outline = layout.jaw;
+  for (int i = int(layout.brows.size()) - 1; i >= 0; --i) outline.push_back(68 + i);
+  const cv::Mat texture(canvas, CV_8UC3, colour);
+  TextureMapper mapper({{texture, all}}, AutoTriangles(all, outline));
+  FaceRequest request{all, {}, {{0, 1.0}}, canvas};
+  request.point_alpha.assign(all.size(), 1.f);
+  std::fill(request.point_alpha.begin() + 68, request.point_alpha.end(), 0.f);
+  SynthesizedFace face = mapper.Synthesize(request);
+  face.points = all;
+  face.outline = outline;
+  return face;
+}
+
+// The darkest of `image` (its grey) along each brow of `p` moved up by `lift`, a few pixels
+// either side, inside `face` (outside it the frame is the frame).
+double DarkestAlongBrows(const cv::Mat& image, const Points& p, double lift,
+                         const SynthesizedFace& face) {
+  cv::Mat grey, line = cv::Mat::zeros(image.size(), CV_8U), inside = line.clone();
+  std::vector<cv::Point> outline;
+  for (int k : face.outline) outline.emplace_back(face.points[k]);
+  cv::fillPoly(inside, std::vector<std::vector<cv::Point>>{outline}, 255);
+  inside(face.roi) &= face.mask > 0;  // and where it is textured
+  cv::erode(inside, inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  const FaceLayout layout = Ibug68Layout();
+  for (size_t i = 0; i + 1 < layout.brows.size(); ++i)
+    if (i % 5 != 4)
+      cv::line(line, p[layout.brows[i]] + cv::Point2d(0, -lift),
+               p[layout.brows[i + 1]] + cv::Point2d(0, -lift), 255, 3);
+  double darkest = 0;
+  cv::minMaxLoc(grey, &darkest, nullptr, nullptr, nullptr, line & inside);
+  return darkest;
+}
+
+// Brows tracked below themselves: the frame's brows this share of the eyes' distance above
+// their points. Over them the darkest grey stays within kBrowTolerance of the skin's (about
+// 160; the brows are drawn about 45, and showed about 50 through the band before they were
+// looked for in the frame).
+constexpr double kRaisedBrows = 0.2, kSkinGrey = 160, kBrowTolerance = 45;
+
 // A cheek, well inside the face: below the left eye, beside the nose.
 cv::Point Cheek(const Points& p) { return cv::Point(0.5 * p[40] + 0.3 * p[31] + 0.2 * p[48]); }
 
@@ -173,6 +221,49 @@ TEST_CASE("What covers the performer's skin stays in front of the face", "[compo
   options.occlusion = false;
   CompositeFace(image, face, points, Ibug68Layout(), options);
   CHECK(cv::norm(cv::Vec3d(image.at<cv::Vec3b>(cheek)), cv::Vec3d(20, 20, 25)) > 60);
+}
+
+TEST_CASE("The performer's brows above their points do not show beside the subject's",
+          "[composite]") {
+  // Heavy or made-up brows are often tracked along their lower edge or below it: the frame's
+  // brows lie above the points, where the face's band fades, and must not show through it.
+  const cv::Size canvas(400, 400);
+  const Points points = ProjectFace(Ibug68MeanFace(), {}, 2.0, {200, 220});
+  const FaceLayout layout = Ibug68Layout();
+  const double unit = EyeDistance(points, layout);
+  const double lift = kRaisedBrows * unit;
+  const SynthesizedFace face = FlatFaceWithForehead(points, canvas, {120, 150, 205});
+  cv::Mat performer;
+  performer.create(canvas, CV_8UC3);
+  cv::randn(performer, cv::Scalar(140, 160, 210), cv::Scalar::all(4));
+  const cv::Scalar brow_colour(40, 45, 60);
+  for (size_t i = 0; i + 1 < layout.brows.size(); ++i)
+    if (i % 5 != 4)
+      cv::line(performer, points[layout.brows[i]] + cv::Point2d(0, -lift),
+               points[layout.brows[i + 1]] + cv::Point2d(0, -lift), brow_colour, int(0.12 * unit));
+  INFO("eyes' distance " << unit << " px, the brows " << lift << " px above their points");
+  REQUIRE(DarkestAlongBrows(performer, points, lift, face) < 70);
+  cv::Mat image = performer.clone();
+  CompositeFace(image, face, points, layout, {});
+  // Skin, about: the band shows the subject's or the performer's forehead, not a brow.
+  const double skin =
+      cv::mean(image(cv::Rect(cv::Point(points[27]) + cv::Point(-3, -3), cv::Size(7, 7))))[1];
+  INFO("darkest along the raised brows " << DarkestAlongBrows(image, points, lift, face)
+                                         << ", skin ~" << skin);
+  CHECK(DarkestAlongBrows(image, points, lift, face) > kSkinGrey - kBrowTolerance);
+
+  SECTION("A fringe of hair over the forehead is not taken for a brow") {
+    // Hair from above the band down to the raised brows' height: cover, kept in front.
+    cv::Mat fringe = performer.clone();
+    const cv::Point top(int(points[19].x), int(points[19].y - lift - 0.8 * unit));
+    cv::rectangle(fringe, cv::Rect(top, cv::Point(int(points[24].x), int(points[19].y - lift))),
+                  brow_colour, -1);
+    image = fringe.clone();
+    CompositeFace(image, face, points, layout, {});
+    const cv::Point in_fringe(int(0.5 * (points[19].x + points[24].x)),
+                              int(points[19].y - lift - 0.1 * unit));
+    CHECK(cv::norm(cv::Vec3d(image.at<cv::Vec3b>(in_fringe)), cv::Vec3d(40, 45, 60)) < 30);
+  }
 }
 
 }  // namespace retarget
