@@ -62,6 +62,10 @@ constexpr double kFillSupport = 0.4;
 // lightness: a brow's soft edge is not.
 constexpr double kFillDarkest = 1.0;
 
+// How far around the brows found in the frame what is not lit skin is taken for what is
+// left of them (a share of the eyes' distance).
+constexpr double kBrowLeftReach = 0.15;
+
 std::vector<cv::Point> Polygon(const Points& points, const std::vector<int>& idx, cv::Point2d at) {
   std::vector<cv::Point> polygon;
   for (int i : idx) polygon.emplace_back(cvRound(points[i].x - at.x), cvRound(points[i].y - at.y));
@@ -534,14 +538,14 @@ bool BrowDark(const cv::Vec3f& p, const SkinColour& skin) {
   return (skin.centre[0] - p[0]) / skin.spread[0] > kBrowDarker;
 }
 
-// The skin of the forehead band as only what is lit skin there: above the brows, what is
-// darker is what is left of a brow or hair, not shading, and would darken the shading the
-// face takes. `band`: the band's part of `skin`; all at the working scale.
-void KeepLitSkin(cv::Mat* skin, const cv::Mat& band, const cv::Mat& lab, const SkinColour& colour) {
+// `skin` less what of `where` is not lit skin (darker than kFillDarkest spreads below the
+// skin's centre), with its soft edge; all at the working scale.
+void KeepLitSkin(cv::Mat* skin, const cv::Mat& where, const cv::Mat& lab,
+                 const SkinColour& colour) {
   cv::Mat unlit = cv::Mat::zeros(lab.size(), CV_8U);
   for (int y = 0; y < lab.rows; ++y) {
     const cv::Vec3f* p = lab.ptr<cv::Vec3f>(y);
-    const uchar* in = band.ptr<uchar>(y);
+    const uchar* in = where.ptr<uchar>(y);
     uchar* u = unlit.ptr<uchar>(y);
     for (int x = 0; x < lab.cols; ++x)
       if (in[x] && p[x][0] < colour.centre[0] - kFillDarkest * colour.spread[0]) u[x] = 255;
@@ -800,13 +804,14 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
         small_brows = small_brows > 0;
         w.frame_skin &= ~small_brows;
         w.frame_cover &= ~small_brows;
-        const cv::Mat frame_band =
-            w.frame_skin & ~SmallMask(OutlineMask(theirs, sure, roi)(whole), small);
-        KeepLitSkin(&w.frame_skin, frame_band, w.frame, *frame_skin_colour);
+        // Around them, what is not lit skin is what is left of them (a soft edge, a part
+        // too faint to find), not shading: it would darken the shading the face takes.
+        const int r = std::max(1, int(std::lround(kBrowLeftReach * unit * w.scale)));
+        cv::Mat around_brows;
+        cv::dilate(small_brows, around_brows,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+        KeepLitSkin(&w.frame_skin, w.frame_skin & around_brows, w.frame, *frame_skin_colour);
       }
-      if (layout.has_features() && usable)
-        KeepLitSkin(&w.face_skin, w.face_band, w.face,
-                    SkinColour{w.face_centre, w.face_spread, options.occlusion_sigmas});
       if (options.color_correct && usable)
         synthesized = ApplyTone(synthesized, Tone(w, unit, options, state, primed), factor);
       if (options.match_grain) {
