@@ -145,13 +145,32 @@ cv::Mat FeatherAlpha(const cv::Mat& mask, int r, float* peak) {
   return alpha;
 }
 
+// Up the face: the eye line turned a quarter left (y points down), unit length.
+cv::Point2d FaceUp(const Points& p, const FaceLayout& l) {
+  const cv::Point2d a = Centroid(p, l.eyes[0]), b = Centroid(p, l.eyes[1]);
+  const cv::Point2d axis = (b - a) * (1.0 / std::max(1e-9, cv::norm(b - a)));
+  return {axis.y, -axis.x};
+}
+
+// The brows' point indices, each outer to inner: the image-left brow, then the other.
+std::array<std::vector<int>, 2> BrowsOf(const FaceLayout& l) {
+  const auto half = l.brows.begin() + static_cast<long>(l.brows.size() / 2);
+  return {std::vector<int>(l.brows.begin(), half), std::vector<int>(half, l.brows.end())};
+}
+
+// The box around `points` grown by `reach` each way, within `bounds`.
+cv::Rect Around(const Points& points, int reach, const cv::Rect& bounds) {
+  const cv::Rect2d box = KnownBounds(points);
+  return cv::Rect(int(box.x) - reach, int(box.y) - reach, int(box.width) + 2 * reach,
+                  int(box.height) + 2 * reach) &
+         bounds;
+}
+
 // The performer's points with a forehead band above the brows, the way the drawn face has
 // one: each brow point moved up (perpendicular to the eye line) by half the eyes' distance.
 Points WithForehead(const Points& p, const FaceLayout& l, double unit) {
   Points out = p;
-  const cv::Point2d a = Centroid(p, l.eyes[0]), b = Centroid(p, l.eyes[1]);
-  const cv::Point2d axis = (b - a) * (1.0 / std::max(1e-9, cv::norm(b - a)));
-  const cv::Point2d up(axis.y, -axis.x);  // y down: the eye line turned a quarter left
+  const cv::Point2d up = FaceUp(p, l);
   for (int k : l.brows) out.push_back(p[k] + up * (0.5 * unit));
   return out;
 }
@@ -173,11 +192,9 @@ cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLay
     // Wide: lashes and eyeliner reach well past the lids' points, and are never cover.
     cv::polylines(skin, std::vector<std::vector<cv::Point>>{poly}, true, 0, thick(0.3));
   }
-  for (int side = 0; side < 2; ++side) {
-    const std::vector<int> brow(l.brows.begin() + 5 * side, l.brows.begin() + 5 * side + 5);
+  for (const auto& brow : BrowsOf(l))
     cv::polylines(skin, std::vector<std::vector<cv::Point>>{Polygon(p, brow, at)}, false, 0,
                   thick(0.35));  // wide: a brow edge is never cover
-  }
   const auto lips = Polygon(p, l.outer_lips, at);
   cv::fillPoly(skin, std::vector<std::vector<cv::Point>>{lips}, 0);
   cv::polylines(skin, std::vector<std::vector<cv::Point>>{lips}, true, 0, thick(0.1));
@@ -287,6 +304,22 @@ void Follow(T* previous, const T& value, double lag, bool primed) {
   *previous = *previous + k * (value - *previous);
 }
 
+// A skin's colour: its robust centre and spread (Lab, as BgrToLab gives), and the distance
+// in spreads past which a pixel is not that skin.
+struct SkinColour {
+  cv::Vec3d centre, spread;
+  double sigmas = 4;
+};
+
+// How far a pixel is from the skin's colour, in spreads: its chroma's distance, or how much
+// darker it is over kDarkShare (lighter is light, not cover). Cover past the skin's `sigmas`.
+double SkinDistance(const cv::Vec3f& p, const SkinColour& skin) {
+  const cv::Vec3d &centre = skin.centre, &spread = skin.spread;
+  const double da = (p[1] - centre[1]) / spread[1], db = (p[2] - centre[2]) / spread[2];
+  const double dark = (centre[0] - p[0]) / spread[0];
+  return std::max(std::sqrt(da * da + db * db), dark / kDarkShare);
+}
+
 // The face and the frame under it at a working scale (the eyes about 32 px apart):
 // everything low-frequency (statistics, shading, tone, occlusion) is the same there and
 // costs a fraction.
@@ -298,7 +331,7 @@ struct WorkScale {
   cv::Mat face_sure, frame_sure;  // sure skin, below the brows: the statistics
   cv::Mat frame_cover;            // where the performer's cover is looked for
   cv::Mat face_band;              // the subject's forehead band: where its photo's cover is
-  cv::Vec3d face_centre, face_spread, frame_centre, frame_spread;  // of the skins, robust
+  SkinColour face_colour, frame_colour;  // of the skins, robust
 };
 
 // 8-bit BGR to CIELAB (D65, sRGB), float in OpenCV's 8-bit Lab units (L 0..255, a and b
@@ -402,8 +435,8 @@ cv::Mat LabToBgr(const cv::Mat& lab) {
 // inside, pupils, lashes) keep their chroma: a skin's would tint them.
 ToneMap Tone(const WorkScale& w, double unit, const CompositeOptions& options,
              CompositeState* state, bool primed) {
-  Follow(&state->subject_std, w.face_spread, options.temporal_smoothing, primed);
-  Follow(&state->performer_std, w.frame_spread, options.temporal_smoothing, primed);
+  Follow(&state->subject_std, w.face_colour.spread, options.temporal_smoothing, primed);
+  Follow(&state->performer_std, w.frame_colour.spread, options.temporal_smoothing, primed);
   const double sigma = std::max(1.0, options.color_sigma_frac * unit * w.scale);
   std::vector<cv::Mat> face, theirs, own;
   cv::split(w.face, face);
@@ -517,29 +550,18 @@ void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face
   }
 }
 
-// How far a pixel is from the skin's colour, in spreads: its chroma's distance, or how much
-// darker it is over kDarkShare (lighter is light, not cover). What counts as cover past
-// `sigmas`.
-double SkinDistance(const cv::Vec3f& p, const cv::Vec3d& centre, const cv::Vec3d& spread) {
-  const double da = (p[1] - centre[1]) / spread[1], db = (p[2] - centre[2]) / spread[2];
-  const double dark = (centre[0] - p[0]) / spread[0];
-  return std::max(std::sqrt(da * da + db * db), dark / kDarkShare);
+// Whether a pixel is lit skin's lightness: no darker than kFillDarkest spreads below the
+// skin's centre (a brow's soft edge, a lid's shadow are).
+bool LitSkin(const cv::Vec3f& p, const SkinColour& skin) {
+  return p[0] >= skin.centre[0] - kFillDarkest * skin.spread[0];
 }
-
-// A skin's colour: its robust centre and spread (Lab, as BgrToLab gives), and the distance
-// in spreads past which a pixel is not that skin.
-struct SkinColour {
-  cv::Vec3d centre, spread;
-  double sigmas = 4;
-};
 
 // Whether a pixel is as dark against the skin as a brow is.
 bool BrowDark(const cv::Vec3f& p, const SkinColour& skin) {
   return (skin.centre[0] - p[0]) / skin.spread[0] > kBrowDarker;
 }
 
-// `skin` less what of `where` is not lit skin (darker than kFillDarkest spreads below the
-// skin's centre), with its soft edge; all at the working scale.
+// `skin` less what of `where` is not lit skin, with its soft edge; all at the working scale.
 void KeepLitSkin(cv::Mat* skin, const cv::Mat& where, const cv::Mat& lab,
                  const SkinColour& colour) {
   cv::Mat unlit = cv::Mat::zeros(lab.size(), CV_8U);
@@ -548,7 +570,7 @@ void KeepLitSkin(cv::Mat* skin, const cv::Mat& where, const cv::Mat& lab,
     const uchar* in = where.ptr<uchar>(y);
     uchar* u = unlit.ptr<uchar>(y);
     for (int x = 0; x < lab.cols; ++x)
-      if (in[x] && p[x][0] < colour.centre[0] - kFillDarkest * colour.spread[0]) u[x] = 255;
+      if (in[x] && !LitSkin(p[x], colour)) u[x] = 255;
   }
   cv::dilate(unlit, unlit, cv::Mat());  // with their soft edges
   *skin &= ~unlit;
@@ -563,13 +585,9 @@ void KeepLitSkin(cv::Mat* skin, const cv::Mat& where, const cv::Mat& lab,
 // smaller; the mask returned is `roi`'s, full size. `skin`: the performer's.
 cv::Mat FrameBrows(const cv::Mat& image, const Points& p, const FaceLayout& l, const cv::Rect& roi,
                    double unit, int factor, const SkinColour& skin) {
-  Points brow_points;
-  for (int k : l.brows) brow_points.push_back(p[k]);
   const int reach = int(std::ceil((kBrowRunStart + kBrowRunLongest + kBrowSkinAbove) * unit)) + 2;
-  const cv::Rect2d spread = KnownBounds(brow_points);
-  const cv::Rect around = cv::Rect(int(spread.x) - reach, int(spread.y) - reach,
-                                   int(spread.width) + 2 * reach, int(spread.height) + 2 * reach) &
-                          cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect around =
+      Around(PickPoints(p, l.brows), reach, cv::Rect(0, 0, image.cols, image.rows));
   cv::Mat brows = cv::Mat::zeros(roi.size(), CV_8U);
   if (around.width < factor || around.height < factor) return brows;
   const cv::Size small_size(around.width / factor, around.height / factor);
@@ -580,9 +598,7 @@ cv::Mat FrameBrows(const cv::Mat& image, const Points& p, const FaceLayout& l, c
     const cv::Point2d at = q * double(factor) + cv::Point2d(around.tl() - roi.tl());
     return cv::Point(cvRound(at.x), cvRound(at.y));
   };
-  const cv::Point2d a = Centroid(p, l.eyes[0]), b = Centroid(p, l.eyes[1]);
-  const cv::Point2d axis = (b - a) * (1.0 / std::max(1e-9, cv::norm(b - a)));
-  const cv::Point2d up(axis.y, -axis.x);
+  const cv::Point2d up = FaceUp(p, l);
   const cv::Rect inside(0, 0, lab.cols, lab.rows);
   // 1 far darker than the skin, 0 not, -1 not seen (past the image's edge).
   auto dark = [&](cv::Point2d q) {
@@ -592,29 +608,28 @@ cv::Mat FrameBrows(const cv::Mat& image, const Points& p, const FaceLayout& l, c
   };
   const double start = kBrowRunStart * s_unit, longest = kBrowRunLongest * s_unit;
   const double skin_after = std::max(1.0, kBrowSkinAbove * s_unit);
-  for (size_t i = 0; i + 1 < l.brows.size(); ++i) {
-    if (i % 5 == 4) continue;  // from one brow to the other is no brow
-    cv::Point2d from = small(p[l.brows[i]]), to = small(p[l.brows[i + 1]]);
-    // A brow reaches a little past its end points.
-    const cv::Point2d past =
-        (to - from) * (kBrowPastEnds * s_unit / std::max(1e-9, cv::norm(to - from)));
-    if (i % 5 == 0) from -= past;
-    if (i % 5 == 3) to += past;
-    const int steps = std::max(1, int(std::ceil(2 * cv::norm(to - from))));
-    for (int k = 0; k <= steps; ++k) {
-      const cv::Point2d foot = from + (to - from) * (double(k) / steps);
-      // The run's first pixel, near the points; then past its last.
-      double s = 0;
-      while (s <= start && dark(foot + up * s) == 0) s += 0.5;
-      if (s > start || dark(foot + up * s) < 0) continue;
-      const double first = s;
-      while (s <= first + longest && dark(foot + up * s) == 1) s += 0.5;
-      if (s > first + longest) continue;  // hair: it goes on
-      bool skin_above = true;             // seen: a brow ends in the forehead
-      for (double t = s; t <= s + skin_after && skin_above; t += 0.5)
-        skin_above = dark(foot + up * t) == 0;
-      if (skin_above)  // drawn full size, into the face's box
-        cv::line(brows, full(foot + up * first), full(foot + up * s), 255, factor + 1);
+  // The run up from `foot`: its first pixel, near the points; then past its last.
+  auto run_up = [&](cv::Point2d foot) {
+    double s = 0;
+    while (s <= start && dark(foot + up * s) == 0) s += 0.5;
+    if (s > start || dark(foot + up * s) < 0) return;
+    const double first = s;
+    while (s <= first + longest && dark(foot + up * s) == 1) s += 0.5;
+    if (s > first + longest) return;  // hair: it goes on
+    for (double t = s; t <= s + skin_after; t += 0.5)
+      if (dark(foot + up * t) != 0) return;  // not seen to end in the forehead
+    cv::line(brows, full(foot + up * first), full(foot + up * s), 255, factor + 1);
+  };
+  for (const auto& brow : BrowsOf(l)) {
+    for (size_t i = 0; i + 1 < brow.size(); ++i) {
+      cv::Point2d from = small(p[brow[i]]), to = small(p[brow[i + 1]]);
+      // A brow reaches a little past its end points.
+      const cv::Point2d past =
+          (to - from) * (kBrowPastEnds * s_unit / std::max(1e-9, cv::norm(to - from)));
+      if (i == 0) from -= past;
+      if (i + 2 == brow.size()) to += past;
+      const int steps = std::max(1, int(std::ceil(2 * cv::norm(to - from))));
+      for (int k = 0; k <= steps; ++k) run_up(from + (to - from) * (double(k) / steps));
     }
   }
   return brows;
@@ -622,8 +637,7 @@ cv::Mat FrameBrows(const cv::Mat& image, const Points& p, const FaceLayout& l, c
 
 // Where something that is not skin covers the skin areas of a face: far from that skin's
 // colour (chroma), or far darker. Soft-edged, 0..1, at the working scale.
-cv::Mat Occlusion(const cv::Mat& lab, const cv::Mat& skin, const cv::Vec3d& mean,
-                  const cv::Vec3d& stddev, double unit, double sigmas) {
+cv::Mat Occlusion(const cv::Mat& lab, const cv::Mat& skin, const SkinColour& colour, double unit) {
   cv::Mat cover = cv::Mat::zeros(lab.size(), CV_32F);
   for (int y = 0; y < lab.rows; ++y) {
     const cv::Vec3f* p = lab.ptr<cv::Vec3f>(y);
@@ -631,7 +645,7 @@ cv::Mat Occlusion(const cv::Mat& lab, const cv::Mat& skin, const cv::Vec3d& mean
     float* c = cover.ptr<float>(y);
     for (int x = 0; x < lab.cols; ++x) {
       if (!in[x]) continue;
-      c[x] = static_cast<float>(std::clamp(SkinDistance(p[x], mean, stddev) - sigmas, 0.0, 1.0));
+      c[x] = static_cast<float>(std::clamp(SkinDistance(p[x], colour) - colour.sigmas, 0.0, 1.0));
     }
   }
   const int grow = std::max(1, int(0.03 * unit));
@@ -646,29 +660,17 @@ cv::Mat Occlusion(const cv::Mat& lab, const cv::Mat& skin, const cv::Vec3d& mean
 // one pair of brows shows, the subject's. The performer's brows: along their points, and
 // `seen`, as the frame shows them (empty when not looked for).
 void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const cv::Mat& seen,
-                         const Points& drawn, const FaceLayout& l, const cv::Rect& roi,
-                         const cv::Mat& alpha, const cv::Mat& inside, double unit,
-                         const SkinColour* skin) {
-  // Only the brows' neighbourhood is looked at.
-  Points both;
-  for (int k : l.brows) both.push_back(performer[k]), both.push_back(drawn[k]);
+                         const FaceLayout& l, const cv::Rect& roi, const cv::Mat& alpha,
+                         const cv::Mat& inside, double unit, const SkinColour* skin) {
+  // Only the brows' neighbourhood is looked at (as far as `seen` reaches above them).
   const int reach = std::max(4, int((kBrowRunStart + kBrowRunLongest) * unit));
-  const cv::Rect2d spread = KnownBounds(both);
-  const cv::Rect near = cv::Rect(int(spread.x) - roi.x - reach, int(spread.y) - roi.y - reach,
-                                 int(spread.width) + 2 * reach, int(spread.height) + 2 * reach) &
-                        cv::Rect(0, 0, roi.width, roi.height);
+  const cv::Rect near = Around(PickPoints(performer, l.brows), reach, roi) - roi.tl();
   if (near.empty()) return;
   const cv::Point2d at(roi.x + near.x, roi.y + near.y);
-  auto brows = [&](const Points& p, double width) {
-    cv::Mat m = cv::Mat::zeros(near.size(), CV_8U);
-    for (int side = 0; side < 2; ++side) {
-      const std::vector<int> brow(l.brows.begin() + 5 * side, l.brows.begin() + 5 * side + 5);
-      cv::polylines(m, std::vector<std::vector<cv::Point>>{Polygon(p, brow, at)}, false, 255,
-                    std::max(1, int(std::lround(width * unit))));
-    }
-    return m;
-  };
-  cv::Mat uncovered = brows(performer, 0.3);
+  cv::Mat uncovered = cv::Mat::zeros(near.size(), CV_8U);
+  for (const auto& brow : BrowsOf(l))
+    cv::polylines(uncovered, std::vector<std::vector<cv::Point>>{Polygon(performer, brow, at)},
+                  false, 255, std::max(1, int(std::lround(0.3 * unit))));
   if (!seen.empty()) uncovered |= seen(near);
   uncovered &= alpha(near) < 0.9f;
   cv::dilate(uncovered, uncovered, cv::Mat(), {-1, -1}, 1);
@@ -691,9 +693,7 @@ void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const cv::Mat
       const cv::Vec3f* q = lab.ptr<cv::Vec3f>(y);
       uchar* m = source.ptr<uchar>(y);
       for (int x = 0; x < patch.cols; ++x)
-        if (q[x][0] < skin->centre[0] - kFillDarkest * skin->spread[0] ||
-            SkinDistance(q[x], skin->centre, skin->spread) > skin->sigmas)
-          m[x] = 0;
+        if (!LitSkin(q[x], *skin) || SkinDistance(q[x], *skin) > skin->sigmas) m[x] = 0;
     }
     if (cv::countNonZero(source) < 20) source = ~uncovered;
   }
@@ -793,12 +793,13 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
       w.frame_sure = SmallMask(frame_sure(whole), small);
       const bool usable =
           cv::countNonZero(w.face_sure) >= 10 && cv::countNonZero(w.frame_sure) >= 10;
-      RobustStats(w.face, w.face_sure, &w.face_centre, &w.face_spread);
-      RobustStats(w.frame, w.frame_sure, &w.frame_centre, &w.frame_spread);
+      w.face_colour.sigmas = w.frame_colour.sigmas = options.occlusion_sigmas;
+      RobustStats(w.face, w.face_sure, &w.face_colour.centre, &w.face_colour.spread);
+      RobustStats(w.frame, w.frame_sure, &w.frame_colour.centre, &w.frame_colour.spread);
       if (layout.has_features() && !performer.empty() && usable) {
         // The performer's brows, wherever they lie, are neither their skin nor cover.
-        frame_skin_colour = SkinColour{w.frame_centre, w.frame_spread, options.occlusion_sigmas};
-        frame_brows = FrameBrows(image, theirs, layout, roi, unit, factor, *frame_skin_colour);
+        frame_skin_colour = w.frame_colour;
+        frame_brows = FrameBrows(image, theirs, layout, roi, unit, factor, w.frame_colour);
         cv::Mat small_brows;
         cv::resize(frame_brows(whole), small_brows, small, 0, 0, cv::INTER_AREA);
         small_brows = small_brows > 0;
@@ -810,7 +811,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
         cv::Mat around_brows;
         cv::dilate(small_brows, around_brows,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
-        KeepLitSkin(&w.frame_skin, w.frame_skin & around_brows, w.frame, *frame_skin_colour);
+        KeepLitSkin(&w.frame_skin, w.frame_skin & around_brows, w.frame, w.frame_colour);
       }
       if (options.color_correct && usable)
         synthesized = ApplyTone(synthesized, Tone(w, unit, options, state, primed), factor);
@@ -825,10 +826,8 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
         // the photo's forehead (hair) is not pasted; below the brows, what is dark or not of
         // skin colour is the subject's own (a beard, a moustache, glasses), and stays.
         const double u = unit * w.scale;
-        cv::Mat cover = cv::max(Occlusion(w.frame, w.frame_cover, w.frame_centre, w.frame_spread, u,
-                                          options.occlusion_sigmas),
-                                Occlusion(w.face, w.face_band, w.face_centre, w.face_spread, u,
-                                          options.occlusion_sigmas));
+        cv::Mat cover = cv::max(Occlusion(w.frame, w.frame_cover, w.frame_colour, u),
+                                Occlusion(w.face, w.face_band, w.face_colour, u));
         cover = Upscaled(cover, factor, roi.size());
         alpha = alpha.mul(1.0 - cover);
       }
@@ -853,7 +852,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     synthesized = blended(roi).clone();
   }
   if (layout.has_features() && !performer.empty() && opacity >= 1)
-    EraseUncoveredBrows(target, theirs, frame_brows, face.points, layout, roi, alpha, mask, unit,
+    EraseUncoveredBrows(target, theirs, frame_brows, layout, roi, alpha, mask, unit,
                         frame_skin_colour ? &*frame_skin_colour : nullptr);
   if (opacity != 1) alpha *= opacity;
   for (int y = 0; y < roi.height; ++y) {

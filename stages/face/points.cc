@@ -22,4 +22,10 @@ cv::Rect2d KnownBounds(const Points& points) {
   return x1 < x0 ? cv::Rect2d() : cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
 }
 
+Points PickPoints(const Points& all, const std::vector<int>& idx) {
+  Points out;
+  for (int i : idx) out.push_back(all[i]);
+  return out;
+}
+
 }  // namespace retarget

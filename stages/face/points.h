@@ -16,4 +16,7 @@ int CountKnown(const Points& points);
 // The bounding box of the known points (x0, y0 to x1, y1; empty when none is known).
 cv::Rect2d KnownBounds(const Points& points);
 
+// The points of `all` at `idx`, in that order.
+Points PickPoints(const Points& all, const std::vector<int>& idx);
+
 }  // namespace retarget

@@ -58,12 +58,6 @@ std::vector<cv::Point3d> Pick(const std::vector<cv::Point3d>& all, const std::ve
   return out;
 }
 
-Points PickPoints(const Points& all, const std::vector<int>& idx) {
-  Points out;
-  for (int i : idx) out.push_back(all[i]);
-  return out;
-}
-
 // Cameras from the factorization, expressed in the head frame defined by `frame`: the head
 // point X maps to factorization point F with F = s R X + t for the similarity that aligns the
 // factorization's shape to the reference shape (mean face or the shape itself).

@@ -13,13 +13,18 @@ using namespace testing;
 
 namespace {
 
-// A synthesized face: the mean face's mesh textured with `texture` (canvas-sized, the face
-// drawn where its points are), its outline the jaw and brows.
-SynthesizedFace TexturedFace(const Points& points, const cv::Mat& texture) {
-  TextureMapper mapper({{texture, points}}, AutoTriangles(points, Ibug68Outline()));
-  SynthesizedFace face = mapper.Synthesize({points, {}, {{0, 1.0}}, texture.size()});
+// A synthesized face: a mesh of `points` inside `outline` textured with `texture`
+// (canvas-sized, the face drawn where its points are); `alpha`: its opacity per point (empty:
+// opaque).
+SynthesizedFace TexturedFace(const Points& points, const cv::Mat& texture,
+                             const std::vector<int>& outline = Ibug68Outline(),
+                             std::vector<float> alpha = {}) {
+  TextureMapper mapper({{texture, points}}, AutoTriangles(points, outline));
+  FaceRequest request{points, {}, {{0, 1.0}}, texture.size()};
+  request.point_alpha = std::move(alpha);
+  SynthesizedFace face = mapper.Synthesize(request);
   face.points = points;
-  face.outline = Ibug68Outline();
+  face.outline = outline;
   return face;
 }
 SynthesizedFace FlatFace(const Points& points, cv::Size canvas, cv::Scalar colour) {
@@ -44,15 +49,19 @@ SynthesizedFace FlatFaceWithForehead(const Points& points, cv::Size canvas, cv::
   for (int b : layout.brows) all.push_back(points[b] + cv::Point2d(0, -0.5 * unit));
   std::vector<int> outline = layout.jaw;
   for (int i = int(layout.brows.size()) - 1; i >= 0; --i) outline.push_back(68 + i);
-  const cv::Mat texture(canvas, CV_8UC3, colour);
-  TextureMapper mapper({{texture, all}}, AutoTriangles(all, outline));
-  FaceRequest request{all, {}, {{0, 1.0}}, canvas};
-  request.point_alpha.assign(all.size(), 1.f);
-  std::fill(request.point_alpha.begin() + 68, request.point_alpha.end(), 0.f);
-  SynthesizedFace face = mapper.Synthesize(request);
-  face.points = all;
-  face.outline = outline;
-  return face;
+  std::vector<float> alpha(all.size(), 1.f);
+  std::fill(alpha.begin() + 68, alpha.end(), 0.f);
+  return TexturedFace(all, cv::Mat(canvas, CV_8UC3, colour), outline, std::move(alpha));
+}
+
+// Each brow of `p` moved up by `lift`, drawn into `image` as a line of `thickness`.
+void DrawRaisedBrows(cv::Mat& image, const Points& p, double lift, cv::Scalar colour,
+                     int thickness) {
+  const FaceLayout layout = Ibug68Layout();
+  for (size_t i = 0; i + 1 < layout.brows.size(); ++i)
+    if (i + 1 != layout.brows.size() / 2)  // from one brow to the other is no brow
+      cv::line(image, p[layout.brows[i]] + cv::Point2d(0, -lift),
+               p[layout.brows[i + 1]] + cv::Point2d(0, -lift), colour, thickness);
 }
 
 // The darkest of `image` (its grey) along each brow of `p` moved up by `lift`, a few pixels
@@ -66,11 +75,7 @@ double DarkestAlongBrows(const cv::Mat& image, const Points& p, double lift,
   inside(face.roi) &= face.mask > 0;  // and where it is textured
   cv::erode(inside, inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
   cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  const FaceLayout layout = Ibug68Layout();
-  for (size_t i = 0; i + 1 < layout.brows.size(); ++i)
-    if (i % 5 != 4)
-      cv::line(line, p[layout.brows[i]] + cv::Point2d(0, -lift),
-               p[layout.brows[i + 1]] + cv::Point2d(0, -lift), 255, 3);
+  DrawRaisedBrows(line, p, lift, 255, 3);
   double darkest = 0;
   cv::minMaxLoc(grey, &darkest, nullptr, nullptr, nullptr, line & inside);
   return darkest;
@@ -237,10 +242,7 @@ TEST_CASE("The performer's brows above their points do not show beside the subje
   performer.create(canvas, CV_8UC3);
   cv::randn(performer, cv::Scalar(140, 160, 210), cv::Scalar::all(4));
   const cv::Scalar brow_colour(40, 45, 60);
-  for (size_t i = 0; i + 1 < layout.brows.size(); ++i)
-    if (i % 5 != 4)
-      cv::line(performer, points[layout.brows[i]] + cv::Point2d(0, -lift),
-               points[layout.brows[i + 1]] + cv::Point2d(0, -lift), brow_colour, int(0.12 * unit));
+  DrawRaisedBrows(performer, points, lift, brow_colour, int(0.12 * unit));
   INFO("eyes' distance " << unit << " px, the brows " << lift << " px above their points");
   REQUIRE(DarkestAlongBrows(performer, points, lift, face) < 70);
   cv::Mat image = performer.clone();
