@@ -4,7 +4,7 @@ include(Catch)
 add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing/mirror_rig.cc
   testing/moving_face.cc testing/paths.cc testing/face_generator.cc testing/ground_truth.cc
   testing/test_photos.cc testing/expression_photo.cc testing/bench_cases.cc
-  testing/image_measures.cc)
+  testing/image_measures.cc testing/turning_head.cc)
 retarget_target(retarget_testing)
 target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig retarget_track
   retarget_decode retarget_synthesize opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)

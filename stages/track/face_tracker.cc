@@ -57,8 +57,12 @@ constexpr int64_t kReacquireFrames = 60;  // after a loss, prefer the old place 
 // a predictor on a good seed stays within about 1%.
 constexpr double kMaxRigidDisagreement = 0.03;
 
+// The side of the known points' box (a point the flow lost is NaN, and would make it anything).
 double FaceSize(const Points& p) {
-  std::vector<cv::Point2f> f(p.begin(), p.end());
+  std::vector<cv::Point2f> f;
+  for (const auto& q : p)
+    if (IsKnown(q)) f.emplace_back(q);
+  if (f.empty()) return 1.0;
   const cv::Rect2f box = cv::boundingRect(f);
   return std::max(1.0f, std::max(box.width, box.height));
 }

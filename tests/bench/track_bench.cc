@@ -3,7 +3,7 @@
 // same run. Prints mean point error normalised by the face box diagonal, lost frames, jitter
 // (RMS frame-to-frame change of the error) and ms per frame.
 //   track_bench [FRAMES=300] [PHOTO=image_0010.png] [KEY=VALUE of the track section...]
-// PHOTO `yaw=D` or `pitch=D`: instead, the generated head (tests/testing/face_generator.h)
+// PHOTO `yaw=D` or `pitch=D`: instead, the generated head (tests/testing/turning_head.h)
 // turning smoothly from the front to D degrees and back, twice over the clip, drifting
 // across the frame, with sensor noise (large-pose tracking).
 #include <fmt/format.h>
@@ -21,8 +21,8 @@
 #include "stages/track/face_tracker.h"
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/catch_runner.h"
-#include "tests/testing/face_generator.h"
 #include "tests/testing/moving_face.h"
+#include "tests/testing/turning_head.h"
 
 using namespace retarget;
 
@@ -75,44 +75,6 @@ struct Score {
 namespace {
 std::vector<std::string> g_args;
 
-// The generated head turning to `degrees` of yaw or pitch and back, twice over `frames`.
-class TurningHead {
- public:
-  TurningHead(const std::string& spec, int frames) : frames_(frames) {
-    const size_t eq = spec.find('=');
-    pitch_ = spec.substr(0, eq) == "pitch";
-    degrees_ = std::stod(spec.substr(eq + 1));
-  }
-  cv::Mat Frame(int t, Points* truth) const {
-    cv::Mat frame(720, 1280, CV_8UC3);
-    cv::RNG rng(static_cast<uint64_t>(t) + 1);
-    const double phase = std::sin(2 * M_PI * t / frames_);
-    const double turn = degrees_ * phase * phase;  // 0 -> degrees -> 0, twice
-    testing::Camera camera;
-    camera.scale = 1.7;
-    camera.centre = {640 + 60 * std::sin(2 * M_PI * t / (0.7 * frames_)), 360};
-    const HeadAngles pose = pitch_ ? HeadAngles{0, turn, 0} : HeadAngles{turn, 0, 0};
-    frame.setTo(cv::Scalar(110, 120, 130));
-    *truth = generator_.Render(frame, pose, {{"neutral", 1.0}}, camera);
-    cv::Mat noise(frame.size(), CV_16SC3);
-    rng.fill(noise, cv::RNG::NORMAL, 0, 3);
-    cv::Mat noisy;
-    frame.convertTo(noisy, CV_16SC3);
-    noisy += noise;
-    noisy.convertTo(frame, CV_8UC3);
-    return frame;
-  }
-  std::string Name() const {
-    return fmt::format("the generated head turning to {} {:.0f}", pitch_ ? "pitch" : "yaw",
-                       degrees_);
-  }
-
- private:
-  int frames_;
-  bool pitch_ = false;
-  double degrees_ = 0;
-  testing::FaceGenerator generator_{7};
-};
 }  // namespace
 
 // The test helpers check with Catch, so the work runs as one test case (catch_runner.h).
@@ -123,9 +85,9 @@ TEST_CASE("track bench") {
   if (a.size() > 1) options.photo = a[1];
   const bool generated = options.photo.find('=') != std::string::npos;
   std::unique_ptr<testing::MovingFace> photo_clip;
-  std::unique_ptr<TurningHead> head;
+  std::unique_ptr<testing::TurningHead> head;
   if (generated)
-    head = std::make_unique<TurningHead>(options.photo, frames);
+    head = std::make_unique<testing::TurningHead>(options.photo, frames);
   else
     photo_clip = std::make_unique<testing::MovingFace>(options);
   TrackerOptions tracker_options;  // then KEY=VALUE of the track section, to compare settings

@@ -5,6 +5,7 @@
 
 #include "stages/track/face_tracker.h"
 #include "tests/testing/moving_face.h"
+#include "tests/testing/turning_head.h"
 
 namespace retarget {
 
@@ -15,6 +16,10 @@ double MeanError(const Points& got, const Points& truth) {
   for (size_t k = 0; k < truth.size(); ++k) sum += cv::norm(got[k] - truth[k]);
   return sum / static_cast<double>(truth.size());
 }
+
+// Turned heads: the tracker's error at most this share of plain dlib's (1.09 measured; 1.14
+// when a point the flow lost made the predictor be refused).
+constexpr double kTurnedErrorRatio = 1.12;
 
 }  // namespace
 
@@ -49,6 +54,33 @@ TEST_CASE("Tracking is as accurate as plain dlib and much steadier", "[track][tr
                      << ours_jitter / frames << ", plain " << plain_jitter / frames);
   CHECK(ours <= 1.1 * plain);              // no worse than plain dlib
   CHECK(ours_jitter * 3 <= plain_jitter);  // at least three times steadier
+}
+
+TEST_CASE("A head turning to 50 degrees is held, as close as plain dlib where it finds it",
+          "[track][tracker]") {
+  // The flow loses points on the far side of a turned head; the predictor must still
+  // correct the rest.
+  const LandmarkDetector68 detector;
+  const int frames = 300;
+  const testing::TurningHead clip("yaw=50", frames);
+  FaceTracker tracker(detector, {});
+  double ours = 0, plain = 0;
+  int both = 0;
+  for (int t = 0; t < frames; ++t) {
+    Points truth;
+    const cv::Mat frame = clip.Frame(t, &truth);
+    const TrackResult r = tracker.Track(frame);
+    INFO("frame " << t);
+    REQUIRE(r.found);
+    const auto boxes = detector.DetectFaces(frame, 640);
+    if (boxes.empty()) continue;
+    ours += MeanError(r.points, truth);
+    plain += MeanError(detector.Landmarks(frame, boxes.front()), truth);
+    ++both;
+  }
+  INFO("frames both find " << both << "; error ours " << ours / both << " px, plain "
+                           << plain / both << " px");
+  CHECK(ours <= kTurnedErrorRatio * plain);
 }
 
 TEST_CASE("A face that leaves is lost, and found again when it returns",
