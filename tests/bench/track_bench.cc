@@ -5,7 +5,8 @@
 //   track_bench [FRAMES=300] [PHOTO=image_0010.png] [KEY=VALUE of the track section...]
 // PHOTO `yaw=D` or `pitch=D`: instead, the generated head (tests/testing/turning_head.h)
 // turning smoothly from the front to D degrees and back, twice over the clip, drifting
-// across the frame, with sensor noise (large-pose tracking).
+// across the frame, with sensor noise (large-pose tracking); `yaw=D+other`: with another
+// person at the frame's edge (the track must not slide onto them).
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
@@ -87,7 +88,9 @@ TEST_CASE("track bench") {
   std::unique_ptr<testing::MovingFace> photo_clip;
   std::unique_ptr<testing::TurningHead> head;
   if (generated)
-    head = std::make_unique<testing::TurningHead>(options.photo, frames);
+    head = std::make_unique<testing::TurningHead>(
+        options.photo.substr(0, options.photo.find('+')), frames,
+        options.photo.find("+other") != std::string::npos);
   else
     photo_clip = std::make_unique<testing::MovingFace>(options);
   TrackerOptions tracker_options;  // then KEY=VALUE of the track section, to compare settings

@@ -6,7 +6,8 @@
 
 namespace retarget::testing {
 
-TurningHead::TurningHead(const std::string& spec, int frames) : frames_(frames) {
+TurningHead::TurningHead(const std::string& spec, int frames, bool second_person)
+    : frames_(frames), second_person_(second_person) {
   const size_t eq = spec.find('=');
   pitch_ = spec.substr(0, eq) == "pitch";
   degrees_ = std::stod(spec.substr(eq + 1));
@@ -22,6 +23,11 @@ cv::Mat TurningHead::Frame(int t, Points* truth) const {
   camera.centre = {640 + 60 * std::sin(2 * M_PI * t / (0.7 * frames_)), 360};
   const HeadAngles pose = pitch_ ? HeadAngles{0, turn, 0} : HeadAngles{turn, 0, 0};
   frame.setTo(cv::Scalar(110, 120, 130));
+  if (second_person_) {
+    Camera beside = camera;
+    beside.centre = {1230 - 10 * std::sin(2 * M_PI * t / frames_), 380};
+    other_.Render(frame, {-10, 0, 0}, {{"neutral", 1.0}}, beside);
+  }
   *truth = generator_.Render(frame, pose, {{"neutral", 1.0}}, camera);
   cv::Mat noise(frame.size(), CV_16SC3);
   rng.fill(noise, cv::RNG::NORMAL, 0, 3);
@@ -33,7 +39,8 @@ cv::Mat TurningHead::Frame(int t, Points* truth) const {
 }
 
 std::string TurningHead::Name() const {
-  return fmt::format("the generated head turning to {} {:.0f}", pitch_ ? "pitch" : "yaw", degrees_);
+  return fmt::format("the generated head turning to {} {:.0f}{}", pitch_ ? "pitch" : "yaw",
+                     degrees_, second_person_ ? ", another person at the frame's edge" : "");
 }
 
 }  // namespace retarget::testing

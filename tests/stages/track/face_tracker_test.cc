@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
+
 #include "stages/track/face_tracker.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/turning_head.h"
@@ -20,6 +22,10 @@ double MeanError(const Points& got, const Points& truth) {
 // Turned heads: the tracker's error at most this share of plain dlib's (1.09 measured; 1.14
 // when a point the flow lost made the predictor be refused).
 constexpr double kTurnedErrorRatio = 1.12;
+// On its face: an error under this share of the face box's diagonal in every frame, and under
+// the mean's bound over the clip (at 40 degrees the tracker's mean is 0.043, plain dlib's
+// 0.041; a track sliding off reaches 0.1 within a few frames).
+constexpr double kOnFaceError = 0.08, kOnFaceMeanError = 0.05;
 
 }  // namespace
 
@@ -81,6 +87,30 @@ TEST_CASE("A head turning to 50 degrees is held, as close as plain dlib where it
   INFO("frames both find " << both << "; error ours " << ours / both << " px, plain "
                            << plain / both << " px");
   CHECK(ours <= kTurnedErrorRatio * plain);
+}
+
+TEST_CASE("A head turned 40 degrees stays tracked with another person at the frame's edge",
+          "[track][tracker]") {
+  const LandmarkDetector68 detector;
+  const int frames = 120;
+  const testing::TurningHead clip("yaw=40", frames, true);
+  TrackerOptions options;
+  options.face = FaceChoice::kLeftmost;  // the track starts on the turning head
+  FaceTracker tracker(detector, options);
+  double sum = 0;
+  for (int t = 0; t < frames; ++t) {
+    Points truth;
+    const cv::Mat frame = clip.Frame(t, &truth);
+    const TrackResult r = tracker.Track(frame);
+    INFO("frame " << t);
+    REQUIRE(r.found);
+    std::vector<cv::Point2f> corners(truth.begin(), truth.end());
+    const cv::Rect2f box = cv::boundingRect(corners);
+    const double error = MeanError(r.points, truth) / std::hypot(box.width, box.height);
+    CHECK(error < kOnFaceError);
+    sum += error;
+  }
+  CHECK(sum / frames < kOnFaceMeanError);
 }
 
 TEST_CASE("A face that leaves is lost, and found again when it returns",
