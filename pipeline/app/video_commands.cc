@@ -48,18 +48,12 @@ TrackedFace TrackedFaceOf(const Frame& frame) {
 // `retarget track`, and the main job's first pass.
 RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
                         DetectorFuture detector,
-                        const std::function<void(const TrackedFace&)>& on_face,
-                        std::function<bool(int64_t)> wanted = {}) {
+                        const std::function<void(const TrackedFace&)>& on_face) {
   std::vector<std::unique_ptr<FrameStage>> stages;
-  auto track = std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector));
-  DecodeOptions decode = config.decode;
-  if (wanted) {  // a first pass: points of some frames, no picture kept
-    decode.skim = true;
-    decode.picture_wanted = wanted;
-    track->TrackOnly(std::move(wanted));
-  }
-  stages.push_back(std::move(track));
-  Runner runner(std::make_unique<DecodeSource>(input, decode), std::move(stages), config.run);
+  stages.push_back(
+      std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector)));
+  Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
+                config.run);
   const StreamInfo& stream = runner.Open();
   Progress progress(stream.frames_expected);
   int64_t done = 0;
@@ -77,11 +71,11 @@ RunSummary RunTrackPass(const std::string& input, const Config& config, int n_po
   return summary;
 }
 
-// The performer's rest needs the whole clip: the imported track read through (and kept, so
-// the run does not read it again), or a quick first pass that tracks every third frame (a
-// rest is a statistic; the run then tracks every frame, beside the encoder) and the named
-// neutral frame.
-constexpr int kRestSampling = 3;
+// The performer's rest needs the whole clip: the imported track read through, or the clip
+// tracked first. Either is kept and drives the run, so the rest and the frames it is
+// measured against are the same points: the tracker's readings depend on what it has
+// followed (a mouth held a little wider after a smile), and a rest from another pass over
+// the clip differs from the run's by as much as a faint expression.
 std::vector<TrackedFace> WholeTrack(const RetargetRequest& request, int n_points,
                                     DetectorFuture detector, TrackReader* imported) {
   std::vector<TrackedFace> faces;
@@ -89,13 +83,9 @@ std::vector<TrackedFace> WholeTrack(const RetargetRequest& request, int n_points
     while (auto face = imported->Next()) faces.push_back(std::move(*face));
     return faces;
   }
-  StageLogger("track")->info("first pass: every {}rd frame tracked for the performer's rest",
-                             kRestSampling);
-  const std::optional<int64_t> named = request.neutral_frame;
-  RunTrackPass(
-      request.input, request.config, n_points, std::move(detector),
-      [&](const TrackedFace& face) { faces.push_back(face); },
-      [named](int64_t f) { return f % kRestSampling == 0 || (named && f == *named); });
+  StageLogger("track")->info("first pass: the clip tracked for the performer's rest");
+  RunTrackPass(request.input, request.config, n_points, std::move(detector),
+               [&](const TrackedFace& face) { faces.push_back(face); });
   return faces;
 }
 
@@ -164,7 +154,7 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
     const bool imported = track != nullptr;
     std::vector<TrackedFace> faces = WholeTrack(request, rig->n_points, detector, track.get());
     neutral = NeutralOf(*rig, *model, faces, request.neutral_frame);
-    if (imported) track = TrackInMemory(std::move(faces));
+    track = TrackInMemory(std::move(faces), imported ? "the track file" : "the first pass");
   }
 
   job.stages.push_back(std::make_unique<TrackStage>(request.config.track, rig->n_points,

@@ -93,17 +93,6 @@ double BrowHeight(const Points& p, const FaceLayout& l) {
   return Centroid(p, eyes).y - Centroid(p, l.brows).y;
 }
 
-// Per frame, how far a measure is from where it rests: below `low`, 0; then in units of the
-// measure's spread over the clip.
-std::vector<double> Excess(const std::vector<double>& values, double rest, double floor_unit) {
-  std::vector<double> known;
-  for (double v : values)
-    if (std::isfinite(v)) known.push_back(v);
-  const double spread = std::max(Quantile(known, 0.95) - Quantile(known, 0.05), floor_unit);
-  std::vector<double> out;
-  for (double v : values) out.push_back(std::isfinite(v) ? std::max(0.0, v - rest) / spread : 1e9);
-  return out;
-}
 // Per frame, how far a measure is from `centre` (its median over the clip when NaN), in
 // units of its spread over the clip.
 std::vector<double> Deviation(const std::vector<double>& values, double floor_unit,
@@ -289,16 +278,17 @@ std::vector<std::vector<size_t>> RestFrames(const std::vector<Points>& shapes,
       eyes.push_back(EyeOpening(s, layout));
       brows.push_back(BrowHeight(s, layout));
     }
-    auto lowest = [](const std::vector<double>& v) {
+    // The mouth rests closed: at the opening of its calmest tenth of frames (share[mouth]).
+    // Frames that read more closed than that are no calmer: a mouth closes no further than
+    // closed, and such a reading is the tracker's (lips held together as they part).
+    const double rest_share = 0.1;
+    auto calmest_level = [&](const std::vector<double>& v) {
       std::vector<double> known;
       for (double x : v)
         if (std::isfinite(x)) known.push_back(x);
-      return Quantile(known, 0.05);
+      return Quantile(known, rest_share);
     };
-    // The mouth rests closed; of the closed frames, a lower-middle width and corner height:
-    // talking stretches the mouth both wider and narrower than it rests, a closed smile
-    // makes it wider and lifts the corners.
-    const auto o = Excess(opening, lowest(opening), unit);
+    const auto o = Deviation(opening, unit, calmest_level(opening));
     std::vector<double> closed_width, closed_lift;
     const double closed = Quantile(std::vector<double>(o.begin(), o.end()), 0.3);
     for (size_t f = 0; f < shapes.size(); ++f)
@@ -310,7 +300,7 @@ std::vector<std::vector<size_t>> RestFrames(const std::vector<Points>& shapes,
     for (size_t f = 0; f < shapes.size(); ++f) activity[mouth][f] = o[f] + w[f] + c[f];
     activity[eye] = Deviation(eyes, unit);
     activity[brow] = Deviation(brows, unit);
-    share[mouth] = 0.1;
+    share[mouth] = rest_share;
     share[eye] = share[brow] = 0.4;
   }
   std::vector<std::vector<size_t>> rest(n_regions);

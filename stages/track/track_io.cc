@@ -225,7 +225,8 @@ class PtsDirReader : public TrackReader {
 
 class MemoryReader : public TrackReader {
  public:
-  explicit MemoryReader(std::vector<TrackedFace> faces) : faces_(std::move(faces)) {}
+  MemoryReader(std::vector<TrackedFace> faces, std::string source)
+      : faces_(std::move(faces)), source_(std::move(source)) {}
   std::optional<TrackedFace> ForFrame(int64_t frame) override {
     while (next_ < faces_.size() && faces_[next_].frame < frame) ++next_;
     if (next_ < faces_.size() && faces_[next_].frame == frame) return faces_[next_++];
@@ -238,16 +239,18 @@ class MemoryReader : public TrackReader {
   int points() const override {
     return faces_.empty() ? 0 : static_cast<int>(faces_.front().points.size());
   }
+  std::string source() const override { return source_; }
 
  private:
   std::vector<TrackedFace> faces_;
+  std::string source_;
   size_t next_ = 0;
 };
 
 }  // namespace
 
-std::unique_ptr<TrackReader> TrackInMemory(std::vector<TrackedFace> faces) {
-  return std::make_unique<MemoryReader>(std::move(faces));
+std::unique_ptr<TrackReader> TrackInMemory(std::vector<TrackedFace> faces, std::string source) {
+  return std::make_unique<MemoryReader>(std::move(faces), std::move(source));
 }
 
 TrackedFace ParseTrackLine(const std::string& line, const std::string& where) {

@@ -40,13 +40,17 @@ class TrackReader {
   virtual std::optional<TrackedFace> Next() = 0;
   // Points per face in the file (0 until the first face has been read).
   virtual int points() const = 0;
+  // Where the points come from, for the log.
+  virtual std::string source() const { return "the track file"; }
 };
 
 // Opens a JSON lines (.jsonl/.json) or OpenFace (.csv) file, or a folder of .pts files.
 std::unique_ptr<TrackReader> OpenTrack(const std::string& path, int points_origin = 1);
 
-// Faces already read (a first pass over the clip), handed out as a track file would be.
-std::unique_ptr<TrackReader> TrackInMemory(std::vector<TrackedFace> faces);
+// Faces already read or tracked (a first pass over the clip), handed out as a track file
+// would be; `source` says where they came from.
+std::unique_ptr<TrackReader> TrackInMemory(std::vector<TrackedFace> faces,
+                                           std::string source = "the track file");
 
 // One JSON line (no newline) for a tracked face.
 std::string FormatTrackLine(const TrackedFace& face);

@@ -31,7 +31,7 @@ TrackStage::~TrackStage() = default;
 
 void TrackStage::open(const StreamInfo&, StageContext& ctx) {
   if (imported_) {
-    ctx.log->info("points from the track file");
+    ctx.log->info("points from {}", imported_->source());
     return;
   }
   if (n_points_ != 68)
@@ -44,7 +44,7 @@ void TrackStage::open(const StreamInfo&, StageContext& ctx) {
 }
 
 void TrackStage::process(Frame& frame, StageContext&) {
-  if ((wanted_ && !wanted_(frame.index)) || frame.image.empty()) {
+  if (frame.image.empty()) {
     frame.Put(TrackResult{});
     return;
   }

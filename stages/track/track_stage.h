@@ -16,9 +16,6 @@ class TrackStage : public FrameStage {
   // here when not given).
   TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported,
              DetectorFuture detector = {});
-  // Tracks only the frames `wanted` says (the others get no face, and are not counted): a
-  // quick look over a whole clip.
-  void TrackOnly(std::function<bool(int64_t frame)> wanted) { wanted_ = std::move(wanted); }
   ~TrackStage() override;
   std::string_view name() const override { return "track"; }
   Contract contract() const override { return {{ImageSlot()}, {SlotOf<TrackResult>()}}; }
@@ -35,7 +32,6 @@ class TrackStage : public FrameStage {
   DetectorFuture loading_;
   std::shared_ptr<const LandmarkDetector68> detector_;
   std::unique_ptr<FaceTracker> tracker_;
-  std::function<bool(int64_t)> wanted_;
   // Faces narrower than this are tracked but warned of: too few pixels for the subject.
   static constexpr double kSmallFacePx = 64;
   int64_t found_ = 0, lost_ = 0, small_ = 0, outside_ = 0;
