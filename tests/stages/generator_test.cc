@@ -4,6 +4,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -14,6 +18,16 @@
 
 namespace retarget {
 using namespace testing;
+
+namespace {
+// The far side's outline of a turned generated head: the most its edge bends from row to
+// row (measured 1; the saw of dropped grid cells reached 4).
+constexpr double kOutlineBendPx = 2.0;
+// The example's mouth: its neutral weight where the performer rests, at least (median over
+// those frames; 0.95 measured, 0.72 when its rest came from another pass over the clip than
+// the run's); the open and smile weights at their peaks (0.8 and 1 in the performer).
+constexpr double kRestingNeutral = 0.85, kPeakWeight = 0.4;
+}  // namespace
 
 TEST_CASE("Generated faces are found by dlib, with the true points on them", "[generator]") {
   const LandmarkDetector68 detector;
@@ -45,6 +59,30 @@ TEST_CASE("Generated faces are found by dlib, with the true points on them", "[g
         cv::mean(closed(cv::Rect(mouth - cv::Point(3, 2), cv::Size(6, 4))))[2] - 40);
 }
 
+TEST_CASE("A turned generated head has a smooth outline, not a saw", "[generator]") {
+  // Along the far side's outline, row by row, the edge's x bends as a curve does: a cell of
+  // the face's grid dropped at the outline shows as a tooth (the second difference of the
+  // edge's x reached several pixels every few rows).
+  const FaceGenerator face(7);
+  const cv::Scalar background(120, 130, 110);
+  cv::Mat image(480, 640, CV_8UC3, background);
+  const Points p = face.Render(image, {25, -5, 3}, {}, {2.0, {320, 250}, 0});
+  std::vector<double> edge;
+  for (int y = int(p[2].y); y < int(p[6].y); ++y) {
+    const cv::Vec3b* row = image.ptr<cv::Vec3b>(y);
+    int x = 0;
+    while (x < image.cols && cv::norm(cv::Vec3d(row[x]) -
+                                      cv::Vec3d(background[0], background[1], background[2])) < 40)
+      ++x;
+    edge.push_back(x);
+  }
+  REQUIRE(edge.size() > 30);
+  double bend = 0;
+  for (size_t i = 1; i + 1 < edge.size(); ++i)
+    bend = std::max(bend, std::abs(edge[i + 1] - 2 * edge[i] + edge[i - 1]));
+  CHECK(bend <= kOutlineBendPx);
+}
+
 TEST_CASE("The bundled example is a valid rig and clip", "[generator][cli]") {
   const std::string examples = SourceDir() + "/examples";
   const CommandResult r = RunRetarget({"rig", "check", examples + "/subject"});
@@ -73,6 +111,36 @@ TEST_CASE("The bundled example runs: no warning about its own rig or clip", "[ge
   for (std::string line; std::getline(lines, line);)
     if (line.find("warning") != std::string::npos)
       CHECK(line.find("needed expression weights beyond the rig's photos") != std::string::npos);
+}
+
+TEST_CASE("The example's subject rests when its performer does, and opens its mouth with them",
+          "[generator][cli]") {
+  // The performer (tests/testing/make_example.cc) smiles over 0.5-1.9 s and opens the mouth
+  // over 2.3-3.7 s (at most 0.8); between and around, the mouth rests.
+  const std::string examples = SourceDir() + "/examples";
+  TempDir dir;
+  const CommandResult r =
+      RunRetarget({"-q", "--input", examples + "/reference.mp4", "--rig", examples + "/subject",
+                   "-o", dir / "out.mp4", "--report", dir / "frames.jsonl"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  std::vector<double> resting, open_peak, smile_peak;
+  for (const std::string& line : ReadLines(dir / "frames.jsonl")) {
+    const auto frame = nlohmann::json::parse(line);
+    const double s = frame["time_s"].get<double>();
+    const auto& mouth = frame["regions"]["mouth"];
+    if (s <= 0.5 || (s >= 1.9 && s <= 2.3) || s >= 3.7) resting.push_back(mouth["neutral"]);
+    if (std::abs(s - 3.0) <= 0.2) open_peak.push_back(mouth["open"]);
+    if (std::abs(s - 1.2) <= 0.2) smile_peak.push_back(mouth["smile"]);
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  REQUIRE(resting.size() > 30);
+  CHECK(median(resting) >= kRestingNeutral);
+  CHECK(median(open_peak) >= kPeakWeight);
+  CHECK(median(smile_peak) >= kPeakWeight);
 }
 
 TEST_CASE("The documentation's pictures show the example as it is", "[generator][docs]") {

@@ -211,7 +211,7 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
                                 static_cast<float>(skin[2]));
         c *= 1.0f + 0.05f * n;
         // Hair: above the hairline and on the sides above the ears.
-        const double hairline = -66 + 8 * std::pow(u / 60.0, 2);
+        const double hairline = -74 + 8 * std::pow(u / 60.0, 2);
         if (v < hairline || (std::abs(u) > 66 && v < -18)) {
           const float s = 0.16f + 0.05f * n;
           c = cv::Vec3f(s * 0.8f, s * 0.9f, s * 1.1f);
@@ -383,11 +383,23 @@ Points FaceGenerator::RenderAt(cv::Mat& image, const HeadAngles& pose, const Wei
                                               cv::saturate_cast<uchar>(255 * s * colour[2]));
       }
   };
+  // Each grid cell as two triangles; a cell at the silhouette with one corner outside as the
+  // triangle of the other three, whichever diagonal that takes: split one way only, half the
+  // cells along the ellipse would lose both halves, and the outline would be a saw.
   for (int row = 0; row + 1 < m.rows; ++row)
     for (int c = 0; c + 1 < m.cols; ++c) {
       const int i = row * m.cols + c;
-      raster(i, i + 1, i + m.cols);
-      raster(i + 1, i + m.cols + 1, i + m.cols);
+      const int tl = i, tr = i + 1, bl = i + m.cols, br = i + m.cols + 1;
+      if (!m.valid[tl] && m.valid[tr] && m.valid[bl] && m.valid[br])
+        raster(tr, br, bl);
+      else if (!m.valid[br] && m.valid[tl] && m.valid[tr] && m.valid[bl])
+        raster(tl, tr, bl);
+      else if (!m.valid[tr] && m.valid[tl] && m.valid[bl] && m.valid[br])
+        raster(tl, br, bl);
+      else if (!m.valid[bl] && m.valid[tl] && m.valid[tr] && m.valid[br])
+        raster(tl, tr, br);
+      else
+        raster(tl, tr, bl), raster(tr, br, bl);
     }
   // The neck: a shaded cylinder below the head, behind the chin (drawn into the z-buffer, so
   // the head covers it where it should).
