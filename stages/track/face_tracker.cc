@@ -195,6 +195,110 @@ void FaceTracker::Start(const cv::Mat& bgr, const Points& points) {
   since_detection_ = 0;
 }
 
+// The previous frame's points carried into `gray` by optical flow (NaN where it failed;
+// empty when the face is too small to follow); `*held` counts the points it holds.
+Points FaceTracker::Flow(const cv::Mat& gray, int* held) const {
+  Points flowed;
+  *held = 0;
+  // Optical flow on a crop around the face (cheap pyramids), forward and back, scaled
+  // down so that a large face is followed at flow_face_px: as precise in the frame's
+  // pixels, at a fraction of the cost.
+  const cv::Rect box = BoxOf(previous_);
+  const double scale = std::min(1.0, double(options_.flow_face_px) / std::max(1, box.width));
+  const int margin = box.width / 2 + int(options_.klt_window_px / scale);
+  const cv::Rect crop =
+      cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+      cv::Rect(0, 0, gray.cols, gray.rows);
+  const cv::Size work(cvRound(crop.width * scale), cvRound(crop.height * scale));
+  if (work.width > 2 * options_.klt_window_px && work.height > 2 * options_.klt_window_px) {
+    cv::Mat from_image = previous_gray_(crop), to_image = gray(crop);
+    if (scale < 1) {
+      cv::resize(from_image, from_image, work, 0, 0, cv::INTER_LINEAR);
+      cv::resize(to_image, to_image, work, 0, 0, cv::INTER_LINEAR);
+    }
+    // Pixel centres at integers in both frames: x_work = (x - crop.x + 0.5) scale - 0.5.
+    auto to_work = [&](const cv::Point2d& p) {
+      return cv::Point2f(float((p.x - crop.x + 0.5) * scale - 0.5),
+                         float((p.y - crop.y + 0.5) * scale - 0.5));
+    };
+    std::vector<cv::Point2f> from, to, back;
+    for (const auto& p : previous_) from.push_back(to_work(p));
+    std::vector<uchar> ok1, ok2;
+    std::vector<float> err;
+    const cv::Size window(options_.klt_window_px, options_.klt_window_px);
+    const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
+    // Each image's pyramid built once for both directions (given plain images, OpenCV
+    // builds both pyramids in each call); the same pyramids, so the same flow.
+    std::vector<cv::Mat> from_pyramid, to_pyramid;
+    const int levels =
+        cv::buildOpticalFlowPyramid(from_image, from_pyramid, window, options_.klt_levels, false);
+    cv::buildOpticalFlowPyramid(to_image, to_pyramid, window, options_.klt_levels, false);
+    cv::calcOpticalFlowPyrLK(from_pyramid, to_pyramid, from, to, ok1, err, window, levels, stop);
+    cv::calcOpticalFlowPyrLK(to_pyramid, from_pyramid, to, back, ok2, err, window, levels, stop);
+    flowed.assign(previous_.size(), cv::Point2d(NAN, NAN));
+    for (size_t k = 0; k < from.size(); ++k) {
+      if (ok1[k] && ok2[k] && cv::norm(back[k] - from[k]) < options_.flow_check_px * scale) {
+        flowed[k] = cv::Point2d((double(to[k].x) + 0.5) / scale - 0.5 + crop.x,
+                                (double(to[k].y) + 0.5) / scale - 0.5 + crop.y);
+        ++*held;
+      }
+    }
+  }
+  return flowed;
+}
+
+// While tracking: this frame's predicted points. A detection when one is due; between
+// predictions, where it holds, the flow; else the predictor on a seed the flow moved
+// (`*seeded`).
+Points FaceTracker::Predict(const cv::Mat& gray, const Points& flowed, int flow_ok,
+                            TrackResult* out, bool* seeded) {
+  Points predicted;
+  if (since_detection_ >= options_.redetect_every) {
+    // A detection near the track corrects the predictor's seed. Missing it is no loss by
+    // itself: the detector misses faces that are partly out of frame or turned, which the
+    // flow and the shape check still follow; a face that is really gone fails those.
+    TrackResult probe;
+    if (Initialise(gray, &probe)) predicted = probe.points;
+    out->detected = true;
+  }
+  // Between predictions the flow alone carries the points, where it holds for nearly all.
+  const bool flow_holds = flow_ok >= int(previous_.size()) * 9 / 10;
+  if (predicted.empty() && flow_holds && options_.predict_every > 1 &&
+      frame_ % options_.predict_every != 0) {
+    predicted = flowed;
+    for (size_t k = 0; k < predicted.size(); ++k)
+      if (!IsKnown(predicted[k])) predicted[k] = previous_[k];
+  }
+  if (!previous_.empty() && predicted.empty()) {
+    // Seed the predictor with where the flow says the face is now.
+    Points seed = previous_;
+    if (flow_ok > int(previous_.size()) / 2) {
+      cv::Point2d shift(0, 0);
+      int n = 0;
+      for (size_t k = 0; k < seed.size(); ++k)
+        if (IsKnown(flowed[k])) shift += flowed[k] - previous_[k], ++n;
+      shift *= 1.0 / n;
+      for (auto& p : seed) p += shift;
+    }
+    predicted = detector_.Landmarks(gray, SeedBox(seed));
+    *seeded = true;
+  }
+  return predicted;
+}
+
+// Where flow and predictor agree, mostly the flow; else the predictor.
+Points FaceTracker::Fuse(const Points& predicted, const Points& flowed) const {
+  const double size = FaceSize(predicted);
+  Points fused = predicted;
+  if (flowed.empty()) return fused;
+  for (size_t k = 0; k < fused.size(); ++k) {
+    if (!IsKnown(flowed[k])) continue;
+    const cv::Point2d d = predicted[k] - flowed[k];
+    if (cv::norm(d) < options_.agree_frac * size) fused[k] = flowed[k] + options_.detector_pull * d;
+  }
+  return fused;
+}
+
 TrackResult FaceTracker::Track(const cv::Mat& bgr) {
   TrackResult out;
   cv::Mat gray;
@@ -208,80 +312,8 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
   bool seeded = false;  // `predicted` comes from a seed made of the track's own points
 
   if (tracking) {
-    // Optical flow on a crop around the face (cheap pyramids), forward and back, scaled
-    // down so that a large face is followed at flow_face_px: as precise in the frame's
-    // pixels, at a fraction of the cost.
-    const cv::Rect box = BoxOf(previous_);
-    const double scale = std::min(1.0, double(options_.flow_face_px) / std::max(1, box.width));
-    const int margin = box.width / 2 + int(options_.klt_window_px / scale);
-    const cv::Rect crop =
-        cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
-        cv::Rect(0, 0, gray.cols, gray.rows);
-    const cv::Size work(cvRound(crop.width * scale), cvRound(crop.height * scale));
-    if (work.width > 2 * options_.klt_window_px && work.height > 2 * options_.klt_window_px) {
-      cv::Mat from_image = previous_gray_(crop), to_image = gray(crop);
-      if (scale < 1) {
-        cv::resize(from_image, from_image, work, 0, 0, cv::INTER_LINEAR);
-        cv::resize(to_image, to_image, work, 0, 0, cv::INTER_LINEAR);
-      }
-      // Pixel centres at integers in both frames: x_work = (x - crop.x + 0.5) scale - 0.5.
-      auto to_work = [&](const cv::Point2d& p) {
-        return cv::Point2f(float((p.x - crop.x + 0.5) * scale - 0.5),
-                           float((p.y - crop.y + 0.5) * scale - 0.5));
-      };
-      std::vector<cv::Point2f> from, to, back;
-      for (const auto& p : previous_) from.push_back(to_work(p));
-      std::vector<uchar> ok1, ok2;
-      std::vector<float> err;
-      const cv::Size window(options_.klt_window_px, options_.klt_window_px);
-      const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
-      // Each image's pyramid built once for both directions (given plain images, OpenCV
-      // builds both pyramids in each call); the same pyramids, so the same flow.
-      std::vector<cv::Mat> from_pyramid, to_pyramid;
-      const int levels =
-          cv::buildOpticalFlowPyramid(from_image, from_pyramid, window, options_.klt_levels, false);
-      cv::buildOpticalFlowPyramid(to_image, to_pyramid, window, options_.klt_levels, false);
-      cv::calcOpticalFlowPyrLK(from_pyramid, to_pyramid, from, to, ok1, err, window, levels, stop);
-      cv::calcOpticalFlowPyrLK(to_pyramid, from_pyramid, to, back, ok2, err, window, levels, stop);
-      flowed.assign(previous_.size(), cv::Point2d(NAN, NAN));
-      for (size_t k = 0; k < from.size(); ++k) {
-        if (ok1[k] && ok2[k] && cv::norm(back[k] - from[k]) < options_.flow_check_px * scale) {
-          flowed[k] = cv::Point2d((double(to[k].x) + 0.5) / scale - 0.5 + crop.x,
-                                  (double(to[k].y) + 0.5) / scale - 0.5 + crop.y);
-          ++flow_ok;
-        }
-      }
-    }
-    if (since_detection_ >= options_.redetect_every) {
-      // A detection near the track corrects the predictor's seed. Missing it is no loss by
-      // itself: the detector misses faces that are partly out of frame or turned, which the
-      // flow and the shape check still follow; a face that is really gone fails those.
-      TrackResult probe;
-      if (Initialise(gray, &probe)) predicted = probe.points;
-      out.detected = true;
-    }
-    // Between predictions the flow alone carries the points, where it holds for nearly all.
-    const bool flow_holds = flow_ok >= int(previous_.size()) * 9 / 10;
-    if (predicted.empty() && flow_holds && options_.predict_every > 1 &&
-        frame_ % options_.predict_every != 0) {
-      predicted = flowed;
-      for (size_t k = 0; k < predicted.size(); ++k)
-        if (!IsKnown(predicted[k])) predicted[k] = previous_[k];
-    }
-    if (!previous_.empty() && predicted.empty()) {
-      // Seed the predictor with where the flow says the face is now.
-      Points seed = previous_;
-      if (flow_ok > int(previous_.size()) / 2) {
-        cv::Point2d shift(0, 0);
-        int n = 0;
-        for (size_t k = 0; k < seed.size(); ++k)
-          if (IsKnown(flowed[k])) shift += flowed[k] - previous_[k], ++n;
-        shift *= 1.0 / n;
-        for (auto& p : seed) p += shift;
-      }
-      predicted = detector_.Landmarks(gray, SeedBox(seed));
-      seeded = true;
-    }
+    flowed = Flow(gray, &flow_ok);
+    predicted = Predict(gray, flowed, flow_ok, &out, &seeded);
   }
   if (previous_.empty()) {
     if (!Initialise(gray, &out)) {
@@ -300,17 +332,7 @@ TrackResult FaceTracker::Track(const cv::Mat& bgr) {
   if (seeded && RigidDisagreement(predicted, flowed) > kMaxRigidDisagreement)
     for (size_t k = 0; k < predicted.size(); ++k)
       if (IsKnown(flowed[k])) predicted[k] = flowed[k];
-  // Fuse: where flow and predictor agree, mostly the flow; else the predictor.
-  const double size = FaceSize(predicted);
-  Points fused = predicted;
-  if (!flowed.empty()) {
-    for (size_t k = 0; k < fused.size(); ++k) {
-      if (!IsKnown(flowed[k])) continue;
-      const cv::Point2d d = predicted[k] - flowed[k];
-      if (cv::norm(d) < options_.agree_frac * size)
-        fused[k] = flowed[k] + options_.detector_pull * d;
-    }
-  }
+  const Points fused = Fuse(predicted, flowed);
   const double shape_error = ShapeError(fused);
   const bool flow_failed = tracking && !flowed.empty() && flow_ok < int(fused.size()) / 3;
   if (shape_error > options_.max_shape_error || (flow_failed && !out.detected)) {

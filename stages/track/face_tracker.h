@@ -55,6 +55,10 @@ class FaceTracker {
   bool Initialise(const cv::Mat& gray, TrackResult* out);
   double ShapeError(const Points& points) const;
   cv::Rect SeedBox(const Points& points) const;  // the predictor's box for these points
+  Points Flow(const cv::Mat& gray, int* held) const;
+  Points Predict(const cv::Mat& gray, const Points& flowed, int flow_ok, TrackResult* out,
+                 bool* seeded);
+  Points Fuse(const Points& predicted, const Points& flowed) const;
 
   const LandmarkDetector68& detector_;
   TrackerOptions options_;
