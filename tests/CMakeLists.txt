@@ -21,7 +21,14 @@ function(retarget_test name label)
   retarget_target(${name})
   target_link_libraries(${name} PRIVATE retarget_testing retarget_app Catch2::Catch2WithMain)
   target_compile_definitions(${name} PRIVATE RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  catch_discover_tests(${name} PROPERTIES LABELS ${label} SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+  # Cases tagged [heavy] (long generated clips, beside plain dlib) add nothing a sanitizer
+  # would find that the shorter ones miss, and take minutes under it: left out there.
+  if(RETARGET_SANITIZE)
+    set(spec TEST_SPEC "~[heavy]")
+  else()
+    set(spec)
+  endif()
+  catch_discover_tests(${name} ${spec} PROPERTIES LABELS ${label} SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endfunction()
 
 retarget_test(pipeline_test unit

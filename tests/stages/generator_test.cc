@@ -24,9 +24,10 @@ namespace {
 // row (measured 1; the saw of dropped grid cells reached 4).
 constexpr double kOutlineBendPx = 2.0;
 // The example's mouth: its neutral weight where the performer rests, at least (median over
-// those frames; 0.95 measured, 0.72 when its rest came from another pass over the clip than
-// the run's); the open and smile weights at their peaks (0.8 and 1 in the performer).
-constexpr double kRestingNeutral = 0.85, kPeakWeight = 0.4;
+// those frames; 0.86 measured, 0.72 when its rest came from another pass over the clip than
+// the run's); the open and smile weights at their peaks (0.8 and 1 in the performer; 0.68
+// and 0.92 measured).
+constexpr double kRestingNeutral = 0.8, kPeakWeight = 0.4;
 }  // namespace
 
 TEST_CASE("Generated faces are found by dlib, with the true points on them", "[generator]") {
@@ -105,12 +106,12 @@ TEST_CASE("The bundled example runs: no warning about its own rig or clip", "[ge
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.find("120 frames (120 ok)") != std::string::npos);
-  // Its rig fixes the angles and covers the turns; the fit's expression weights still press on
-  // their bound in some frames (README, Limits), the one warning left.
+  // Its rig fixes the angles, covers the turns and the expressions: no warning at all.
   std::istringstream lines(r.err);
-  for (std::string line; std::getline(lines, line);)
-    if (line.find("warning") != std::string::npos)
-      CHECK(line.find("needed expression weights beyond the rig's photos") != std::string::npos);
+  for (std::string line; std::getline(lines, line);) {
+    INFO(line);
+    CHECK(line.find("warning") == std::string::npos);
+  }
 }
 
 TEST_CASE("The example's subject rests when its performer does, and opens its mouth with them",

@@ -17,8 +17,9 @@ namespace {
 // The head: an ellipsoid; its front is the face.
 constexpr double kCx = 0, kCy = -5, kCz = 55;
 constexpr double kRx = 80, kRy = 115, kRz = 75;
-constexpr double kStep = 2.0;    // mm between grid vertices
-constexpr double kTexel = 0.25;  // mm per texel
+constexpr double kStep = 2.0;         // mm between grid vertices
+constexpr double kTexel = 0.25;       // mm per texel
+constexpr double kLipCreaseMm = 2.5;  // the lips' fine creases, apart
 constexpr double kU0 = -90, kV0 = -130, kUSize = 180, kVSize = 250;
 const char* kExpressions[] = {"neutral", "smile", "open", "brows", "blink"};
 constexpr int kCount = 5;
@@ -238,9 +239,20 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
           }
         t.at<cv::Vec3f>(y, x) = c;
       }
-    // Lips, and the mouth's inside when open.
+    // Lips, and the mouth's inside when open. Lips are not one flat colour: fine creases
+    // run across them, with the skin's grain.
     cv::fillPoly(t, std::vector<std::vector<cv::Point>>{outer_lip}, cv::Scalar(0.30, 0.30, 0.62),
                  cv::LINE_AA);
+    cv::Mat lip_mask = cv::Mat::zeros(tsize, CV_8U);
+    cv::fillPoly(lip_mask, std::vector<std::vector<cv::Point>>{outer_lip}, 255);
+    const cv::Rect lip_box =
+        cv::boundingRect(outer_lip) & cv::Rect(0, 0, tsize.width, tsize.height);
+    for (int y = lip_box.y; y < lip_box.br().y; ++y)
+      for (int x = lip_box.x; x < lip_box.br().x; ++x) {
+        if (!lip_mask.at<uchar>(y, x)) continue;
+        const double crease = std::sin(2 * M_PI * x * kTexel / kLipCreaseMm);
+        t.at<cv::Vec3f>(y, x) *= float(1 + 0.06 * noise.at<float>(y % 256, x % 256) + 0.1 * crease);
+      }
     if (e == 2) {
       cv::fillPoly(t, std::vector<std::vector<cv::Point>>{inner_lip}, cv::Scalar(0.05, 0.05, 0.12),
                    cv::LINE_AA);

@@ -63,7 +63,7 @@ TEST_CASE("Tracking is as accurate as plain dlib and much steadier", "[track][tr
 }
 
 TEST_CASE("A head turning to 50 degrees is held, as close as plain dlib where it finds it",
-          "[track][tracker]") {
+          "[track][tracker][heavy]") {
   // The flow loses points on the far side of a turned head; the predictor must still
   // correct the rest.
   const LandmarkDetector68 detector;
@@ -90,7 +90,7 @@ TEST_CASE("A head turning to 50 degrees is held, as close as plain dlib where it
 }
 
 TEST_CASE("A head turned 40 degrees stays tracked with another person at the frame's edge",
-          "[track][tracker]") {
+          "[track][tracker][heavy]") {
   const LandmarkDetector68 detector;
   const int frames = 120;
   const testing::TurningHead clip("yaw=40", frames, true);
