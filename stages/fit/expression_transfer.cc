@@ -93,13 +93,19 @@ double BrowHeight(const Points& p, const FaceLayout& l) {
   return Centroid(p, eyes).y - Centroid(p, l.brows).y;
 }
 
+// The measures that are known (a frame missing a point it needs gives NaN).
+std::vector<double> Known(const std::vector<double>& values) {
+  std::vector<double> known;
+  for (double v : values)
+    if (std::isfinite(v)) known.push_back(v);
+  return known;
+}
+
 // Per frame, how far a measure is from `centre` (its median over the clip when NaN), in
 // units of its spread over the clip.
 std::vector<double> Deviation(const std::vector<double>& values, double floor_unit,
                               double centre = NAN) {
-  std::vector<double> known;
-  for (double v : values)
-    if (std::isfinite(v)) known.push_back(v);
+  const std::vector<double> known = Known(values);
   if (!std::isfinite(centre)) centre = Median(known);
   const double spread = std::max(Quantile(known, 0.95) - Quantile(known, 0.05), floor_unit);
   std::vector<double> out;
@@ -282,13 +288,10 @@ std::vector<std::vector<size_t>> RestFrames(const std::vector<Points>& shapes,
     // Frames that read more closed than that are no calmer: a mouth closes no further than
     // closed, and such a reading is the tracker's (lips held together as they part).
     const double rest_share = 0.1;
-    auto calmest_level = [&](const std::vector<double>& v) {
-      std::vector<double> known;
-      for (double x : v)
-        if (std::isfinite(x)) known.push_back(x);
-      return Quantile(known, rest_share);
-    };
-    const auto o = Deviation(opening, unit, calmest_level(opening));
+    const auto o = Deviation(opening, unit, Quantile(Known(opening), rest_share));
+    // Of the closed frames, a lower-middle width and corner height: talking stretches the
+    // mouth both wider and narrower than it rests, a closed smile makes it wider and lifts
+    // the corners.
     std::vector<double> closed_width, closed_lift;
     const double closed = Quantile(std::vector<double>(o.begin(), o.end()), 0.3);
     for (size_t f = 0; f < shapes.size(); ++f)

@@ -229,12 +229,13 @@ class MemoryReader : public TrackReader {
       : faces_(std::move(faces)), source_(std::move(source)) {}
   std::optional<TrackedFace> ForFrame(int64_t frame) override {
     while (next_ < faces_.size() && faces_[next_].frame < frame) ++next_;
-    if (next_ < faces_.size() && faces_[next_].frame == frame) return faces_[next_++];
+    // Each face is handed out once: moved, not copied.
+    if (next_ < faces_.size() && faces_[next_].frame == frame) return std::move(faces_[next_++]);
     return std::nullopt;
   }
   std::optional<TrackedFace> Next() override {
     if (next_ >= faces_.size()) return std::nullopt;
-    return faces_[next_++];
+    return std::move(faces_[next_++]);
   }
   int points() const override {
     return faces_.empty() ? 0 : static_cast<int>(faces_.front().points.size());

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "stages/track/landmark_detector.h"
+#include "tests/testing/bench_cases.h"
 #include "tests/testing/face_generator.h"
 #include "tests/testing/helpers.h"
 
@@ -98,11 +99,15 @@ TEST_CASE("The bundled example is a valid rig and clip", "[generator][cli]") {
   CHECK(clip.audio_streams == 1);
 }
 
-TEST_CASE("The bundled example runs: no warning about its own rig or clip", "[generator][cli]") {
+TEST_CASE(
+    "The bundled example runs with no warning, its subject resting and moving with the "
+    "performer",
+    "[generator][cli]") {
   const std::string examples = SourceDir() + "/examples";
   TempDir dir;
-  const CommandResult r = RunRetarget({"--input", examples + "/reference.mp4", "--rig",
-                                       examples + "/subject", "-o", dir / "out.mp4"});
+  const CommandResult r =
+      RunRetarget({"--input", examples + "/reference.mp4", "--rig", examples + "/subject", "-o",
+                   dir / "out.mp4", "--report", dir / "frames.jsonl"});
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.find("120 frames (120 ok)") != std::string::npos);
@@ -112,19 +117,8 @@ TEST_CASE("The bundled example runs: no warning about its own rig or clip", "[ge
     INFO(line);
     CHECK(line.find("warning") == std::string::npos);
   }
-}
-
-TEST_CASE("The example's subject rests when its performer does, and opens its mouth with them",
-          "[generator][cli]") {
   // The performer (tests/testing/make_example.cc) smiles over 0.5-1.9 s and opens the mouth
   // over 2.3-3.7 s (at most 0.8); between and around, the mouth rests.
-  const std::string examples = SourceDir() + "/examples";
-  TempDir dir;
-  const CommandResult r =
-      RunRetarget({"-q", "--input", examples + "/reference.mp4", "--rig", examples + "/subject",
-                   "-o", dir / "out.mp4", "--report", dir / "frames.jsonl"});
-  INFO(r.err);
-  REQUIRE(r.exit_code == 0);
   std::vector<double> resting, open_peak, smile_peak;
   for (const std::string& line : ReadLines(dir / "frames.jsonl")) {
     const auto frame = nlohmann::json::parse(line);
@@ -134,14 +128,10 @@ TEST_CASE("The example's subject rests when its performer does, and opens its mo
     if (std::abs(s - 3.0) <= 0.2) open_peak.push_back(mouth["open"]);
     if (std::abs(s - 1.2) <= 0.2) smile_peak.push_back(mouth["smile"]);
   }
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
   REQUIRE(resting.size() > 30);
-  CHECK(median(resting) >= kRestingNeutral);
-  CHECK(median(open_peak) >= kPeakWeight);
-  CHECK(median(smile_peak) >= kPeakWeight);
+  CHECK(Median(resting) >= kRestingNeutral);
+  CHECK(Median(open_peak) >= kPeakWeight);
+  CHECK(Median(smile_peak) >= kPeakWeight);
 }
 
 TEST_CASE("The documentation's pictures show the example as it is", "[generator][docs]") {

@@ -401,17 +401,14 @@ Points FaceGenerator::RenderAt(cv::Mat& image, const HeadAngles& pose, const Wei
   for (int row = 0; row + 1 < m.rows; ++row)
     for (int c = 0; c + 1 < m.cols; ++c) {
       const int i = row * m.cols + c;
-      const int tl = i, tr = i + 1, bl = i + m.cols, br = i + m.cols + 1;
-      if (!m.valid[tl] && m.valid[tr] && m.valid[bl] && m.valid[br])
-        raster(tr, br, bl);
-      else if (!m.valid[br] && m.valid[tl] && m.valid[tr] && m.valid[bl])
-        raster(tl, tr, bl);
-      else if (!m.valid[tr] && m.valid[tl] && m.valid[bl] && m.valid[br])
-        raster(tl, br, bl);
-      else if (!m.valid[bl] && m.valid[tl] && m.valid[tr] && m.valid[br])
-        raster(tl, tr, br);
+      const int around[4] = {i, i + 1, i + m.cols + 1, i + m.cols};  // tl, tr, br, bl
+      int outside = -1, n_outside = 0;
+      for (int corner = 0; corner < 4; ++corner)
+        if (!m.valid[around[corner]]) outside = corner, ++n_outside;
+      if (n_outside == 1)
+        raster(around[(outside + 1) % 4], around[(outside + 2) % 4], around[(outside + 3) % 4]);
       else
-        raster(tl, tr, bl), raster(tr, br, bl);
+        raster(around[0], around[1], around[3]), raster(around[1], around[2], around[3]);
     }
   // The neck: a shaded cylinder below the head, behind the chin (drawn into the z-buffer, so
   // the head covers it where it should).

@@ -19,6 +19,20 @@ double MeanError(const Points& got, const Points& truth) {
   return sum / static_cast<double>(truth.size());
 }
 
+// Tracks `frames` frames of `clip` (anything with Frame(t, &truth)), the face found in every
+// one, handing each frame, its true points and the track's result to `each`.
+template <class Clip, class Each>
+void TrackEveryFrame(FaceTracker& tracker, const Clip& clip, int frames, Each each) {
+  for (int t = 0; t < frames; ++t) {
+    Points truth;
+    const cv::Mat frame = clip.Frame(t, &truth);
+    const TrackResult r = tracker.Track(frame);
+    INFO("frame " << t);
+    REQUIRE(r.found);
+    each(frame, truth, r);
+  }
+}
+
 // Turned heads: the tracker's error at most this share of plain dlib's (1.09 measured; 1.14
 // when a point the flow lost made the predictor be refused).
 constexpr double kTurnedErrorRatio = 1.12;
@@ -72,18 +86,14 @@ TEST_CASE("A head turning to 50 degrees is held, as close as plain dlib where it
   FaceTracker tracker(detector, {});
   double ours = 0, plain = 0;
   int both = 0;
-  for (int t = 0; t < frames; ++t) {
-    Points truth;
-    const cv::Mat frame = clip.Frame(t, &truth);
-    const TrackResult r = tracker.Track(frame);
-    INFO("frame " << t);
-    REQUIRE(r.found);
-    const auto boxes = detector.DetectFaces(frame, 640);
-    if (boxes.empty()) continue;
-    ours += MeanError(r.points, truth);
-    plain += MeanError(detector.Landmarks(frame, boxes.front()), truth);
-    ++both;
-  }
+  TrackEveryFrame(tracker, clip, frames,
+                  [&](const cv::Mat& frame, const Points& truth, const TrackResult& r) {
+                    const auto boxes = detector.DetectFaces(frame, 640);
+                    if (boxes.empty()) return;
+                    ours += MeanError(r.points, truth);
+                    plain += MeanError(detector.Landmarks(frame, boxes.front()), truth);
+                    ++both;
+                  });
   INFO("frames both find " << both << "; error ours " << ours / both << " px, plain "
                            << plain / both << " px");
   CHECK(ours <= kTurnedErrorRatio * plain);
@@ -98,18 +108,14 @@ TEST_CASE("A head turned 40 degrees stays tracked with another person at the fra
   options.face = FaceChoice::kLeftmost;  // the track starts on the turning head
   FaceTracker tracker(detector, options);
   double sum = 0;
-  for (int t = 0; t < frames; ++t) {
-    Points truth;
-    const cv::Mat frame = clip.Frame(t, &truth);
-    const TrackResult r = tracker.Track(frame);
-    INFO("frame " << t);
-    REQUIRE(r.found);
-    std::vector<cv::Point2f> corners(truth.begin(), truth.end());
-    const cv::Rect2f box = cv::boundingRect(corners);
-    const double error = MeanError(r.points, truth) / std::hypot(box.width, box.height);
-    CHECK(error < kOnFaceError);
-    sum += error;
-  }
+  TrackEveryFrame(
+      tracker, clip, frames, [&](const cv::Mat&, const Points& truth, const TrackResult& r) {
+        std::vector<cv::Point2f> corners(truth.begin(), truth.end());
+        const cv::Rect2f box = cv::boundingRect(corners);
+        const double error = MeanError(r.points, truth) / std::hypot(box.width, box.height);
+        CHECK(error < kOnFaceError);
+        sum += error;
+      });
   CHECK(sum / frames < kOnFaceMeanError);
 }
 
