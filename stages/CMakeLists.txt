@@ -51,7 +51,7 @@ add_custom_command(OUTPUT ${face_detector_data}
   DEPENDS retarget_embed_face_detector
   COMMENT "Serializing dlib's frontal face detector" VERBATIM)
 add_library(retarget_track track/landmark_detector.cc track/shape_model.cc track/track_io.cc
-  track/face_tracker.cc track/track_stage.cc ${face_detector_data})
+  track/face_tracker.cc track/track_backfill.cc track/track_stage.cc ${face_detector_data})
 retarget_target(retarget_track)
 target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core
   PRIVATE dlib::dlib opencv_imgproc opencv_video opencv_calib3d nlohmann_json::nlohmann_json)

@@ -46,7 +46,8 @@ retarget_test(synthesize_test unit stages/synthesize/texture_mapper_test.cc
 target_link_libraries(synthesize_test PRIVATE retarget_synthesize retarget_orient)
 
 retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/track/track_io_test.cc
-  stages/track/face_tracker_test.cc stages/track/shape_model_test.cc)
+  stages/track/face_tracker_test.cc stages/track/shape_model_test.cc
+  stages/track/track_backfill_test.cc)
 target_link_libraries(track_test PRIVATE retarget_track retarget_decode dlib::dlib)
 retarget_test(cli_test cli stages/render_test.cc stages/retarget_test.cc)
 retarget_test(composite_test unit stages/composite/compositor_test.cc)

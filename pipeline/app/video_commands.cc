@@ -13,6 +13,7 @@
 #include "pipeline/logging.h"
 #include "pipeline/progress.h"
 #include "pipeline/safe_output.h"
+#include "pipeline/text.h"
 #include "stages/composite/composite_stage.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/fit/fit_stage.h"
@@ -21,6 +22,7 @@
 #include "stages/rig/mean_face.h"
 #include "stages/rig/rig_model.h"
 #include "stages/synthesize/synthesize_stage.h"
+#include "stages/track/track_backfill.h"
 #include "stages/track/track_stage.h"
 
 namespace retarget {
@@ -29,10 +31,9 @@ namespace fs = std::filesystem;
 namespace {
 
 // What `retarget track` writes of a frame's track: points, confidence, head angles.
-TrackedFace TrackedFaceOf(const Frame& frame) {
-  const TrackResult& track = frame.Get<TrackResult>();
+TrackedFace TrackedFaceOf(int64_t frame, const TrackResult& track) {
   TrackedFace face;
-  face.frame = frame.index;
+  face.frame = frame;
   face.points = track.points;
   face.confidence = track.confidence;
   if (track.points.size() == 68) {
@@ -45,13 +46,14 @@ TrackedFace TrackedFaceOf(const Frame& frame) {
 }
 
 // Decodes and tracks the whole clip, handing each found face to `on_face` in frame order:
-// `retarget track`, and the main job's first pass.
+// `retarget track`, and the main job's first pass. A face found after frames without one is
+// followed back into them (track_backfill.h).
 RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
                         DetectorFuture detector,
                         const std::function<void(const TrackedFace&)>& on_face) {
   std::vector<std::unique_ptr<FrameStage>> stages;
   stages.push_back(
-      std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector)));
+      std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector), true));
   Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
                 config.run);
   const StreamInfo& stream = runner.Open();
@@ -60,7 +62,10 @@ RunSummary RunTrackPass(const std::string& input, const Config& config, int n_po
   RunSummary summary;
   try {
     summary = runner.Run(StopRequested(), [&](const Frame& frame) {
-      if (frame.Get<TrackResult>().found) on_face(TrackedFaceOf(frame));
+      if (const auto* back = frame.Find<FollowedBack>())
+        for (const auto& face : back->faces) on_face(TrackedFaceOf(face.frame, face.track));
+      const TrackResult& track = frame.Get<TrackResult>();
+      if (track.found) on_face(TrackedFaceOf(frame.index, track));
       progress.Update(++done);
     });
   } catch (...) {
@@ -68,6 +73,13 @@ RunSummary RunTrackPass(const std::string& input, const Config& config, int n_po
     throw;
   }
   progress.Finish();
+  // The counts (the main job's track stage warns, once, of what it finds in the track).
+  for (const auto& [stage, stage_summary] : summary.stages) {
+    std::vector<std::string> counts;
+    for (const auto& [what, n] : stage_summary.counts)
+      counts.push_back(fmt::format("{} {}", what, n));
+    StageLogger(stage)->info("{}", Join(counts, ", "));
+  }
   return summary;
 }
 

@@ -76,6 +76,16 @@ cv::Rect BoxOf(const Points& p) {
   return {cvRound(c.x - side / 2), cvRound(c.y - side / 2), cvRound(side), cvRound(side)};
 }
 
+// A grey copy of a BGR or grey image (a copy: the tracker keeps it for the next frame).
+cv::Mat Gray(const cv::Mat& image) {
+  cv::Mat gray;
+  if (image.channels() == 1)
+    gray = image.clone();
+  else
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
 double Overlap(const cv::Rect& a, const cv::Rect& b) {
   const double i = (a & b).area();
   return i / std::max(1.0, double(a.area() + b.area()) - i);
@@ -187,8 +197,8 @@ cv::Rect FaceTracker::SeedBox(const Points& points) const {
   return {cvRound(cx - side / 2), cvRound(cy - side / 2), cvRound(side), cvRound(side)};
 }
 
-void FaceTracker::Start(const cv::Mat& bgr, const Points& points) {
-  cv::cvtColor(bgr, previous_gray_, cv::COLOR_BGR2GRAY);
+void FaceTracker::Start(const cv::Mat& image, const Points& points) {
+  previous_gray_ = Gray(image);
   previous_ = points;
   last_box_ = BoxOf(points);
   last_seen_ = frame_;
@@ -299,10 +309,9 @@ Points FaceTracker::Fuse(const Points& predicted, const Points& flowed) const {
   return fused;
 }
 
-TrackResult FaceTracker::Track(const cv::Mat& bgr) {
+TrackResult FaceTracker::Track(const cv::Mat& image) {
   TrackResult out;
-  cv::Mat gray;
-  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  const cv::Mat gray = Gray(image);
   ++frame_;
   ++since_detection_;
   const bool tracking = !previous_.empty();

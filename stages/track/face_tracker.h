@@ -42,14 +42,16 @@ struct TrackerOptions {
   static const OptionTable<TrackerOptions>& Table();
 };
 
+// A copy carries the whole state of the track: it goes on from the same frame, points and
+// learnt seeding (track_backfill.h runs one backwards in time).
 class FaceTracker {
  public:
   FaceTracker(const LandmarkDetector68& detector, TrackerOptions options);
-  // Call once per frame, in order.
-  TrackResult Track(const cv::Mat& bgr);
-  // Starts the track from known points in `bgr` (an annotated or corrected frame): the next
+  // Call once per frame, in order (8-bit BGR or grey).
+  TrackResult Track(const cv::Mat& image);
+  // Starts the track from known points in `image` (an annotated or corrected frame): the next
   // Track() follows them without a detection.
-  void Start(const cv::Mat& bgr, const Points& points);
+  void Start(const cv::Mat& image, const Points& points);
 
  private:
   bool Initialise(const cv::Mat& gray, TrackResult* out);

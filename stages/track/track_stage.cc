@@ -18,16 +18,23 @@ bool InPicture(const Points& points, cv::Size size) {
 }  // namespace
 
 TrackStage::TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported,
-                       DetectorFuture detector)
+                       DetectorFuture detector, bool follow_back)
     : options_(options),
       n_points_(n_points),
       imported_(std::move(imported)),
-      loading_(std::move(detector)) {
+      loading_(std::move(detector)),
+      follow_back_(follow_back) {
   // Started now, before any decoding, so that a missing model fails at once.
   if (!imported_ && n_points_ == 68 && !loading_.valid()) loading_ = LoadLandmarkDetectorAsync();
 }
 
 TrackStage::~TrackStage() = default;
+
+Contract TrackStage::contract() const {
+  Contract c{{ImageSlot()}, {SlotOf<TrackResult>()}};
+  if (follow_back_) c.provides.insert(SlotOf<FollowedBack>());
+  return c;
+}
 
 void TrackStage::open(const StreamInfo&, StageContext& ctx) {
   if (imported_) {
@@ -41,16 +48,23 @@ void TrackStage::open(const StreamInfo&, StageContext& ctx) {
                     n_points_));
   detector_ = loading_.get();
   tracker_ = std::make_unique<FaceTracker>(*detector_, options_);
+  if (follow_back_) backfill_ = std::make_unique<TrackBackfill>();
 }
 
 void TrackStage::process(Frame& frame, StageContext&) {
-  if (frame.image.empty()) {
-    frame.Put(TrackResult{});
-    return;
+  const TrackResult& track = frame.Put(frame.image.empty() ? TrackResult{}
+                                       : imported_         ? Imported(frame)
+                                                           : tracker_->Track(frame.image));
+  if (!frame.image.empty()) {
+    (track.found ? found_ : lost_)++;
+    if (track.found && KnownBounds(track.points).width < kSmallFacePx) ++small_;
   }
-  TrackResult& track = frame.Put(imported_ ? Imported(frame) : tracker_->Track(frame.image));
-  (track.found ? found_ : lost_)++;
-  if (track.found && KnownBounds(track.points).width < kSmallFacePx) ++small_;
+  if (!backfill_) return;
+  auto earlier = backfill_->Add(frame.index, frame.image, track, *tracker_);
+  if (earlier.empty()) return;
+  found_ += static_cast<int64_t>(earlier.size());
+  lost_ -= static_cast<int64_t>(earlier.size());
+  frame.Put(FollowedBack{std::move(earlier)});  // (after the last use of `track`)
 }
 
 TrackResult TrackStage::Imported(const Frame& frame) {
@@ -73,6 +87,8 @@ TrackResult TrackStage::Imported(const Frame& frame) {
 StageSummary TrackStage::close(StageContext&) {
   StageSummary s;
   s.counts = {{"faces found", found_}, {"frames without a face", lost_}};
+  if (backfill_ && backfill_->backfilled() > 0)
+    s.counts.push_back({"faces followed back from where first found", backfill_->backfilled()});
   if (found_ == 0)
     s.warnings.push_back(
         "no face was found in any frame (the detector needs a face seen from the front, at "

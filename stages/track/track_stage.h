@@ -6,6 +6,7 @@
 
 #include "pipeline/stage.h"
 #include "stages/track/face_tracker.h"
+#include "stages/track/track_backfill.h"
 #include "stages/track/track_io.h"
 
 namespace retarget {
@@ -13,12 +14,13 @@ namespace retarget {
 class TrackStage : public FrameStage {
  public:
   // `imported` null: the built-in tracker (needs n_points == 68), with `detector` (loaded
-  // here when not given).
+  // here when not given). With `follow_back` (whole-clip passes), a face found after frames
+  // without one is also tracked back into them, and put on its frame as FollowedBack.
   TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported,
-             DetectorFuture detector = {});
+             DetectorFuture detector = {}, bool follow_back = false);
   ~TrackStage() override;
   std::string_view name() const override { return "track"; }
-  Contract contract() const override { return {{ImageSlot()}, {SlotOf<TrackResult>()}}; }
+  Contract contract() const override;
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;
@@ -32,9 +34,11 @@ class TrackStage : public FrameStage {
   DetectorFuture loading_;
   std::shared_ptr<const LandmarkDetector68> detector_;
   std::unique_ptr<FaceTracker> tracker_;
+  std::unique_ptr<TrackBackfill> backfill_;  // with follow_back
   // Faces narrower than this are tracked but warned of: too few pixels for the subject.
   static constexpr double kSmallFacePx = 64;
   int64_t found_ = 0, lost_ = 0, small_ = 0, outside_ = 0;
+  bool follow_back_;
 };
 
 }  // namespace retarget

@@ -6,7 +6,10 @@
 // PHOTO `yaw=D` or `pitch=D`: instead, the generated head (tests/testing/turning_head.h)
 // turning smoothly from the front to D degrees and back, twice over the clip, drifting
 // across the frame, with sensor noise (large-pose tracking); `yaw=D+other`: with another
-// person at the frame's edge (the track must not slide onto them).
+// person at the frame's edge (the track must not slide onto them); `yaw=D+turned`: starting
+// turned, at D (found only once it turns towards the camera). The tracker's results include
+// the frames followed back from where a face is first found (track_backfill.h), as the
+// whole-clip passes do.
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
@@ -21,6 +24,7 @@
 #include "pipeline/config_loader.h"
 #include "stages/track/face_tracker.h"
 #include "stages/track/landmark_detector.h"
+#include "stages/track/track_backfill.h"
 #include "tests/testing/catch_runner.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/turning_head.h"
@@ -90,7 +94,8 @@ TEST_CASE("track bench") {
   if (generated)
     head = std::make_unique<testing::TurningHead>(
         options.photo.substr(0, options.photo.find('+')), frames,
-        options.photo.find("+other") != std::string::npos);
+        options.photo.find("+other") != std::string::npos,
+        options.photo.find("+turned") != std::string::npos);
   else
     photo_clip = std::make_unique<testing::MovingFace>(options);
   TrackerOptions tracker_options;  // then KEY=VALUE of the track section, to compare settings
@@ -99,29 +104,36 @@ TEST_CASE("track bench") {
   config.Check();
   const LandmarkDetector68 detector;
   FaceTracker tracker(detector, tracker_options);
+  TrackBackfill backfill;
   Score ours, plain;
+  std::vector<Points> truths(frames);
+  std::vector<TrackResult> tracked(frames);
   for (int t = 0; t < frames; ++t) {
-    Points truth;
-    const cv::Mat frame = generated ? head->Frame(t, &truth) : photo_clip->Frame(t, &truth);
+    const cv::Mat frame = generated ? head->Frame(t, &truths[t]) : photo_clip->Frame(t, &truths[t]);
     auto start = std::chrono::steady_clock::now();
-    const TrackResult r = tracker.Track(frame);
-    double ms =
+    tracked[t] = tracker.Track(frame);
+    for (auto& face : backfill.Add(t, frame, tracked[t], tracker))
+      tracked[face.frame] = std::move(face.track);
+    ours.ms +=
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    ours.Add(r.points, truth, r.found, ms);
     start = std::chrono::steady_clock::now();
     const auto boxes = detector.DetectFaces(frame, 640);
     Points p;
     if (!boxes.empty()) p = detector.Landmarks(frame, boxes.front());
-    ms =
+    const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    plain.Add(p, truth, !boxes.empty(), ms);
+    plain.Add(p, truths[t], !boxes.empty(), ms);
   }
+  for (int t = 0; t < frames; ++t) ours.Add(tracked[t].points, truths[t], tracked[t].found, 0);
   if (generated)
     fmt::print("tracking {} frames of {} (1280x720, noise sigma 3)\n", frames, head->Name());
   else
     fmt::print("tracking {} frames of {} ({}x{}, face {} px, noise sigma {})\n", frames,
                options.photo, options.size.width, options.size.height, options.face_px,
                options.noise_sigma);
+  if (backfill.backfilled() > 0)
+    fmt::print("the tracker followed the face back into {} frames before it was found\n",
+               backfill.backfilled());
   fmt::print("{:<22} {:>12} {:>6} {:>12} {:>10}\n", "", "error/diag", "lost", "jitter/diag",
              "ms/frame");
   for (const auto& [name, s] : {std::pair<const char*, const Score&>{"retarget tracker", ours},

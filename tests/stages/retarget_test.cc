@@ -14,6 +14,7 @@
 #include "tests/testing/moving_face.h"
 #include "tests/testing/synthetic_rig.h"
 #include "tests/testing/test_photos.h"
+#include "tests/testing/turning_head.h"
 
 namespace retarget {
 using namespace testing;
@@ -125,6 +126,27 @@ TEST_CASE("retarget track writes a track that drives the job like the tracker", 
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(ReadLines(dir / "frames.jsonl").size() == 15);
+}
+
+TEST_CASE("retarget track follows a head that starts turned away back to the clip's first frame",
+          "[cli][retarget][track]") {
+  // Turned 60 degrees at first, the head is found only some frames in, as it turns to the
+  // camera; the track is followed back from there (track_backfill.h).
+  TempDir dir;
+  const std::string clip = dir / "turned.mp4";
+  const int frames = 24;
+  const testing::TurningHead head("yaw=60", 4 * frames, false, true);
+  WriteClip(clip, frames, 25, [&](int t) {
+    Points truth;
+    return head.Frame(t, &truth);
+  });
+  const CommandResult t = RunRetarget({"-v", "track", "-i", clip, "-o", dir / "track.jsonl"});
+  INFO(t.err);
+  REQUIRE(t.exit_code == 0);
+  CHECK(t.err.find("faces followed back from where first found") != std::string::npos);
+  const auto lines = ReadLines(dir / "track.jsonl");
+  REQUIRE(lines.size() == size_t(frames));
+  for (int f = 0; f < frames; ++f) CHECK(ParseTrackLine(lines[f], "track").frame == f);
 }
 
 TEST_CASE("Two photos in a scheme of one's own: render by points and the job by a track",

@@ -234,29 +234,38 @@ void TruncateFile(const std::string& path, double fraction) {
 
 namespace retarget::testing {
 
-void WriteMovingFaceClip(const std::string& path, const MovingFaceOptions& options, int frames,
-                         bool audio, int gap_from, int gap_to,
-                         const std::function<void(int t, cv::Mat& frame)>& edit) {
+void WriteClip(const std::string& path, int frames, double fps,
+               const std::function<cv::Mat(int t)>& frame, bool audio) {
   TempDir dir;
-  const MovingFace clip(options);
-  cv::Mat empty(options.size, CV_8UC3);
-  cv::randu(empty, 60, 120);
   for (int t = 0; t < frames; ++t) {
     char name[64];
     std::snprintf(name, sizeof(name), "f%05d.png", t);
-    const bool gap = t >= gap_from && t < gap_to;
-    cv::Mat frame = gap ? empty.clone() : clip.Frame(t, nullptr);
-    if (edit) edit(t, frame);
-    cv::imwrite(dir / name, frame);
+    cv::imwrite(dir / name, frame(t));
   }
-  std::vector<std::string> args{"-framerate", std::to_string(int(options.fps)), "-i",
-                                dir / "f%05d.png"};
+  std::vector<std::string> args{"-framerate", std::to_string(int(fps)), "-i", dir / "f%05d.png"};
   if (audio) args.insert(args.end(), {"-f", "lavfi", "-i", "sine=frequency=330:sample_rate=48000"});
   args.insert(args.end(),
               {"-frames:v", std::to_string(frames), "-c:v", "libx264", "-pix_fmt", "yuv420p"});
   if (audio) args.insert(args.end(), {"-c:a", "aac", "-shortest"});
   args.push_back(path);
   Ffmpeg(args);
+}
+
+void WriteMovingFaceClip(const std::string& path, const MovingFaceOptions& options, int frames,
+                         bool audio, int gap_from, int gap_to,
+                         const std::function<void(int t, cv::Mat& frame)>& edit) {
+  const MovingFace clip(options);
+  cv::Mat empty(options.size, CV_8UC3);
+  cv::randu(empty, 60, 120);
+  WriteClip(
+      path, frames, options.fps,
+      [&](int t) {
+        const bool gap = t >= gap_from && t < gap_to;
+        cv::Mat frame = gap ? empty.clone() : clip.Frame(t, nullptr);
+        if (edit) edit(t, frame);
+        return frame;
+      },
+      audio);
 }
 
 }  // namespace retarget::testing

@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,11 @@ std::vector<std::string> ReadLines(const std::string& path);
 
 // Runs ffmpeg -y -v error <args>; fails the test (REQUIRE) if ffmpeg fails.
 void Ffmpeg(const std::vector<std::string>& args);
+
+// Writes `frames` frames, frame t (BGR) being frame(t), as an H.264 MP4 at `fps` (with a tone
+// as audio when `audio`).
+void WriteClip(const std::string& path, int frames, double fps,
+               const std::function<cv::Mat(int t)>& frame, bool audio = false);
 
 // What ffprobe says about a file.
 struct VideoProbe {

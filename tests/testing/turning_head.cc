@@ -6,8 +6,9 @@
 
 namespace retarget::testing {
 
-TurningHead::TurningHead(const std::string& spec, int frames, bool second_person)
-    : frames_(frames), second_person_(second_person) {
+TurningHead::TurningHead(const std::string& spec, int frames, bool second_person,
+                         bool starts_turned)
+    : frames_(frames), second_person_(second_person), starts_turned_(starts_turned) {
   const size_t eq = spec.find('=');
   pitch_ = spec.substr(0, eq) == "pitch";
   degrees_ = std::stod(spec.substr(eq + 1));
@@ -16,8 +17,9 @@ TurningHead::TurningHead(const std::string& spec, int frames, bool second_person
 cv::Mat TurningHead::Frame(int t, Points* truth) const {
   cv::Mat frame(720, 1280, CV_8UC3);
   cv::RNG rng(static_cast<uint64_t>(t) + 1);
-  const double phase = std::sin(2 * M_PI * t / frames_);
-  const double turn = degrees_ * phase * phase;  // 0 -> degrees -> 0, twice
+  const double angle = 2 * M_PI * t / frames_;
+  const double phase = starts_turned_ ? std::cos(angle) : std::sin(angle);
+  const double turn = degrees_ * phase * phase;  // 0 -> degrees -> 0 (or from degrees), twice
   Camera camera;
   camera.scale = 1.7;
   camera.centre = {640 + 60 * std::sin(2 * M_PI * t / (0.7 * frames_)), 360};
@@ -39,8 +41,10 @@ cv::Mat TurningHead::Frame(int t, Points* truth) const {
 }
 
 std::string TurningHead::Name() const {
-  return fmt::format("the generated head turning to {} {:.0f}{}", pitch_ ? "pitch" : "yaw",
-                     degrees_, second_person_ ? ", another person at the frame's edge" : "");
+  return fmt::format("the generated head {} {} {:.0f}{}",
+                     starts_turned_ ? "starting turned, from" : "turning to",
+                     pitch_ ? "pitch" : "yaw", degrees_,
+                     second_person_ ? ", another person at the frame's edge" : "");
 }
 
 }  // namespace retarget::testing

@@ -2,7 +2,8 @@
 // pitch and back, twice over the clip, drifting across a 1280x720 frame, with sensor noise:
 // frames and their true points, for large-pose tracking tests and benchmarks. With a second
 // person, another generated face stands at the frame's right edge, partly out of it, facing
-// the camera: the track must stay on the turning head.
+// the camera: the track must stay on the turning head. Starting turned, the clip begins at
+// the given angle and turns to the front and back: a face the detector cannot find at first.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -17,7 +18,8 @@ namespace retarget::testing {
 class TurningHead {
  public:
   // `spec`: "yaw=D" or "pitch=D" (degrees).
-  TurningHead(const std::string& spec, int frames, bool second_person = false);
+  TurningHead(const std::string& spec, int frames, bool second_person = false,
+              bool starts_turned = false);
   // Frame t (BGR) and its true points.
   cv::Mat Frame(int t, Points* truth) const;
   std::string Name() const;
@@ -27,6 +29,7 @@ class TurningHead {
   bool pitch_ = false;
   double degrees_ = 0;
   bool second_person_ = false;
+  bool starts_turned_ = false;
   FaceGenerator generator_{7};
   FaceGenerator other_{3};
 };
