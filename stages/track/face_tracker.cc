@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "pipeline/error.h"
+#include "stages/face/head_pose.h"
 #include "stages/rig/factorization.h"
 #include "stages/rig/mean_face.h"
 
@@ -56,6 +57,16 @@ constexpr int64_t kReacquireFrames = 60;  // after a loss, prefer the old place 
 // How far the predictor's rigid points may lie from the flow's, a share of the face's size:
 // a predictor on a good seed stays within about 1%.
 constexpr double kMaxRigidDisagreement = 0.03;
+// After this many seeded predictions in a row that disagree so, a detection decides (at most
+// every this many frames): the flow may be the one drifting, as on the skin of a head turning
+// fast, and only an answer independent of the track tells which.
+constexpr int kDisagreementsToDetect = 2;
+// Within these angles the detector and predictor are trusted to settle such a disagreement;
+// further turned, their answer is worse than the flow's (the predictor was trained on faces
+// mostly from the front).
+constexpr double kSettlingYawDeg = 35, kSettlingPitchDeg = 25;
+// The face frame's size in the mean face's millimetres (about the eyes' outer corners apart).
+constexpr double kFaceFrameMm = 100;
 
 // The side of the known points' box (a point the flow lost is NaN, and would make it anything).
 double FaceSize(const Points& p) {
@@ -84,6 +95,42 @@ cv::Mat Gray(const cv::Mat& image) {
   else
     cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
   return gray;
+}
+
+// Where the face is and how large, for seeding the predictor: with 68 points, from the eyes
+// and nose alone, which the optical flow follows on the skin's texture and no expression
+// moves (the jaw's outline slides over the skin as the head turns, and the flow drifts
+// there; the brows, mouth and chin would move the seed, and so the predictor's reading, with
+// the expression). The size is the mean face's scale in the image, which turning the head
+// leaves alone (the eyes' width would shrink with the yaw); for other schemes, the box.
+struct FaceFrame {
+  cv::Point2d centre;
+  double size = 1;
+};
+FaceFrame FaceFrameOf(const Points& p) {
+  if (p.size() == 68) {
+    Points rigid(p.size(), cv::Point2d(NAN, NAN));
+    cv::Point2d sum(0, 0);
+    for (int k = 27; k <= 47; ++k) rigid[k] = p[k], sum += p[k];
+    try {
+      const OrthoCamera camera = FitOrthoCamera(Ibug68MeanFace(), rigid);
+      return {sum * (1.0 / 21), camera.scale * kFaceFrameMm};
+    } catch (const RunError&) {
+    }
+  }
+  const cv::Rect b = BoxOf(p);
+  return {cv::Point2d(b.x + b.width / 2.0, b.y + b.height / 2.0), double(std::max(1, b.width))};
+}
+
+// Whether the head the points show is turned little enough for a detection to settle a
+// disagreement between flow and predictor.
+bool DetectionSettles(const Points& points) {
+  try {
+    const HeadAngles a = AnglesFromRotation(FitOrthoCamera(Ibug68MeanFace(), points).rotation);
+    return std::abs(a.yaw_deg) <= kSettlingYawDeg && std::abs(a.pitch_deg) <= kSettlingPitchDeg;
+  } catch (const RunError&) {
+    return false;
+  }
 }
 
 double Overlap(const cv::Rect& a, const cv::Rect& b) {
@@ -179,21 +226,23 @@ bool FaceTracker::Initialise(const cv::Mat& gray, TrackResult* out) {
   since_detection_ = 0;
   if (boxes.empty()) return false;
   out->points = detector_.Landmarks(gray, boxes.front());
-  // Where the detector's box sits relative to the points' extent: the predictor was trained
-  // on such boxes, so later seeds from points are made the same way.
-  const cv::Rect extent = BoxOf(out->points);
+  // Where the detector's box sits relative to the face's frame: the predictor was trained on
+  // such boxes, so later seeds from points are made the same way. Learnt when a track starts,
+  // and kept through its re-detections: the box is the person's, and one drawn round an open
+  // mouth or a turned head would move every later seed with that moment's expression or pose.
+  if (!previous_.empty()) return true;
+  const FaceFrame f = FaceFrameOf(out->points);
   const cv::Rect& d = boxes.front();
-  box_relation_ = {(d.x + d.width / 2.0 - (extent.x + extent.width / 2.0)) / extent.width,
-                   (d.y + d.height / 2.0 - (extent.y + extent.height / 2.0)) / extent.width,
-                   double(d.width) / extent.width};
+  box_relation_ = {(d.x + d.width / 2.0 - f.centre.x) / f.size,
+                   (d.y + d.height / 2.0 - f.centre.y) / f.size, double(d.width) / f.size};
   return true;
 }
 
 cv::Rect FaceTracker::SeedBox(const Points& points) const {
-  const cv::Rect e = BoxOf(points);
-  const double side = box_relation_[2] * e.width;
-  const double cx = e.x + e.width / 2.0 + box_relation_[0] * e.width;
-  const double cy = e.y + e.height / 2.0 + box_relation_[1] * e.width;
+  const FaceFrame f = FaceFrameOf(points);
+  const double side = box_relation_[2] * f.size;
+  const double cx = f.centre.x + box_relation_[0] * f.size;
+  const double cy = f.centre.y + box_relation_[1] * f.size;
   return {cvRound(cx - side / 2), cvRound(cy - side / 2), cvRound(side), cvRound(side)};
 }
 
@@ -263,8 +312,11 @@ Points FaceTracker::Flow(const cv::Mat& gray, int* held) const {
 Points FaceTracker::Predict(const cv::Mat& gray, const Points& flowed, int flow_ok,
                             TrackResult* out, bool* seeded) {
   Points predicted;
-  if (since_detection_ >= options_.redetect_every) {
-    // A detection near the track corrects the predictor's seed. Missing it is no loss by
+  if (since_detection_ >= options_.redetect_every ||
+      (disagreeing_ >= kDisagreementsToDetect && since_detection_ >= kDisagreementsToDetect &&
+       DetectionSettles(previous_))) {
+    // A detection near the track corrects the predictor's seed: every redetect_every frames,
+    // and when the predictor keeps disagreeing with the flow. Missing it is no loss by
     // itself: the detector misses faces that are partly out of frame or turned, which the
     // flow and the shape check still follow; a face that is really gone fails those.
     TrackResult probe;
@@ -338,7 +390,9 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   // after frame, that shrinks (or squashes) the track away from the face while every shape
   // still looks like one. Then the flow carries the points this frame. (A detection is
   // independent of the track: it corrects the flow's drift.)
-  if (seeded && RigidDisagreement(predicted, flowed) > kMaxRigidDisagreement)
+  const bool disagree = seeded && RigidDisagreement(predicted, flowed) > kMaxRigidDisagreement;
+  if (seeded || out.detected) disagreeing_ = disagree ? disagreeing_ + 1 : 0;
+  if (disagree)
     for (size_t k = 0; k < predicted.size(); ++k)
       if (IsKnown(flowed[k])) predicted[k] = flowed[k];
   const Points fused = Fuse(predicted, flowed);

@@ -4,9 +4,12 @@
 // - Detection (HOG) runs only to (re)initialise: on the first frames, after a loss, and every
 //   redetect_every frames; while a face is tracked it runs in a crop around it, so it is
 //   cheap, finds small faces and cannot jump to another person.
-// - Every frame: the predictor, seeded with the previous points' box, and optical flow of the
-//   previous points (forward-backward checked). Where both agree, the flow position pulled a
-//   little toward the predictor's (no jitter, no drift); where they disagree, the predictor.
+// - Every frame: the predictor, seeded from where the previous points' eyes and nose put the
+//   face, and optical flow of the previous points (forward-backward checked). Where both
+//   agree, the flow position pulled a little toward the predictor's (no jitter, no drift);
+//   where they disagree, the predictor; where the predictor's rigid points leave the flow's,
+//   the flow, and after two such frames a detection decides (while the head is turned little
+//   enough for it to).
 // - Loss: no face found, most flow failing, or a shape implausible for a face.
 // - Several faces: track.face (largest by default) at the start, then the one overlapping the
 //   track; after a loss, for two seconds, the one nearest where the track was.
@@ -67,11 +70,12 @@ class FaceTracker {
   cv::Mat previous_gray_;
   Points previous_;  // last frame's points, empty when lost
   int64_t frame_ = 0, since_detection_ = 0;
+  int disagreeing_ = 0;    // seeded predictions in a row that the flow's rigid points disagree with
   cv::Rect last_box_;      // where the face was last seen
   int64_t last_seen_ = 0;  // and when
-  // The detector's box relative to the points' extent (centre offset x, y and side, in units
-  // of the extent's side), learnt at each detection.
-  cv::Vec3d box_relation_{0, 0.08, 0.8};
+  // The detector's box relative to the face's frame (centre offset x, y and side, in units of
+  // the frame's size), learnt where a track starts; until then, as on real photos.
+  cv::Vec3d box_relation_{0, 0.17, 1.64};
 };
 
 }  // namespace retarget

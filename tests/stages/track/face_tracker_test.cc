@@ -33,8 +33,9 @@ void TrackEveryFrame(FaceTracker& tracker, const Clip& clip, int frames, Each ea
   }
 }
 
-// Turned heads: the tracker's error at most this share of plain dlib's (1.09 measured; 1.14
-// when a point the flow lost made the predictor be refused).
+// Turned heads: the tracker's error at most this share of plain dlib's (0.95 measured at 50
+// degrees; 1.09 with the predictor seeded from all the points' box, jaw and mouth included;
+// 1.14 when a point the flow lost made the predictor be refused).
 constexpr double kTurnedErrorRatio = 1.12;
 // On its face: an error under this share of the face box's diagonal in every frame, and under
 // the mean's bound over the clip (at 40 degrees the tracker's mean is 0.043, plain dlib's

@@ -14,18 +14,19 @@ namespace retarget {
 
 namespace {
 
-// An error under this share of the face box's diagonal: on the face (followed back to 60
-// degrees: 0.03-0.05, of which the generated jaw's outline, placed otherwise than dlib's, is
-// most; a track off the face: 0.1 and more).
-constexpr double kOnFaceError = 0.08;
+// The inner points' (brows, eyes, nose, mouth) mean error under this share of the face box's
+// diagonal: on the face (followed back to 60 degrees: at most 0.038; a track off the face:
+// 0.1 and more). The jaw is left out: the generated head's truth there is the hidden 3-D
+// jaw, where dlib marks the visible outline.
+constexpr double kOnFaceInnerError = 0.05;
 constexpr int kFrames = 60;  // 60 degrees to the front in 15 frames, and back
 
-double DiagonalError(const Points& got, const Points& truth) {
+double InnerError(const Points& got, const Points& truth) {
   std::vector<cv::Point2f> corners(truth.begin(), truth.end());
   const cv::Rect2f box = cv::boundingRect(corners);
   double sum = 0;
-  for (size_t k = 0; k < truth.size(); ++k) sum += cv::norm(got[k] - truth[k]);
-  return sum / double(truth.size()) / std::hypot(box.width, box.height);
+  for (size_t k = 17; k < truth.size(); ++k) sum += cv::norm(got[k] - truth[k]);
+  return sum / double(truth.size() - 17) / std::hypot(box.width, box.height);
 }
 
 struct Run {
@@ -77,7 +78,7 @@ TEST_CASE("A head that starts turned away is followed back from where it is firs
     Points truth;
     clip.Frame(frame, &truth);
     REQUIRE(run.faces.at(frame).found);
-    CHECK(DiagonalError(run.faces.at(frame).points, truth) < kOnFaceError);
+    CHECK(InnerError(run.faces.at(frame).points, truth) < kOnFaceInnerError);
   }
 }
 
