@@ -97,5 +97,3 @@ if(RETARGET_SANITIZE)
   set_tests_properties("leak check: a whole retarget run on the example" PROPERTIES
     LABELS cli ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:exitcode=23")
 endif()
-add_executable(detect_probe scratch/detect_probe.cc)
-target_link_libraries(detect_probe PRIVATE retarget_track retarget_testing retarget_catch_runner opencv_objdetect)
