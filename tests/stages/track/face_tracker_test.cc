@@ -100,6 +100,30 @@ TEST_CASE("A head turning to 50 degrees is held, as close as plain dlib where it
   CHECK(ours <= kTurnedErrorRatio * plain);
 }
 
+TEST_CASE("A head turning 60 degrees in half a second stays on its face", "[track][tracker]") {
+  // 60 frames, two turns: 60 degrees away and back within 15 frames each way. The flow drifts
+  // along the jaw's outline at that pace; once the predictor's seed followed it, the track
+  // never came back (2.3 times plain dlib's error, where dlib finds the face).
+  const LandmarkDetector68 detector;
+  const int frames = 60;
+  const testing::TurningHead clip("yaw=60", frames);
+  FaceTracker tracker(detector, {});
+  double ours = 0, plain = 0;
+  int both = 0;
+  TrackEveryFrame(tracker, clip, frames,
+                  [&](const cv::Mat& frame, const Points& truth, const TrackResult& r) {
+                    const auto boxes = detector.DetectFaces(frame, 640);
+                    if (boxes.empty()) return;
+                    ours += MeanError(r.points, truth);
+                    plain += MeanError(detector.Landmarks(frame, boxes.front()), truth);
+                    ++both;
+                  });
+  INFO("frames both find " << both << "; error ours " << ours / both << " px, plain "
+                           << plain / both << " px");
+  REQUIRE(both > frames / 3);
+  CHECK(ours <= kTurnedErrorRatio * plain);  // 1.01 measured
+}
+
 TEST_CASE("A head turned 40 degrees stays tracked with another person at the frame's edge",
           "[track][tracker][heavy]") {
   const LandmarkDetector68 detector;
