@@ -87,14 +87,9 @@ cv::Rect BoxOf(const Points& p) {
   return {cvRound(c.x - side / 2), cvRound(c.y - side / 2), cvRound(side), cvRound(side)};
 }
 
-// A grey copy of a BGR or grey image (a copy: the tracker keeps it for the next frame).
-cv::Mat Gray(const cv::Mat& image) {
-  cv::Mat gray;
-  if (image.channels() == 1)
-    gray = image.clone();
-  else
-    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  return gray;
+// A grey copy of the image, owned: the tracker keeps it for the next frame.
+cv::Mat OwnGray(const cv::Mat& image) {
+  return image.channels() == 1 ? image.clone() : GrayImage(image);
 }
 
 // Where the face is and how large, for seeding the predictor: with 68 points, from the eyes
@@ -247,7 +242,7 @@ cv::Rect FaceTracker::SeedBox(const Points& points) const {
 }
 
 void FaceTracker::Start(const cv::Mat& image, const Points& points) {
-  previous_gray_ = Gray(image);
+  previous_gray_ = OwnGray(image);
   previous_ = points;
   last_box_ = BoxOf(points);
   last_seen_ = frame_;
@@ -363,7 +358,7 @@ Points FaceTracker::Fuse(const Points& predicted, const Points& flowed) const {
 
 TrackResult FaceTracker::Track(const cv::Mat& image) {
   TrackResult out;
-  const cv::Mat gray = Gray(image);
+  const cv::Mat gray = OwnGray(image);
   ++frame_;
   ++since_detection_;
   const bool tracking = !previous_.empty();

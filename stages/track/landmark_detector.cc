@@ -27,15 +27,12 @@ struct LandmarkDetector68::Impl {
   ShapeModel predictor;
 };
 
-namespace {
-// 8-bit grey: given as is, or converted from BGR/BGRA.
-cv::Mat Gray(const cv::Mat& image) {
+cv::Mat GrayImage(const cv::Mat& image) {
   if (image.channels() == 1) return image;
   cv::Mat gray;
   cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
   return gray;
 }
-}  // namespace
 
 std::string LandmarkModelPath() {
   const char* env = std::getenv("RETARGET_LANDMARK_MODEL");
@@ -87,7 +84,7 @@ LandmarkDetector68::~LandmarkDetector68() = default;
 std::vector<cv::Rect> LandmarkDetector68::DetectFaces(const cv::Mat& bgr, int max_side,
                                                       bool try_harder) const {
   if (bgr.empty()) return {};
-  const cv::Mat gray = Gray(bgr);
+  const cv::Mat gray = GrayImage(bgr);
   const double first = std::min(1.0, double(max_side) / std::max(gray.cols, gray.rows));
   std::vector<double> scales{first};
   if (try_harder) {
@@ -123,7 +120,7 @@ std::vector<cv::Rect> LandmarkDetector68::DetectFaces(const cv::Mat& bgr, int ma
 }
 
 Points LandmarkDetector68::Landmarks(const cv::Mat& bgr, const cv::Rect& box) const {
-  return impl_->predictor.Predict(Gray(bgr), box);
+  return impl_->predictor.Predict(GrayImage(bgr), box);
 }
 
 Points LandmarkDetector68::DetectLargest(const cv::Mat& bgr) const {

@@ -21,6 +21,10 @@ std::string LandmarkModelPath();
 // Where the build put the default model compiled for mapping (ShapeModel::Load).
 std::string CompiledLandmarkModelPath();
 
+// 8-bit grey of a BGR, BGRA or grey image (a grey one is returned as it is, sharing its
+// pixels).
+cv::Mat GrayImage(const cv::Mat& image);
+
 class LandmarkDetector68;
 using DetectorFuture = std::shared_future<std::shared_ptr<const LandmarkDetector68>>;
 

@@ -1,7 +1,5 @@
 #include "stages/track/track_backfill.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 
 namespace retarget {
@@ -18,11 +16,7 @@ void TrackBackfill::Keep(int64_t frame, const cv::Mat& image) {
     Forget();
     return;
   }
-  cv::Mat gray;
-  if (image.channels() == 1)
-    gray = image.clone();
-  else
-    cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  cv::Mat gray = image.channels() == 1 ? image.clone() : GrayImage(image);  // kept: owned
   bytes_ += gray.total();
   gap_.push_back({frame, std::move(gray)});
   while (bytes_ > kept_bytes_ && !gap_.empty()) {
