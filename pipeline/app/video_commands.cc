@@ -36,12 +36,7 @@ TrackedFace TrackedFaceOf(int64_t frame, const TrackResult& track) {
   face.frame = frame;
   face.points = track.points;
   face.confidence = track.confidence;
-  if (track.points.size() == 68) {
-    try {
-      face.angles = AnglesFromRotation(FitOrthoCamera(Ibug68MeanFace(), face.points).rotation);
-    } catch (const RunError&) {
-    }
-  }
+  if (track.points.size() == 68) face.angles = MeanFaceAngles(face.points);
   return face;
 }
 

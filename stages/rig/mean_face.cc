@@ -1,5 +1,6 @@
 #include "stages/rig/mean_face.h"
 
+#include "pipeline/error.h"
 #include "stages/rig/factorization.h"
 
 namespace retarget {
@@ -63,5 +64,13 @@ const std::vector<cv::Point3d>& Ibug68MeanFace() {
 }
 
 double TypicalFaceDepthRatio() { return DepthRatio(Ibug68MeanFace()); }
+
+std::optional<HeadAngles> MeanFaceAngles(const Points& points) {
+  try {
+    return AnglesFromRotation(FitOrthoCamera(Ibug68MeanFace(), points).rotation);
+  } catch (const RunError&) {
+    return std::nullopt;
+  }
+}
 
 }  // namespace retarget

@@ -6,7 +6,11 @@
 
 #include <opencv2/core.hpp>
 
+#include <optional>
 #include <vector>
+
+#include "stages/face/head_pose.h"
+#include "stages/face/points.h"
 
 namespace retarget {
 
@@ -15,5 +19,9 @@ const std::vector<cv::Point3d>& Ibug68MeanFace();
 // The mean face's RMS depth over its RMS spread across, seen from the front: the depth a rig
 // of two distinct poses is assumed to have (they cannot fix it).
 double TypicalFaceDepthRatio();
+
+// The head's angles that the mean face, seen by the scaled orthographic camera fitting the
+// 68 points (unknown ones skipped), gives; none when no camera fits.
+std::optional<HeadAngles> MeanFaceAngles(const Points& points);
 
 }  // namespace retarget

@@ -8,7 +8,6 @@
 #include <cmath>
 
 #include "pipeline/error.h"
-#include "stages/face/head_pose.h"
 #include "stages/rig/factorization.h"
 #include "stages/rig/mean_face.h"
 
@@ -87,11 +86,6 @@ cv::Rect BoxOf(const Points& p) {
   return {cvRound(c.x - side / 2), cvRound(c.y - side / 2), cvRound(side), cvRound(side)};
 }
 
-// A grey copy of the image, owned: the tracker keeps it for the next frame.
-cv::Mat OwnGray(const cv::Mat& image) {
-  return image.channels() == 1 ? image.clone() : GrayImage(image);
-}
-
 // Where the face is and how large, for seeding the predictor: with 68 points, from the eyes
 // and nose alone, which the optical flow follows on the skin's texture and no expression
 // moves (the jaw's outline slides over the skin as the head turns, and the flow drifts
@@ -120,12 +114,9 @@ FaceFrame FaceFrameOf(const Points& p) {
 // Whether the head the points show is turned little enough for a detection to settle a
 // disagreement between flow and predictor.
 bool DetectionSettles(const Points& points) {
-  try {
-    const HeadAngles a = AnglesFromRotation(FitOrthoCamera(Ibug68MeanFace(), points).rotation);
-    return std::abs(a.yaw_deg) <= kSettlingYawDeg && std::abs(a.pitch_deg) <= kSettlingPitchDeg;
-  } catch (const RunError&) {
-    return false;
-  }
+  const auto a = MeanFaceAngles(points);
+  return a && std::abs(a->yaw_deg) <= kSettlingYawDeg &&
+         std::abs(a->pitch_deg) <= kSettlingPitchDeg;
 }
 
 double Overlap(const cv::Rect& a, const cv::Rect& b) {
@@ -242,7 +233,7 @@ cv::Rect FaceTracker::SeedBox(const Points& points) const {
 }
 
 void FaceTracker::Start(const cv::Mat& image, const Points& points) {
-  previous_gray_ = OwnGray(image);
+  previous_gray_ = OwnedGrayImage(image);
   previous_ = points;
   last_box_ = BoxOf(points);
   last_seen_ = frame_;
@@ -358,7 +349,7 @@ Points FaceTracker::Fuse(const Points& predicted, const Points& flowed) const {
 
 TrackResult FaceTracker::Track(const cv::Mat& image) {
   TrackResult out;
-  const cv::Mat gray = OwnGray(image);
+  const cv::Mat gray = OwnedGrayImage(image);
   ++frame_;
   ++since_detection_;
   const bool tracking = !previous_.empty();

@@ -34,6 +34,10 @@ cv::Mat GrayImage(const cv::Mat& image) {
   return gray;
 }
 
+cv::Mat OwnedGrayImage(const cv::Mat& image) {
+  return image.channels() == 1 ? image.clone() : GrayImage(image);
+}
+
 std::string LandmarkModelPath() {
   const char* env = std::getenv("RETARGET_LANDMARK_MODEL");
   return env && *env ? env : kDefaultLandmarkModel;

@@ -24,6 +24,8 @@ std::string CompiledLandmarkModelPath();
 // 8-bit grey of a BGR, BGRA or grey image (a grey one is returned as it is, sharing its
 // pixels).
 cv::Mat GrayImage(const cv::Mat& image);
+// The same, never sharing the image's pixels: for grey images kept past the caller's frame.
+cv::Mat OwnedGrayImage(const cv::Mat& image);
 
 class LandmarkDetector68;
 using DetectorFuture = std::shared_future<std::shared_ptr<const LandmarkDetector68>>;

@@ -16,7 +16,7 @@ void TrackBackfill::Keep(int64_t frame, const cv::Mat& image) {
     Forget();
     return;
   }
-  cv::Mat gray = image.channels() == 1 ? image.clone() : GrayImage(image);  // kept: owned
+  cv::Mat gray = OwnedGrayImage(image);
   bytes_ += gray.total();
   gap_.push_back({frame, std::move(gray)});
   while (bytes_ > kept_bytes_ && !gap_.empty()) {

@@ -33,6 +33,27 @@ void TrackEveryFrame(FaceTracker& tracker, const Clip& clip, int frames, Each ea
   }
 }
 
+// The tracker's summed point error over `frames` of `clip`, and plain dlib's, on the frames
+// plain dlib finds the face in (`both` of them); the tracker finds it in every frame.
+struct BesidePlain {
+  double ours = 0, plain = 0;
+  int both = 0;
+};
+template <class Clip>
+BesidePlain TrackBesidePlainDlib(const LandmarkDetector68& detector, const Clip& clip, int frames) {
+  FaceTracker tracker(detector, {});
+  BesidePlain e;
+  TrackEveryFrame(tracker, clip, frames,
+                  [&](const cv::Mat& frame, const Points& truth, const TrackResult& r) {
+                    const auto boxes = detector.DetectFaces(frame, 640);
+                    if (boxes.empty()) return;
+                    e.ours += MeanError(r.points, truth);
+                    e.plain += MeanError(detector.Landmarks(frame, boxes.front()), truth);
+                    ++e.both;
+                  });
+  return e;
+}
+
 // Turned heads: the tracker's error at most this share of plain dlib's (0.95 measured at 50
 // degrees; 1.09 with the predictor seeded from all the points' box, jaw and mouth included;
 // 1.14 when a point the flow lost made the predictor be refused).
@@ -84,20 +105,10 @@ TEST_CASE("A head turning to 50 degrees is held, as close as plain dlib where it
   const LandmarkDetector68 detector;
   const int frames = 300;
   const testing::TurningHead clip("yaw=50", frames);
-  FaceTracker tracker(detector, {});
-  double ours = 0, plain = 0;
-  int both = 0;
-  TrackEveryFrame(tracker, clip, frames,
-                  [&](const cv::Mat& frame, const Points& truth, const TrackResult& r) {
-                    const auto boxes = detector.DetectFaces(frame, 640);
-                    if (boxes.empty()) return;
-                    ours += MeanError(r.points, truth);
-                    plain += MeanError(detector.Landmarks(frame, boxes.front()), truth);
-                    ++both;
-                  });
-  INFO("frames both find " << both << "; error ours " << ours / both << " px, plain "
-                           << plain / both << " px");
-  CHECK(ours <= kTurnedErrorRatio * plain);
+  const BesidePlain e = TrackBesidePlainDlib(detector, clip, frames);
+  INFO("frames both find " << e.both << "; error ours " << e.ours / e.both << " px, plain "
+                           << e.plain / e.both << " px");
+  CHECK(e.ours <= kTurnedErrorRatio * e.plain);
 }
 
 TEST_CASE("A head turning 60 degrees in half a second stays on its face", "[track][tracker]") {
@@ -107,21 +118,11 @@ TEST_CASE("A head turning 60 degrees in half a second stays on its face", "[trac
   const LandmarkDetector68 detector;
   const int frames = 60;
   const testing::TurningHead clip("yaw=60", frames);
-  FaceTracker tracker(detector, {});
-  double ours = 0, plain = 0;
-  int both = 0;
-  TrackEveryFrame(tracker, clip, frames,
-                  [&](const cv::Mat& frame, const Points& truth, const TrackResult& r) {
-                    const auto boxes = detector.DetectFaces(frame, 640);
-                    if (boxes.empty()) return;
-                    ours += MeanError(r.points, truth);
-                    plain += MeanError(detector.Landmarks(frame, boxes.front()), truth);
-                    ++both;
-                  });
-  INFO("frames both find " << both << "; error ours " << ours / both << " px, plain "
-                           << plain / both << " px");
-  REQUIRE(both > frames / 3);
-  CHECK(ours <= kTurnedErrorRatio * plain);  // 1.01 measured
+  const BesidePlain e = TrackBesidePlainDlib(detector, clip, frames);
+  INFO("frames both find " << e.both << "; error ours " << e.ours / e.both << " px, plain "
+                           << e.plain / e.both << " px");
+  REQUIRE(e.both > frames / 3);
+  CHECK(e.ours <= kTurnedErrorRatio * e.plain);  // 1.01 measured
 }
 
 TEST_CASE("A head turned 40 degrees stays tracked with another person at the frame's edge",
