@@ -38,6 +38,18 @@ if(RETARGET_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+# retarget_unsanitized(SOURCE...): in the sanitized build, these files of the current folder
+# are compiled without the sanitizers. For the files that instantiate dlib's detector and
+# predictor (header templates): under ASan and UBSan those ran 10-20 times slower than plain
+# and took most of the sanitized tests' time, checking dlib rather than this project. Malloc
+# and free stay intercepted everywhere.
+function(retarget_unsanitized)
+  if(RETARGET_SANITIZE)
+    set_source_files_properties(${ARGN} PROPERTIES
+      COMPILE_OPTIONS "-fno-sanitize=address,undefined" SKIP_UNITY_BUILD_INCLUSION ON)
+  endif()
+endfunction()
+
 # retarget_target(NAME): the project's compile settings on one target.
 function(retarget_target name)
   target_compile_options(${name} PRIVATE ${RETARGET_WARNINGS})

@@ -53,6 +53,7 @@ add_custom_command(OUTPUT ${face_detector_data}
 add_library(retarget_track track/landmark_detector.cc track/shape_model.cc track/track_io.cc
   track/face_tracker.cc track/track_backfill.cc track/track_stage.cc ${face_detector_data})
 retarget_target(retarget_track)
+retarget_unsanitized(track/landmark_detector.cc)
 target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core
   PRIVATE dlib::dlib opencv_imgproc opencv_video opencv_calib3d nlohmann_json::nlohmann_json)
 # The landmark model compiled for mapping (track/shape_model.h), beside the build's binaries;

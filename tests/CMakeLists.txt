@@ -49,6 +49,8 @@ retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/trac
   stages/track/face_tracker_test.cc stages/track/shape_model_test.cc
   stages/track/track_backfill_test.cc)
 target_link_libraries(track_test PRIVATE retarget_track retarget_decode dlib::dlib)
+# It instantiates dlib's detector too, and the linker may keep its copy for the library's.
+retarget_unsanitized(stages/track/shape_model_test.cc)
 retarget_test(cli_test cli stages/render_test.cc stages/retarget_test.cc)
 retarget_test(composite_test unit stages/composite/compositor_test.cc)
 target_link_libraries(composite_test PRIVATE retarget_composite)

@@ -23,6 +23,7 @@ namespace {
 struct Metrics {
   int frames = 0, compared = 0;
   double point_rms = 0, pose = 0, psnr = 0, ssim = 0, jitter = 0;
+  double jaw_rms = 0;  // of the ibug68 jaw line alone (0..16), the outline of a turned head
   int worst_points_frame = -1, worst_psnr_frame = -1;  // named when a bound fails
   double worst_points = 0, worst_psnr = 1e9;
 };
@@ -88,8 +89,8 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
   REQUIRE(got_frames.size() == truth.size());
   Metrics m;
   m.frames = static_cast<int>(truth.size());
-  double sq = 0, pose = 0, psnr = 0, ssim = 0, jitter = 0;
-  int points = 0, jitter_n = 0;
+  double sq = 0, jaw_sq = 0, pose = 0, psnr = 0, ssim = 0, jitter = 0;
+  int points = 0, jaw_points = 0, jitter_n = 0;
   Points previous_error;
   for (size_t i = 0; i < truth.size(); ++i) {
     const size_t at = report[i].find("\"status\": \"") + 11;
@@ -108,6 +109,7 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
       error.push_back(got.points[k] - want.points[k]);
       sq += error.back().dot(error.back()), ++points;
       frame_sq += error.back().dot(error.back());
+      if (k <= 16) jaw_sq += error.back().dot(error.back()), ++jaw_points;
     }
     const double frame_rms = std::sqrt(frame_sq / double(want.points.size()));
     if (frame_rms > m.worst_points) m.worst_points = frame_rms, m.worst_points_frame = int(i);
@@ -141,6 +143,7 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
   }
   REQUIRE(m.compared > 0);
   m.point_rms = std::sqrt(sq / std::max(1, points));
+  m.jaw_rms = std::sqrt(jaw_sq / std::max(1, jaw_points));
   m.pose = pose / m.compared;
   m.psnr = psnr / m.compared;
   m.ssim = ssim / m.compared;
@@ -153,8 +156,10 @@ void Check(const std::string& name, const Metrics& m) {
       YAML::LoadFile(SourceDir() + "/tests/regression/thresholds.yaml");
   const YAML::Node b = bounds[name];
   REQUIRE(b);
-  fmt::print("{:<18} {:>6} {:>9.3f} {:>8.2f} {:>8.2f} {:>7.3f} {:>9.3f}\n", name, m.frames,
-             m.point_rms, m.pose, m.psnr, m.ssim, m.jitter);
+  fmt::print("{:<18} {:>6} {:>9} {:>8} {:>8} {:>8} {:>7} {:>9}\n", "run", "frames", "rms_px",
+             "jaw_px", "pose_deg", "psnr_db", "ssim", "jitter_px");
+  fmt::print("{:<18} {:>6} {:>9.3f} {:>8.2f} {:>8.2f} {:>8.2f} {:>7.3f} {:>9.3f}\n", name, m.frames,
+             m.point_rms, m.jaw_rms, m.pose, m.psnr, m.ssim, m.jitter);
   INFO(name << ": worst point RMS " << m.worst_points << " px at frame " << m.worst_points_frame
             << ", worst face PSNR " << m.worst_psnr << " dB at frame " << m.worst_psnr_frame);
   CHECK(m.point_rms < b["point_rms_px"].as<double>());
@@ -166,57 +171,56 @@ void Check(const std::string& name, const Metrics& m) {
 
 }  // namespace
 
-TEST_CASE("Frame-accuracy regression on generated clips", "[regression]") {
-  fmt::print("{:<18} {:>6} {:>9} {:>8} {:>8} {:>7} {:>9}\n", "run", "frames", "rms_px", "pose_deg",
-             "psnr_db", "ssim", "jitter_px");
-  {
-    // Self-reenactment, orthographic, exact points: the theory says exact.
-    ClipSpec spec;
-    spec.performer_seed = spec.subject_seed = 1;
-    Check("self_exact", Run("self_exact", spec,
-                            {"--track-file", "TRACK", "--set", "fit.mode=absolute", "--set",
-                             "fit.pose_smoothing=0", "--set", "fit.expression_smoothing=0"},
-                            true));
-  }
-  {
-    // Another performer, perspective camera, the built-in tracker, NTSC rate.
-    ClipSpec spec;
-    spec.focal_mm = 600;
-    spec.rate = "30000/1001";
-    spec.path_seed = 3;  // a random smooth path
-    Check("cross_tracker", Run("cross_tracker", spec, {}, false));
-  }
-  {
-    // Expression from keyframes over the tracked pose.
-    TempDir keys;
-    std::ofstream(keys / "expr.yaml")
-        << "keys: [{frame: 0, smile: 0.0}, {frame: 59, smile: 1.0}]\n";
-    ClipSpec spec;
-    spec.expressions = false;
-    std::vector<std::string> statuses;
-    Check("expression_track",
-          Run("expression_track", spec, {"--expression-track", keys / "expr.yaml"}, false));
-  }
-  {
-    // A performer who starts smiling (no neutral first frame), and one talking (the mouth
-    // opening about three times a second): relative mode finds their rest in the clip.
-    ClipSpec spec;
-    spec.path_kind = ExpressionPath::kStartsSmiling;
-    spec.frames = 90;
-    Check("starts_smiling", Run("starts_smiling", spec, {}, true));
-    spec.path_kind = ExpressionPath::kTalking;
-    Check("talking", Run("talking", spec, {}, true));
-  }
-  {
-    // The face leaves for a third of a second: held, then found again.
-    ClipSpec spec;
-    spec.gap_from = 25, spec.gap_to = 35;
-    std::vector<std::string> statuses;
-    Check("face_leaves", Run("face_leaves", spec, {}, false, &statuses));
-    CHECK(statuses[20] == "ok");
-    CHECK(statuses[30] == "held");
-    CHECK(statuses[50] == "ok");
-  }
+// One case a clip, so that CTest runs them side by side.
+TEST_CASE("Frame-accuracy regression: self-reenactment, exact points", "[regression]") {
+  // Orthographic, exact points: the theory says exact.
+  ClipSpec spec;
+  spec.performer_seed = spec.subject_seed = 1;
+  Check("self_exact", Run("self_exact", spec,
+                          {"--track-file", "TRACK", "--set", "fit.mode=absolute", "--set",
+                           "fit.pose_smoothing=0", "--set", "fit.expression_smoothing=0"},
+                          true));
+}
+
+TEST_CASE("Frame-accuracy regression: another performer through the tracker", "[regression]") {
+  // Perspective camera, the built-in tracker, NTSC rate.
+  ClipSpec spec;
+  spec.focal_mm = 600;
+  spec.rate = "30000/1001";
+  spec.path_seed = 3;  // a random smooth path
+  Check("cross_tracker", Run("cross_tracker", spec, {}, false));
+}
+
+TEST_CASE("Frame-accuracy regression: expression from keyframes", "[regression]") {
+  // Expression from keyframes over the tracked pose.
+  TempDir keys;
+  std::ofstream(keys / "expr.yaml") << "keys: [{frame: 0, smile: 0.0}, {frame: 59, smile: 1.0}]\n";
+  ClipSpec spec;
+  spec.expressions = false;
+  Check("expression_track",
+        Run("expression_track", spec, {"--expression-track", keys / "expr.yaml"}, false));
+}
+
+TEST_CASE("Frame-accuracy regression: no neutral first frame", "[regression]") {
+  // A performer who starts smiling, and one talking (the mouth opening about three times a
+  // second): relative mode finds their rest in the clip.
+  ClipSpec spec;
+  spec.path_kind = ExpressionPath::kStartsSmiling;
+  spec.frames = 90;
+  Check("starts_smiling", Run("starts_smiling", spec, {}, true));
+  spec.path_kind = ExpressionPath::kTalking;
+  Check("talking", Run("talking", spec, {}, true));
+}
+
+TEST_CASE("Frame-accuracy regression: the face leaves for a third of a second", "[regression]") {
+  // Held, then found again.
+  ClipSpec spec;
+  spec.gap_from = 25, spec.gap_to = 35;
+  std::vector<std::string> statuses;
+  Check("face_leaves", Run("face_leaves", spec, {}, false, &statuses));
+  CHECK(statuses[20] == "ok");
+  CHECK(statuses[30] == "held");
+  CHECK(statuses[50] == "ok");
 }
 
 }  // namespace retarget

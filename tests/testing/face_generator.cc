@@ -430,13 +430,16 @@ Points FaceGenerator::RenderAt(cv::Mat& image, const HeadAngles& pose, const Wei
     }
     const double light_share = 0.45 + 0.45 * std::sin(0.5 * (a0 + a1));
     const cv::Vec3d colour = skin_ * (255.0 * 0.85 * light_share);
-    cv::Mat layer = cv::Mat::zeros(image.size(), CV_8U);
-    cv::fillConvexPoly(layer, poly, 255);
     const double z = zsum / 4 + 25;  // behind the jaw
+    // The quad's coverage over its own box only (not a frame-sized layer per quad).
     const cv::Rect box = cv::boundingRect(poly) & cv::Rect(0, 0, W, H);
+    if (box.empty()) continue;
+    cv::Mat layer = cv::Mat::zeros(box.size(), CV_8U);
+    for (auto& q : poly) q -= box.tl();
+    cv::fillConvexPoly(layer, poly, 255);
     for (int y = box.y; y < box.y + box.height; ++y)
       for (int x = box.x; x < box.x + box.width; ++x)
-        if (layer.at<uchar>(y, x) && z < zbuf.at<double>(y, x)) {
+        if (layer.at<uchar>(y - box.y, x - box.x) && z < zbuf.at<double>(y, x)) {
           zbuf.at<double>(y, x) = z;
           image.at<cv::Vec3b>(y, x) =
               cv::Vec3b(cv::saturate_cast<uchar>(colour[0]), cv::saturate_cast<uchar>(colour[1]),

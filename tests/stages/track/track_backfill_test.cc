@@ -41,14 +41,15 @@ struct Run {
   bool in_order = true;  // each backfill's faces oldest first, and before their finder
 };
 
-// The clip through the forward tracker and the backfill; `blank` frames are given without a
-// picture (undecodable).
+// The clip through the forward tracker and the backfill, up to the frame where the face is
+// first found (the backfill has then run); `blank` frames are given without a picture
+// (undecodable).
 Run TrackWithBackfill(const testing::TurningHead& clip, size_t kept_bytes, int blank = -1) {
   const static LandmarkDetector68 detector;
   FaceTracker tracker(detector, {});
   TrackBackfill backfill(kept_bytes);
   Run run;
-  for (int t = 0; t < kFrames; ++t) {
+  for (int t = 0; t < kFrames && run.first_found < 0; ++t) {
     Points truth;
     const cv::Mat frame = t == blank ? cv::Mat() : clip.Frame(t, &truth);
     const TrackResult forward = frame.empty() ? TrackResult{} : tracker.Track(frame);
