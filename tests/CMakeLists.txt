@@ -21,8 +21,9 @@ function(retarget_test name label)
   retarget_target(${name})
   target_link_libraries(${name} PRIVATE retarget_testing retarget_app Catch2::Catch2WithMain)
   target_compile_definitions(${name} PRIVATE RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  # Cases tagged [heavy] (long generated clips, beside plain dlib) add nothing a sanitizer
-  # would find that the shorter ones miss, and take minutes under it: left out there.
+  # Cases tagged [heavy] (long generated clips, beside plain dlib or through the whole job as
+  # in the regression suite) take paths the shorter cases take too: they add nothing a
+  # sanitizer would find that those miss, and take minutes under it, so are left out there.
   if(RETARGET_SANITIZE)
     set(spec TEST_SPEC "~[heavy]")
   else()

@@ -171,7 +171,8 @@ void Check(const std::string& name, const Metrics& m) {
 
 }  // namespace
 
-// One case a clip, so that CTest runs them side by side.
+// One case a clip, so that CTest runs them side by side. The sanitized run keeps the first
+// ([heavy]: tests/CMakeLists.txt).
 TEST_CASE("Frame-accuracy regression: self-reenactment, exact points", "[regression]") {
   // Orthographic, exact points: the theory says exact.
   ClipSpec spec;
@@ -182,7 +183,8 @@ TEST_CASE("Frame-accuracy regression: self-reenactment, exact points", "[regress
                           true));
 }
 
-TEST_CASE("Frame-accuracy regression: another performer through the tracker", "[regression]") {
+TEST_CASE("Frame-accuracy regression: another performer through the tracker",
+          "[regression][heavy]") {
   // Perspective camera, the built-in tracker, NTSC rate.
   ClipSpec spec;
   spec.focal_mm = 600;
@@ -191,7 +193,7 @@ TEST_CASE("Frame-accuracy regression: another performer through the tracker", "[
   Check("cross_tracker", Run("cross_tracker", spec, {}, false));
 }
 
-TEST_CASE("Frame-accuracy regression: expression from keyframes", "[regression]") {
+TEST_CASE("Frame-accuracy regression: expression from keyframes", "[regression][heavy]") {
   // Expression from keyframes over the tracked pose.
   TempDir keys;
   std::ofstream(keys / "expr.yaml") << "keys: [{frame: 0, smile: 0.0}, {frame: 59, smile: 1.0}]\n";
@@ -201,7 +203,7 @@ TEST_CASE("Frame-accuracy regression: expression from keyframes", "[regression]"
         Run("expression_track", spec, {"--expression-track", keys / "expr.yaml"}, false));
 }
 
-TEST_CASE("Frame-accuracy regression: no neutral first frame", "[regression]") {
+TEST_CASE("Frame-accuracy regression: no neutral first frame", "[regression][heavy]") {
   // A performer who starts smiling, and one talking (the mouth opening about three times a
   // second): relative mode finds their rest in the clip.
   ClipSpec spec;
@@ -212,7 +214,8 @@ TEST_CASE("Frame-accuracy regression: no neutral first frame", "[regression]") {
   Check("talking", Run("talking", spec, {}, true));
 }
 
-TEST_CASE("Frame-accuracy regression: the face leaves for a third of a second", "[regression]") {
+TEST_CASE("Frame-accuracy regression: the face leaves for a third of a second",
+          "[regression][heavy]") {
   // Held, then found again.
   ClipSpec spec;
   spec.gap_from = 25, spec.gap_to = 35;

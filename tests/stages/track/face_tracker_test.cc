@@ -111,7 +111,8 @@ TEST_CASE("A head turning to 50 degrees is held, as close as plain dlib where it
   CHECK(e.ours <= kTurnedErrorRatio * e.plain);
 }
 
-TEST_CASE("A head turning 60 degrees in half a second stays on its face", "[track][tracker]") {
+TEST_CASE("A head turning 60 degrees in half a second stays on its face",
+          "[track][tracker][heavy]") {
   // 60 frames, two turns: 60 degrees away and back within 15 frames each way. The flow drifts
   // along the jaw's outline at that pace; once the predictor's seed followed it, the track
   // never came back (2.3 times plain dlib's error, where dlib finds the face).
