@@ -30,12 +30,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// What `retarget track` writes of a frame's track: points, confidence, head angles.
+// What `retarget track` writes of a frame's track: points, confidence, each point's trust,
+// head angles.
 TrackedFace TrackedFaceOf(int64_t frame, const TrackResult& track) {
   TrackedFace face;
   face.frame = frame;
   face.points = track.points;
   face.confidence = track.confidence;
+  face.trust = track.trust;
   if (track.points.size() == 68) face.angles = MeanFaceAngles(face.points);
   return face;
 }

@@ -23,6 +23,7 @@ struct TrackResult {
   bool found = false;
   Points points;          // the rig's N points when found (NaN: unknown)
   double confidence = 0;  // 0..1
+  PointTrust trust;       // per point (empty: all trusted, none hidden)
   bool detected = false;  // a face detection ran this frame
 };
 

@@ -19,4 +19,15 @@ cv::Rect2d KnownBounds(const Points& points);
 // The points of `all` at `idx`, in that order.
 Points PickPoints(const Points& all, const std::vector<int>& idx);
 
+// How far each of a face's points is to be trusted (empty: every point fully, none hidden).
+// Hidden: behind the face's outline (a turned head's far jaw line), where the image shows,
+// and a tracker marks, the outline instead.
+struct PointTrust {
+  std::vector<float> confidence;  // per point, 0..1
+  std::vector<bool> hidden;       // per point
+
+  bool empty() const { return confidence.empty(); }
+  double Of(size_t k) const { return k < confidence.size() ? confidence[k] : 1.0; }
+};
+
 }  // namespace retarget

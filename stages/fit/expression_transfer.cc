@@ -203,15 +203,17 @@ std::vector<double> SolveBoundedQuadratic(const cv::Mat& h, const cv::Mat& g, do
 }  // namespace
 
 CanonicalShape Canonicalize(const Points& image, const std::vector<cv::Point3d>& prior,
-                            const std::vector<int>& rigid) {
+                            const std::vector<int>& rigid, const PointTrust& trust) {
   CanonicalShape out;
   std::vector<cv::Point3d> world;
   Points seen;
+  std::vector<double> weight;
   for (int k : rigid)
-    if (IsKnown(image[k])) world.push_back(prior[k]), seen.push_back(image[k]);
+    if (IsKnown(image[k]))
+      world.push_back(prior[k]), seen.push_back(image[k]), weight.push_back(trust.Of(k));
   if (world.size() < 4) return out;
   try {
-    out.camera = FitOrthoCamera(world, seen);
+    out.camera = FitOrthoCamera(world, seen, weight);
     // One trim: a rigid point far off both the others' fit and the camera's (a tracker's
     // wild point) is left out and the camera fitted again.
     std::vector<double> error;
@@ -220,10 +222,12 @@ CanonicalShape Canonicalize(const Points& image, const std::vector<cv::Point3d>&
     const double limit = 3.0 * Median(error) + 1.0;
     std::vector<cv::Point3d> kept_world;
     Points kept;
+    std::vector<double> kept_weight;
     for (size_t i = 0; i < world.size(); ++i)
-      if (error[i] <= limit) kept_world.push_back(world[i]), kept.push_back(seen[i]);
+      if (error[i] <= limit)
+        kept_world.push_back(world[i]), kept.push_back(seen[i]), kept_weight.push_back(weight[i]);
     if (kept.size() < world.size() && kept.size() >= 5)
-      out.camera = FitOrthoCamera(kept_world, kept);
+      out.camera = FitOrthoCamera(kept_world, kept, kept_weight);
   } catch (const RunError&) {
     return out;
   }
@@ -450,6 +454,7 @@ void ExpressionTransfer::SetPerformerNeutral(const Points& neutral, bool scale_r
 }
 
 std::vector<double> ExpressionTransfer::FitRegion(int region, const Points& target,
+                                                  const std::vector<double>& point_weights,
                                                   bool ridge) const {
   const int n_expr = static_cast<int>(offsets_.size());
   std::vector<int> others;
@@ -461,7 +466,7 @@ std::vector<double> ExpressionTransfer::FitRegion(int region, const Points& targ
   if (m == 0) return weights;
   cv::Mat h = cv::Mat::zeros(m, m, CV_64F), g = cv::Mat::zeros(m, 1, CV_64F);
   for (size_t k = 0; k < target.size(); ++k) {
-    const double c = layout_.membership[k][region] * point_weights_[k];
+    const double c = layout_.membership[k][region] * point_weights[k];
     if (c <= 0 || !IsKnown(target[k])) continue;
     for (int i = 0; i < m; ++i) {
       const cv::Point2d& oi = offsets_[others[i]][k];
@@ -474,7 +479,7 @@ std::vector<double> ExpressionTransfer::FitRegion(int region, const Points& targ
   // that (a smile's brows) keeps its weight there near zero instead of following noise.
   double mass = 0;
   for (size_t k = 0; k < target.size(); ++k)
-    if (IsKnown(target[k])) mass += layout_.membership[k][region] * point_weights_[k];
+    if (IsKnown(target[k])) mass += layout_.membership[k][region] * point_weights[k];
   const double unit = ridge ? options_.ridge * size_ : 0.0;
   for (int i = 0; i < m; ++i) h.at<double>(i, i) += unit * unit * mass + 1e-12;
   const double x = options_.max_extrapolation;
@@ -527,8 +532,11 @@ TransferResult ExpressionTransfer::Imposed(
   return out;
 }
 
-TransferResult ExpressionTransfer::Transfer(const Points& performer) const {
+TransferResult ExpressionTransfer::Transfer(const Points& performer,
+                                            const PointTrust& trust) const {
   const size_t n = subject_neutral_.size();
+  std::vector<double> weights = point_weights_;
+  for (size_t k = 0; k < n; ++k) weights[k] *= trust.Of(k);
   // The performer's motion from rest, in the subject's proportions.
   Points target(n, cv::Point2d(NAN, NAN));
   for (size_t k = 0; k < n; ++k)
@@ -541,8 +549,8 @@ TransferResult ExpressionTransfer::Transfer(const Points& performer) const {
   // can show it shows exactly; the rest is motion.
   TransferResult out;
   for (size_t r = 0; r < layout_.regions.size(); ++r) {
-    out.region_weights.push_back(FitRegion(static_cast<int>(r), target, true));
-    out.geometry_weights.push_back(FitRegion(static_cast<int>(r), target, false));
+    out.region_weights.push_back(FitRegion(static_cast<int>(r), target, weights, true));
+    out.geometry_weights.push_back(FitRegion(static_cast<int>(r), target, weights, false));
   }
   // What the weights leave: motion the rig's photos do not show, bounded.
   const auto mix = PointMix(out.geometry_weights);
@@ -553,11 +561,12 @@ TransferResult ExpressionTransfer::Transfer(const Points& performer) const {
   for (size_t k = 0; k < n; ++k) {
     if (!IsKnown(target[k])) continue;
     // Below a tracker's noise, motion is left out (soft threshold, so it starts smoothly);
-    // the jaw line, a silhouette that slides as the head turns, moves by its weight.
+    // the jaw line, a silhouette that slides as the head turns, moves by its weight (and
+    // where it is hidden behind the outline, hardly).
     cv::Point2d m = target[k] - shown[k];
     const double length = cv::norm(m);
     if (length <= noise_) continue;
-    m *= options_.motion_gain * point_weights_[k] * std::min(length - noise_, limit_[k]) / length;
+    m *= options_.motion_gain * weights[k] * std::min(length - noise_, limit_[k]) / length;
     out.motion[k] = m;
   }
   KeepClosedPairsApart(shown, &out.motion);

@@ -36,8 +36,9 @@ struct CanonicalShape {
 // Fits the camera of `prior` (3-D, head frame) on the known `rigid` points of `image`, then
 // places every known point in the head frame at its prior's depth. Not ok with fewer than
 // four known rigid points or a degenerate pose.
+// `trust` weighs the rigid points (empty: equally).
 CanonicalShape Canonicalize(const Points& image, const std::vector<cv::Point3d>& prior,
-                            const std::vector<int>& rigid);
+                            const std::vector<int>& rigid, const PointTrust& trust = {});
 
 // The performer's rest face.
 struct PerformerNeutral {
@@ -93,7 +94,8 @@ class ExpressionTransfer {
   void SetPerformerNeutral(const Points& neutral, bool scale_regions);
   bool has_neutral() const { return !performer_neutral_.empty(); }
 
-  TransferResult Transfer(const Points& performer) const;
+  // `trust`: the tracker's per point (empty: all trusted), on top of the point weights.
+  TransferResult Transfer(const Points& performer, const PointTrust& trust = {}) const;
   // Imposed weights per region, no motion.
   TransferResult Imposed(const std::vector<std::vector<double>>& region_weights) const;
 
@@ -108,7 +110,8 @@ class ExpressionTransfer {
   const std::vector<cv::Point2d>& motion_scale() const { return scale_; }
 
  private:
-  std::vector<double> FitRegion(int region, const Points& target, bool ridge) const;
+  std::vector<double> FitRegion(int region, const Points& target,
+                                const std::vector<double>& point_weights, bool ridge) const;
   void KeepClosedPairsApart(const Points& shown, Points* motion) const;
 
   FaceLayout layout_;

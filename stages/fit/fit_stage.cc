@@ -60,8 +60,9 @@ void FitStage::process(Frame& frame, StageContext&) {
     }
   }
   FitResult& r =
-      frame.Put(expressions_ ? fitter_.FitWithWeights(track.points, expressions_->At(frame.index))
-                             : fitter_.Fit(track.points));
+      frame.Put(expressions_ ? fitter_.FitWithWeights(track.points, expressions_->At(frame.index),
+                                                      track.trust)
+                             : fitter_.Fit(track.points, track.trust));
   // Beyond the photos is where the fit presses on its bound (max_extrapolation): what the
   // performer does and the rig does not show. A little past 0 or 1 is how a mix of
   // another person's expressions fits.

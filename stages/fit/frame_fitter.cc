@@ -159,8 +159,8 @@ FrameFitter::FrameFitter(const Rig& rig, const RigModel& model, FitOptions optio
     transfer_.SetPerformerNeutral(Flat(model.shapes[neutral_]), false);
 }
 
-CanonicalShape FrameFitter::Canonical(const Points& tracked) const {
-  return Canonicalize(tracked, performer_shape_, rig_.rigid_points);
+CanonicalShape FrameFitter::Canonical(const Points& tracked, const PointTrust& trust) const {
+  return Canonicalize(tracked, performer_shape_, rig_.rigid_points, trust);
 }
 
 std::vector<cv::Point3d> FrameFitter::DepthAt(const std::vector<std::vector<double>>& mix) const {
@@ -192,8 +192,8 @@ PerformerNeutral PerformerRest(const Rig& rig, const RigModel& model,
   return EstimatePerformerNeutral(frames, images, prior, rig.rigid_points, layout);
 }
 
-bool FrameFitter::FitPosesRobustly(const Points& tracked, std::vector<PoseCoefficients>* poses,
-                                   double* residual) {
+bool FrameFitter::FitPosesRobustly(const Points& tracked, const PointTrust& trust,
+                                   std::vector<PoseCoefficients>* poses, double* residual) {
   int known = 0;
   for (int k : rig_.rigid_points) known += IsKnown(tracked[k]);
   if (known < 4) return false;
@@ -233,7 +233,7 @@ bool FrameFitter::FitPosesRobustly(const Points& tracked, std::vector<PoseCoeffi
       for (int k : use)
         problem.AddResidualBlock(
             new ceres::AutoDiffCostFunction<PointResidual, 2, 8>(
-                new PointResidual(basis.vectors().ptr<double>(k), tracked[k], 1.0)),
+                new PointResidual(basis.vectors().ptr<double>(k), tracked[k], trust.Of(k))),
             MakeLoss(options_), x.data());
       ceres::Solver::Summary summary;
       ceres::Solve(SolverOptions(options_.max_iterations), &problem, &summary);
@@ -263,23 +263,27 @@ bool FrameFitter::FitPosesRobustly(const Points& tracked, std::vector<PoseCoeffi
   return true;
 }
 
-FitResult FrameFitter::Fit(const Points& tracked) { return Solve(tracked, nullptr); }
+FitResult FrameFitter::Fit(const Points& tracked, const PointTrust& trust) {
+  return Solve(tracked, trust, nullptr);
+}
 
 FitResult FrameFitter::FitWithWeights(const Points& tracked,
-                                      const std::vector<std::vector<double>>& region_weights) {
+                                      const std::vector<std::vector<double>>& region_weights,
+                                      const PointTrust& trust) {
   std::vector<std::vector<double>> per_region = region_weights;
   per_region.resize(transfer_.layout().regions.size(), region_weights.front());
   const TransferResult imposed = transfer_.Imposed(per_region);
-  return Solve(tracked, &imposed);
+  return Solve(tracked, trust, &imposed);
 }
 
-FitResult FrameFitter::Solve(const Points& tracked, const TransferResult* imposed) {
+FitResult FrameFitter::Solve(const Points& tracked, const PointTrust& trust,
+                             const TransferResult* imposed) {
   Solution solution;
   double residual = 0;
   CanonicalShape canonical;
   if (static_cast<int>(tracked.size()) == rig_.n_points &&
-      FitPosesRobustly(tracked, &solution.poses, &residual))
-    canonical = Canonical(tracked);
+      FitPosesRobustly(tracked, trust, &solution.poses, &residual))
+    canonical = Canonical(tracked, trust);
   if (!canonical.ok) {
     FitResult fallback = last_good_.result;
     fallback.fell_back = true;
@@ -291,13 +295,13 @@ FitResult FrameFitter::Solve(const Points& tracked, const TransferResult* impose
     if (!transfer_.has_neutral())
       SetPerformerNeutral(
           NeutralOfFrame(0, tracked, performer_shape_, rig_.rigid_points, transfer_.layout()));
-    solution.expression = transfer_.Transfer(canonical.shape);
+    solution.expression = transfer_.Transfer(canonical.shape, trust);
     // Expressions move points in depth too (a smile's corners go back): the pose is taken
     // out again with each point's depth at the expression found, and the fit repeated.
     const CanonicalShape refined =
         Canonicalize(tracked, DepthAt(transfer_.PointMix(solution.expression.geometry_weights)),
-                     rig_.rigid_points);
-    if (refined.ok) solution.expression = transfer_.Transfer(refined.shape);
+                     rig_.rigid_points, trust);
+    if (refined.ok) solution.expression = transfer_.Transfer(refined.shape, trust);
     for (int k : rig_.rigid_points) solution.expression.motion[k] = {0, 0};  // they set the pose
   }
   Smooth(&solution);

@@ -58,17 +58,19 @@ class FrameFitter {
   FrameFitter(const Rig& rig, const RigModel& model, FitOptions options);
 
   // A frame's tracked points with the head's pose taken out (for the performer's rest).
-  CanonicalShape Canonical(const Points& tracked) const;
+  CanonicalShape Canonical(const Points& tracked, const PointTrust& trust = {}) const;
   // Relative mode: the performer's rest. Until one is set, the first frame fitted is taken
   // as it.
   void SetPerformerNeutral(const PerformerNeutral& neutral);
 
-  // Fits one frame's tracked points (the rig's N points, NaN unknown).
-  FitResult Fit(const Points& tracked);
+  // Fits one frame's tracked points (the rig's N points, NaN unknown), each weighed by the
+  // tracker's trust in it (a hidden jaw point hardly counts).
+  FitResult Fit(const Points& tracked, const PointTrust& trust = {});
   // Imposes expression weights ([region][expression], or one row for every region) instead
   // of fitting them; no motion beyond the rig.
   FitResult FitWithWeights(const Points& tracked,
-                           const std::vector<std::vector<double>>& region_weights);
+                           const std::vector<std::vector<double>>& region_weights,
+                           const PointTrust& trust = {});
 
   int neutral_expression() const { return neutral_; }
   const FaceLayout& layout() const { return transfer_.layout(); }
@@ -83,9 +85,9 @@ class FrameFitter {
 
   // Each expression's pose fitted to the tracked rigid points with a robust loss and one trim
   // of wild points (rig_model.h's FitPoses is the plain least squares of a reference image).
-  bool FitPosesRobustly(const Points& tracked, std::vector<PoseCoefficients>* poses,
-                        double* residual);
-  FitResult Solve(const Points& tracked, const TransferResult* imposed);
+  bool FitPosesRobustly(const Points& tracked, const PointTrust& trust,
+                        std::vector<PoseCoefficients>* poses, double* residual);
+  FitResult Solve(const Points& tracked, const PointTrust& trust, const TransferResult* imposed);
   void Smooth(Solution* solution) const;
   // How far the pose moved since the last frame, squared, in units of a tracker's noise.
   double PoseChange(const Solution& solution) const;

@@ -67,17 +67,25 @@ cv::Point2d OrthoCamera::Project(const cv::Point3d& x) const {
   return {scale * c[0] + centre.x, scale * c[1] + centre.y};
 }
 
-cv::Matx<double, 2, 4> FitAffineCamera(const std::vector<cv::Point3d>& world, const Points& image) {
+namespace {
+double WeightOf(const std::vector<double>& weights, size_t k) {
+  return k < weights.size() ? weights[k] : 1.0;
+}
+}  // namespace
+
+cv::Matx<double, 2, 4> FitAffineCamera(const std::vector<cv::Point3d>& world, const Points& image,
+                                       const std::vector<double>& weights) {
   std::vector<int> use;
   for (size_t k = 0; k < world.size() && k < image.size(); ++k)
-    if (IsKnown(image[k])) use.push_back(static_cast<int>(k));
+    if (IsKnown(image[k]) && WeightOf(weights, k) > 0) use.push_back(static_cast<int>(k));
   if (use.size() < 4) throw RunError("a camera fit needs four or more known points");
   cv::Mat a(static_cast<int>(use.size()), 4, CV_64F), b(static_cast<int>(use.size()), 2, CV_64F);
   for (int r = 0; r < a.rows; ++r) {
     const cv::Point3d& x = world[use[r]];
-    a.at<double>(r, 0) = x.x, a.at<double>(r, 1) = x.y, a.at<double>(r, 2) = x.z;
-    a.at<double>(r, 3) = 1;
-    b.at<double>(r, 0) = image[use[r]].x, b.at<double>(r, 1) = image[use[r]].y;
+    const double w = std::sqrt(WeightOf(weights, use[r]));  // of the squared error
+    a.at<double>(r, 0) = w * x.x, a.at<double>(r, 1) = w * x.y, a.at<double>(r, 2) = w * x.z;
+    a.at<double>(r, 3) = w;
+    b.at<double>(r, 0) = w * image[use[r]].x, b.at<double>(r, 1) = w * image[use[r]].y;
   }
   cv::SVD svd(a);
   if (svd.w.at<double>(3) <= 1e-9 * svd.w.at<double>(0))
@@ -90,21 +98,23 @@ cv::Matx<double, 2, 4> FitAffineCamera(const std::vector<cv::Point3d>& world, co
   return camera;
 }
 
-OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& image) {
-  const cv::Matx<double, 2, 4> affine = FitAffineCamera(world, image);
+OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& image,
+                           const std::vector<double>& weights) {
+  const cv::Matx<double, 2, 4> affine = FitAffineCamera(world, image, weights);
   OrthoCamera camera;
   camera.rotation = RotationFromRows({affine(0, 0), affine(0, 1), affine(0, 2)},
                                      {affine(1, 0), affine(1, 1), affine(1, 2)}, &camera.scale);
   // The centre that fits best with the orthonormal rows.
   cv::Point2d sum(0, 0);
-  int count = 0;
+  double total = 0;
   for (size_t k = 0; k < world.size() && k < image.size(); ++k) {
-    if (!IsKnown(image[k])) continue;
+    const double w = WeightOf(weights, k);
+    if (!IsKnown(image[k]) || w <= 0) continue;
     const cv::Vec3d c = camera.rotation * cv::Vec3d(world[k].x, world[k].y, world[k].z);
-    sum += image[k] - cv::Point2d(camera.scale * c[0], camera.scale * c[1]);
-    ++count;
+    sum += w * (image[k] - cv::Point2d(camera.scale * c[0], camera.scale * c[1]));
+    total += w;
   }
-  camera.centre = sum * (1.0 / static_cast<double>(count));
+  camera.centre = sum * (1.0 / total);
   return camera;
 }
 

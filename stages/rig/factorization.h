@@ -61,10 +61,12 @@ cv::Matx33d MeanRotation(const std::vector<cv::Matx33d>& rotations);
 
 // The affine camera that best maps 3-D points to their images, least squares: image =
 // A (x, y, z, 1)'. Needs 4 or more known points not in one plane (RunError otherwise); NaN
-// image points are skipped.
-cv::Matx<double, 2, 4> FitAffineCamera(const std::vector<cv::Point3d>& world, const Points& image);
+// image points are skipped. `weights`: each point's in the least squares (empty: 1).
+cv::Matx<double, 2, 4> FitAffineCamera(const std::vector<cv::Point3d>& world, const Points& image,
+                                       const std::vector<double>& weights = {});
 // That camera made orthonormal (scaled orthographic).
-OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& image);
+OrthoCamera FitOrthoCamera(const std::vector<cv::Point3d>& world, const Points& image,
+                           const std::vector<double>& weights = {});
 
 // dst ~ scale * R * src + t, least squares (Umeyama). `residual` gets the RMS distance.
 struct Similarity3 {

@@ -1,9 +1,20 @@
 #include "stages/rig/mean_face.h"
 
+#include <algorithm>
+
 #include "pipeline/error.h"
 #include "stages/rig/factorization.h"
 
 namespace retarget {
+namespace {
+
+// A jaw point facing the camera less than this (see FacingCamera) is on its way behind the
+// outline: its confidence falls to kHiddenConfidence at the outline. (0.3: about 17 degrees
+// of turn before it; a frontal face's jaw ends face the camera by 0.5.)
+constexpr double kFacingTrusted = 0.3;
+constexpr float kHiddenConfidence = 0.1f;
+
+}  // namespace
 
 const std::vector<cv::Point3d>& Ibug68MeanFace() {
   static const std::vector<cv::Point3d> face = [] {
@@ -71,6 +82,39 @@ std::optional<HeadAngles> MeanFaceAngles(const Points& points) {
   } catch (const RunError&) {
     return std::nullopt;
   }
+}
+
+std::vector<double> FacingCamera(const cv::Matx33d& rotation) {
+  const auto& face = Ibug68MeanFace();
+  std::vector<double> facing(face.size(), 1.0);
+  for (int k = 0; k <= 16; ++k) {
+    // The line's horizontal direction here, from its neighbours (one-sided at its ends).
+    const cv::Point3d along = face[std::min(k + 1, 16)] - face[std::max(k - 1, 0)];
+    // Outward: to image left on the left half, to the camera (-z) at the chin.
+    cv::Vec3d normal(along.z, 0, -along.x);
+    normal /= cv::norm(normal);
+    facing[k] = -(rotation * normal)[2];
+  }
+  return facing;
+}
+
+PointTrust PoseTrust(const Points& points, const std::vector<float>& tracked) {
+  PointTrust trust;
+  if (points.size() != Ibug68MeanFace().size()) return trust;
+  std::vector<double> facing;
+  try {
+    facing = FacingCamera(FitOrthoCamera(Ibug68MeanFace(), points).rotation);
+  } catch (const RunError&) {
+    return trust;
+  }
+  for (size_t k = 0; k < points.size(); ++k) {
+    const double seen = std::clamp(facing[k] / kFacingTrusted, 0.0, 1.0);
+    const float from_sources = k < tracked.size() ? tracked[k] : 1.f;
+    trust.confidence.push_back(from_sources *
+                               (kHiddenConfidence + (1 - kHiddenConfidence) * float(seen)));
+    trust.hidden.push_back(facing[k] < 0);
+  }
+  return trust;
 }
 
 }  // namespace retarget

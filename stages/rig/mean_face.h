@@ -24,4 +24,15 @@ double TypicalFaceDepthRatio();
 // 68 points (unknown ones skipped), gives; none when no camera fits.
 std::optional<HeadAngles> MeanFaceAngles(const Points& points);
 
+// How far the surface at each of the 68 points faces the camera, for a head seen through
+// `rotation` (camera = rotation * head): minus the camera z of the jaw line's outward normal
+// (horizontal, across the line), 1 for the inner points. The jaw's surface turns sideways: at
+// 0 a jaw point lies on the face's outline, below 0 behind the face.
+std::vector<double> FacingCamera(const cv::Matx33d& rotation);
+
+// What the head's pose says of a tracker's 68 points: each one's confidence `tracked`
+// (agreement of its sources; empty: 1) lowered as its surface turns toward the outline, and
+// hidden behind it. Empty when no camera fits the points.
+PointTrust PoseTrust(const Points& points, const std::vector<float>& tracked);
+
 }  // namespace retarget

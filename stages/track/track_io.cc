@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "pipeline/error.h"
+#include "pipeline/text.h"
 
 namespace retarget {
 namespace fs = std::filesystem;
@@ -254,6 +255,40 @@ std::unique_ptr<TrackReader> TrackInMemory(std::vector<TrackedFace> faces, std::
   return std::make_unique<MemoryReader>(std::move(faces), std::move(source));
 }
 
+namespace {
+
+// "point_confidence" (one 0..1 a point) and "hidden" (point indices), each optional.
+PointTrust ParseTrust(const nlohmann::json& j, size_t n_points, const std::string& where) {
+  PointTrust trust;
+  if (!j.contains("point_confidence") && !j.contains("hidden")) return trust;
+  trust.confidence.assign(n_points, 1.f);
+  trust.hidden.assign(n_points, false);
+  if (j.contains("point_confidence")) {
+    const auto& c = j["point_confidence"];
+    if (!c.is_array() || c.size() != n_points)
+      throw RunError(where + ": \"point_confidence\" must be a list of one number a point");
+    for (size_t k = 0; k < n_points; ++k) {
+      const double v = Number(c[k], where, "point_confidence");
+      if (!(v >= 0 && v <= 1)) throw RunError(where + ": \"point_confidence\" lies in 0..1");
+      trust.confidence[k] = float(v);
+    }
+  }
+  if (j.contains("hidden")) {
+    const auto& h = j["hidden"];
+    if (!h.is_array() || h.size() > n_points)
+      throw RunError(where + ": \"hidden\" must be a list of point indices");
+    for (const auto& index : h) {
+      const double k = Number(index, where, "hidden");
+      if (k != std::floor(k) || k < 0 || k >= double(n_points))
+        throw RunError(where + ": \"hidden\" must be a list of point indices from 0");
+      trust.hidden[size_t(k)] = true;
+    }
+  }
+  return trust;
+}
+
+}  // namespace
+
 TrackedFace ParseTrackLine(const std::string& line, const std::string& where) {
   nlohmann::json j;
   try {
@@ -283,6 +318,7 @@ TrackedFace ParseTrackLine(const std::string& line, const std::string& where) {
     face.points.emplace_back(x == -1 && y == -1 ? NAN : x, x == -1 && y == -1 ? NAN : y);
   }
   if (j.contains("confidence")) face.confidence = Number(j["confidence"], where, "confidence");
+  face.trust = ParseTrust(j, face.points.size(), where);
   if (j.contains("yaw") && j.contains("pitch") && j.contains("roll"))
     face.angles = HeadAngles{Number(j["yaw"], where, "yaw"), Number(j["pitch"], where, "pitch"),
                              Number(j["roll"], where, "roll")};
@@ -297,6 +333,15 @@ std::string FormatTrackLine(const TrackedFace& face) {
            (IsKnown(p) ? fmt::format("[{:.2f}, {:.2f}]", p.x, p.y) : std::string("[-1, -1]"));
   }
   out += fmt::format("], \"confidence\": {:.3f}", face.confidence);
+  if (!face.trust.empty()) {
+    std::vector<std::string> confidence, hidden;
+    for (size_t k = 0; k < face.trust.confidence.size(); ++k) {
+      confidence.push_back(fmt::format("{:.2f}", face.trust.confidence[k]));
+      if (k < face.trust.hidden.size() && face.trust.hidden[k]) hidden.push_back(std::to_string(k));
+    }
+    out += fmt::format(", \"point_confidence\": [{}], \"hidden\": [{}]", Join(confidence, ", "),
+                       Join(hidden, ", "));
+  }
   if (face.angles)
     out += fmt::format(", \"yaw\": {:.2f}, \"pitch\": {:.2f}, \"roll\": {:.2f}",
                        face.angles->yaw_deg, face.angles->pitch_deg, face.angles->roll_deg);

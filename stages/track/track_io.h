@@ -3,7 +3,8 @@
 //
 // - JSON lines: {"frame": 0, "points": [[x, y], ...], "confidence": 0.9, "yaw": ..., ...};
 //   0-based frames in increasing order; a missing frame has no face; [-1, -1] or null is an
-//   unknown point.
+//   unknown point. Optional, per point: "point_confidence": [0..1, ...] and "hidden": [the
+//   indices of points behind the face's outline].
 // - OpenFace 2.0 FeatureExtraction CSV: columns frame (1-based), success, confidence,
 //   x_0..x_67, y_0..y_67 (OpenFace pads names with spaces).
 // - A folder of per-frame .pts files (300-VW: 000001.pts is frame 0), 1-based coordinates
@@ -28,6 +29,7 @@ struct TrackedFace {
   Points points;  // NaN = unknown
   double confidence = 1.0;
   std::optional<HeadAngles> angles;
+  PointTrust trust;  // per point: "point_confidence" and "hidden" (empty: all trusted)
 };
 
 class TrackReader {

@@ -147,6 +147,21 @@ TEST_CASE("retarget track follows a head that starts turned away back to the cli
   const auto lines = ReadLines(dir / "track.jsonl");
   REQUIRE(lines.size() == size_t(frames));
   for (int f = 0; f < frames; ++f) CHECK(ParseTrackLine(lines[f], "track").frame == f);
+  // Turned, the far side's jaw points are flagged hidden (and only they); facing the camera
+  // at the end, none is.
+  auto hidden = [&](int f) {
+    std::vector<int> out;
+    const PointTrust trust = ParseTrackLine(lines[f], "track").trust;
+    for (size_t k = 0; k < trust.hidden.size(); ++k)
+      if (trust.hidden[k]) out.push_back(int(k));
+    return out;
+  };
+  const std::vector<int> turned = hidden(0);
+  INFO("hidden at frame 0: " << turned.size());
+  REQUIRE_FALSE(turned.empty());
+  const bool left = turned.front() <= 7;
+  for (int k : turned) CHECK((left ? k <= 7 : k >= 9 && k <= 16));
+  CHECK(hidden(frames - 1).empty());
 }
 
 TEST_CASE("Two photos in a scheme of one's own: render by points and the job by a track",

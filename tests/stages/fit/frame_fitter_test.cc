@@ -77,6 +77,32 @@ TEST_CASE("Noise and outliers give bounded errors", "[fit]") {
   CHECK(r.weights[1] == Approx(0.5).margin(0.15));
 }
 
+TEST_CASE("Jaw points hidden behind a turned head's outline hardly move the fit", "[fit]") {
+  // A tracker marks the outline there, out from where the jaw is: here 8 px out.
+  Fixture f;
+  const Points truth = ProjectFace(ExpressionFace("neutral"), {40, 0, 0}, 2.2, {640, 360});
+  const PointTrust trust = PoseTrust(truth, {});
+  REQUIRE_FALSE(trust.empty());
+  Points tracked = truth;
+  int hidden = 0;
+  for (int k = 0; k <= 16; ++k)
+    if (trust.hidden[k]) tracked[k].x += truth[k].x > truth[30].x ? 8 : -8, ++hidden;
+  REQUIRE(hidden >= 1);
+  auto error = [&](const FitResult& r) {
+    REQUIRE(r.ok);
+    double sum = 0;
+    for (size_t k = 0; k < truth.size(); ++k) sum += cv::norm(r.points[k] - truth[k]);
+    return sum / double(truth.size());
+  };
+  FrameFitter plain(f.rig, f.model, Unsmoothed(FitMode::kAbsolute));
+  FrameFitter weighed(f.rig, f.model, Unsmoothed(FitMode::kAbsolute));
+  const double unweighed = error(plain.Fit(tracked)),
+               weighed_error = error(weighed.Fit(tracked, trust));
+  INFO(hidden << " hidden; mean error " << unweighed << " px unweighed, " << weighed_error
+              << " px weighed");
+  CHECK(weighed_error < 0.5 * unweighed);
+}
+
 TEST_CASE("Relative mode moves the subject's face, not the performer's shape", "[fit]") {
   Fixture f;
   FrameFitter fitter(f.rig, f.model, Unsmoothed(FitMode::kRelative));

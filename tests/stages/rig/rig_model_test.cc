@@ -141,3 +141,57 @@ TEST_CASE("A one-photo expression is carried to other poses through the 3-D shap
 }
 
 }  // namespace retarget
+
+namespace retarget {
+
+TEST_CASE("The mean face's jaw turns behind the outline on the far side of a turned head",
+          "[rig][mean_face]") {
+  // Frontal: every jaw point faces the camera (the ends least, about half).
+  for (double f : FacingCamera(cv::Matx33d::eye())) CHECK(f > 0.4);
+  // Turned 60 degrees: one side's end points go behind, the other's face the camera more,
+  // the chin still faces it.
+  const auto turned = FacingCamera(RotationFromAngles({60, 0, 0}));
+  const bool left_away = turned[0] < 0;
+  CHECK(turned[left_away ? 16 : 0] > 0.5);
+  CHECK(turned[left_away ? 0 : 16] < -0.2);
+  CHECK(turned[8] > 0.3);
+  for (size_t k = 17; k < turned.size(); ++k) CHECK(turned[k] == 1.0);
+}
+
+TEST_CASE("The trust in points follows the pose: hidden jaw points weigh little",
+          "[rig][mean_face]") {
+  // The mean face itself seen at a pose (scaled orthographic, 2 px per mm).
+  auto seen = [](const HeadAngles& angles) {
+    const cv::Matx33d r = RotationFromAngles(angles);
+    Points points;
+    for (const auto& p : Ibug68MeanFace()) {
+      const cv::Vec3d c = r * cv::Vec3d(p.x, p.y, p.z);
+      points.emplace_back(300 + 2 * c[0], 300 + 2 * c[1]);
+    }
+    return points;
+  };
+  const PointTrust frontal = PoseTrust(seen({0, 0, 0}), {});
+  REQUIRE(frontal.confidence.size() == 68);
+  for (size_t k = 0; k < 68; ++k) {
+    CHECK_FALSE(frontal.hidden[k]);
+    CHECK(frontal.confidence[k] == Approx(1.0));
+  }
+  const PointTrust turned = PoseTrust(seen({50, 0, 0}), std::vector<float>(68, 0.5f));
+  int hidden = 0, left = 0;
+  for (size_t k = 0; k < 68; ++k) {
+    hidden += turned.hidden[k];
+    left += turned.hidden[k] && k < 8;
+    // The sources' confidence scaled by what the pose says: a hidden point at a tenth.
+    CHECK(turned.confidence[k] <= 0.5f + 1e-6f);
+    if (turned.hidden[k]) CHECK(turned.confidence[k] == Approx(0.05));
+    if (k >= 17) CHECK(turned.confidence[k] == Approx(0.5));
+  }
+  // The far side's, from its end toward the chin (at 50 degrees, 7 of them).
+  CHECK(hidden >= 2);
+  CHECK((left == 0 || left == hidden));
+  CHECK_FALSE(turned.hidden[8]);
+  // No camera fits too few points: no trust.
+  CHECK(PoseTrust(Points(68, cv::Point2d(NAN, NAN)), {}).empty());
+}
+
+}  // namespace retarget

@@ -67,6 +67,38 @@ TEST_CASE("Malformed track lines are refused naming the file and line", "[track]
   CHECK(error("[1, 2]\n") == "line 1: expected an object {\"frame\": ..., \"points\": ...}");
 }
 
+TEST_CASE("Each point's confidence and the hidden points round-trip, and are checked",
+          "[track][io]") {
+  TrackedFace face{
+      5, {{1, 2}, {3, 4}, {5, 6}}, 0.9, std::nullopt, {{1.f, 0.25f, 0.1f}, {false, false, true}}};
+  const std::string line = FormatTrackLine(face);
+  CHECK(line.find("\"point_confidence\": [1.00, 0.25, 0.10], \"hidden\": [2]") !=
+        std::string::npos);
+  const TrackedFace back = ParseTrackLine(line, "x");
+  REQUIRE(back.trust.confidence.size() == 3);
+  CHECK(back.trust.confidence[1] == Approx(0.25));
+  CHECK(back.trust.hidden == std::vector<bool>{false, false, true});
+  // A line without them trusts every point; a track written without them has none.
+  CHECK(ParseTrackLine(R"({"frame": 1, "points": [[1, 2]]})", "x").trust.empty());
+  face.trust = {};
+  CHECK(FormatTrackLine(face).find("hidden") == std::string::npos);
+  auto error = [](const std::string& extra) {
+    try {
+      ParseTrackLine(R"({"frame": 1, "points": [[1, 2], [3, 4]], )" + extra + "}", "x");
+    } catch (const RunError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(error(R"("point_confidence": [1])") ==
+        "x: \"point_confidence\" must be a list of one number a point");
+  CHECK(error(R"("point_confidence": [1, 1.5])") == "x: \"point_confidence\" lies in 0..1");
+  CHECK(error(R"("hidden": [2])") == "x: \"hidden\" must be a list of point indices from 0");
+  CHECK(error(R"("hidden": [0.5])") == "x: \"hidden\" must be a list of point indices from 0");
+  CHECK(error(R"("hidden": 1)") == "x: \"hidden\" must be a list of point indices");
+  CHECK(error(R"("hidden": [1])").empty());
+}
+
 TEST_CASE("OpenFace CSV: padded names, 1-based frames, failed frames have no face", "[track][io]") {
   TempDir dir;
   {
