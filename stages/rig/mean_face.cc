@@ -98,7 +98,7 @@ std::vector<double> FacingCamera(const cv::Matx33d& rotation) {
   return facing;
 }
 
-PointTrust PoseTrust(const Points& points, const std::vector<float>& tracked) {
+PointTrust PoseTrust(const Points& points) {
   PointTrust trust;
   if (points.size() != Ibug68MeanFace().size()) return trust;
   std::vector<double> facing;
@@ -109,9 +109,7 @@ PointTrust PoseTrust(const Points& points, const std::vector<float>& tracked) {
   }
   for (size_t k = 0; k < points.size(); ++k) {
     const double seen = std::clamp(facing[k] / kFacingTrusted, 0.0, 1.0);
-    const float from_sources = k < tracked.size() ? tracked[k] : 1.f;
-    trust.confidence.push_back(from_sources *
-                               (kHiddenConfidence + (1 - kHiddenConfidence) * float(seen)));
+    trust.confidence.push_back(kHiddenConfidence + (1 - kHiddenConfidence) * float(seen));
     trust.hidden.push_back(facing[k] < 0);
   }
   return trust;

@@ -30,9 +30,9 @@ std::optional<HeadAngles> MeanFaceAngles(const Points& points);
 // 0 a jaw point lies on the face's outline, below 0 behind the face.
 std::vector<double> FacingCamera(const cv::Matx33d& rotation);
 
-// What the head's pose says of a tracker's 68 points: each one's confidence `tracked`
-// (agreement of its sources; empty: 1) lowered as its surface turns toward the outline, and
-// hidden behind it. Empty when no camera fits the points.
-PointTrust PoseTrust(const Points& points, const std::vector<float>& tracked);
+// What the head's pose says of a tracker's 68 points: each one's confidence, lowered as its
+// surface turns toward the outline (to a tenth at it), and whether it is hidden behind it.
+// Empty when no camera fits the points.
+PointTrust PoseTrust(const Points& points);
 
 }  // namespace retarget

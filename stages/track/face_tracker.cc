@@ -60,9 +60,6 @@ constexpr double kMaxRigidDisagreement = 0.03;
 // every this many frames): the flow may be the one drifting, as on the skin of a head turning
 // fast, and only an answer independent of the track tells which.
 constexpr int kDisagreementsToDetect = 2;
-// A point's confidence where the flow lost it (the predictor alone) and where the two
-// disagreed (the predictor taken): one of the two was wrong.
-constexpr float kOneSourceConfidence = 0.7f, kDisagreedConfidence = 0.5f;
 // Within these angles the detector and predictor are trusted to settle such a disagreement;
 // further turned, their answer is worse than the flow's (the predictor was trained on faces
 // mostly from the front).
@@ -337,24 +334,15 @@ Points FaceTracker::Predict(const cv::Mat& gray, const Points& flowed, int flow_
   return predicted;
 }
 
-// Where flow and predictor agree, mostly the flow; else the predictor. `agreement`: each
-// point's confidence from its sources (1 agreeing or the predictor alone on a new track).
-Points FaceTracker::Fuse(const Points& predicted, const Points& flowed,
-                         std::vector<float>* agreement) const {
+// Where flow and predictor agree, mostly the flow; else the predictor.
+Points FaceTracker::Fuse(const Points& predicted, const Points& flowed) const {
   const double size = FaceSize(predicted);
   Points fused = predicted;
-  agreement->assign(fused.size(), 1.f);
   if (flowed.empty()) return fused;
   for (size_t k = 0; k < fused.size(); ++k) {
-    if (!IsKnown(flowed[k])) {
-      (*agreement)[k] = kOneSourceConfidence;
-      continue;
-    }
+    if (!IsKnown(flowed[k])) continue;
     const cv::Point2d d = predicted[k] - flowed[k];
-    if (cv::norm(d) < options_.agree_frac * size)
-      fused[k] = flowed[k] + options_.detector_pull * d;
-    else
-      (*agreement)[k] = kDisagreedConfidence;
+    if (cv::norm(d) < options_.agree_frac * size) fused[k] = flowed[k] + options_.detector_pull * d;
   }
   return fused;
 }
@@ -393,8 +381,7 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   if (disagree)
     for (size_t k = 0; k < predicted.size(); ++k)
       if (IsKnown(flowed[k])) predicted[k] = flowed[k];
-  std::vector<float> agreement;
-  const Points fused = Fuse(predicted, flowed, &agreement);
+  const Points fused = Fuse(predicted, flowed);
   const double shape_error = ShapeError(fused);
   const bool flow_failed = tracking && !flowed.empty() && flow_ok < int(fused.size()) / 3;
   if (shape_error > options_.max_shape_error || (flow_failed && !out.detected)) {
@@ -405,7 +392,7 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   }
   out.found = true;
   out.points = fused;
-  out.trust = PoseTrust(fused, agreement);
+  out.trust = PoseTrust(fused);
   last_box_ = BoxOf(fused);
   last_seen_ = frame_;
   const double flow_share = flowed.empty() ? 1.0 : double(flow_ok) / double(fused.size());

@@ -10,8 +10,9 @@
 //   where they disagree, the predictor; where the predictor's rigid points leave the flow's,
 //   the flow, and after two such frames a detection decides (while the head is turned little
 //   enough for it to).
-// - Each point's trust: its sources' agreement, lowered where the head's pose (the mean face
-//   fitted to the points) turns its jaw surface toward the outline; behind it, hidden.
+// - Each point's trust, from the head's pose (the mean face fitted to the points): lowered as
+//   a jaw point's surface turns toward the outline, hidden behind it. (The flow's and the
+//   predictor's agreement is no measure of it: they part most where the mouth moves fast.)
 // - Loss: no face found, most flow failing, or a shape implausible for a face.
 // - Several faces: track.face (largest by default) at the start, then the one overlapping the
 //   track; after a loss, for two seconds, the one nearest where the track was.
@@ -65,7 +66,7 @@ class FaceTracker {
   Points Flow(const cv::Mat& gray, int* held) const;
   Points Predict(const cv::Mat& gray, const Points& flowed, int flow_ok, TrackResult* out,
                  bool* seeded);
-  Points Fuse(const Points& predicted, const Points& flowed, std::vector<float>* agreement) const;
+  Points Fuse(const Points& predicted, const Points& flowed) const;
 
   const LandmarkDetector68& detector_;
   TrackerOptions options_;

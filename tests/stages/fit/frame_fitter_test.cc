@@ -81,7 +81,7 @@ TEST_CASE("Jaw points hidden behind a turned head's outline hardly move the fit"
   // A tracker marks the outline there, out from where the jaw is: here 8 px out.
   Fixture f;
   const Points truth = ProjectFace(ExpressionFace("neutral"), {40, 0, 0}, 2.2, {640, 360});
-  const PointTrust trust = PoseTrust(truth, {});
+  const PointTrust trust = PoseTrust(truth);
   REQUIRE_FALSE(trust.empty());
   Points tracked = truth;
   int hidden = 0;

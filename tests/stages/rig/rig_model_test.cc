@@ -170,28 +170,27 @@ TEST_CASE("The trust in points follows the pose: hidden jaw points weigh little"
     }
     return points;
   };
-  const PointTrust frontal = PoseTrust(seen({0, 0, 0}), {});
+  const PointTrust frontal = PoseTrust(seen({0, 0, 0}));
   REQUIRE(frontal.confidence.size() == 68);
   for (size_t k = 0; k < 68; ++k) {
     CHECK_FALSE(frontal.hidden[k]);
     CHECK(frontal.confidence[k] == Approx(1.0));
   }
-  const PointTrust turned = PoseTrust(seen({50, 0, 0}), std::vector<float>(68, 0.5f));
+  const PointTrust turned = PoseTrust(seen({50, 0, 0}));
   int hidden = 0, left = 0;
   for (size_t k = 0; k < 68; ++k) {
     hidden += turned.hidden[k];
     left += turned.hidden[k] && k < 8;
-    // The sources' confidence scaled by what the pose says: a hidden point at a tenth.
-    CHECK(turned.confidence[k] <= 0.5f + 1e-6f);
-    if (turned.hidden[k]) CHECK(turned.confidence[k] == Approx(0.05));
-    if (k >= 17) CHECK(turned.confidence[k] == Approx(0.5));
+    // A hidden point at a tenth; the inner points fully trusted.
+    if (turned.hidden[k]) CHECK(turned.confidence[k] == Approx(0.1));
+    if (k >= 17) CHECK(turned.confidence[k] == Approx(1.0));
   }
   // The far side's, from its end toward the chin (at 50 degrees, 7 of them).
   CHECK(hidden >= 2);
   CHECK((left == 0 || left == hidden));
   CHECK_FALSE(turned.hidden[8]);
   // No camera fits too few points: no trust.
-  CHECK(PoseTrust(Points(68, cv::Point2d(NAN, NAN)), {}).empty());
+  CHECK(PoseTrust(Points(68, cv::Point2d(NAN, NAN))).empty());
 }
 
 }  // namespace retarget
