@@ -193,6 +193,14 @@ TEST_CASE("Frame-accuracy regression: another performer through the tracker",
   Check("cross_tracker", Run("cross_tracker", spec, {}, false));
 }
 
+TEST_CASE("Frame-accuracy regression: a head turning to 45 degrees", "[regression][heavy]") {
+  // Past 35 degrees the far side's jaw goes behind the outline, which the tracker marks
+  // instead: those points are flagged hidden and weigh little in the fit.
+  ClipSpec spec;
+  spec.yaw_amplitude = 45;
+  Check("turned_head", Run("turned_head", spec, {}, false));
+}
+
 TEST_CASE("Frame-accuracy regression: expression from keyframes", "[regression][heavy]") {
   // Expression from keyframes over the tracked pose.
   TempDir keys;
