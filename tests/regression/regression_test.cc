@@ -194,7 +194,7 @@ TEST_CASE("Frame-accuracy regression: another performer through the tracker",
 }
 
 TEST_CASE("Frame-accuracy regression: a head turning to 45 degrees", "[regression][heavy]") {
-  // Past 35 degrees the far side's jaw goes behind the outline, which the tracker marks
+  // Past about 30 degrees the far side's jaw goes behind the outline, which the tracker marks
   // instead: those points are flagged hidden and weigh little in the fit.
   ClipSpec spec;
   spec.yaw_amplitude = 45;
