@@ -92,6 +92,27 @@ TEST_CASE("Fitting refuses too few or degenerate points", "[rig][basis]") {
 
 namespace retarget {
 
+TEST_CASE("A camera fit weighs its points: weight 0 leaves a point out", "[rig][camera]") {
+  const auto cloud = Cloud(20, 5);
+  const Points exact = Project(cloud, {30, -10, 5}, 2, {320, 240});
+  Points wild = exact;
+  wild[3] += cv::Point2d(40, -25);  // a wild point
+  std::vector<double> weights(cloud.size(), 1.0);
+  weights[3] = 0;
+  auto worst = [&](const OrthoCamera& camera) {
+    double e = 0;
+    for (size_t k = 0; k < cloud.size(); ++k)
+      if (k != 3) e = std::max(e, cv::norm(camera.Project(cloud[k]) - exact[k]));
+    return e;
+  };
+  CHECK(worst(FitOrthoCamera(cloud, wild, weights)) < kExactPx);
+  const double equal = worst(FitOrthoCamera(cloud, wild));
+  CHECK(equal > 1.0);
+  // A small weight pulls less than a full one.
+  weights[3] = 0.1;
+  CHECK(worst(FitOrthoCamera(cloud, wild, weights)) < 0.3 * equal);
+}
+
 TEST_CASE("Factorization recovers relative rotations to within 0.5 degrees",
           "[rig][factorization]") {
   constexpr double kRotationTolDeg = 0.5;
