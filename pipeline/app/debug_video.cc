@@ -43,9 +43,17 @@ cv::Mat DebugVideoStage::Draw(const Frame& frame) const {
   const cv::Size full = original.size();
   cv::Mat tracked = original.clone(), synthesized(full, CV_8UC3, cv::Scalar::all(70)),
           sources = synthesized.clone();
+  // Tracked points green, those hidden behind a turned head's outline as orange rings.
   if (const TrackResult* track = frame.Find<TrackResult>())
-    for (const auto& p : track->points)
-      if (IsKnown(p)) cv::circle(tracked, p, 2, {0, 255, 0}, -1, cv::LINE_AA);
+    for (size_t k = 0; k < track->points.size(); ++k) {
+      const cv::Point2d& p = track->points[k];
+      if (!IsKnown(p)) continue;
+      const bool hidden = k < track->trust.hidden.size() && track->trust.hidden[k];
+      if (hidden)
+        cv::circle(tracked, p, 3, {0, 140, 255}, 1, cv::LINE_AA);
+      else
+        cv::circle(tracked, p, 2, {0, 255, 0}, -1, cv::LINE_AA);
+    }
   const SynthesizedFace* face = frame.Find<SynthesizedFace>();
   if (face && !face->roi.empty()) {
     face->bgr.copyTo(synthesized(face->roi), face->mask);

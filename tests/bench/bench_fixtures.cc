@@ -2,6 +2,8 @@
 //   bench_fixtures clip OUT.mp4 PHOTO FRAMES WIDTH HEIGHT FACE_PX   a moving real face, with sound
 //   bench_fixtures mirror-rig DIR PHOTO                             a two-photo rig of one photo
 //   bench_fixtures bench-rig DIR NAME        a rig of the quality benches (bench_cases.h), by hand
+//   bench_fixtures turning-clip OUT.mp4 SPEC FRAMES   the generated head turning (yaw=60,
+//                                                     pitch=-35; turning_head.h), 720p 30 fps
 // The test helpers check with Catch, so the work runs as one test case (catch_runner.h).
 #include <catch2/catch.hpp>
 
@@ -12,8 +14,10 @@
 
 #include "tests/testing/bench_cases.h"
 #include "tests/testing/catch_runner.h"
+#include "tests/testing/helpers.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/synthetic_rig.h"
+#include "tests/testing/turning_head.h"
 
 namespace {
 std::vector<std::string> g_args;
@@ -33,10 +37,17 @@ TEST_CASE("bench fixtures") {
   } else if (a.size() == 3 && a[0] == "bench-rig") {
     TempDir dir;
     std::filesystem::copy(BenchRig(dir, a[2]), a[1], std::filesystem::copy_options::recursive);
+  } else if (a.size() == 4 && a[0] == "turning-clip") {
+    const int frames = std::stoi(a[3]);
+    const TurningHead head(a[2], frames);
+    WriteClip(a[1], frames, 30, [&](int t) {
+      retarget::Points truth;
+      return head.Frame(t, &truth);
+    });
   } else {
     FAIL(
         "usage: bench_fixtures clip OUT PHOTO FRAMES W H FACE_PX | mirror-rig DIR PHOTO | "
-        "bench-rig DIR NAME");
+        "bench-rig DIR NAME | turning-clip OUT SPEC FRAMES");
   }
 }
 
