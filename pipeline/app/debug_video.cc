@@ -48,8 +48,7 @@ cv::Mat DebugVideoStage::Draw(const Frame& frame) const {
     for (size_t k = 0; k < track->points.size(); ++k) {
       const cv::Point2d& p = track->points[k];
       if (!IsKnown(p)) continue;
-      const bool hidden = k < track->trust.hidden.size() && track->trust.hidden[k];
-      if (hidden)
+      if (track->trust.IsHidden(k))
         cv::circle(tracked, p, 3, {0, 140, 255}, 1, cv::LINE_AA);
       else
         cv::circle(tracked, p, 2, {0, 255, 0}, -1, cv::LINE_AA);

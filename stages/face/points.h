@@ -28,6 +28,7 @@ struct PointTrust {
 
   bool empty() const { return confidence.empty(); }
   double Of(size_t k) const { return k < confidence.size() ? confidence[k] : 1.0; }
+  bool IsHidden(size_t k) const { return k < hidden.size() && hidden[k]; }
 };
 
 }  // namespace retarget

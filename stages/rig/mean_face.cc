@@ -76,12 +76,18 @@ const std::vector<cv::Point3d>& Ibug68MeanFace() {
 
 double TypicalFaceDepthRatio() { return DepthRatio(Ibug68MeanFace()); }
 
-std::optional<HeadAngles> MeanFaceAngles(const Points& points) {
+std::optional<cv::Matx33d> MeanFaceRotation(const Points& points) {
   try {
-    return AnglesFromRotation(FitOrthoCamera(Ibug68MeanFace(), points).rotation);
+    return FitOrthoCamera(Ibug68MeanFace(), points).rotation;
   } catch (const RunError&) {
     return std::nullopt;
   }
+}
+
+std::optional<HeadAngles> MeanFaceAngles(const Points& points) {
+  const auto rotation = MeanFaceRotation(points);
+  if (!rotation) return std::nullopt;
+  return AnglesFromRotation(*rotation);
 }
 
 std::vector<double> FacingCamera(const cv::Matx33d& rotation) {
@@ -101,12 +107,9 @@ std::vector<double> FacingCamera(const cv::Matx33d& rotation) {
 PointTrust PoseTrust(const Points& points) {
   PointTrust trust;
   if (points.size() != Ibug68MeanFace().size()) return trust;
-  std::vector<double> facing;
-  try {
-    facing = FacingCamera(FitOrthoCamera(Ibug68MeanFace(), points).rotation);
-  } catch (const RunError&) {
-    return trust;
-  }
+  const auto rotation = MeanFaceRotation(points);
+  if (!rotation) return trust;
+  const std::vector<double> facing = FacingCamera(*rotation);
   for (size_t k = 0; k < points.size(); ++k) {
     const double seen = std::clamp(facing[k] / kFacingTrusted, 0.0, 1.0);
     trust.confidence.push_back(kHiddenConfidence + (1 - kHiddenConfidence) * float(seen));

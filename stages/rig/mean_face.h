@@ -20,8 +20,10 @@ const std::vector<cv::Point3d>& Ibug68MeanFace();
 // of two distinct poses is assumed to have (they cannot fix it).
 double TypicalFaceDepthRatio();
 
-// The head's angles that the mean face, seen by the scaled orthographic camera fitting the
-// 68 points (unknown ones skipped), gives; none when no camera fits.
+// The head's rotation (camera = rotation * head) that the mean face, seen by the scaled
+// orthographic camera fitting the 68 points (unknown ones skipped), gives; none when no
+// camera fits. And the same as angles.
+std::optional<cv::Matx33d> MeanFaceRotation(const Points& points);
 std::optional<HeadAngles> MeanFaceAngles(const Points& points);
 
 // How far the surface at each of the 68 points faces the camera, for a head seen through

@@ -337,7 +337,7 @@ std::string FormatTrackLine(const TrackedFace& face) {
     std::vector<std::string> confidence, hidden;
     for (size_t k = 0; k < face.trust.confidence.size(); ++k) {
       confidence.push_back(fmt::format("{:.2f}", face.trust.confidence[k]));
-      if (k < face.trust.hidden.size() && face.trust.hidden[k]) hidden.push_back(std::to_string(k));
+      if (face.trust.IsHidden(k)) hidden.push_back(std::to_string(k));
     }
     out += fmt::format(", \"point_confidence\": [{}], \"hidden\": [{}]", Join(confidence, ", "),
                        Join(hidden, ", "));

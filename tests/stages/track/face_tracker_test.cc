@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <string>
 
 #include "stages/track/face_tracker.h"
 #include "tests/testing/moving_face.h"
@@ -38,6 +39,10 @@ void TrackEveryFrame(FaceTracker& tracker, const Clip& clip, int frames, Each ea
 struct BesidePlain {
   double ours = 0, plain = 0;
   int both = 0;
+  std::string Describe() const {
+    return "frames both find " + std::to_string(both) + "; error ours " +
+           std::to_string(ours / both) + " px, plain " + std::to_string(plain / both) + " px";
+  }
 };
 template <class Clip>
 BesidePlain TrackBesidePlainDlib(const LandmarkDetector68& detector, const Clip& clip, int frames) {
@@ -106,8 +111,7 @@ TEST_CASE("A head turning to 50 degrees is held, as close as plain dlib where it
   const int frames = 300;
   const testing::TurningHead clip("yaw=50", frames);
   const BesidePlain e = TrackBesidePlainDlib(detector, clip, frames);
-  INFO("frames both find " << e.both << "; error ours " << e.ours / e.both << " px, plain "
-                           << e.plain / e.both << " px");
+  INFO(e.Describe());
   CHECK(e.ours <= kTurnedErrorRatio * e.plain);
 }
 
@@ -120,8 +124,7 @@ TEST_CASE("A head turning 60 degrees in half a second stays on its face",
   const int frames = 60;
   const testing::TurningHead clip("yaw=60", frames);
   const BesidePlain e = TrackBesidePlainDlib(detector, clip, frames);
-  INFO("frames both find " << e.both << "; error ours " << e.ours / e.both << " px, plain "
-                           << e.plain / e.both << " px");
+  INFO(e.Describe());
   REQUIRE(e.both > frames / 3);
   CHECK(e.ours <= kTurnedErrorRatio * e.plain);  // 1.01 measured
 }

@@ -31,6 +31,7 @@ double InnerError(const Points& got, const Points& truth) {
 
 struct Run {
   std::map<int64_t, TrackResult> faces;  // the forward track's and the backfill's, by frame
+  std::map<int64_t, Points> truths;      // each frame's true points, as it was drawn
   int first_found = -1;                  // the first frame the forward tracker found the face in
   // Faces in the frames before the forward tracker first found one: followed back.
   int FollowedBackAtStart() const {
@@ -52,6 +53,7 @@ Run TrackWithBackfill(const testing::TurningHead& clip, size_t kept_bytes, int b
   for (int t = 0; t < kFrames && run.first_found < 0; ++t) {
     Points truth;
     const cv::Mat frame = t == blank ? cv::Mat() : clip.Frame(t, &truth);
+    run.truths[t] = truth;
     const TrackResult forward = frame.empty() ? TrackResult{} : tracker.Track(frame);
     if (forward.found && run.first_found < 0) run.first_found = t;
     if (forward.found) run.faces[t] = forward;
@@ -76,10 +78,8 @@ TEST_CASE("A head that starts turned away is followed back from where it is firs
   CHECK(run.in_order);
   for (int frame = 0; frame < run.first_found; ++frame) {
     INFO("frame " << frame);
-    Points truth;
-    clip.Frame(frame, &truth);
     REQUIRE(run.faces.at(frame).found);
-    CHECK(InnerError(run.faces.at(frame).points, truth) < kOnFaceInnerError);
+    CHECK(InnerError(run.faces.at(frame).points, run.truths.at(frame)) < kOnFaceInnerError);
   }
 }
 
