@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "pipeline/error.h"
+#include "pipeline/safe_output.h"
 
 namespace retarget {
 
@@ -32,6 +33,18 @@ Write Load() {
 
 bool WriteImageFile(const std::string& path, const cv::Mat& image) {
   return Load()(path, image, {});
+}
+
+void WriteImageSafely(const std::string& path, const cv::Mat& image, bool overwrite) {
+  SafeOutput out(path, overwrite);
+  bool ok = false;
+  try {
+    ok = WriteImageFile(out.temp_path(), image);
+  } catch (const cv::Exception& e) {
+    throw RunError(path + ": cannot write the image: " + e.what());
+  }
+  if (!ok) throw RunError(path + ": cannot write an image of this type (use .png or .jpg)");
+  out.Commit();
 }
 
 }  // namespace retarget

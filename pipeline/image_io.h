@@ -15,4 +15,7 @@ namespace retarget {
 // cv::Exception where cv::imwrite does.
 bool WriteImageFile(const std::string& path, const cv::Mat& image);
 
+// Writes an image through a SafeOutput (temp file, rename): RunError when OpenCV cannot.
+void WriteImageSafely(const std::string& path, const cv::Mat& image, bool overwrite);
+
 }  // namespace retarget

@@ -93,6 +93,10 @@ void Runner::ProcessStage(size_t i, Frame& frame) {
   ++timings_[i + 1].frames;
 }
 
+void Runner::Commit() {
+  for (auto& stage : stages_) stage->commit();
+}
+
 RunSummary Runner::Run(const std::atomic<bool>& cancel,
                        const std::function<void(const Frame&)>& observer) {
   if (!opened_) Open();

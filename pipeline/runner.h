@@ -59,6 +59,9 @@ class Runner {
   RunSummary Run(const std::atomic<bool>& cancel,
                  const std::function<void(const Frame&)>& observer = {});
 
+  // After Run() succeeded: every stage's commit(), in stage order (the outputs put in place).
+  void Commit();
+
  private:
   struct Link;
   void ProcessStage(size_t i, Frame& frame);

@@ -4,7 +4,9 @@
 // open() validates and may throw ConfigError or RunError. process() never throws for an
 // expected per-frame outcome (no face, solver did not converge): it records it in the frame.
 // close() flushes (an encoder writes its last packets there) and is called only after the
-// last frame of a run that did not fail.
+// last frame of a run that did not fail. commit() then puts a stage's files in place (an
+// output's temporary file renamed, docs/command-line.md): called by Runner::Commit() once the
+// whole run has succeeded, so a failed run leaves no output behind.
 #pragma once
 
 #include <spdlog/spdlog.h>
@@ -62,6 +64,7 @@ class FrameStage {
   virtual void open(const StreamInfo&, StageContext&) {}
   virtual void process(Frame& frame, StageContext& ctx) = 0;
   virtual StageSummary close(StageContext&) { return {}; }
+  virtual void commit() {}
 };
 
 }  // namespace retarget

@@ -1,5 +1,6 @@
 # The application: the configuration of all stages, the job, the command line, main().
-add_library(retarget_app config.cc job.cc cli.cc libav_log.cc rig_commands.cc report.cc video_commands.cc pose_plot.cc debug_video.cc)
+add_library(retarget_app config.cc job.cc cli.cc libav_log.cc rig_commands.cc report.cc
+  video_commands.cc pose_plot.cc debug_video.cc side_outputs.cc)
 retarget_target(retarget_app)
 target_link_libraries(retarget_app PUBLIC retarget_framework retarget_decode retarget_encode
   retarget_rig retarget_synthesize retarget_composite retarget_track retarget_fit retarget_orient

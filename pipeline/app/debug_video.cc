@@ -113,8 +113,9 @@ void DebugVideoStage::process(Frame& frame, StageContext&) {
 
 StageSummary DebugVideoStage::close(StageContext&) {
   writer_->Finish();
-  output_->Commit();
   return {};
 }
+
+void DebugVideoStage::commit() { output_->Commit(); }
 
 }  // namespace retarget

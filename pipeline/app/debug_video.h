@@ -39,6 +39,7 @@ class DebugVideoStage : public FrameStage {
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;
+  void commit() override;
 
   // The mosaic for one frame (the size of the frame).
   cv::Mat Draw(const Frame& frame) const;

@@ -9,6 +9,8 @@
 #include "pipeline/progress.h"
 #include "pipeline/safe_output.h"
 #include "pipeline/text.h"
+#include "stages/decode/decode_stage.h"
+#include "stages/encode/encode_stage.h"
 
 namespace retarget {
 namespace fs = std::filesystem;
@@ -32,41 +34,45 @@ std::string SummaryLine(const RunSummary& summary, const std::string& output) {
                      Join(statuses, ", "), summary.wall_s, fps, Join(stage_ms, ", "), output);
 }
 
-RunSummary RunJob(JobRequest request) {
+void CheckJobFiles(const std::string& input, const std::vector<std::string>& outputs,
+                   bool overwrite) {
   std::error_code ec;
-  if (!fs::exists(request.input, ec)) throw RunError(request.input + ": no such file");
-  if (fs::exists(request.output, ec) && fs::equivalent(request.input, request.output, ec))
-    throw RunError(request.output + ": is the input; choose another output");
-  CheckDestination(request.output, request.overwrite);
+  if (!fs::exists(input, ec)) throw RunError(input + ": no such file");
+  for (const std::string& output : outputs) {
+    if (fs::exists(output, ec) && fs::equivalent(input, output, ec))
+      throw RunError(output + ": is the input; choose another output");
+    CheckDestination(output, overwrite);
+  }
+}
 
-  auto source = std::make_unique<DecodeSource>(request.input, request.config.decode);
-  auto encode =
-      std::make_unique<EncodeStage>(request.output, request.overwrite, request.config.encode);
-  EncodeStage* encoder = encode.get();
-  std::vector<std::unique_ptr<FrameStage>> stages = std::move(request.stages);
-  stages.push_back(std::move(encode));
-  Runner runner(std::move(source), std::move(stages), request.config.run);
+RunSummary RunWithProgress(Runner& runner) {
   const StreamInfo& stream = runner.Open();
-
   Progress progress(stream.frames_expected);
   int64_t done = 0;
-  const std::atomic<bool>& cancel = StopRequested();
   RunSummary summary;
   try {
-    summary = runner.Run(cancel, [&](const Frame& frame) {
-      if (request.on_frame) request.on_frame(frame, stream);
-      progress.Update(++done);
-    });
+    summary = runner.Run(StopRequested(), [&](const Frame&) { progress.Update(++done); });
   } catch (...) {
     progress.Finish();
     throw;
   }
   progress.Finish();
+  runner.Commit();
+  return summary;
+}
+
+RunSummary RunJob(JobRequest request) {
+  CheckJobFiles(request.input, {request.output}, request.overwrite);
+  std::vector<std::unique_ptr<FrameStage>> stages = std::move(request.stages);
+  stages.push_back(
+      std::make_unique<EncodeStage>(request.output, request.overwrite, request.config.encode));
+  for (auto& side : request.side_outputs) stages.push_back(std::move(side));
+  Runner runner(std::make_unique<DecodeSource>(request.input, request.config.decode),
+                std::move(stages), request.config.run);
+  const RunSummary summary = RunWithProgress(runner);
   // What the stages have to say, once, at the end (their counts go to the summary line).
   for (const auto& [stage, stage_summary] : summary.stages)
     for (const auto& w : stage_summary.warnings) StageLogger(stage)->warn("{}", w);
-  encoder->Commit();
-  if (request.on_success) request.on_success();
   return summary;
 }
 

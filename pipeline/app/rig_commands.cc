@@ -60,18 +60,6 @@ std::vector<double> ParseExpressionWeights(const std::string& spec,
   }
 }
 
-void WriteImageSafely(const std::string& path, const cv::Mat& image, bool overwrite) {
-  SafeOutput out(path, overwrite);
-  bool ok = false;
-  try {
-    ok = WriteImageFile(out.temp_path(), image);
-  } catch (const cv::Exception& e) {
-    throw RunError(path + ": cannot write the image: " + e.what());
-  }
-  if (!ok) throw RunError(path + ": cannot write an image of this type (use .png or .jpg)");
-  out.Commit();
-}
-
 namespace {
 
 void LogRigWarnings(const Rig& rig, const RigModel& model, spdlog::logger& log) {

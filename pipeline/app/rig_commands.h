@@ -41,7 +41,4 @@ void RunRender(const RenderRequest& request);
 void RunRigCheck(const std::string& folder, const std::string& preview, bool overwrite);
 void RunRigLandmarks(const std::string& folder);
 
-// Writes an image through a SafeOutput (temp file, rename): RunError when OpenCV cannot.
-void WriteImageSafely(const std::string& path, const cv::Mat& image, bool overwrite);
-
 }  // namespace retarget

@@ -6,9 +6,8 @@
 
 #include "pipeline/app/debug_video.h"
 #include "pipeline/app/job.h"
-#include "pipeline/app/pose_plot.h"
-#include "pipeline/app/report.h"
 #include "pipeline/app/rig_commands.h"
+#include "pipeline/app/side_outputs.h"
 #include "pipeline/error.h"
 #include "pipeline/logging.h"
 #include "pipeline/progress.h"
@@ -30,52 +29,24 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// What `retarget track` writes of a frame's track: points, confidence, each point's trust,
-// head angles.
-TrackedFace TrackedFaceOf(int64_t frame, const TrackResult& track) {
-  TrackedFace face;
-  face.frame = frame;
-  face.points = track.points;
-  face.confidence = track.confidence;
-  face.trust = track.trust;
-  if (track.points.size() == 68) face.angles = MeanFaceAngles(face.points);
-  return face;
-}
-
 // Decodes and tracks the whole clip, handing each found face to `on_face` in frame order:
 // `retarget track`, and the main job's first pass. A face found after frames without one is
 // followed back into them (track_backfill.h).
 RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
-                        DetectorFuture detector,
-                        const std::function<void(const TrackedFace&)>& on_face) {
+                        DetectorFuture detector, std::unique_ptr<TrackedFacesStage> output) {
   std::vector<std::unique_ptr<FrameStage>> stages;
   stages.push_back(
       std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector), true));
+  stages.push_back(std::move(output));
   Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
                 config.run);
-  const StreamInfo& stream = runner.Open();
-  Progress progress(stream.frames_expected);
-  int64_t done = 0;
-  RunSummary summary;
-  try {
-    summary = runner.Run(StopRequested(), [&](const Frame& frame) {
-      if (const auto* back = frame.Find<FollowedBack>())
-        for (const auto& face : back->faces) on_face(TrackedFaceOf(face.frame, face.track));
-      const TrackResult& track = frame.Get<TrackResult>();
-      if (track.found) on_face(TrackedFaceOf(frame.index, track));
-      progress.Update(++done);
-    });
-  } catch (...) {
-    progress.Finish();
-    throw;
-  }
-  progress.Finish();
+  const RunSummary summary = RunWithProgress(runner);
   // The counts (the main job's track stage warns, once, of what it finds in the track).
   for (const auto& [stage, stage_summary] : summary.stages) {
     std::vector<std::string> counts;
     for (const auto& [what, n] : stage_summary.counts)
       counts.push_back(fmt::format("{} {}", what, n));
-    StageLogger(stage)->info("{}", Join(counts, ", "));
+    if (!counts.empty()) StageLogger(stage)->info("{}", Join(counts, ", "));
   }
   return summary;
 }
@@ -93,8 +64,9 @@ std::vector<TrackedFace> WholeTrack(const RetargetRequest& request, int n_points
     return faces;
   }
   StageLogger("track")->info("first pass: the clip tracked for the performer's rest");
-  RunTrackPass(request.input, request.config, n_points, std::move(detector),
-               [&](const TrackedFace& face) { faces.push_back(face); });
+  RunTrackPass(
+      request.input, request.config, n_points, std::move(detector),
+      std::make_unique<TrackedFacesStage>([&](const TrackedFace& face) { faces.push_back(face); }));
   return faces;
 }
 
@@ -130,12 +102,11 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   job.quiet = request.quiet;
   job.config = request.config;
   *output = job.output;
-  std::error_code ec;
-  if (!fs::exists(request.input, ec)) throw RunError(request.input + ": no such file");
   // Every output is checked before the slow set-up (rig, models).
-  CheckDestination(job.output, request.overwrite);
+  std::vector<std::string> outputs = {job.output};
   for (const std::string* extra : {&request.report, &request.debug_video, &request.plot})
-    if (!extra->empty()) CheckDestination(*extra, request.overwrite);
+    if (!extra->empty()) outputs.push_back(*extra);
+  CheckJobFiles(request.input, outputs, request.overwrite);
 
   // The landmark models load meanwhile, when the built-in tracker is used.
   std::unique_ptr<TrackReader> track = OpenImportedTrack(request);
@@ -177,22 +148,14 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   job.stages.push_back(std::make_unique<CompositeStage>(request.config.composite, layout));
 
   if (!request.debug_video.empty())
-    job.stages.push_back(
+    job.side_outputs.push_back(
         std::make_unique<DebugVideoStage>(request.debug_video, request.overwrite, *rig));
-  std::shared_ptr<ReportWriter> report;
   if (!request.report.empty())
-    report = std::make_shared<ReportWriter>(request.report, request.overwrite, *rig,
-                                            NeutralJson(neutral, layout));
-  std::shared_ptr<PosePlot> plot;
-  if (!request.plot.empty()) plot = std::make_shared<PosePlot>(rig->expressions);
-  job.on_frame = [report, plot](const Frame& f, const StreamInfo& s) {
-    if (report) report->Write(f, s);
-    if (plot) plot->Add(f, s);
-  };
-  job.on_success = [report, plot, request] {
-    if (report) report->Commit();
-    if (plot) WriteImageSafely(request.plot, plot->Draw(), request.overwrite);
-  };
+    job.side_outputs.push_back(std::make_unique<ReportStage>(request.report, request.overwrite,
+                                                             *rig, NeutralJson(neutral, layout)));
+  if (!request.plot.empty())
+    job.side_outputs.push_back(
+        std::make_unique<PlotStage>(request.plot, request.overwrite, rig->expressions));
   // The rig objects must outlive the runner inside RunJob: they are held here.
   return RunJob(std::move(job));
 }
@@ -203,11 +166,10 @@ RunSummary RunTrackJob(const TrackRequest& request) {
   if (!request.rig_folder.empty())
     n_points = LoadRigWithDetector(request.rig_folder, false).n_points;
   SafeLineFile out(request.output, request.overwrite);
-  const RunSummary summary =
-      RunTrackPass(request.input, request.config, n_points, {},
-                   [&](const TrackedFace& face) { out.WriteLine(FormatTrackLine(face)); });
-  out.Commit();
-  return summary;
+  return RunTrackPass(request.input, request.config, n_points, {},
+                      std::make_unique<TrackedFacesStage>(
+                          [&](const TrackedFace& face) { out.WriteLine(FormatTrackLine(face)); },
+                          [&] { out.Commit(); }));
 }
 
 }  // namespace retarget

@@ -50,7 +50,7 @@ void EncodeStage::process(Frame& frame, StageContext&) {
   writer_->Write(frame.image, frame.pts, frame.duration, frame.source.get(), frame.changed);
 }
 
-void EncodeStage::Commit() {
+void EncodeStage::commit() {
   if (!output_) throw RunError(final_path_ + ": nothing was written");
   output_->Commit();
 }

@@ -1,6 +1,6 @@
 // The encode stage: VideoWriter behind the FrameStage interface. It writes a SafeOutput's
-// temporary file, created in open() (so after the input has been opened and checked); the
-// caller calls Commit() once the whole run has succeeded, and a run that fails or is
+// temporary file, created in open() (so after the input has been opened and checked) and
+// renamed into place by commit() once the whole run has succeeded; a run that fails or is
 // destroyed uncommitted leaves nothing behind.
 #pragma once
 
@@ -28,8 +28,7 @@ class EncodeStage : public FrameStage {
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;
-  // Moves the finished file into place (after close()).
-  void Commit();
+  void commit() override;
 
  private:
   std::string final_path_;
