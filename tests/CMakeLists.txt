@@ -35,6 +35,7 @@ endfunction()
 retarget_test(pipeline_test unit
   pipeline/options_test.cc pipeline/config_test.cc pipeline/runner_test.cc
   pipeline/safe_output_test.cc pipeline/text_test.cc pipeline/pose_plot_test.cc
+  pipeline/report_test.cc
   pipeline/image_io_test.cc)
 retarget_test(video_io_test video stages/video_io_test.cc stages/video_reader_test.cc
   stages/image_file_test.cc)

@@ -1,10 +1,5 @@
 #include "pipeline/app/report.h"
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
-#include <cmath>
-
 #include "pipeline/error.h"
 #include "stages/face/face_results.h"
 
@@ -12,98 +7,86 @@ namespace retarget {
 
 namespace {
 
-std::string Number(double v, int digits) {
-  if (!std::isfinite(v)) return "null";
-  return fmt::format("{:.{}f}", v, digits);
+// {"neutral": 0.62, "smile": 0.38}
+Json Weights(const std::vector<double>& weights, const std::vector<std::string>& names) {
+  Json out = Json::object();
+  for (size_t e = 0; e < weights.size() && e < names.size(); ++e)
+    out[names[e]] = Rounded(weights[e], 3);
+  return out;
 }
 
-// A JSON string, escaped (names come from the user's rig).
-std::string Quoted(const std::string& text) { return nlohmann::json(text).dump(); }
+Json PointList(const Points& points, const std::vector<int>& which, int digits) {
+  Json out = Json::array();
+  for (int k : which) out.push_back({Rounded(points[k].x, digits), Rounded(points[k].y, digits)});
+  return out;
+}
 
-// {"neutral": 0.62, "smile": 0.38}
-std::string Weights(const std::vector<double>& weights, const std::vector<std::string>& names) {
-  std::string out = "{";
-  for (size_t e = 0; e < weights.size() && e < names.size(); ++e)
-    out += fmt::format("{}{}: {}", e ? ", " : "", Quoted(names[e]), Number(weights[e], 3));
-  return out + "}";
+std::vector<int> AllOf(const Points& points) {
+  std::vector<int> all(points.size());
+  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+  return all;
+}
+
+// What the face stages found of a frame that was not passed through.
+void AddFace(const Frame& frame, const FitResult& fit, const Rig& rig, const FaceLayout& layout,
+             Json& line) {
+  line["points"] = PointList(fit.points, AllOf(fit.points), 2);
+  if (const Orientation* orientation = frame.Find<Orientation>(); orientation && orientation->ok) {
+    line["yaw"] = Rounded(orientation->angles.yaw_deg, 1);
+    line["pitch"] = Rounded(orientation->angles.pitch_deg, 1);
+    line["roll"] = Rounded(orientation->angles.roll_deg, 1);
+  }
+  line["expression"] = Weights(fit.weights, rig.expressions);
+  if (fit.region_weights.size() > 1) {
+    Json regions = Json::object();
+    for (size_t r = 0; r < fit.region_weights.size(); ++r)
+      regions[layout.regions[r]] = Weights(fit.region_weights[r], rig.expressions);
+    line["regions"] = regions;
+  }
+  line["motion_px"] = Rounded(fit.motion_px, 2);
+  line["residual_px"] = Rounded(fit.residual_px, 2);
+  const SynthesizedFace* face = frame.Find<SynthesizedFace>();
+  if (face && !face->roi.empty()) line["outline"] = PointList(face->points, face->outline, 1);
+  Json sources = Json::object();
+  if (face)
+    for (const auto& source : face->sources)
+      sources[rig.photos[source.photo].file] = Rounded(source.weight, 3);
+  line["sources"] = sources;
 }
 
 }  // namespace
 
-std::string NeutralJson(const PerformerNeutral& neutral, const FaceLayout& layout) {
-  if (neutral.empty()) return "";
-  if (neutral.given_frame >= 0)
-    return fmt::format("\"neutral\": {{\"frame\": {}}}", neutral.given_frame);
-  std::string out = fmt::format("\"neutral\": {{\"frames\": {}", neutral.frames);
+Json NeutralJson(const PerformerNeutral& neutral, const FaceLayout& layout) {
+  if (neutral.empty()) return nullptr;
+  if (neutral.given_frame >= 0) return {{"frame", neutral.given_frame}};
+  Json out = {{"frames", neutral.frames}};
   for (size_t r = 0; r < layout.regions.size(); ++r)
-    out += fmt::format(", {}: {}", Quoted(layout.regions[r]), neutral.region_frames[r]);
-  return out + "}";
+    out[layout.regions[r]] = neutral.region_frames[r];
+  return out;
 }
 
 std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const Rig& rig,
-                             const FaceLayout& layout) {
-  std::string out = fmt::format(
-      "{{\"frame\": {}, \"pts\": {}, \"time_s\": {}, \"status\": \"{}\"", frame.index, frame.pts,
-      Number(double(frame.pts) * stream.time_base.value(), 4), ToString(frame.status));
+                             const FaceLayout& layout, const Json& neutral) {
+  Json line = {{"frame", frame.index},
+               {"pts", frame.pts},
+               {"time_s", Rounded(double(frame.pts) * stream.time_base.value(), 4)},
+               {"status", ToString(frame.status)}};
   const FitResult* fit = frame.Find<FitResult>();
-  if (fit && fit->ok && frame.status != FrameStatus::kPassthrough) {
-    out += ", \"points\": [";
-    for (size_t k = 0; k < fit->points.size(); ++k)
-      out += fmt::format("{}[{}, {}]", k ? ", " : "", Number(fit->points[k].x, 2),
-                         Number(fit->points[k].y, 2));
-    out += "]";
-    const Orientation* orientation = frame.Find<Orientation>();
-    if (orientation && orientation->ok)
-      out += fmt::format(
-          ", \"yaw\": {}, \"pitch\": {}, \"roll\": {}", Number(orientation->angles.yaw_deg, 1),
-          Number(orientation->angles.pitch_deg, 1), Number(orientation->angles.roll_deg, 1));
-    out += ", \"expression\": " + Weights(fit->weights, rig.expressions);
-    if (fit->region_weights.size() > 1) {
-      out += ", \"regions\": {";
-      for (size_t r = 0; r < fit->region_weights.size(); ++r)
-        out += fmt::format("{}{}: {}", r ? ", " : "", Quoted(layout.regions[r]),
-                           Weights(fit->region_weights[r], rig.expressions));
-      out += "}";
-    }
-    out += fmt::format(", \"motion_px\": {}", Number(fit->motion_px, 2));
-    out += fmt::format(", \"residual_px\": {}", Number(fit->residual_px, 2));
-    if (const SynthesizedFace* face = frame.Find<SynthesizedFace>(); face && !face->roi.empty()) {
-      out += ", \"outline\": [";
-      for (size_t i = 0; i < face->outline.size(); ++i) {
-        const cv::Point2d& p = face->points[face->outline[i]];
-        out += fmt::format("{}[{}, {}]", i ? ", " : "", Number(p.x, 1), Number(p.y, 1));
-      }
-      out += "]";
-    }
-    out += ", \"sources\": {";
-    if (const SynthesizedFace* face = frame.Find<SynthesizedFace>())
-      for (size_t i = 0; i < face->sources.size(); ++i)
-        out +=
-            fmt::format("{}{}: {}", i ? ", " : "", Quoted(rig.photos[face->sources[i].photo].file),
-                        Number(face->sources[i].weight, 3));
-    out += "}";
-  }
-  out += ", \"stage_ms\": {";
-  for (size_t i = 0; i < frame.stage_ms.size(); ++i)
-    out += fmt::format("{}\"{}\": {}", i ? ", " : "", frame.stage_ms[i].first,
-                       Number(frame.stage_ms[i].second, 2));
-  return out + "}}";
+  if (fit && fit->ok && frame.status != FrameStatus::kPassthrough)
+    AddFace(frame, *fit, rig, layout, line);
+  Json stage_ms = Json::object();
+  for (const auto& [stage, ms] : frame.stage_ms) stage_ms[stage] = Rounded(ms, 2);
+  line["stage_ms"] = stage_ms;
+  if (!neutral.is_null()) line["neutral"] = neutral;
+  return Line(line);
 }
 
-ReportWriter::ReportWriter(const std::string& path, bool overwrite, const Rig& rig,
-                           std::string first_line_extra)
-    : out_(path, overwrite),
-      rig_(rig),
-      layout_(LayoutOf(rig)),
-      first_line_extra_(std::move(first_line_extra)) {}
+ReportWriter::ReportWriter(const std::string& path, bool overwrite, const Rig& rig, Json neutral)
+    : out_(path, overwrite), rig_(rig), layout_(LayoutOf(rig)), neutral_(std::move(neutral)) {}
 
 void ReportWriter::Write(const Frame& frame, const StreamInfo& stream) {
-  std::string line = FormatReportLine(frame, stream, rig_, layout_);
-  if (!first_line_extra_.empty()) {
-    line.insert(line.size() - 1, ", " + first_line_extra_);
-    first_line_extra_.clear();
-  }
-  out_.WriteLine(line);
+  out_.WriteLine(FormatReportLine(frame, stream, rig_, layout_, neutral_));
+  neutral_ = nullptr;  // the first line carries it
 }
 
 void ReportWriter::Commit() { out_.Commit(); }

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "pipeline/frame.h"
+#include "pipeline/json.h"
 #include "pipeline/media.h"
 #include "pipeline/safe_output.h"
 #include "stages/fit/expression_transfer.h"
@@ -14,9 +15,8 @@ namespace retarget {
 
 class ReportWriter {
  public:
-  // `first_line_extra`: a JSON member ("\"neutral\": {...}") the first line carries.
-  ReportWriter(const std::string& path, bool overwrite, const Rig& rig,
-               std::string first_line_extra = "");
+  // `neutral`: the performer's rest (NeutralJson), carried by the first line.
+  ReportWriter(const std::string& path, bool overwrite, const Rig& rig, Json neutral = nullptr);
   void Write(const Frame& frame, const StreamInfo& stream);
   void Commit();
 
@@ -24,16 +24,16 @@ class ReportWriter {
   SafeLineFile out_;
   const Rig& rig_;
   FaceLayout layout_;
-  std::string first_line_extra_;
+  Json neutral_;
 };
 
-// One report line (no newline).
+// One report line (no newline); `neutral`, when not null, as its "neutral" member.
 std::string FormatReportLine(const Frame& frame, const StreamInfo& stream, const Rig& rig,
-                             const FaceLayout& layout);
+                             const FaceLayout& layout, const Json& neutral = nullptr);
 
-// What the performer's rest was taken from, as a report member: "\"neutral\": {\"frames\":
-// 412, \"mouth\": 123, ...}" (the frame each region's rest looks like), or {"frame": N}
-// for --neutral-frame; empty when there is none (absolute mode, expression tracks).
-std::string NeutralJson(const PerformerNeutral& neutral, const FaceLayout& layout);
+// What the performer's rest was taken from, the report's "neutral": {"frames": 412, "mouth":
+// 123, ...} (the frame each region's rest looks like), or {"frame": N} for --neutral-frame;
+// null when there is none (absolute mode, expression tracks).
+Json NeutralJson(const PerformerNeutral& neutral, const FaceLayout& layout);
 
 }  // namespace retarget

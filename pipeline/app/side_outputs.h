@@ -18,8 +18,8 @@ namespace retarget {
 // --report: a JSON line per frame.
 class ReportStage : public FrameStage {
  public:
-  ReportStage(const std::string& path, bool overwrite, const Rig& rig, std::string first_line_extra)
-      : writer_(path, overwrite, rig, std::move(first_line_extra)) {}
+  ReportStage(const std::string& path, bool overwrite, const Rig& rig, Json neutral)
+      : writer_(path, overwrite, rig, std::move(neutral)) {}
   std::string_view name() const override { return "report"; }
   Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext&) override { stream_ = stream; }

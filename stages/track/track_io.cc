@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "pipeline/error.h"
+#include "pipeline/json.h"
 #include "pipeline/text.h"
 
 namespace retarget {
@@ -326,26 +327,26 @@ TrackedFace ParseTrackLine(const std::string& line, const std::string& where) {
 }
 
 std::string FormatTrackLine(const TrackedFace& face) {
-  std::string out = fmt::format("{{\"frame\": {}, \"points\": [", face.frame);
-  for (size_t k = 0; k < face.points.size(); ++k) {
-    const auto& p = face.points[k];
-    out += (k ? ", " : "") +
-           (IsKnown(p) ? fmt::format("[{:.2f}, {:.2f}]", p.x, p.y) : std::string("[-1, -1]"));
-  }
-  out += fmt::format("], \"confidence\": {:.3f}", face.confidence);
+  Json points = Json::array();
+  for (const auto& p : face.points)
+    points.push_back(IsKnown(p) ? Json{Rounded(p.x, 2), Rounded(p.y, 2)} : Json{-1, -1});
+  Json line = {
+      {"frame", face.frame}, {"points", points}, {"confidence", Rounded(face.confidence, 3)}};
   if (!face.trust.empty()) {
-    std::vector<std::string> confidence, hidden;
+    Json confidence = Json::array(), hidden = Json::array();
     for (size_t k = 0; k < face.trust.confidence.size(); ++k) {
-      confidence.push_back(fmt::format("{:.2f}", face.trust.confidence[k]));
-      if (face.trust.IsHidden(k)) hidden.push_back(std::to_string(k));
+      confidence.push_back(Rounded(face.trust.confidence[k], 2));
+      if (face.trust.IsHidden(k)) hidden.push_back(k);
     }
-    out += fmt::format(", \"point_confidence\": [{}], \"hidden\": [{}]", Join(confidence, ", "),
-                       Join(hidden, ", "));
+    line["point_confidence"] = confidence;
+    line["hidden"] = hidden;
   }
-  if (face.angles)
-    out += fmt::format(", \"yaw\": {:.2f}, \"pitch\": {:.2f}, \"roll\": {:.2f}",
-                       face.angles->yaw_deg, face.angles->pitch_deg, face.angles->roll_deg);
-  return out + "}";
+  if (face.angles) {
+    line["yaw"] = Rounded(face.angles->yaw_deg, 2);
+    line["pitch"] = Rounded(face.angles->pitch_deg, 2);
+    line["roll"] = Rounded(face.angles->roll_deg, 2);
+  }
+  return Line(line);
 }
 
 std::unique_ptr<TrackReader> OpenTrack(const std::string& path, int points_origin) {

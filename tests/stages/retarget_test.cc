@@ -51,7 +51,7 @@ TEST_CASE("The main job: the face replaced, everything else kept", "[cli][retarg
     INFO(lines[i].substr(0, 120));
     CHECK(lines[i].rfind("{\"frame\": " + std::to_string(i) + ", \"pts\": ", 0) == 0);
     CHECK(lines[i].find("\"status\": \"ok\"") != std::string::npos);
-    CHECK(lines[i].find("\"expression\": {\"neutral\": 1.000}") != std::string::npos);
+    CHECK(lines[i].find("\"expression\": {\"neutral\": 1.0}") != std::string::npos);
     CHECK(lines[i].find("\"stage_ms\": {\"decode\": ") != std::string::npos);
   }
   CHECK(r.err.find("45 frames (45 ok)") != std::string::npos);

@@ -72,8 +72,7 @@ TEST_CASE("Each point's confidence and the hidden points round-trip, and are che
   TrackedFace face{
       5, {{1, 2}, {3, 4}, {5, 6}}, 0.9, std::nullopt, {{1.f, 0.25f, 0.1f}, {false, false, true}}};
   const std::string line = FormatTrackLine(face);
-  CHECK(line.find("\"point_confidence\": [1.00, 0.25, 0.10], \"hidden\": [2]") !=
-        std::string::npos);
+  CHECK(line.find("\"point_confidence\": [1.0, 0.25, 0.1], \"hidden\": [2]") != std::string::npos);
   const TrackedFace back = ParseTrackLine(line, "x");
   REQUIRE(back.trust.confidence.size() == 3);
   CHECK(back.trust.confidence[1] == Approx(0.25));
