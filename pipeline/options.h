@@ -28,24 +28,9 @@
 #include <vector>
 
 #include "pipeline/error.h"
+#include "pipeline/yaml_document.h"
 
 namespace retarget {
-
-// Parsing of YAML scalars, strict: the whole text must be the value.
-namespace yaml_scalar {
-// "line 3, column 7: " for nodes read from a document, "" for built nodes.
-std::string Where(const YAML::Node& node);
-// The scalar's text for messages ("nothing" for null, "a list"/"a mapping" for others).
-std::string Describe(const YAML::Node& node);
-bool ParseInt(const YAML::Node& node, long long* out);
-bool ParseReal(const YAML::Node& node, double* out);
-bool ParseBool(const YAML::Node& node, bool* out);
-std::string FormatReal(double value);
-}  // namespace yaml_scalar
-
-// Throws ConfigError "<where><path>: expected <what>, got <found>".
-[[noreturn]] void ThrowTypeError(const YAML::Node& node, const std::string& path,
-                                 const std::string& what);
 
 template <class T>
 class OptionTable {
@@ -164,15 +149,9 @@ class OptionTable {
     if (!node.IsMap()) ThrowTypeError(node, section_, "a mapping of keys");
     std::vector<std::string> keys;
     for (const auto& f : fields_) keys.push_back(f.key);
-    for (const auto& item : node) {
-      const std::string key = item.first.IsScalar() ? item.first.Scalar() : "?";
-      const Field* field = Find(key);
-      if (!field) {
-        throw ConfigError(yaml_scalar::Where(item.first) + section_ + "." + key + ": unknown key" +
-                          Suggest(key, keys) + "; known keys: " + JoinNames(keys));
-      }
-      field->load(item.second, section_ + "." + key, out);
-    }
+    YamlReader().CheckKeys(node, section_, keys);
+    for (const auto& item : node)
+      Find(item.first.Scalar())->load(item.second, section_ + "." + item.first.Scalar(), out);
   }
 
   YAML::Node Save(const T& in) const {

@@ -5,66 +5,71 @@
 #include <algorithm>
 
 #include "pipeline/error.h"
-#include "pipeline/options.h"
 #include "pipeline/text.h"
 #include "pipeline/yaml_document.h"
 #include "stages/rig/rig.h"
 
 namespace retarget {
+namespace {
+
+// One key, {frame: N, smile: 0.7, mouth.open: 1}: its frame and [region][expression] weights.
+// A name without a region sets every region that does not name it itself.
+std::pair<int64_t, std::vector<std::vector<double>>> ReadKey(
+    const YamlReader& y, const YAML::Node& key, const std::string& where,
+    const std::vector<std::string>& expressions, const std::vector<std::string>& regions) {
+  if (!key.IsMap()) y.Fail(key, where, "expected {frame: N, name: weight, ...}");
+  if (!key["frame"]) y.Fail(key, where, "no frame");
+  const int64_t frame = y.Int(key["frame"], where + ".frame", 0, INT64_MAX);
+  std::vector<std::pair<std::string, double>> named;  // for every region
+  std::vector<std::vector<std::pair<std::string, double>>> by_region(regions.size());
+  for (const auto& item : key) {
+    const std::string name = item.first.Scalar();
+    if (name == "frame") continue;
+    const double w = y.Real(item.second, where + "." + name, -1, 2);
+    const size_t dot = name.find('.');
+    if (dot == std::string::npos) {
+      named.emplace_back(name, w);
+      continue;
+    }
+    const auto region = std::find(regions.begin(), regions.end(), name.substr(0, dot));
+    if (region == regions.end())
+      y.Fail(item.first, where + "." + name,
+             fmt::format("'{}' is not a region of the rig ({}){}", name.substr(0, dot),
+                         Join(regions, ", "), DidYouMean(name.substr(0, dot), regions)));
+    by_region[region - regions.begin()].emplace_back(name.substr(dot + 1), w);
+  }
+  std::vector<std::vector<double>> weights;
+  for (const auto& own : by_region) {
+    std::vector<std::pair<std::string, double>> region = own;
+    for (const auto& [name, w] : named)
+      if (std::none_of(own.begin(), own.end(), [&](const auto& o) { return o.first == name; }))
+        region.emplace_back(name, w);
+    try {
+      weights.push_back(CompleteWeights(region, expressions));
+    } catch (const RunError& e) {
+      y.Fail(key, where, e.what());
+    }
+  }
+  return {frame, weights};
+}
+
+}  // namespace
 
 ExpressionTrack::ExpressionTrack(const std::string& path,
                                  const std::vector<std::string>& expressions,
                                  const std::vector<std::string>& regions) {
   const YAML::Node root = LoadYamlFile(path);
+  const YamlReader y(path);
+  if (root.IsMap()) y.CheckKeys(root, "", {"keys"});
   if (!root.IsMap() || !root["keys"] || !root["keys"].IsSequence() || root["keys"].size() == 0)
-    throw ConfigError(path + ": expected keys: [{frame: 0, smile: 0.0}, ...]");
-  for (const auto& item : root)
-    if (item.first.Scalar() != "keys")
-      throw ConfigError(path + ": " + item.first.Scalar() + ": unknown key");
+    y.Fail(root, "", "expected keys: [{frame: 0, smile: 0.0}, ...]");
   const YAML::Node keys = root["keys"];
   for (size_t i = 0; i < keys.size(); ++i) {
-    const std::string where = fmt::format("{}: keys[{}]", path, i);
-    if (!keys[i].IsMap()) throw ConfigError(where + ": expected {frame: N, name: weight, ...}");
-    long long frame = -1;
-    std::vector<std::pair<std::string, double>> named;  // for every region
-    std::vector<std::vector<std::pair<std::string, double>>> by_region(regions.size());
-    for (const auto& item : keys[i]) {
-      const std::string key = item.first.Scalar();
-      if (key == "frame") {
-        if (!yaml_scalar::ParseInt(item.second, &frame) || frame < 0)
-          throw ConfigError(where + ".frame: expected a whole number from 0");
-        continue;
-      }
-      double w = 0;
-      if (!yaml_scalar::ParseReal(item.second, &w) || w < -1 || w > 2)
-        throw ConfigError(where + "." + key + ": expected a weight from -1 to 2");
-      const size_t dot = key.find('.');
-      if (dot == std::string::npos) {
-        named.emplace_back(key, w);
-        continue;
-      }
-      const auto region = std::find(regions.begin(), regions.end(), key.substr(0, dot));
-      if (region == regions.end())
-        throw ConfigError(fmt::format("{}: '{}' is not a region of the rig ({})", where,
-                                      key.substr(0, dot), Join(regions, ", ")));
-      by_region[region - regions.begin()].emplace_back(key.substr(dot + 1), w);
-    }
-    if (frame < 0) throw ConfigError(where + ": no frame");
+    const std::string where = fmt::format("keys[{}]", i);
+    const auto [frame, weights] = ReadKey(y, keys[i], where, expressions, regions);
     if (!keys_.empty() && frame <= keys_.back().first)
-      throw ConfigError(where + ".frame: keys must be in increasing frame order");
-    std::vector<std::vector<double>> weights;
-    for (const auto& own : by_region) {
-      std::vector<std::pair<std::string, double>> region = own;
-      for (const auto& [name, w] : named)
-        if (std::none_of(own.begin(), own.end(), [&](const auto& o) { return o.first == name; }))
-          region.emplace_back(name, w);
-      try {
-        weights.push_back(CompleteWeights(region, expressions));
-      } catch (const RunError& e) {
-        throw ConfigError(where + ": " + e.what());
-      }
-    }
-    keys_.emplace_back(frame, std::move(weights));
+      y.Fail(keys[i]["frame"], where + ".frame", "keys must be in increasing frame order");
+    keys_.emplace_back(frame, weights);
   }
 }
 

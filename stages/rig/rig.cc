@@ -9,7 +9,6 @@
 
 #include "pipeline/error.h"
 #include "pipeline/image_io.h"
-#include "pipeline/options.h"
 #include "pipeline/text.h"
 #include "pipeline/yaml_document.h"
 #include "stages/decode/image_file.h"
@@ -68,45 +67,6 @@ constexpr double kMaxImageMegapixels = 100;
 // (pose_basis.h) they are one pose, below this the basis is weak.
 constexpr double kGoodPoseConditioning = 0.03;
 
-// Reads rig.yaml's keys with messages naming the file and key.
-class RigYaml {
- public:
-  explicit RigYaml(std::string path) : path_(std::move(path)) {}
-
-  [[noreturn]] void Fail(const std::string& key, const std::string& why) const {
-    throw ConfigError(path_ + ": " + (key.empty() ? "" : key + ": ") + why);
-  }
-  void CheckKeys(const YAML::Node& map, const std::string& where,
-                 const std::vector<std::string>& known) const {
-    if (!map.IsMap()) Fail(where, "expected a mapping");
-    for (const auto& item : map) {
-      const std::string key = item.first.IsScalar() ? item.first.Scalar() : "?";
-      if (std::find(known.begin(), known.end(), key) == known.end())
-        Fail(where.empty() ? key : where + "." + key,
-             "unknown key" + DidYouMean(key, known) + "; known keys: " + Join(known, ", "));
-    }
-  }
-  std::string Text(const YAML::Node& node, const std::string& key) const {
-    if (!node || !node.IsScalar() || node.Scalar().empty()) Fail(key, "expected a text value");
-    return node.Scalar();
-  }
-  long Int(const YAML::Node& node, const std::string& key, long min, long max) const {
-    long long v = 0;
-    if (!node || !yaml_scalar::ParseInt(node, &v)) Fail(key, "expected a whole number");
-    if (v < min || v > max) Fail(key, fmt::format("{} is out of range [{}, {}]", v, min, max));
-    return static_cast<long>(v);
-  }
-  double Real(const YAML::Node& node, const std::string& key) const {
-    double v = 0;
-    if (!node || !yaml_scalar::ParseReal(node, &v)) Fail(key, "expected a number");
-    return v;
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
 cv::Mat ReadImage(const std::string& path, cv::Size* size, bool load) {
   cv::Mat image = ReadImageFile(path);
   if (image.empty()) throw RunError("cannot be read as an image");
@@ -119,7 +79,7 @@ cv::Mat ReadImage(const std::string& path, cv::Size* size, bool load) {
 // come in either, or mixed): a triangle without area on the photos' mean shape is an error,
 // one folded in most photos a warning, both naming the file's line.
 void OrientFileTriangles(const Points& mean, const std::string& file, const std::vector<int>& lines,
-                         const RigYaml& y, Rig* rig) {
+                         const YamlReader& y, Rig* rig) {
   std::vector<Points> photos;
   for (const auto& p : rig->photos) photos.push_back(p.points);
   const MeshOrientation o = OrientTriangles(mean, photos, &rig->triangles);
@@ -151,7 +111,7 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
     throw ConfigError(folder + ": a rig is a folder holding rig.yaml and the photos");
   Rig rig;
   rig.folder = folder;
-  const RigYaml y(rig.yaml_path());
+  const YamlReader y(rig.yaml_path());
   if (!fs::exists(rig.yaml_path(), ec)) throw ConfigError(rig.yaml_path() + ": no such file");
   const YAML::Node root = LoadYamlFile(rig.yaml_path());
   if (!root.IsMap()) y.Fail("", "expected a mapping of keys (version, scheme, images, ...)");
@@ -214,7 +174,7 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
       try {
         photo.points = ReadPts(points_path, rig.points_origin);
       } catch (const RunError& e) {
-        throw ConfigError(y.path() + ": " + key + ".points: " + e.what());
+        throw ConfigError(y.origin() + ": " + key + ".points: " + e.what());
       }
     } else if (images[i]["points"]) {
       y.Fail(key + ".points", photo.points_file + ": no such file");

@@ -213,8 +213,15 @@ TEST_CASE("An expression track imposes interpolated weights over the fitted pose
   CHECK(MaxError(r.points, smile) < 0.05);
   // Bad files name the file and key.
   std::ofstream(dir / "bad.yaml") << "keys: [{frame: 5, smiel: 1}]\n";
-  CHECK_THROWS_WITH(ExpressionTrack(dir / "bad.yaml", {"neutral", "smile"}),
-                    Catch::Contains("bad.yaml: keys[0]: 'smiel' is not an expression of the rig"));
+  CHECK_THROWS_WITH(
+      ExpressionTrack(dir / "bad.yaml", {"neutral", "smile"}),
+      Catch::Contains(
+          "bad.yaml: line 1, column 8: keys[0]: 'smiel' is not an expression of the rig"));
+  // An unknown key reads as in the configuration and rig.yaml: where, what, the nearest.
+  std::ofstream(dir / "key.yaml") << "keys: [{frame: 1, smile: 1}]\nkey: 1\n";
+  CHECK_THROWS_WITH(ExpressionTrack(dir / "key.yaml", {"neutral", "smile"}),
+                    Catch::Contains("key.yaml: line 2, column 1: key: unknown key (did you mean "
+                                    "'keys'?); known keys: keys"));
   std::ofstream(dir / "order.yaml") << "keys: [{frame: 5, smile: 1}, {frame: 5, smile: 0}]\n";
   CHECK_THROWS_WITH(ExpressionTrack(dir / "order.yaml", {"neutral", "smile"}),
                     Catch::Contains("keys must be in increasing frame order"));

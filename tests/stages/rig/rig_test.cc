@@ -1,7 +1,9 @@
 // Loading and validating rig folders (docs/rig.md), on synthetic rigs.
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
 #include <fstream>
+#include <regex>
 
 #include "pipeline/error.h"
 #include "stages/rig/rig.h"
@@ -14,13 +16,20 @@ using namespace testing;
 namespace {
 
 // The ConfigError message of loading `folder`, or "" when it loads.
-std::string LoadError(const fs::path& folder, const RigLoadOptions& options = {}) {
+std::string LoadErrorAsIs(const fs::path& folder, const RigLoadOptions& options = {}) {
   try {
     LoadRig(folder.string(), options);
   } catch (const ConfigError& e) {
     return e.what();
   }
   return "";
+}
+
+// The same without the position in rig.yaml ("line 3, column 7: "), which the reader adds
+// wherever the document has one.
+std::string LoadError(const fs::path& folder, const RigLoadOptions& options = {}) {
+  static const std::regex position("line [0-9]+, column [0-9]+: ");
+  return std::regex_replace(LoadErrorAsIs(folder, options), position, "");
 }
 
 void Append(const fs::path& file, const std::string& text) {
@@ -72,6 +81,10 @@ TEST_CASE("Rig problems are refused naming the file, key and reason", "[rig][loa
     Append(yaml, "rigid_point: [1, 2, 3, 4]\n");
     CHECK(LoadError(rig).rfind(prefix + "rigid_point: unknown key (did you mean 'rigid_points'?)",
                                0) == 0);
+    // Where it is: the last line of the file, as the configuration's messages say it.
+    const auto lines = ReadLines(yaml);
+    CHECK(LoadErrorAsIs(rig).rfind(
+              fmt::format("{}line {}, column 1: rigid_point", prefix, lines.size()), 0) == 0);
   }
   SECTION("an image entry with an unknown key") {
     Replace(yaml, "{file: smile_left.png,", "{fiel: x, file: smile_left.png,");
@@ -201,7 +214,7 @@ TEST_CASE("Rig problems are refused naming the file, key and reason", "[rig][loa
   }
   SECTION("broken YAML") {
     std::ofstream(yaml) << "version: 1\nimages: [\n";
-    CHECK(LoadError(rig).rfind(prefix + "line", 0) == 0);
+    CHECK(LoadErrorAsIs(rig).rfind(prefix + "line", 0) == 0);
   }
 }
 
