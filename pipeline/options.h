@@ -10,9 +10,8 @@
 //
 //   struct EncodeOptions {
 //     int crf = 18;  // x264 constant rate factor
-//     static const OptionTable<EncodeOptions>& Table();
 //   };
-//   const OptionTable<EncodeOptions>& EncodeOptions::Table() {
+//   const OptionTable<EncodeOptions>& TableOf(const EncodeOptions&) {
 //     static const auto t = OptionTable<EncodeOptions>("encode")
 //         .Int("crf", &EncodeOptions::crf, 0, 51, "x264 constant rate factor, 0 = lossless");
 //     return t;
@@ -214,7 +213,7 @@ struct OptionSection {
 
 template <class T>
 OptionSection BindSection(T& options) {
-  const OptionTable<T>& table = T::Table();
+  const OptionTable<T>& table = TableOf(options);
   OptionSection s;
   s.name = table.section();
   s.load = [&options, &table](const YAML::Node& n) { table.Load(n, options); };

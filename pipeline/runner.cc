@@ -12,7 +12,7 @@
 
 namespace retarget {
 
-const OptionTable<RunOptions>& RunOptions::Table() {
+const OptionTable<RunOptions>& TableOf(const RunOptions&) {
   static const auto table =
       OptionTable<RunOptions>("run")
           .Bool("threaded", &RunOptions::threaded,

@@ -21,9 +21,9 @@ namespace retarget {
 struct RunOptions {
   bool threaded = true;  // one thread per stage; false runs every stage on one thread
   int queue_frames = 1;  // frames buffered between two stages
-
-  static const OptionTable<RunOptions>& Table();
 };
+// The configuration's section for RunOptions.
+const OptionTable<RunOptions>& TableOf(const RunOptions&);
 
 struct StageTiming {
   std::string name;

@@ -7,12 +7,12 @@
 
 #include "pipeline/config_loader.h"
 #include "pipeline/runner.h"
-#include "stages/composite/compositor.h"
+#include "stages/composite/composite_stage.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/encode/encode_stage.h"
-#include "stages/fit/frame_fitter.h"
-#include "stages/synthesize/face_synthesizer.h"
-#include "stages/track/face_tracker.h"
+#include "stages/fit/fit_stage.h"
+#include "stages/synthesize/synthesize_stage.h"
+#include "stages/track/track_stage.h"
 
 namespace retarget {
 

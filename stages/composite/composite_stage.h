@@ -5,10 +5,14 @@
 
 #include <vector>
 
+#include "pipeline/options.h"
 #include "pipeline/stage.h"
 #include "stages/composite/compositor.h"
 
 namespace retarget {
+
+// The configuration's section for CompositeOptions (config/default.yaml).
+const OptionTable<CompositeOptions>& TableOf(const CompositeOptions&);
 
 class CompositeStage : public FrameStage {
  public:

@@ -10,33 +10,6 @@
 
 namespace retarget {
 
-const OptionTable<CompositeOptions>& CompositeOptions::Table() {
-  static const auto table =
-      OptionTable<CompositeOptions>("composite")
-          .Choice("mode", &CompositeOptions::mode,
-                  {{"feather", BlendMode::kFeather}, {"poisson", BlendMode::kPoisson}},
-                  "how the face edge blends: soft alpha edge, or Poisson (gradient) blending")
-          .Real("feather_frac", &CompositeOptions::feather_frac, 0.0, 1.0,
-                "width of the soft edge inside the face outline, a share of the eyes' distance")
-          .Bool("color_correct", &CompositeOptions::color_correct,
-                "take the performer's skin tone and shading (the subject's detail stays)")
-          .Real("color_sigma_frac", &CompositeOptions::color_sigma_frac, 0.05, 2.0,
-                "size of the tone and shading taken from the performer, a share of the eyes' "
-                "distance (finer detail stays the subject's)")
-          .Bool("match_grain", &CompositeOptions::match_grain,
-                "match the face's sharpness and grain to the performer's skin")
-          .Bool("occlusion", &CompositeOptions::occlusion,
-                "keep the frame where something far from the performer's skin colour covers it")
-          .Real("occlusion_sigmas", &CompositeOptions::occlusion_sigmas, 1.0, 20.0,
-                "distance from the performer's skin colour, in spreads, that counts as cover")
-          .Real("temporal_smoothing", &CompositeOptions::temporal_smoothing, 0.0, 100.0,
-                "video: the tone's statistics follow the frames with a delay of about this many "
-                "frames (no flicker)")
-          .Int("fade_frames", &CompositeOptions::fade_frames, 0, 1000,
-               "video: frames over which the face fades back in after frames without one");
-  return table;
-}
-
 namespace {
 
 // The share of the face's own fade (its opacity from 1 down to 0) that is shown fully opaque.

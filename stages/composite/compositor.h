@@ -22,7 +22,6 @@
 
 #include <vector>
 
-#include "pipeline/options.h"
 #include "stages/face/face_layout.h"
 #include "stages/face/face_results.h"
 
@@ -40,8 +39,6 @@ struct CompositeOptions {
   double occlusion_sigmas = 4.0;  // how far from the performer's skin colour counts as cover
   double temporal_smoothing = 4;  // tone statistics: delay of about this many frames
   int fade_frames = 6;            // video: frames over which a face fades back in after a loss
-
-  static const OptionTable<CompositeOptions>& Table();
 };
 
 struct CompositeResult {

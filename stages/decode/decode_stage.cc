@@ -2,7 +2,7 @@
 
 namespace retarget {
 
-const OptionTable<DecodeOptions>& DecodeOptions::Table() {
+const OptionTable<DecodeOptions>& TableOf(const DecodeOptions&) {
   static const auto table =
       OptionTable<DecodeOptions>("decode")
           .Int("threads", &DecodeOptions::threads, 0, 64, "decoder threads, 0 = automatic")

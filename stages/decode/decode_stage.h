@@ -10,9 +10,9 @@
 
 namespace retarget {
 
-struct DecodeOptions : VideoReaderOptions {
-  static const OptionTable<DecodeOptions>& Table();
-};
+struct DecodeOptions : VideoReaderOptions {};
+// The configuration's section for DecodeOptions.
+const OptionTable<DecodeOptions>& TableOf(const DecodeOptions&);
 
 class DecodeSource : public FrameSource {
  public:

@@ -4,7 +4,7 @@
 
 namespace retarget {
 
-const OptionTable<EncodeOptions>& EncodeOptions::Table() {
+const OptionTable<EncodeOptions>& TableOf(const EncodeOptions&) {
   static const auto table =
       OptionTable<EncodeOptions>("encode")
           .Choice("codec", &EncodeOptions::codec,

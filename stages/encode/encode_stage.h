@@ -14,9 +14,9 @@
 
 namespace retarget {
 
-struct EncodeOptions : VideoWriterOptions {
-  static const OptionTable<EncodeOptions>& Table();
-};
+struct EncodeOptions : VideoWriterOptions {};
+// The configuration's section for EncodeOptions.
+const OptionTable<EncodeOptions>& TableOf(const EncodeOptions&);
 
 class EncodeStage : public FrameStage {
  public:

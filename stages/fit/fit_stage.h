@@ -3,11 +3,15 @@
 
 #include <memory>
 
+#include "pipeline/options.h"
 #include "pipeline/stage.h"
 #include "stages/fit/expression_track.h"
 #include "stages/fit/frame_fitter.h"
 
 namespace retarget {
+
+// The configuration's section for FitOptions (config/default.yaml).
+const OptionTable<FitOptions>& TableOf(const FitOptions&);
 
 class FitStage : public FrameStage {
  public:

@@ -12,39 +12,6 @@
 
 namespace retarget {
 
-const OptionTable<FitOptions>& FitOptions::Table() {
-  static const auto table =
-      OptionTable<FitOptions>("fit")
-          .Choice("mode", &FitOptions::mode,
-                  {{"relative", FitMode::kRelative}, {"absolute", FitMode::kAbsolute}},
-                  "expression as the performer's motion from their own rest face (the performer "
-                  "is not the subject), or the points themselves (self-reenactment)")
-          .Choice("loss", &FitOptions::loss,
-                  {{"huber", RobustLoss::kHuber},
-                   {"cauchy", RobustLoss::kCauchy},
-                   {"none", RobustLoss::kNone}},
-                  "robust loss against tracker outliers")
-          .Real("loss_px", &FitOptions::loss_px, 0.1, 100.0,
-                "distance where the robust loss starts to discount a point")
-          .Real("pose_smoothing", &FitOptions::pose_smoothing, 0.0, 100.0,
-                "pull of a still head's pose toward the previous frame's (a delay of about this "
-                "many frames), eased as the head moves faster than a tracker's jitter")
-          .Real("expression_smoothing", &FitOptions::expression_smoothing, 0.0, 100.0,
-                "pull of the expression weights toward the previous frame's; delays by about "
-                "this many frames")
-          .Real("max_extrapolation", &FitOptions::max_extrapolation, 0.0, 1.0,
-                "expression weights may go this far beyond [0, 1]")
-          .Real("motion_gain", &FitOptions::motion_gain, 0.0, 2.0,
-                "share of the performer's motion that no rig photo shows (a wider mouth, a "
-                "blink) carried over as motion of the points; 0: the rig's expressions only")
-          .Real("jaw_weight", &FitOptions::jaw_weight, 0.0, 1.0,
-                "weight of the jaw-line points (they slide along the silhouette) in the "
-                "expression fit")
-          .Int("max_iterations", &FitOptions::max_iterations, 1, 1000,
-               "solver iterations per frame");
-  return table;
-}
-
 namespace {
 
 // One tracked point against one expression's basis: (P_k a + t) - p, for x and y.

@@ -21,7 +21,6 @@
 #include <optional>
 #include <vector>
 
-#include "pipeline/options.h"
 #include "stages/face/face_results.h"
 #include "stages/fit/expression_transfer.h"
 #include "stages/rig/pose_basis.h"
@@ -43,8 +42,6 @@ struct FitOptions {
   double motion_gain = 1.0;           // share of the motion beyond the rig's photos carried over
   double jaw_weight = kJawWeight;     // ibug68 jaw points' weight in the expression fit
   int max_iterations = 25;
-
-  static const OptionTable<FitOptions>& Table();
 };
 
 // The performer's rest from the clip's tracked points (`images[i]` is frame `frames[i]`),

@@ -9,20 +9,6 @@
 
 namespace retarget {
 
-const OptionTable<SynthesizeOptions>& SynthesizeOptions::Table() {
-  static const auto table =
-      OptionTable<SynthesizeOptions>("synthesize")
-          .Int("max_sources", &SynthesizeOptions::max_sources, 1, 16,
-               "rig photos blended into each face")
-          .Bool("cull_backfaces", &SynthesizeOptions::cull_backfaces,
-                "leave out triangles turned away from the camera")
-          .Real("pose_floor_deg", &SynthesizeOptions::pose_floor_deg, 0.1, 90.0,
-                "pose weights are 1 / (angle^power + floor^power)")
-          .Real("pose_power", &SynthesizeOptions::pose_power, 0.5, 8.0,
-                "how fast a photo's weight falls with its angle to the target (paper: 2)");
-  return table;
-}
-
 namespace {
 
 // An open mouth (inner lips apart by this share of the eyes' distance) needs an inside.

@@ -7,7 +7,6 @@
 #include <memory>
 #include <vector>
 
-#include "pipeline/options.h"
 #include "stages/face/face_results.h"
 #include "stages/rig/rig.h"
 #include "stages/rig/rig_model.h"
@@ -21,8 +20,6 @@ struct SynthesizeOptions {
   bool cull_backfaces = true;   // reverse triangles are not drawn (paper 4.2)
   double pose_floor_deg = 2.0;  // pose weight 1 / (angle^power + floor^power)
   double pose_power = 2.0;
-
-  static const OptionTable<SynthesizeOptions>& Table();
 };
 
 // What is drawn: the points, each point's expression mix ([point][expression]); for the

@@ -5,10 +5,14 @@
 
 #include <cstdint>
 
+#include "pipeline/options.h"
 #include "pipeline/stage.h"
 #include "stages/synthesize/face_synthesizer.h"
 
 namespace retarget {
+
+// The configuration's section for SynthesizeOptions (config/default.yaml).
+const OptionTable<SynthesizeOptions>& TableOf(const SynthesizeOptions&);
 
 class SynthesizeStage : public FrameStage {
  public:

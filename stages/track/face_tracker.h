@@ -23,7 +23,6 @@
 #include <array>
 #include <vector>
 
-#include "pipeline/options.h"
 #include "stages/face/face_results.h"
 #include "stages/track/landmark_detector.h"
 
@@ -44,8 +43,6 @@ struct TrackerOptions {
   double max_shape_error = 0.2;  // plausibility: shape error, as a share of face size
   FaceChoice face = FaceChoice::kLargest;  // which face when several start the track
   LostPolicy on_lost = LostPolicy::kHold;  // the pipeline's policy for frames without a face
-
-  static const OptionTable<TrackerOptions>& Table();
 };
 
 // A copy carries the whole state of the track: it goes on from the same frame, points and

@@ -6,6 +6,43 @@
 #include "pipeline/text.h"
 
 namespace retarget {
+
+const OptionTable<TrackerOptions>& TableOf(const TrackerOptions&) {
+  static const auto table =
+      OptionTable<TrackerOptions>("track")
+          .Int("redetect_every", &TrackerOptions::redetect_every, 1, 10000,
+               "frames between face detections while a face is tracked")
+          .Int("predict_every", &TrackerOptions::predict_every, 1, 10,
+               "frames between landmark predictions while the optical flow holds (the flow "
+               "carries the points between them)")
+          .Int("detect_max_side", &TrackerOptions::detect_max_side, 160, 8192,
+               "frames are scaled down to this longer side to look for faces")
+          .Int("klt_window_px", &TrackerOptions::klt_window_px, 5, 101, "optical flow window")
+          .Int("klt_levels", &TrackerOptions::klt_levels, 0, 8, "optical flow pyramid levels")
+          .Int("flow_face_px", &TrackerOptions::flow_face_px, 40, 4000,
+               "larger faces are followed by optical flow on a copy scaled to this face width")
+          .Real("flow_check_px", &TrackerOptions::flow_check_px, 0.05, 20.0,
+                "forward-backward flow error above which a point's flow is not trusted")
+          .Real("detector_pull", &TrackerOptions::detector_pull, 0.0, 1.0,
+                "share of the way from the flow to the landmark detector's point per frame "
+                "(lower: steadier, higher: follows the detector more closely)")
+          .Real("agree_frac", &TrackerOptions::agree_frac, 0.0, 1.0,
+                "flow and detector agree within this share of the face size")
+          .Real("max_shape_error", &TrackerOptions::max_shape_error, 0.01, 1.0,
+                "a shape further than this share of the face size from a face is lost")
+          .Choice("face", &TrackerOptions::face,
+                  {{"largest", FaceChoice::kLargest},
+                   {"centre", FaceChoice::kCentre},
+                   {"leftmost", FaceChoice::kLeftmost},
+                   {"rightmost", FaceChoice::kRightmost}},
+                  "which face a track starts on when several are seen")
+          .Choice("on_lost", &TrackerOptions::on_lost,
+                  {{"hold", LostPolicy::kHold},
+                   {"passthrough", LostPolicy::kPassthrough},
+                   {"fail", LostPolicy::kFail}},
+                  "a frame without a face: hold the last face, copy the frame unchanged, or fail");
+  return table;
+}
 namespace {
 
 // Whether the known points' box overlaps the picture: a face partly out of the frame does,

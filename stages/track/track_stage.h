@@ -4,12 +4,16 @@
 #include <functional>
 #include <memory>
 
+#include "pipeline/options.h"
 #include "pipeline/stage.h"
 #include "stages/track/face_tracker.h"
 #include "stages/track/track_backfill.h"
 #include "stages/track/track_io.h"
 
 namespace retarget {
+
+// The configuration's section for TrackerOptions (config/default.yaml).
+const OptionTable<TrackerOptions>& TableOf(const TrackerOptions&);
 
 class TrackStage : public FrameStage {
  public:

@@ -23,6 +23,7 @@
 
 #include "pipeline/config_loader.h"
 #include "stages/track/face_tracker.h"
+#include "stages/track/track_stage.h"
 #include "stages/track/landmark_detector.h"
 #include "stages/track/track_backfill.h"
 #include "tests/testing/catch_runner.h"

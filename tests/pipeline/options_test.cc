@@ -22,31 +22,33 @@ struct SampleOptions {
   void Validate() const {
     if (low > high) throw ConfigError("sample.low: must not exceed sample.high");
   }
-  static const OptionTable<SampleOptions>& Table() {
-    static const auto t = OptionTable<SampleOptions>("sample")
-                              .Int("window_px", &SampleOptions::window_px, 3, 99, "window")
-                              .Real("weight", &SampleOptions::weight, 0.0, 1.0, "weight")
-                              .Bool("enabled", &SampleOptions::enabled, "on or off")
-                              .Text("name", &SampleOptions::name, "a name")
-                              .Choice("on_lost", &SampleOptions::on_lost,
-                                      {{"hold", Policy::kHold},
-                                       {"passthrough", Policy::kPassthrough},
-                                       {"fail", Policy::kFail}},
-                                      "policy")
-                              .Int("low", &SampleOptions::low, 0, 100, "low")
-                              .Int("high", &SampleOptions::high, 0, 100, "high");
-    return t;
-  }
 };
+
+const OptionTable<SampleOptions>& TableOf(const SampleOptions&) {
+  static const auto t = OptionTable<SampleOptions>("sample")
+                            .Int("window_px", &SampleOptions::window_px, 3, 99, "window")
+                            .Real("weight", &SampleOptions::weight, 0.0, 1.0, "weight")
+                            .Bool("enabled", &SampleOptions::enabled, "on or off")
+                            .Text("name", &SampleOptions::name, "a name")
+                            .Choice("on_lost", &SampleOptions::on_lost,
+                                    {{"hold", Policy::kHold},
+                                     {"passthrough", Policy::kPassthrough},
+                                     {"fail", Policy::kFail}},
+                                    "policy")
+                            .Int("low", &SampleOptions::low, 0, 100, "low")
+                            .Int("high", &SampleOptions::high, 0, 100, "high");
+  return t;
+}
 
 struct OtherOptions {
   int threads = 0;
-  static const OptionTable<OtherOptions>& Table() {
-    static const auto t =
-        OptionTable<OtherOptions>("other").Int("threads", &OtherOptions::threads, 0, 8, "n");
-    return t;
-  }
 };
+
+const OptionTable<OtherOptions>& TableOf(const OtherOptions&) {
+  static const auto t =
+      OptionTable<OtherOptions>("other").Int("threads", &OtherOptions::threads, 0, 8, "n");
+  return t;
+}
 
 struct Fixture {
   SampleOptions sample;
