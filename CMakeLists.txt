@@ -56,11 +56,17 @@ function(retarget_target name)
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()
 
-configure_file(pipeline/version.h.in ${PROJECT_BINARY_DIR}/generated/pipeline/version.h @ONLY)
+configure_file(app/version.h.in ${PROJECT_BINARY_DIR}/generated/app/version.h @ONLY)
 
-add_subdirectory(pipeline)
+# The layers, each using only those above it here (tests/app/layers_test.cc checks the
+# includes): base, the framework, media I/O and the face domain, the stages (algorithms and
+# their adapters), the application.
+add_subdirectory(base)
+add_subdirectory(framework)
+add_subdirectory(media)
+add_subdirectory(face)
 add_subdirectory(stages)
-add_subdirectory(pipeline/app)
+add_subdirectory(app)
 
 if(RETARGET_TESTS)
   enable_testing()

@@ -9,7 +9,7 @@ set(fuzz_libs_config retarget_app)
 set(fuzz_libs_track_jsonl retarget_track)
 set(fuzz_libs_openface_csv retarget_track)
 set(fuzz_libs_expression_track retarget_fit)
-set(fuzz_libs_video retarget_decode PkgConfig::LIBAV)
+set(fuzz_libs_video retarget_media)
 
 foreach(name ${RETARGET_FUZZ_TARGETS})
   if(RETARGET_FUZZ)

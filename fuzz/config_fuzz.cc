@@ -3,9 +3,9 @@
 // are the file. Whatever loads must dump to YAML that loads to the same dump.
 #include <sstream>
 
+#include "app/config.h"
+#include "framework/config_loader.h"
 #include "fuzz/fuzz_util.h"
-#include "pipeline/app/config.h"
-#include "pipeline/config_loader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace retarget;

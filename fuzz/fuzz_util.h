@@ -13,7 +13,7 @@
 #include <filesystem>
 #include <string>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 
 namespace retarget::fuzz {
 

@@ -1,7 +1,7 @@
 // The video demux and decode path: VideoReader on the input as a file, every frame read
 // (up to a bound), as the job's decode stage reads it.
 #include "fuzz/fuzz_util.h"
-#include "stages/decode/video_reader.h"
+#include "media/video_reader.h"
 
 extern "C" {
 #include <libavutil/log.h>

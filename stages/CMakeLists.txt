@@ -1,29 +1,21 @@
-# One library per stage folder: pure algorithm files plus a thin *_stage adapter.
+# One library per stage folder: pure algorithm files (which know nothing of framework/) plus
+# a thin *_stage adapter that puts them behind the framework's interfaces.
 
-# The shared face domain: points, head angles, the per-frame face results.
-add_library(retarget_face face/points.cc face/head_pose.cc face/face_layout.cc)
-retarget_target(retarget_face)
-target_link_libraries(retarget_face PUBLIC opencv_core)
-
-add_library(retarget_av av/av_util.cc)
-retarget_target(retarget_av)
-target_link_libraries(retarget_av PUBLIC retarget_framework PkgConfig::LIBAV)
-
-add_library(retarget_decode decode/video_reader.cc decode/decode_stage.cc decode/image_file.cc)
+# Decoding and encoding: the media library behind the source and stage interfaces.
+add_library(retarget_decode decode/decode_stage.cc)
 retarget_target(retarget_decode)
-target_link_libraries(retarget_decode PUBLIC retarget_framework retarget_av opencv_core
-  PRIVATE opencv_imgproc)
+target_link_libraries(retarget_decode PUBLIC retarget_framework retarget_media)
 
-add_library(retarget_encode encode/video_writer.cc encode/audio_remux.cc encode/encode_stage.cc)
+add_library(retarget_encode encode/encode_stage.cc)
 retarget_target(retarget_encode)
-target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_av opencv_core)
+target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_media)
 
 # The subject rig: .pts I/O, pose bases, head angles (shared by render, fit, orient and
 # synthesize).
 add_library(retarget_rig rig/pts_io.cc rig/pose_basis.cc rig/factorization.cc rig/triangulation.cc rig/rig.cc rig/mean_face.cc rig/rig_model.cc)
 retarget_target(retarget_rig)
-target_link_libraries(retarget_rig PUBLIC retarget_face retarget_framework opencv_core
-  PRIVATE retarget_decode opencv_imgproc)
+target_link_libraries(retarget_rig PUBLIC retarget_face retarget_base opencv_core
+  PRIVATE retarget_media opencv_imgproc)
 
 # Synthesis: blending weights and the blended triangle-wise texture mapping.
 add_library(retarget_synthesize synthesize/blend_weights.cc synthesize/texture_mapper.cc

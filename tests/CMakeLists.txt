@@ -7,7 +7,7 @@ add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing
   testing/image_measures.cc testing/turning_head.cc)
 retarget_target(retarget_testing)
 target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig retarget_track
-  retarget_decode retarget_synthesize opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
+  retarget_media retarget_decode retarget_synthesize opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_compile_definitions(retarget_testing PRIVATE
   RETARGET_BINARY="$<TARGET_FILE:retarget>" RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(retarget_testing retarget)
@@ -32,13 +32,13 @@ function(retarget_test name label)
   catch_discover_tests(${name} ${spec} PROPERTIES LABELS ${label} SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endfunction()
 
-retarget_test(pipeline_test unit
-  pipeline/options_test.cc pipeline/config_test.cc pipeline/runner_test.cc
-  pipeline/safe_output_test.cc pipeline/text_test.cc pipeline/pose_plot_test.cc
-  pipeline/report_test.cc
-  pipeline/image_io_test.cc)
-retarget_test(video_io_test video stages/video_io_test.cc stages/video_reader_test.cc
-  stages/image_file_test.cc)
+retarget_test(base_test unit base/safe_output_test.cc base/text_test.cc)
+retarget_test(framework_test unit framework/options_test.cc framework/runner_test.cc)
+retarget_test(app_test unit app/config_test.cc app/pose_plot_test.cc app/report_test.cc
+  app/layers_test.cc)
+retarget_test(media_test unit media/image_io_test.cc)
+retarget_test(video_io_test video media/video_io_test.cc media/video_reader_test.cc
+  media/image_file_test.cc)
 retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.cc
   stages/rig/triangulation_test.cc stages/rig/rig_test.cc stages/rig/rig_model_test.cc)
 target_link_libraries(rig_test PRIVATE retarget_rig)
@@ -53,16 +53,16 @@ retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/trac
 target_link_libraries(track_test PRIVATE retarget_track retarget_decode dlib::dlib)
 # It instantiates dlib's detector too, and the linker may keep its copy for the library's.
 retarget_unsanitized(stages/track/shape_model_test.cc)
-retarget_test(cli_test cli stages/render_test.cc stages/retarget_test.cc)
+retarget_test(cli_test cli app/render_test.cc app/retarget_test.cc)
 retarget_test(composite_test unit stages/composite/compositor_test.cc)
 target_link_libraries(composite_test PRIVATE retarget_composite)
 retarget_test(fit_test unit stages/fit/frame_fitter_test.cc)
 target_link_libraries(fit_test PRIVATE retarget_fit)
-retarget_test(generator_test cli stages/generator_test.cc)
+retarget_test(generator_test cli app/generator_test.cc)
 target_link_libraries(generator_test PRIVATE retarget_track nlohmann_json::nlohmann_json)
 retarget_test(regression_test regression regression/regression_test.cc)
 target_link_libraries(regression_test PRIVATE yaml-cpp)
-retarget_test(bad_input_test cli stages/bad_input_test.cc)
+retarget_test(bad_input_test cli app/bad_input_test.cc)
 
 # Benchmarks and the fixture tools (not tests): scripts/bench*, scripts/make-example run them
 # from build/. The sanitized build, which only runs the tests, leaves them out.

@@ -5,8 +5,8 @@
 
 #include <vector>
 
-#include "pipeline/options.h"
-#include "pipeline/stage.h"
+#include "framework/options.h"
+#include "framework/stage.h"
 #include "stages/composite/compositor.h"
 
 namespace retarget {

@@ -22,8 +22,8 @@
 
 #include <vector>
 
-#include "stages/face/face_layout.h"
-#include "stages/face/face_results.h"
+#include "face/face_layout.h"
+#include "face/face_results.h"
 
 namespace retarget {
 

@@ -4,9 +4,9 @@
 #include <memory>
 #include <string>
 
-#include "pipeline/options.h"
-#include "pipeline/stage.h"
-#include "stages/decode/video_reader.h"
+#include "framework/options.h"
+#include "framework/stage.h"
+#include "media/video_reader.h"
 
 namespace retarget {
 

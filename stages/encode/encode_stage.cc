@@ -1,6 +1,6 @@
 #include "stages/encode/encode_stage.h"
 
-#include "pipeline/error.h"
+#include "base/error.h"
 
 namespace retarget {
 

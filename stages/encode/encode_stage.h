@@ -7,10 +7,10 @@
 #include <memory>
 #include <string>
 
-#include "pipeline/options.h"
-#include "pipeline/safe_output.h"
-#include "pipeline/stage.h"
-#include "stages/encode/video_writer.h"
+#include "base/safe_output.h"
+#include "framework/options.h"
+#include "framework/stage.h"
+#include "media/video_writer.h"
 
 namespace retarget {
 

@@ -4,9 +4,9 @@
 
 #include <algorithm>
 
-#include "pipeline/error.h"
-#include "pipeline/text.h"
-#include "pipeline/yaml_document.h"
+#include "base/error.h"
+#include "base/text.h"
+#include "base/yaml_document.h"
 #include "stages/rig/rig.h"
 
 namespace retarget {

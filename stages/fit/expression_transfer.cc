@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 
 namespace retarget {
 namespace {

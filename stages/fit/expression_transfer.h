@@ -20,8 +20,8 @@
 #include <utility>
 #include <vector>
 
-#include "stages/face/face_layout.h"
-#include "stages/face/points.h"
+#include "face/face_layout.h"
+#include "face/points.h"
 #include "stages/rig/factorization.h"
 
 namespace retarget {

@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "pipeline/error.h"
-#include "pipeline/text.h"
+#include "base/error.h"
+#include "base/text.h"
 
 namespace retarget {
 

@@ -3,8 +3,8 @@
 
 #include <memory>
 
-#include "pipeline/options.h"
-#include "pipeline/stage.h"
+#include "framework/options.h"
+#include "framework/stage.h"
 #include "stages/fit/expression_track.h"
 #include "stages/fit/frame_fitter.h"
 

@@ -21,7 +21,7 @@
 #include <optional>
 #include <vector>
 
-#include "stages/face/face_results.h"
+#include "face/face_results.h"
 #include "stages/fit/expression_transfer.h"
 #include "stages/rig/pose_basis.h"
 #include "stages/rig/rig.h"

@@ -1,6 +1,6 @@
 #include "stages/orient/head_orientation.h"
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/rig/factorization.h"
 
 namespace retarget {

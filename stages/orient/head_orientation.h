@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "stages/face/face_results.h"
+#include "face/face_results.h"
 #include "stages/rig/rig.h"
 #include "stages/rig/rig_model.h"
 

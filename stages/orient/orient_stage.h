@@ -4,7 +4,7 @@
 // further than the rig's photos.
 #pragma once
 
-#include "pipeline/stage.h"
+#include "framework/stage.h"
 #include "stages/orient/head_orientation.h"
 
 namespace retarget {

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "pipeline/error.h"
-#include "stages/face/head_pose.h"
+#include "base/error.h"
+#include "face/head_pose.h"
 
 namespace retarget {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/rig/factorization.h"
 
 namespace retarget {

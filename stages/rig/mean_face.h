@@ -9,8 +9,8 @@
 #include <optional>
 #include <vector>
 
-#include "stages/face/head_pose.h"
-#include "stages/face/points.h"
+#include "face/head_pose.h"
+#include "face/points.h"
 
 namespace retarget {
 

@@ -9,8 +9,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "pipeline/error.h"
-#include "pipeline/safe_output.h"
+#include "base/error.h"
+#include "base/safe_output.h"
 
 namespace retarget {
 namespace {

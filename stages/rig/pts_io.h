@@ -14,7 +14,7 @@
 
 #include <string>
 
-#include "stages/face/points.h"
+#include "face/points.h"
 
 namespace retarget {
 

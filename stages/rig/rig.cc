@@ -7,11 +7,11 @@
 #include <set>
 #include <sstream>
 
-#include "pipeline/error.h"
-#include "pipeline/image_io.h"
-#include "pipeline/text.h"
-#include "pipeline/yaml_document.h"
-#include "stages/decode/image_file.h"
+#include "base/error.h"
+#include "base/text.h"
+#include "base/yaml_document.h"
+#include "media/image_file.h"
+#include "media/image_io.h"
 #include "stages/rig/pose_basis.h"
 
 namespace retarget {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "stages/face/face_layout.h"
+#include "face/face_layout.h"
 #include "stages/rig/pts_io.h"
 #include "stages/rig/triangulation.h"
 

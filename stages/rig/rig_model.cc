@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/rig/mean_face.h"
 
 namespace retarget {

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "stages/face/head_pose.h"
+#include "face/head_pose.h"
 #include "stages/rig/factorization.h"
 #include "stages/rig/pose_basis.h"
 #include "stages/rig/rig.h"

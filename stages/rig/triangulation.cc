@@ -8,7 +8,7 @@
 #include <map>
 #include <sstream>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 
 namespace retarget {
 

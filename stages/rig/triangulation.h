@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "stages/face/face_layout.h"
+#include "face/face_layout.h"
 #include "stages/rig/pts_io.h"
 
 namespace retarget {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "stages/face/head_pose.h"
+#include "face/head_pose.h"
 
 namespace retarget {
 

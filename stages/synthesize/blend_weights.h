@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "stages/face/face_results.h"
+#include "face/face_results.h"
 
 namespace retarget {
 

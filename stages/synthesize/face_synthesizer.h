@@ -7,7 +7,7 @@
 #include <memory>
 #include <vector>
 
-#include "stages/face/face_results.h"
+#include "face/face_results.h"
 #include "stages/rig/rig.h"
 #include "stages/rig/rig_model.h"
 #include "stages/synthesize/blend_weights.h"

@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "pipeline/text.h"
+#include "base/text.h"
 
 namespace retarget {
 

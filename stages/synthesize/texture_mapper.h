@@ -18,7 +18,7 @@
 
 #include <vector>
 
-#include "stages/face/face_results.h"
+#include "face/face_results.h"
 #include "stages/rig/triangulation.h"
 #include "stages/synthesize/blend_weights.h"
 

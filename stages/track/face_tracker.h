@@ -23,7 +23,7 @@
 #include <array>
 #include <vector>
 
-#include "stages/face/face_results.h"
+#include "face/face_results.h"
 #include "stages/track/landmark_detector.h"
 
 namespace retarget {

@@ -11,7 +11,7 @@
 #include <mutex>
 #include <sstream>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/track/shape_model.h"
 
 namespace retarget {

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "pipeline/safe_output.h"
+#include "base/safe_output.h"
 
 namespace retarget {
 

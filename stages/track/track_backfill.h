@@ -12,7 +12,7 @@
 #include <deque>
 #include <vector>
 
-#include "stages/face/face_results.h"
+#include "face/face_results.h"
 #include "stages/track/face_tracker.h"
 
 namespace retarget {

@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <sstream>
 
-#include "pipeline/error.h"
-#include "pipeline/json.h"
-#include "pipeline/text.h"
+#include "base/error.h"
+#include "base/json.h"
+#include "base/text.h"
 
 namespace retarget {
 namespace fs = std::filesystem;

@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/config_loader.h"
+#include "framework/config_loader.h"
 #include "stages/track/face_tracker.h"
-#include "stages/track/track_stage.h"
 #include "stages/track/landmark_detector.h"
 #include "stages/track/track_backfill.h"
+#include "stages/track/track_stage.h"
 #include "tests/testing/catch_runner.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/turning_head.h"

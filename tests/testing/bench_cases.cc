@@ -1,6 +1,6 @@
 #include "tests/testing/bench_cases.h"
 
-#include "stages/face/face_layout.h"
+#include "face/face_layout.h"
 
 #include <catch2/catch.hpp>
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "stages/face/points.h"
+#include "face/points.h"
 #include "tests/testing/helpers.h"
 
 namespace retarget::testing {

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "pipeline/image_io.h"
-#include "stages/face/face_layout.h"
+#include "face/face_layout.h"
+#include "media/image_io.h"
 #include "stages/rig/factorization.h"
 #include "stages/rig/mean_face.h"
 #include "stages/rig/pts_io.h"

@@ -5,7 +5,7 @@
 
 #include "tests/testing/synthetic_rig.h"
 
-#include "pipeline/image_io.h"
+#include "media/image_io.h"
 #include "tests/testing/test_photos.h"
 
 namespace retarget::testing {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "stages/face/head_pose.h"
+#include "face/head_pose.h"
 #include "stages/rig/pts_io.h"
 
 namespace retarget::testing {

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "stages/decode/image_file.h"
+#include "media/image_file.h"
 #include "tests/testing/face_generator.h"
 #include "tests/testing/helpers.h"
 

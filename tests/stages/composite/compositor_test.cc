@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "face/face_layout.h"
 #include "stages/composite/compositor.h"
-#include "stages/face/face_layout.h"
 #include "stages/rig/mean_face.h"
 #include "stages/rig/triangulation.h"
 #include "stages/synthesize/texture_mapper.h"

@@ -187,7 +187,7 @@ TEST_CASE("Pose smoothing holds a still head steady and follows a moving one", "
 
 #include <fstream>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/fit/expression_track.h"
 
 namespace retarget {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "stages/face/head_pose.h"
+#include "face/head_pose.h"
 #include "stages/rig/factorization.h"
 #include "stages/rig/pose_basis.h"
 #include "tests/testing/synthetic_rig.h"

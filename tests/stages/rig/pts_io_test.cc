@@ -2,7 +2,7 @@
 
 #include <fstream>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/rig/pts_io.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/test_photos.h"

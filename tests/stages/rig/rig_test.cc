@@ -5,7 +5,7 @@
 #include <fstream>
 #include <regex>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/rig/rig.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/synthetic_rig.h"

@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/rig/triangulation.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/test_photos.h"

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "stages/face/head_pose.h"
+#include "face/head_pose.h"
 #include "stages/orient/head_orientation.h"
 #include "stages/rig/mean_face.h"
 #include "stages/rig/rig_model.h"

@@ -175,7 +175,7 @@ TEST_CASE("A face that leaves is lost, and found again when it returns",
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "stages/decode/video_reader.h"
+#include "media/video_reader.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/test_photos.h"
 

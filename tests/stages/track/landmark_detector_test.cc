@@ -2,7 +2,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/test_photos.h"

@@ -17,7 +17,7 @@
 #include <random>
 #include <sstream>
 
-#include "pipeline/error.h"
+#include "base/error.h"
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/test_photos.h"

@@ -1,0 +1,368 @@
+#include "app/cli.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <memory>
+
+#include "app/config.h"
+#include "app/job.h"
+#include "app/libav_log.h"
+#include "app/rig_commands.h"
+#include "app/version.h"
+#include "app/video_commands.h"
+#include "base/error.h"
+#include "base/safe_output.h"
+#include "framework/logging.h"
+
+namespace retarget {
+namespace {
+
+// The options every command sees: the top level's.
+struct GlobalArgs {
+  bool quiet = false;
+  int verbose = 0;
+  bool print_config = false;
+  std::string config_file;
+  std::vector<std::string> sets;
+};
+
+// --config FILE and repeatable --set section.key=value.
+void AddConfigOptions(CLI::App* cmd, std::string& file, std::vector<std::string>& sets) {
+  cmd->add_option("--config", file, "stage configuration YAML");
+  cmd->add_option("--set", sets, "override one configuration key: section.key=value")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
+// A command's own --config and --set, over the top level's: its --config replaces the top
+// level's, its --set overrides follow the top level's.
+struct CommandConfigArgs {
+  std::string file;
+  std::vector<std::string> sets;
+
+  void Add(CLI::App* cmd) { AddConfigOptions(cmd, file, sets); }
+  Config Load(const GlobalArgs& global) const {
+    std::vector<std::string> all = global.sets;
+    all.insert(all.end(), sets.begin(), sets.end());
+    return LoadConfig(file.empty() ? global.config_file : file, all);
+  }
+};
+
+void PrintSummary(const GlobalArgs& global, const RunSummary& summary, const std::string& output) {
+  if (!global.quiet) fmt::print(stderr, "retarget: {}\n", SummaryLine(summary, output));
+}
+
+void LogEffectiveConfig(Config& config) {
+  StageLogger("config")->debug("effective configuration:\n{}",
+                               ConfigLoader(config.Sections()).Dump());
+}
+
+// One command of the table: Define adds its options under `parent` and returns the CLI11
+// app whose parsing selects it; Run carries it out and returns the exit code.
+class Command {
+ public:
+  virtual ~Command() = default;
+  virtual CLI::App* Define(CLI::App& parent) = 0;
+  virtual int Run(const GlobalArgs& global) = 0;
+  // Whether the command line chose this command.
+  virtual bool Chosen(const CLI::App& defined) const { return defined.parsed(); }
+};
+
+// The main job: retarget --input ref.mp4 --rig subject/ (options on the top level).
+class RetargetCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& app) override {
+    app.add_option("-i,--input", job_.input, "the reference video (the performer)");
+    app.add_option("--rig", job_.rig_folder, "the subject's rig folder");
+    app.add_option("-o,--output", job_.output, "the output video (default <input>.retargeted.mp4)");
+    app.add_option("--report", job_.report, "write a JSON line per frame (docs/report.md)");
+    app.add_option("--debug-video", job_.debug_video,
+                   "also write a 2x2 video: tracked points, synthesized face and mesh, blending "
+                   "sources, composite");
+    app.add_option("--plot", job_.plot,
+                   "draw yaw/pitch/roll and expression weights over time (.png)");
+    CLI::Option* track_file =
+        app.add_option("--track-file", job_.track_file,
+                       "points instead of the built-in tracker: JSON lines or an OpenFace CSV");
+    app.add_option("--track-dir", job_.track_dir, "points from a folder of per-frame .pts (300-VW)")
+        ->excludes(track_file);
+    app.add_option("--points-origin", job_.points_origin,
+                   "first pixel centre of --track-dir .pts files: 1 (300-VW, default) or 0")
+        ->check(CLI::Range(0, 1));
+    app.add_option("--expression-track", job_.expression_track,
+                   "impose expression weights from keyframes (YAML)");
+    app.add_option(
+        "--neutral-frame", neutral_frame_,
+        "the performer's neutral frame for fit.mode relative (default: the first with a face)");
+    app.add_flag("--overwrite", job_.overwrite, "replace existing output files");
+    return &app;
+  }
+  bool Chosen(const CLI::App&) const override {
+    return !job_.input.empty() || !job_.rig_folder.empty();
+  }
+  int Run(const GlobalArgs& global) override {
+    if (job_.input.empty()) throw ConfigError("--input is required (the reference video)");
+    if (job_.rig_folder.empty()) throw ConfigError("--rig is required (the subject's rig folder)");
+    job_.config = LoadConfig(global.config_file, global.sets);
+    LogEffectiveConfig(job_.config);
+    if (neutral_frame_ >= 0) job_.neutral_frame = neutral_frame_;
+    job_.quiet = global.quiet;
+    std::string output;
+    PrintSummary(global, RunRetargetJob(job_, &output), output);
+    return 0;
+  }
+
+ private:
+  RetargetRequest job_;
+  int64_t neutral_frame_ = -1;
+};
+
+// Copies a video through decode and encode only: the frame-exact video path without the
+// face stages (tests, benchmarks, checking an input). Not listed in --help.
+class TranscodeCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& parent) override {
+    CLI::App* cmd = parent.add_subcommand("transcode", "decode and encode only")->group("");
+    cmd->add_option("-i,--input", input_, "the reference video")->required();
+    cmd->add_option("-o,--output", output_, "the output video (.mp4, .mkv, .mov)");
+    config_.Add(cmd);
+    cmd->add_flag("--overwrite", overwrite_, "replace an existing output file");
+    return cmd;
+  }
+  int Run(const GlobalArgs& global) override {
+    JobRequest job;
+    job.config = config_.Load(global);
+    LogEffectiveConfig(job.config);
+    job.input = input_;
+    job.output = output_.empty() ? DefaultOutputPath(input_) : output_;
+    job.overwrite = overwrite_;
+    job.quiet = global.quiet;
+    const std::string output = job.output;
+    PrintSummary(global, RunJob(std::move(job)), output);
+    return 0;
+  }
+
+ private:
+  std::string input_, output_;
+  bool overwrite_ = false;
+  CommandConfigArgs config_;
+};
+
+// "WxH" within 16..16384 each way.
+cv::Size ParseCanvasSize(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 16 ||
+      h < 16 || w > 16384 || h > 16384)
+    throw ConfigError("--size " + text + ": expected WxH from 16x16 to 16384x16384");
+  return {w, h};
+}
+
+// retarget render: the subject as a still, at angles or at a reference photo's pose.
+class RenderCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& parent) override {
+    CLI::App* cmd = parent.add_subcommand(
+        "render", "render the subject as a still: at angles, or onto a reference photo");
+    cmd->add_option("--rig", render_.rig_folder, "the subject's rig folder")->required();
+    angle_options_ = {cmd->add_option("--yaw", yaw_, "degrees, positive: nose to image right"),
+                      cmd->add_option("--pitch", pitch_, "degrees, positive: chin up"),
+                      cmd->add_option("--roll", roll_, "degrees, positive: clockwise")};
+    reference_ =
+        cmd->add_option("--reference", render_.reference, "a photo to render onto, at its pose");
+    reference_points_ = cmd->add_option(
+        "--reference-points", render_.reference_points,
+        "the reference photo's points (.pts, the rig's markup, -1 -1 where unknown; 4 or more)");
+    cmd->add_option("--points-origin", render_.points_origin,
+                    "coordinate of the first pixel's centre in .pts files read and written "
+                    "here: 0 or 1 (default: the rig's points_origin)")
+        ->check(CLI::Range(0, 1));
+    cmd->add_option("--expression", render_.expression,
+                    "expression weights, e.g. smile=0.7,neutral=0.3 (default: the first)");
+    cmd->add_option("--size", size_, "canvas WxH for angles (default: the rig's photos)");
+    cmd->add_option("-o,--output", render_.output, "the image to write (.png keeps alpha)")
+        ->required();
+    cmd->add_option("--points-out", render_.points_out, "also write the face's points (.pts)");
+    cmd->add_flag("--overwrite", render_.overwrite, "replace existing files");
+    config_.Add(cmd);
+    return cmd;
+  }
+  int Run(const GlobalArgs& global) override {
+    bool by_angles = false;
+    for (const CLI::Option* o : angle_options_) by_angles = by_angles || o->count();
+    const bool by_reference = reference_->count() || reference_points_->count();
+    if (by_angles == by_reference)
+      throw ConfigError(
+          "render: give either --yaw/--pitch/--roll or --reference with --reference-points");
+    if (by_reference && !(reference_->count() && reference_points_->count()))
+      throw ConfigError("render: --reference and --reference-points go together");
+    if (by_angles) render_.angles = HeadAngles{yaw_, pitch_, roll_};
+    if (!size_.empty()) render_.size = ParseCanvasSize(size_);
+    render_.config = config_.Load(global);
+    RunRender(render_);
+    if (!global.quiet) fmt::print(stderr, "retarget: wrote {}\n", render_.output);
+    return 0;
+  }
+
+ private:
+  RenderRequest render_;
+  double yaw_ = 0, pitch_ = 0, roll_ = 0;
+  std::string size_;
+  std::vector<CLI::Option*> angle_options_;
+  CLI::Option* reference_ = nullptr;
+  CLI::Option* reference_points_ = nullptr;
+  CommandConfigArgs config_;
+};
+
+// retarget track: the tracker's points as JSON lines.
+class TrackCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& parent) override {
+    CLI::App* cmd = parent.add_subcommand(
+        "track", "run only the tracker and write its points as JSON lines (for --track-file)");
+    cmd->add_option("-i,--input", track_.input, "the video")->required();
+    cmd->add_option("-o,--output", track_.output, "the JSON lines to write")->required();
+    cmd->add_option("--rig", track_.rig_folder, "check the points against this rig's");
+    cmd->add_flag("--overwrite", track_.overwrite, "replace an existing file");
+    config_.Add(cmd);
+    return cmd;
+  }
+  int Run(const GlobalArgs& global) override {
+    track_.config = config_.Load(global);
+    track_.quiet = global.quiet;
+    PrintSummary(global, RunTrackJob(track_), track_.output);
+    return 0;
+  }
+
+ private:
+  TrackRequest track_;
+  CommandConfigArgs config_;
+};
+
+// retarget rig check FOLDER [--preview sheet.png]
+class RigCheckCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& rig) override {
+    CLI::App* cmd =
+        rig.add_subcommand("check", "validate the rig and print each photo's head angles");
+    cmd->add_option("folder", folder_, "the rig folder")->required();
+    cmd->add_option("--preview", preview_, "draw a contact sheet (photos, points, mesh, angles)");
+    cmd->add_flag("--overwrite", overwrite_, "replace an existing contact sheet");
+    return cmd;
+  }
+  int Run(const GlobalArgs&) override {
+    RunRigCheck(folder_, preview_, overwrite_);
+    return 0;
+  }
+
+ private:
+  std::string folder_, preview_;
+  bool overwrite_ = false;
+};
+
+// retarget rig landmarks FOLDER
+class RigLandmarksCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& rig) override {
+    CLI::App* cmd = rig.add_subcommand(
+        "landmarks", "detect the 68 points of rig photos that have no .pts file, and write them");
+    cmd->add_option("folder", folder_, "the rig folder")->required();
+    return cmd;
+  }
+  int Run(const GlobalArgs&) override {
+    RunRigLandmarks(folder_);
+    return 0;
+  }
+
+ private:
+  std::string folder_;
+};
+
+void DefineGlobalOptions(CLI::App& app, GlobalArgs& global) {
+  app.set_version_flag("--version", std::string("retarget ") + RETARGET_VERSION);
+  app.add_flag("-q,--quiet", global.quiet, "no progress line, no summary, errors only");
+  app.add_flag("-v,--verbose", global.verbose, "more detail: -v debug, -vv everything");
+  app.add_flag("--print-config", global.print_config,
+               "print the effective stage configuration as YAML and exit");
+  AddConfigOptions(&app, global.config_file, global.sets);
+}
+
+// Parses; help and version exit here, other parse errors are ConfigErrors. Returns the exit
+// code when the command line is done with, or -1 to go on.
+int Parse(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    throw ConfigError(std::string(e.what()) + " (see retarget --help)");
+  }
+  return -1;
+}
+
+// Logging, libav's messages, the progress line and the stop signals, as the options say.
+void SetUpProcess(const GlobalArgs& global) {
+  SetLogLevel(global.quiet          ? spdlog::level::err
+              : global.verbose >= 2 ? spdlog::level::trace
+              : global.verbose == 1 ? spdlog::level::debug
+                                    : spdlog::level::info);
+  BridgeLibavLog();
+  status_line::Enable(!global.quiet && isatty(STDERR_FILENO));
+  // Every command writes its outputs through SafeOutput: a stop signal cleans them up.
+  InstallStopSignals();
+}
+
+}  // namespace
+
+int RunCommandLine(int argc, char** argv) {
+  CLI::App app{
+      "retarget: re-targets a reference video's head pose and expression onto a subject,\n"
+      "from a handful of the subject's photos (Mukaigawa, Nakamura, Ohta).",
+      "retarget"};
+  GlobalArgs global;
+  DefineGlobalOptions(app, global);
+  app.fallthrough();
+  app.require_subcommand(0, 1);
+  // The command table: each command under its parent, the main job (the top level's own
+  // options) last, so that a subcommand is chosen before it.
+  struct Entry {
+    std::unique_ptr<Command> command;
+    CLI::App* defined;
+  };
+  std::vector<Entry> commands;
+  auto add = [&commands](CLI::App& parent, std::unique_ptr<Command> command) {
+    CLI::App* defined = command->Define(parent);
+    commands.push_back({std::move(command), defined});
+  };
+  add(app, std::make_unique<TranscodeCommand>());
+  add(app, std::make_unique<RenderCommand>());
+  add(app, std::make_unique<TrackCommand>());
+  CLI::App* rig = app.add_subcommand("rig", "check a rig folder, or detect its points");
+  rig->require_subcommand(1);
+  add(*rig, std::make_unique<RigCheckCommand>());
+  add(*rig, std::make_unique<RigLandmarksCommand>());
+  add(app, std::make_unique<RetargetCommand>());
+
+  if (const int code = Parse(app, argc, argv); code >= 0) return code;
+  SetUpProcess(global);
+  if (global.print_config) {  // the defaults with --config and --set applied
+    Config config = LoadConfig(global.config_file, global.sets);
+    std::cout << ConfigLoader(config.Sections()).Dump();
+    return 0;
+  }
+  for (const Entry& entry : commands)
+    if (entry.command->Chosen(*entry.defined)) return entry.command->Run(global);
+  std::cout << app.help();
+  return 2;
+}
+
+}  // namespace retarget

@@ -1,0 +1,24 @@
+#include "app/config.h"
+
+namespace retarget {
+
+std::vector<OptionSection> Config::Sections() {
+  return {BindSection(run),        BindSection(decode),    BindSection(track), BindSection(fit),
+          BindSection(synthesize), BindSection(composite), BindSection(encode)};
+}
+
+Config LoadConfig(const std::string& config_file, const std::vector<std::string>& sets) {
+  Config config;
+  ConfigLoader loader(config.Sections());
+  if (!config_file.empty()) loader.LoadFile(config_file);
+  for (const auto& set : sets) loader.ApplySet(set);
+  loader.Check();
+  return config;
+}
+
+std::string DefaultConfigYaml() {
+  Config config;
+  return ConfigLoader(config.Sections()).Dump();
+}
+
+}  // namespace retarget

@@ -1,0 +1,175 @@
+#include "app/video_commands.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "app/debug_video.h"
+#include "app/job.h"
+#include "app/rig_commands.h"
+#include "app/side_outputs.h"
+#include "base/error.h"
+#include "base/safe_output.h"
+#include "base/text.h"
+#include "framework/logging.h"
+#include "framework/progress.h"
+#include "stages/composite/composite_stage.h"
+#include "stages/decode/decode_stage.h"
+#include "stages/fit/fit_stage.h"
+#include "stages/orient/orient_stage.h"
+#include "stages/rig/factorization.h"
+#include "stages/rig/mean_face.h"
+#include "stages/rig/rig_model.h"
+#include "stages/synthesize/synthesize_stage.h"
+#include "stages/track/track_backfill.h"
+#include "stages/track/track_stage.h"
+
+namespace retarget {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Decodes and tracks the whole clip, handing each found face to `on_face` in frame order:
+// `retarget track`, and the main job's first pass. A face found after frames without one is
+// followed back into them (track_backfill.h).
+RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
+                        DetectorFuture detector, std::unique_ptr<TrackedFacesStage> output) {
+  std::vector<std::unique_ptr<FrameStage>> stages;
+  stages.push_back(
+      std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector), true));
+  stages.push_back(std::move(output));
+  Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
+                config.run);
+  const RunSummary summary = RunWithProgress(runner);
+  // The counts (the main job's track stage warns, once, of what it finds in the track).
+  for (const auto& [stage, stage_summary] : summary.stages) {
+    std::vector<std::string> counts;
+    for (const auto& [what, n] : stage_summary.counts)
+      counts.push_back(fmt::format("{} {}", what, n));
+    if (!counts.empty()) StageLogger(stage)->info("{}", Join(counts, ", "));
+  }
+  return summary;
+}
+
+// The performer's rest needs the whole clip: the imported track read through, or the clip
+// tracked first. Either is kept and drives the run, so the rest and the frames it is
+// measured against are the same points: the tracker's readings depend on what it has
+// followed (a mouth held a little wider after a smile), and a rest from another pass over
+// the clip differs from the run's by as much as a faint expression.
+std::vector<TrackedFace> WholeTrack(const RetargetRequest& request, int n_points,
+                                    DetectorFuture detector, TrackReader* imported) {
+  std::vector<TrackedFace> faces;
+  if (imported) {
+    while (auto face = imported->Next()) faces.push_back(std::move(*face));
+    return faces;
+  }
+  StageLogger("track")->info("first pass: the clip tracked for the performer's rest");
+  RunTrackPass(
+      request.input, request.config, n_points, std::move(detector),
+      std::make_unique<TrackedFacesStage>([&](const TrackedFace& face) { faces.push_back(face); }));
+  return faces;
+}
+
+std::unique_ptr<TrackReader> OpenImportedTrack(const RetargetRequest& request) {
+  if (!request.track_file.empty()) return OpenTrack(request.track_file, request.points_origin);
+  if (!request.track_dir.empty()) return OpenTrack(request.track_dir, request.points_origin);
+  return nullptr;
+}
+
+// The performer's rest from the whole track: estimated, or the named frame's face.
+PerformerNeutral NeutralOf(const Rig& rig, const RigModel& model,
+                           const std::vector<TrackedFace>& faces, std::optional<int64_t> named) {
+  std::vector<int64_t> frames;
+  std::vector<Points> images;
+  for (const auto& face : faces)
+    if (static_cast<int>(face.points.size()) == rig.n_points)
+      frames.push_back(face.frame), images.push_back(face.points);
+  PerformerNeutral neutral = PerformerRest(rig, model, frames, images, named);
+  if (named && neutral.empty())
+    throw ConfigError(
+        fmt::format("--neutral-frame {}: no face that can be fitted in that frame", *named));
+  return neutral;
+}
+
+}  // namespace
+
+RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
+  auto log = StageLogger("rig");
+  JobRequest job;
+  job.input = request.input;
+  job.output = request.output.empty() ? DefaultOutputPath(request.input) : request.output;
+  job.overwrite = request.overwrite;
+  job.quiet = request.quiet;
+  job.config = request.config;
+  *output = job.output;
+  // Every output is checked before the slow set-up (rig, models).
+  std::vector<std::string> outputs = {job.output};
+  for (const std::string* extra : {&request.report, &request.debug_video, &request.plot})
+    if (!extra->empty()) outputs.push_back(*extra);
+  CheckJobFiles(request.input, outputs, request.overwrite);
+
+  // The landmark models load meanwhile, when the built-in tracker is used.
+  std::unique_ptr<TrackReader> track = OpenImportedTrack(request);
+  DetectorFuture detector;
+  if (!track) detector = LoadLandmarkDetectorAsync();
+  // The rig, prepared once before frame 0; the stages hold references to it.
+  const auto rig = std::make_shared<Rig>(LoadRigWithDetector(request.rig_folder, true, detector));
+  const auto model = std::make_shared<RigModel>(PrepareRig(*rig));
+  for (const auto& w : rig->warnings) log->warn("{}: {}", rig->folder, w);
+  for (const auto& w : model->warnings) log->warn("{}: {}", rig->folder, w);
+  const auto synthesizer =
+      std::make_shared<FaceSynthesizer>(*rig, *model, request.config.synthesize);
+  log->info("{}: {} photos, {} expressions, angles from {}", rig->folder, rig->photos.size(),
+            rig->expressions.size(), ToString(model->orientation_source));
+  const FaceLayout layout = LayoutOf(*rig);
+
+  std::unique_ptr<ExpressionTrack> expressions;
+  if (!request.expression_track.empty())
+    expressions = std::make_unique<ExpressionTrack>(request.expression_track, rig->expressions,
+                                                    layout.regions);
+  // Relative mode measures the performer's motion from their own rest, found in the whole
+  // clip first.
+  PerformerNeutral neutral;
+  if (request.config.fit.mode == FitMode::kRelative && !expressions) {
+    const bool imported = track != nullptr;
+    std::vector<TrackedFace> faces = WholeTrack(request, rig->n_points, detector, track.get());
+    neutral = NeutralOf(*rig, *model, faces, request.neutral_frame);
+    track = TrackInMemory(std::move(faces), imported ? "the track file" : "the first pass");
+  }
+
+  job.stages.push_back(std::make_unique<TrackStage>(request.config.track, rig->n_points,
+                                                    std::move(track), detector));
+  job.stages.push_back(std::make_unique<FitStage>(*rig, *model, request.config.fit,
+                                                  request.config.track.on_lost, neutral,
+                                                  std::move(expressions)));
+  job.stages.push_back(std::make_unique<OrientStage>(*rig, *model));
+  job.stages.push_back(std::make_unique<SynthesizeStage>(*synthesizer));
+  if (!request.debug_video.empty()) job.stages.push_back(std::make_unique<KeepOriginalStage>());
+  job.stages.push_back(std::make_unique<CompositeStage>(request.config.composite, layout));
+
+  if (!request.debug_video.empty())
+    job.side_outputs.push_back(
+        std::make_unique<DebugVideoStage>(request.debug_video, request.overwrite, *rig));
+  if (!request.report.empty())
+    job.side_outputs.push_back(std::make_unique<ReportStage>(request.report, request.overwrite,
+                                                             *rig, NeutralJson(neutral, layout)));
+  if (!request.plot.empty())
+    job.side_outputs.push_back(
+        std::make_unique<PlotStage>(request.plot, request.overwrite, rig->expressions));
+  // The rig objects must outlive the runner inside RunJob: they are held here.
+  return RunJob(std::move(job));
+}
+
+RunSummary RunTrackJob(const TrackRequest& request) {
+  CheckDestination(request.output, request.overwrite);
+  int n_points = 68;
+  if (!request.rig_folder.empty())
+    n_points = LoadRigWithDetector(request.rig_folder, false).n_points;
+  SafeLineFile out(request.output, request.overwrite);
+  return RunTrackPass(request.input, request.config, n_points, {},
+                      std::make_unique<TrackedFacesStage>(
+                          [&](const TrackedFace& face) { out.WriteLine(FormatTrackLine(face)); },
+                          [&] { out.Commit(); }));
+}
+
+}  // namespace retarget

@@ -1,0 +1,192 @@
+#include "framework/runner.h"
+
+#include <chrono>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "base/error.h"
+#include "framework/bounded_queue.h"
+#include "framework/logging.h"
+
+namespace retarget {
+
+const OptionTable<RunOptions>& TableOf(const RunOptions&) {
+  static const auto table =
+      OptionTable<RunOptions>("run")
+          .Bool("threaded", &RunOptions::threaded,
+                "run each stage on its own thread (false: everything on one thread)")
+          .Int("queue_frames", &RunOptions::queue_frames, 1, 64,
+               "frames buffered between two stages");
+  return table;
+}
+
+namespace {
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// The first failure of any thread, kept for Run() to rethrow.
+class FirstError {
+ public:
+  void Set(std::exception_ptr e) {
+    std::lock_guard lock(mutex_);
+    if (!error_) error_ = std::move(e);
+  }
+  std::exception_ptr Get() {
+    std::lock_guard lock(mutex_);
+    return error_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::exception_ptr error_;
+};
+
+}  // namespace
+
+Runner::Runner(std::unique_ptr<FrameSource> source, std::vector<std::unique_ptr<FrameStage>> stages,
+               RunOptions options)
+    : source_(std::move(source)), stages_(std::move(stages)), options_(options) {
+  contexts_.resize(stages_.size() + 1);
+  timings_.resize(stages_.size() + 1);
+  contexts_[0].log = StageLogger(source_->name());
+  timings_[0].name = source_->name();
+  for (size_t i = 0; i < stages_.size(); ++i) {
+    contexts_[i + 1].log = StageLogger(stages_[i]->name());
+    timings_[i + 1].name = stages_[i]->name();
+  }
+}
+
+Runner::~Runner() = default;
+
+void Runner::CheckContracts() const {
+  std::set<SlotId> available = source_->contract().provides;
+  for (const auto& stage : stages_) {
+    for (const SlotId& need : stage->contract().needs) {
+      if (!available.count(need))
+        throw ConfigError("stage '" + std::string(stage->name()) + "' needs '" + need.name +
+                          "', which no earlier stage provides");
+    }
+    for (const SlotId& p : stage->contract().provides) available.insert(p);
+  }
+}
+
+const StreamInfo& Runner::Open() {
+  CheckContracts();
+  stream_ = source_->open(contexts_[0]);
+  for (auto& ctx : contexts_) ctx.stream = &stream_;
+  for (size_t i = 0; i < stages_.size(); ++i) stages_[i]->open(stream_, contexts_[i + 1]);
+  opened_ = true;
+  return stream_;
+}
+
+void Runner::ProcessStage(size_t i, Frame& frame) {
+  const auto start = std::chrono::steady_clock::now();
+  stages_[i]->process(frame, contexts_[i + 1]);
+  const double ms = MillisecondsSince(start);
+  frame.stage_ms.emplace_back(stages_[i]->name(), ms);
+  timings_[i + 1].total_ms += ms;
+  ++timings_[i + 1].frames;
+}
+
+void Runner::Commit() {
+  for (auto& stage : stages_) stage->commit();
+}
+
+RunSummary Runner::Run(const std::atomic<bool>& cancel,
+                       const std::function<void(const Frame&)>& observer) {
+  if (!opened_) Open();
+  for (auto& ctx : contexts_) ctx.cancel = &cancel;
+  const auto run_start = std::chrono::steady_clock::now();
+  RunSummary summary;
+  int64_t next_index = 0;
+
+  // Reads the next frame from the source; false at the end of the stream.
+  auto read = [&](Frame& frame) {
+    if (cancel.load()) throw Interrupted("interrupted");
+    const auto start = std::chrono::steady_clock::now();
+    frame = Frame{};
+    frame.index = next_index;
+    if (!source_->next(frame, contexts_[0])) return false;
+    const double ms = MillisecondsSince(start);
+    frame.stage_ms.emplace_back(source_->name(), ms);
+    timings_[0].total_ms += ms;
+    ++timings_[0].frames;
+    ++next_index;
+    return true;
+  };
+  auto finish = [&](const Frame& frame) {
+    ++summary.frames;
+    ++summary.status_counts[static_cast<size_t>(frame.status)];
+    if (observer) observer(frame);
+  };
+
+  if (!options_.threaded) {
+    Frame frame;
+    while (read(frame)) {
+      for (size_t i = 0; i < stages_.size(); ++i) ProcessStage(i, frame);
+      finish(frame);
+    }
+    for (size_t i = 0; i < stages_.size(); ++i)
+      summary.stages.emplace_back(stages_[i]->name(), stages_[i]->close(contexts_[i + 1]));
+  } else {
+    // links[0]: source -> stage 0, ..., links[n]: last stage -> this thread.
+    std::vector<std::unique_ptr<BoundedQueue<Frame>>> links;
+    for (size_t i = 0; i <= stages_.size(); ++i)
+      links.push_back(std::make_unique<BoundedQueue<Frame>>(options_.queue_frames));
+    FirstError error;
+    std::vector<StageSummary> closes(stages_.size());
+    auto abort_all = [&] {
+      for (auto& link : links) link->abort();
+    };
+    std::vector<std::thread> threads;
+    threads.emplace_back([&] {
+      try {
+        Frame frame;
+        while (read(frame))
+          if (!links[0]->push(std::move(frame))) return;
+        links[0]->close();
+      } catch (...) {
+        error.Set(std::current_exception());
+        abort_all();
+      }
+    });
+    for (size_t i = 0; i < stages_.size(); ++i) {
+      threads.emplace_back([&, i] {
+        try {
+          while (std::optional<Frame> frame = links[i]->pop()) {
+            ProcessStage(i, *frame);
+            if (!links[i + 1]->push(std::move(*frame))) return;
+          }
+          if (error.Get()) return;  // aborted upstream: no flush
+          closes[i] = stages_[i]->close(contexts_[i + 1]);
+          links[i + 1]->close();
+        } catch (...) {
+          error.Set(std::current_exception());
+          abort_all();
+        }
+      });
+    }
+    try {
+      while (std::optional<Frame> frame = links.back()->pop()) finish(*frame);
+    } catch (...) {
+      error.Set(std::current_exception());
+      abort_all();
+    }
+    for (auto& t : threads) t.join();
+    if (auto e = error.Get()) std::rethrow_exception(e);
+    for (size_t i = 0; i < stages_.size(); ++i)
+      summary.stages.emplace_back(stages_[i]->name(), std::move(closes[i]));
+  }
+  summary.stages.insert(summary.stages.begin(),
+                        {std::string(source_->name()), source_->close(contexts_[0])});
+  summary.timings = timings_;
+  summary.wall_s = MillisecondsSince(run_start) / 1000.0;
+  return summary;
+}
+
+}  // namespace retarget

@@ -1,0 +1,78 @@
+// Runs one source and a chain of frame stages over a whole stream.
+//
+// Streaming: frames flow one at a time through bounded queues, one thread per stage when
+// `threaded` (so decode, the face stages and encode overlap on both cores), or all on the
+// calling thread otherwise. Memory is bounded by queue_frames per link, not clip length.
+// The first failure in any stage stops every thread and is rethrown from Run() once.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "framework/options.h"
+#include "framework/stage.h"
+
+namespace retarget {
+
+struct RunOptions {
+  bool threaded = true;  // one thread per stage; false runs every stage on one thread
+  int queue_frames = 1;  // frames buffered between two stages
+};
+// The configuration's section for RunOptions.
+const OptionTable<RunOptions>& TableOf(const RunOptions&);
+
+struct StageTiming {
+  std::string name;
+  double total_ms = 0;
+  int64_t frames = 0;
+  double mean_ms() const { return frames ? total_ms / static_cast<double>(frames) : 0.0; }
+};
+
+// What a run did: the summary that "does the talking" at the end.
+struct RunSummary {
+  int64_t frames = 0;
+  std::array<int64_t, kFrameStatusCount> status_counts{};  // indexed by FrameStatus
+  std::vector<StageTiming> timings;                        // source first, then stages in order
+  std::vector<std::pair<std::string, StageSummary>> stages;
+  double wall_s = 0;
+};
+
+class Runner {
+ public:
+  Runner(std::unique_ptr<FrameSource> source, std::vector<std::unique_ptr<FrameStage>> stages,
+         RunOptions options = {});
+  ~Runner();
+
+  // Each stage's needs must be provided by the source or an earlier stage (ConfigError).
+  void CheckContracts() const;
+
+  // Checks contracts, opens the source (so a bad input fails before anything else is
+  // touched), then the stages in order. Returns the stream the source delivers.
+  const StreamInfo& Open();
+
+  // Runs to the end of the stream. `observer` sees every frame after the last stage, in
+  // order, on the calling thread. `cancel` is polled between frames (RunError Interrupted).
+  RunSummary Run(const std::atomic<bool>& cancel,
+                 const std::function<void(const Frame&)>& observer = {});
+
+  // After Run() succeeded: every stage's commit(), in stage order (the outputs put in place).
+  void Commit();
+
+ private:
+  struct Link;
+  void ProcessStage(size_t i, Frame& frame);
+
+  std::unique_ptr<FrameSource> source_;
+  std::vector<std::unique_ptr<FrameStage>> stages_;
+  RunOptions options_;
+  StreamInfo stream_;
+  std::vector<StageContext> contexts_;  // [0] source, [i + 1] stage i
+  std::vector<StageTiming> timings_;
+  bool opened_ = false;
+};
+
+}  // namespace retarget

@@ -1,0 +1,70 @@
+// The stage interfaces. A run is one FrameSource followed by FrameStages, each declaring
+// what per-frame data it needs and provides; the runner checks the chain before frame 0.
+//
+// open() validates and may throw ConfigError or RunError. process() never throws for an
+// expected per-frame outcome (no face, solver did not converge): it records it in the frame.
+// close() flushes (an encoder writes its last packets there) and is called only after the
+// last frame of a run that did not fail. commit() then puts a stage's files in place (an
+// output's temporary file renamed, docs/command-line.md): called by Runner::Commit() once the
+// whole run has succeeded, so a failed run leaves no output behind.
+#pragma once
+
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "base/stream_info.h"
+#include "framework/frame.h"
+
+namespace retarget {
+
+// The frame slots (frame.h) a stage reads and the ones it puts.
+struct Contract {
+  std::set<SlotId> needs;
+  std::set<SlotId> provides;
+};
+
+// What a stage gets to work with. One per stage.
+struct StageContext {
+  std::shared_ptr<spdlog::logger> log;        // the stage's own logger
+  const StreamInfo* stream = nullptr;         // set before FrameStage::open()
+  const std::atomic<bool>* cancel = nullptr;  // set when the run is being stopped
+};
+
+// What a stage has to say at the end: counters ("corrupt frames": 3) and warnings.
+struct StageSummary {
+  std::vector<std::pair<std::string, int64_t>> counts;
+  std::vector<std::string> warnings;
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  virtual std::string_view name() const = 0;
+  virtual Contract contract() const { return {{}, {ImageSlot()}}; }
+  // Opens the input; fails (RunError) before any other work if it cannot be read.
+  virtual StreamInfo open(StageContext& ctx) = 0;
+  // Fills the next frame; false at the end of the stream.
+  virtual bool next(Frame& frame, StageContext& ctx) = 0;
+  virtual StageSummary close(StageContext&) { return {}; }
+};
+
+class FrameStage {
+ public:
+  virtual ~FrameStage() = default;
+  virtual std::string_view name() const = 0;
+  virtual Contract contract() const = 0;
+  virtual void open(const StreamInfo&, StageContext&) {}
+  virtual void process(Frame& frame, StageContext& ctx) = 0;
+  virtual StageSummary close(StageContext&) { return {}; }
+  virtual void commit() {}
+};
+
+}  // namespace retarget

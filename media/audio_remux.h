@@ -1,0 +1,54 @@
+// The input's audio streams carried into an output being muxed: copied packet for packet
+// (timestamps and start offsets kept), or re-encoded to AAC where the output container
+// cannot hold the codec. Reads the input file with its own demuxer, so the video pipeline
+// never sees audio. Any audio trouble disables the audio with a warning; it never fails the
+// video.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "media/av_util.h"
+
+namespace retarget {
+
+enum class AudioMode { kCopy, kAac, kNone };
+
+class AudioRemux {
+ public:
+  using Warn = std::function<void(const std::string&)>;
+
+  // Opens `input_path` and adds one output stream per usable audio stream to `output`
+  // (before its header is written). Failures become warnings and leave fewer streams.
+  AudioRemux(const std::string& input_path, AVFormatContext* output, AudioMode mode,
+             int aac_bitrate_kbps, Warn warn);
+  ~AudioRemux();
+
+  int stream_count() const { return static_cast<int>(tracks_.size()); }
+  std::string Describe() const;  // "2 audio streams: aac copied, pcm_s16le to AAC"
+
+  // Writes the audio that plays before `seconds` (plus a small lead) to the output.
+  void WriteUntil(double seconds);
+  // Writes the rest and flushes the re-encoders.
+  void Finish();
+
+ private:
+  struct Track;
+  void Pump(double limit_s);
+  void Disable(const std::string& why);
+
+  std::string input_path_;
+  AVFormatContext* output_;
+  Warn warn_;
+  av::InputPtr input_;
+  av::PacketPtr packet_ = av::NewPacket();
+  bool holding_ = false;  // packet_ holds a packet read ahead of the limit
+  bool ended_ = false;
+  bool disabled_ = false;
+  std::vector<std::unique_ptr<Track>> tracks_;
+  std::vector<int> track_of_input_;  // input stream index -> track, -1 when unused
+};
+
+}  // namespace retarget

@@ -1,0 +1,112 @@
+// Decodes the video stream of any file FFmpeg reads into upright 8-bit BGR frames.
+//
+// - Orientation: the display matrix is applied to the pixels as `ffmpeg -autorotate` does
+//   (multiples of 90 degrees), and the delivered size and sample aspect are the upright
+//   ones.
+// - Colour: swscale is told the source's range and matrix explicitly (unspecified = BT.601
+//   limited, as FFmpeg assumes).
+// - Time: best_effort_timestamp; a frame without one gets the previous pts plus one frame
+//   at the stream's rate; pts strictly increase (a repeated pts is moved one tick on).
+// - Damage: decoding goes on through bit errors. Frames the decoder flags are counted as
+//   corrupt; a packet that yields no frame after a decode error is replaced by a repeat of
+//   the previous frame with the lost packet's pts, so the frame count is kept. `strict`
+//   makes the first error fatal; past `max_error_rate` the run fails at the end.
+// - End: the decoder is flushed; an input that ends inside a packet or fragment is noted
+//   (ended_early) and everything decodable is delivered.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <queue>
+#include <string>
+#include <vector>
+
+#include "base/stream_info.h"
+#include "media/av_util.h"
+
+namespace retarget {
+
+struct VideoReaderOptions {
+  int threads = 0;                // decoder threads, 0 = FFmpeg's choice
+  double max_megapixels = 40.0;   // larger frames are refused
+  bool strict = false;            // the first decode error ends the run
+  double max_error_rate = 0.667;  // share of damaged frames above which the run fails
+  bool keep_source = false;       // also give out the decoded picture (DecodedFrame::source)
+  // A quick look (points, not pictures to keep): the decoder skips its deblocking filter.
+  bool skim = false;
+  // Frames (by index) whose picture is wanted; the others come without one (empty bgr).
+  // Empty: every frame's.
+  std::function<bool(int64_t frame)> picture_wanted;
+};
+
+struct DecodedFrame {
+  cv::Mat bgr;
+  // The decoded picture when `bgr` is it converted as it is (not turned or resized).
+  std::shared_ptr<const AVFrame> source;
+  int64_t pts = 0;
+  int64_t duration = 0;
+  bool corrupt = false;  // flagged by the decoder, or a repeat standing in for a lost frame
+};
+
+struct DecodeStats {
+  int64_t frames = 0;
+  int64_t corrupt = 0;        // includes the repeats
+  int64_t repeated = 0;       // lost frames replaced by the previous picture
+  int64_t decode_errors = 0;  // packets or frames the decoder rejected
+  int64_t pts_fixed = 0;      // timestamps synthesized or moved to keep them increasing
+  int64_t resized = 0;        // frames of another size fitted to the first frame's size
+  bool ended_early = false;
+  std::string end_note;       // why the input is considered to have ended early
+  std::string rotation_note;  // set when the display matrix could not be applied
+};
+
+class VideoReader {
+ public:
+  VideoReader(const std::string& path, VideoReaderOptions options);  // RunError
+  ~VideoReader();
+
+  const StreamInfo& info() const { return info_; }
+  // The next frame in presentation order; false at the end of the stream.
+  bool Read(DecodedFrame* out);
+  const DecodeStats& stats() const { return stats_; }
+  // RunError if the damage exceeded max_error_rate.
+  void CheckErrorRate() const;
+
+ private:
+  bool DecodeMore();  // feeds the decoder until frames are pending or the stream ended
+  void TakeFrame(AVFrame* frame);
+  cv::Mat Convert(const AVFrame* frame);
+  void Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, int64_t pts, int64_t duration,
+               bool corrupt);
+  void RepeatLostBefore(int64_t pts);
+  // A decode error (libav's rc, or 0 for damage the decoder concealed): counted, and fatal
+  // in strict mode.
+  void Fail(int rc, const std::string& what);
+
+  std::string path_;
+  VideoReaderOptions options_;
+  av::InputPtr input_;
+  av::CodecPtr decoder_;
+  av::FramePtr frame_ = av::NewFrame();
+  av::PacketPtr packet_ = av::NewPacket();
+  av::SwsPtr sws_;
+  int sws_w_ = 0, sws_h_ = 0, sws_fmt_ = -1;
+  int stream_index_ = -1;
+  int rotate_code_ = -1;  // cv::RotateFlags, -1 none
+  int64_t frame_ticks_ = 1;
+  int64_t last_pts_ = INT64_MIN;
+  int coded_w_ = 0, coded_h_ = 0;  // size before rotation of the first frame
+  bool flushing_ = false, finished_ = false;
+  std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> sent_pts_;
+  cv::Mat last_image_;
+  std::shared_ptr<const AVFrame> last_source_;
+  std::deque<DecodedFrame> pending_;
+  StreamInfo info_;
+  DecodeStats stats_;
+};
+
+}  // namespace retarget

@@ -1,0 +1,91 @@
+// Encodes BGR frames, frame for frame with the caller's timestamps, into a container file,
+// with the input's audio carried over (AudioRemux).
+//
+// - libx264 (yuv420p, crf/preset/threads) or FFV1 (bgr0, lossless) for tests and
+//   intermediates; the container is picked by the output name's extension.
+// - Colour: converted with the input's matrix and range and tagged with them (unspecified
+//   stays unspecified and is converted as BT.601 limited, as FFmpeg does).
+// - Sizes: yuv420p needs even dimensions; an odd width or height loses its last column or
+//   row (a note says so). The sample aspect ratio is kept.
+// - Time: the encoder and stream time base are the input's; each frame's pts and duration
+//   are passed through, so VFR stays VFR and 30000/1001 stays 30000/1001.
+// - Finish() flushes the encoder and the audio, writes the trailer and closes the file,
+//   checking each step (a full disk shows up here).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "base/stream_info.h"
+#include "media/audio_remux.h"
+#include "media/av_util.h"
+
+namespace retarget {
+
+enum class VideoCodec { kH264, kFfv1 };
+
+struct VideoWriterOptions {
+  VideoCodec codec = VideoCodec::kH264;  // libx264, or ffv1 (lossless, .mkv)
+  int crf = 18;                          // x264 constant rate factor, 0 = lossless
+  std::string preset = "veryfast";       // x264 preset
+  int threads = 0;                       // encoder threads, 0 = automatic
+  AudioMode audio = AudioMode::kCopy;    // copy | aac | none
+  int audio_bitrate_kbps = 192;          // when re-encoding to AAC
+  bool faststart = true;                 // MP4/MOV: index at the front, plays while loading
+};
+
+class VideoWriter {
+ public:
+  using Warn = std::function<void(const std::string&)>;
+
+  // Writes to `path`; the container is the one `name_for_format`'s extension names (pass
+  // the final name when `path` is a temporary file). `input` describes the frames to come
+  // and names the file whose audio is carried over.
+  VideoWriter(const std::string& path, const std::string& name_for_format, const StreamInfo& input,
+              VideoWriterOptions options, Warn warn);
+  ~VideoWriter();
+
+  // Encodes one frame of the input's size; pts and duration in input.time_base. Given the
+  // decoded picture `bgr` came from (Frame::source), the encoder takes that picture's pixels
+  // as they are and converts from `bgr` only the `changed` rectangle, when the picture is
+  // in the encoder's format and colours; else the whole of `bgr`.
+  void Write(const cv::Mat& bgr, int64_t pts, int64_t duration, const AVFrame* source = nullptr,
+             cv::Rect changed = {});
+  void Finish();
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int64_t frames() const { return frames_; }
+  std::string Describe() const;  // "h264 1280x720 crf 18 veryfast, 1 audio stream: aac copied"
+
+ private:
+  void Drain(bool flushing);
+  av::SwsPtr NewConverter(int width, int height) const;  // BGR to the encoder's format
+  bool Takes(const AVFrame* source) const;
+  void ConvertRect(const cv::Mat& bgr, cv::Rect rect);
+
+  std::string path_;
+  std::string name_;  // the final path, for messages
+  StreamInfo input_;
+  VideoWriterOptions options_;
+  Warn warn_;
+  AVFormatContext* output_ = nullptr;
+  av::CodecPtr encoder_;
+  AVStream* stream_ = nullptr;
+  av::SwsPtr sws_;
+  av::SwsPtr rect_sws_;  // for ConvertRect, rect_size_ large
+  cv::Size rect_size_;
+  av::FramePtr frame_ = av::NewFrame();
+  av::PacketPtr packet_ = av::NewPacket();
+  std::unique_ptr<AudioRemux> audio_;
+  std::map<int64_t, int64_t> durations_;  // pts -> duration of frames in the encoder
+  int width_ = 0, height_ = 0;
+  int64_t frames_ = 0;
+  bool header_written_ = false, finished_ = false;
+};
+
+}  // namespace retarget

@@ -1,0 +1,231 @@
+// The runner with test stages: order, contracts, failure propagation, cancellation and
+// bounded buffering, threaded and on one thread.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <mutex>
+
+#include "base/error.h"
+#include "framework/runner.h"
+
+namespace retarget {
+namespace {
+
+// Delivers `count` 8x8 frames whose pixels hold their index; fails at `fail_at` if >= 0.
+class CountingSource : public FrameSource {
+ public:
+  CountingSource(int count, std::atomic<int>* produced, int fail_at = -1)
+      : count_(count), produced_(produced), fail_at_(fail_at) {}
+  std::string_view name() const override { return "counting"; }
+  StreamInfo open(StageContext&) override {
+    StreamInfo s;
+    s.width = s.height = 8;
+    s.time_base = {1, 25};
+    s.frames_expected = count_;
+    return s;
+  }
+  bool next(Frame& frame, StageContext&) override {
+    if (next_ == fail_at_) throw RunError("source failed");
+    if (next_ >= count_) return false;
+    frame.image = cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(next_ % 256));
+    frame.pts = next_++;
+    if (produced_) ++*produced_;
+    return true;
+  }
+
+ private:
+  int count_, next_ = 0;
+  std::atomic<int>* produced_;
+  int fail_at_;
+};
+
+// Adds `amount` to every pixel; fails at frame `fail_at` if >= 0; records close().
+class AddStage : public FrameStage {
+ public:
+  AddStage(std::string name, int amount, Contract contract, int fail_at = -1)
+      : name_(std::move(name)),
+        amount_(amount),
+        contract_(std::move(contract)),
+        fail_at_(fail_at) {}
+  std::string_view name() const override { return name_; }
+  Contract contract() const override { return contract_; }
+  void process(Frame& frame, StageContext&) override {
+    if (frame.index == fail_at_)
+      throw RunError(name_ + " failed at frame " + std::to_string(fail_at_));
+    frame.image += cv::Scalar::all(amount_);
+    frame.status = FrameStatus::kOk;
+  }
+  StageSummary close(StageContext&) override {
+    closed = true;
+    return {{{"frames", 1}}, {}};
+  }
+  bool closed = false;
+
+ private:
+  std::string name_;
+  int amount_;
+  Contract contract_;
+  int fail_at_;
+};
+
+struct Chain {
+  std::vector<std::unique_ptr<FrameStage>> stages;
+  std::vector<AddStage*> raw;
+  AddStage* Add(std::string name, int amount, Contract c, int fail_at = -1) {
+    auto s = std::make_unique<AddStage>(std::move(name), amount, std::move(c), fail_at);
+    raw.push_back(s.get());
+    stages.push_back(std::move(s));
+    return raw.back();
+  }
+};
+
+// Two kinds of per-frame data, for contracts.
+struct Found {
+  static constexpr const char* kSlot = "track";
+};
+struct Fitted {
+  static constexpr const char* kSlot = "fit";
+};
+const Contract kImageToTrack{{ImageSlot()}, {SlotOf<Found>()}};
+const Contract kTrackToFit{{SlotOf<Found>()}, {SlotOf<Fitted>()}};
+
+}  // namespace
+
+TEST_CASE("Frames pass every stage in order, threaded or not", "[runner]") {
+  for (bool threaded : {true, false}) {
+    INFO("threaded " << threaded);
+    Chain chain;
+    chain.Add("a", 1, kImageToTrack);
+    chain.Add("b", 10, kTrackToFit);
+    Runner runner(std::make_unique<CountingSource>(57, nullptr), std::move(chain.stages),
+                  {threaded, 3});
+    std::vector<int64_t> seen;
+    std::vector<int> values;
+    std::atomic<bool> cancel{false};
+    const RunSummary summary = runner.Run(cancel, [&](const Frame& f) {
+      seen.push_back(f.index);
+      values.push_back(f.image.at<cv::Vec3b>(0, 0)[0]);
+      REQUIRE(f.stage_ms.size() == 3);
+      CHECK(f.stage_ms[1].first == "a");
+    });
+    REQUIRE(seen.size() == 57);
+    for (int i = 0; i < 57; ++i) {
+      CHECK(seen[i] == i);
+      CHECK(values[i] == i + 11);
+    }
+    CHECK(summary.frames == 57);
+    CHECK(summary.status_counts[static_cast<int>(FrameStatus::kOk)] == 57);
+    CHECK(summary.timings.size() == 3);
+    CHECK(summary.timings[2].frames == 57);
+    CHECK(chain.raw[0]->closed);
+    CHECK(chain.raw[1]->closed);
+    CHECK(summary.stages.size() == 3);
+  }
+}
+
+TEST_CASE("A stage whose needs no earlier stage provides is refused before frame 0", "[runner]") {
+  Chain chain;
+  chain.Add("fit", 0, kTrackToFit);
+  chain.Add("track", 0, kImageToTrack);
+  std::atomic<int> produced{0};
+  Runner runner(std::make_unique<CountingSource>(5, &produced), std::move(chain.stages));
+  try {
+    runner.Open();
+    FAIL("accepted");
+  } catch (const ConfigError& e) {
+    CHECK(std::string(e.what()) == "stage 'fit' needs 'track', which no earlier stage provides");
+  }
+  CHECK(produced == 0);
+}
+
+TEST_CASE("The first failure stops the run, is rethrown once and skips the flushes", "[runner]") {
+  for (bool threaded : {true, false}) {
+    INFO("threaded " << threaded);
+    Chain chain;
+    chain.Add("a", 1, kImageToTrack);
+    chain.Add("b", 1, kTrackToFit, 20);
+    Runner runner(std::make_unique<CountingSource>(1000, nullptr), std::move(chain.stages),
+                  {threaded, 2});
+    std::atomic<bool> cancel{false};
+    int observed = 0;
+    CHECK_THROWS_WITH(runner.Run(cancel, [&](const Frame&) { ++observed; }),
+                      "b failed at frame 20");
+    // Threaded, frames still queued behind the failure are dropped with it.
+    if (threaded)
+      CHECK(observed <= 20);
+    else
+      CHECK(observed == 20);
+    CHECK_FALSE(chain.raw[0]->closed);
+    CHECK_FALSE(chain.raw[1]->closed);
+  }
+  Chain chain;
+  chain.Add("a", 1, kImageToTrack);
+  Runner runner(std::make_unique<CountingSource>(100, nullptr, 7), std::move(chain.stages));
+  std::atomic<bool> cancel{false};
+  CHECK_THROWS_WITH(runner.Run(cancel), "source failed");
+}
+
+TEST_CASE("Cancellation stops between frames with Interrupted", "[runner]") {
+  for (bool threaded : {true, false}) {
+    Chain chain;
+    chain.Add("a", 1, kImageToTrack);
+    Runner runner(std::make_unique<CountingSource>(100000, nullptr), std::move(chain.stages),
+                  {threaded, 2});
+    std::atomic<bool> cancel{false};
+    int observed = 0;
+    CHECK_THROWS_AS(runner.Run(cancel,
+                               [&](const Frame&) {
+                                 if (++observed == 10) cancel = true;
+                               }),
+                    Interrupted);
+    CHECK(observed < 100);
+  }
+}
+
+TEST_CASE("Buffering is bounded by the queues, not by the clip", "[runner]") {
+  // The observer is slow; the source must not run ahead by more than the queues hold.
+  std::atomic<int> produced{0};
+  Chain chain;
+  chain.Add("a", 1, kImageToTrack);
+  chain.Add("b", 1, kTrackToFit);
+  const int queue = 3;
+  Runner runner(std::make_unique<CountingSource>(200, &produced), std::move(chain.stages),
+                {true, queue});
+  std::atomic<bool> cancel{false};
+  int observed = 0, worst_lead = 0;
+  runner.Run(cancel, [&](const Frame&) {
+    ++observed;
+    worst_lead = std::max(worst_lead, produced.load() - observed);
+  });
+  // Three links of `queue` frames, plus one frame in the hands of each of three threads.
+  CHECK(worst_lead <= 3 * queue + 3);
+  CHECK(observed == 200);
+}
+
+}  // namespace retarget
+
+namespace retarget {
+namespace {
+struct Count {
+  static constexpr const char* kSlot = "count";
+  int n = 0;
+};
+}  // namespace
+
+TEST_CASE("A frame carries one value per slot type, put, found and replaced", "[runner][frame]") {
+  Frame frame;
+  CHECK(frame.Find<Count>() == nullptr);
+  CHECK_THROWS_WITH(frame.Get<Count>(), Catch::Contains("frame has no 'count'"));
+  frame.Put(Count{3});
+  REQUIRE(frame.Find<Count>());
+  CHECK(frame.Get<Count>().n == 3);
+  frame.Put(Count{5}).n += 1;  // replaced, and the new value is returned
+  CHECK(frame.Get<Count>().n == 6);
+  frame.Find<Count>()->n = 7;
+  const Frame copy = frame;  // frames are copied with their slots
+  CHECK(copy.Get<Count>().n == 7);
+  CHECK(SlotOf<Count>() == SlotOf<Count>());
+  CHECK_FALSE(SlotOf<Count>() == ImageSlot());
+}
+
+}  // namespace retarget
