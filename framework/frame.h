@@ -18,8 +18,6 @@
 #include <utility>
 #include <vector>
 
-struct AVFrame;  // libav's
-
 namespace retarget {
 
 // What became of a frame.
@@ -46,14 +44,8 @@ SlotId SlotOf() {
 SlotId ImageSlot();
 
 struct Frame {
-  int64_t index = 0;  // 0-based, in decode order of presentation
-  cv::Mat image;      // 8-bit BGR, upright
-  // The decoded picture `image` was converted from as it is (not turned or resized), when
-  // there is one: the encoder takes its pixels unchanged outside `changed`, which spares
-  // converting the whole frame back and the rounding of a round trip. A stage that draws
-  // into `image` adds what it drew to `changed`.
-  std::shared_ptr<const AVFrame> source;
-  cv::Rect changed;
+  int64_t index = 0;     // 0-based, in decode order of presentation
+  cv::Mat image;         // 8-bit BGR, upright
   int64_t pts = 0;       // presentation time in StreamInfo::time_base
   int64_t duration = 0;  // in StreamInfo::time_base, 0 when unknown
   bool corrupt = false;  // the decoder reported damage (concealed or repeated frame)

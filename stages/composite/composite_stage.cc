@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "media/decoded_picture.h"
+
 namespace retarget {
 
 const OptionTable<CompositeOptions>& TableOf(const CompositeOptions&) {
@@ -45,7 +47,7 @@ void CompositeStage::process(Frame& frame, StageContext&) {
   const CompositeResult& drawn =
       frame.Put(CompositeFace(frame.image, face, track.found ? track.points : Points{}, layout_,
                               options_, opacity, &state_));
-  frame.changed |= drawn.roi;
+  MarkChanged(frame, drawn.roi);
 }
 
 }  // namespace retarget

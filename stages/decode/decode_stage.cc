@@ -17,7 +17,7 @@ const OptionTable<DecodeOptions>& TableOf(const DecodeOptions&) {
 
 StreamInfo DecodeSource::open(StageContext& ctx) {
   VideoReaderOptions reader_options = options_;
-  reader_options.keep_source = true;  // for the encoder (Frame::source)
+  reader_options.keep_source = true;  // for the encoder (DecodedPicture)
   reader_ = std::make_unique<VideoReader>(path_, reader_options);
   const StreamInfo& s = reader_->info();
   ctx.log->info("{}: {} {}x{}, {}/{} fps, {} frames{}", s.path, s.codec, s.width, s.height,
@@ -32,7 +32,7 @@ bool DecodeSource::next(Frame& frame, StageContext&) {
   DecodedFrame decoded;
   if (!reader_->Read(&decoded)) return false;
   frame.image = std::move(decoded.bgr);
-  frame.source = std::move(decoded.source);
+  frame.Put(DecodedPicture{std::move(decoded.source), {}});
   frame.pts = decoded.pts;
   frame.duration = decoded.duration;
   frame.corrupt = decoded.corrupt;

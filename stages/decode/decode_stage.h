@@ -6,6 +6,7 @@
 
 #include "framework/options.h"
 #include "framework/stage.h"
+#include "media/decoded_picture.h"
 #include "media/video_reader.h"
 
 namespace retarget {
@@ -19,6 +20,7 @@ class DecodeSource : public FrameSource {
   DecodeSource(std::string path, DecodeOptions options)
       : path_(std::move(path)), options_(options) {}
   std::string_view name() const override { return "decode"; }
+  Contract contract() const override { return {{}, {ImageSlot(), SlotOf<DecodedPicture>()}}; }
   StreamInfo open(StageContext& ctx) override;
   bool next(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;

@@ -1,6 +1,7 @@
 #include "stages/encode/encode_stage.h"
 
 #include "base/error.h"
+#include "media/decoded_picture.h"
 
 namespace retarget {
 
@@ -47,7 +48,9 @@ void EncodeStage::open(const StreamInfo& stream, StageContext& ctx) {
 }
 
 void EncodeStage::process(Frame& frame, StageContext&) {
-  writer_->Write(frame.image, frame.pts, frame.duration, frame.source.get(), frame.changed);
+  const DecodedPicture* decoded = frame.Find<DecodedPicture>();
+  writer_->Write(frame.image, frame.pts, frame.duration, decoded ? decoded->picture.get() : nullptr,
+                 decoded ? decoded->changed : cv::Rect());
 }
 
 void EncodeStage::commit() {
