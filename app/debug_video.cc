@@ -24,7 +24,9 @@ void Label(cv::Mat& panel, const std::string& text, int line) {
 }  // namespace
 
 Contract DebugVideoStage::contract() const {
-  return {{ImageSlot(), SlotOf<OriginalImage>(), SlotOf<CompositeResult>()}, {}};
+  // It empties the original once drawn (it is not needed further).
+  return {{ImageSlot(), SlotOf<OriginalImage>(), SlotOf<CompositeResult>()},
+          {SlotOf<OriginalImage>()}};
 }
 
 void DebugVideoStage::open(const StreamInfo& stream, StageContext& ctx) {

@@ -24,4 +24,9 @@ void Frame::MissingSlot(const char* name) {
                          "': a stage read what no earlier stage provides");
 }
 
+void Frame::UndeclaredPut(const char* name) {
+  throw std::logic_error(std::string("a stage put '") + name +
+                         "' into a frame, which its contract does not provide");
+}
+
 }  // namespace retarget

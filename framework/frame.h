@@ -13,6 +13,7 @@
 #include <any>
 #include <cstdint>
 #include <memory>
+#include <set>
 #include <string>
 #include <typeindex>
 #include <utility>
@@ -54,9 +55,11 @@ struct Frame {
   // Milliseconds each stage spent on this frame, in pipeline order.
   std::vector<std::pair<std::string, double>> stage_ms;
 
-  // Puts (or replaces) the frame's T.
+  // Puts (or replaces) the frame's T. While a stage processes the frame, only the slots its
+  // contract provides may be put (a wiring error otherwise: std::logic_error).
   template <class T>
   T& Put(T value) {
+    if (may_put_ && !may_put_->count(SlotOf<T>())) UndeclaredPut(T::kSlot);
     for (auto& [type, slot] : slots_)
       if (type == typeid(T)) return slot.template emplace<T>(std::move(value));
     slots_.emplace_back(std::type_index(typeid(T)), std::any(std::move(value)));
@@ -73,6 +76,9 @@ struct Frame {
   T* Find() {
     return const_cast<T*>(static_cast<const Frame*>(this)->Find<T>());
   }
+  // Set by the runner around each stage's process(): the slots it declared it provides.
+  void RestrictPuts(const std::set<SlotId>* allowed) { may_put_ = allowed; }
+
   // The frame's T; a stage reads what its contract needs, so a missing one is a wiring
   // error (std::logic_error).
   template <class T>
@@ -83,7 +89,9 @@ struct Frame {
 
  private:
   [[noreturn]] static void MissingSlot(const char* name);
+  [[noreturn]] static void UndeclaredPut(const char* name);
   std::vector<std::pair<std::type_index, std::any>> slots_;
+  const std::set<SlotId>* may_put_ = nullptr;
 };
 
 }  // namespace retarget

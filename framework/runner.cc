@@ -4,6 +4,7 @@
 #include <exception>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include "base/error.h"
@@ -58,6 +59,7 @@ Runner::Runner(std::unique_ptr<FrameSource> source, std::vector<std::unique_ptr<
   for (size_t i = 0; i < stages_.size(); ++i) {
     contexts_[i + 1].log = StageLogger(stages_[i]->name());
     timings_[i + 1].name = stages_[i]->name();
+    provides_.push_back(stages_[i]->contract().provides);
   }
 }
 
@@ -86,7 +88,13 @@ const StreamInfo& Runner::Open() {
 
 void Runner::ProcessStage(size_t i, Frame& frame) {
   const auto start = std::chrono::steady_clock::now();
-  stages_[i]->process(frame, contexts_[i + 1]);
+  frame.RestrictPuts(&provides_[i]);
+  try {
+    stages_[i]->process(frame, contexts_[i + 1]);
+  } catch (const std::logic_error& e) {  // a wiring error: say which stage
+    throw std::logic_error(std::string(stages_[i]->name()) + ": " + e.what());
+  }
+  frame.RestrictPuts(nullptr);
   const double ms = MillisecondsSince(start);
   frame.stage_ms.emplace_back(stages_[i]->name(), ms);
   timings_[i + 1].total_ms += ms;

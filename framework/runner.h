@@ -70,7 +70,8 @@ class Runner {
   std::vector<std::unique_ptr<FrameStage>> stages_;
   RunOptions options_;
   StreamInfo stream_;
-  std::vector<StageContext> contexts_;  // [0] source, [i + 1] stage i
+  std::vector<StageContext> contexts_;      // [0] source, [i + 1] stage i
+  std::vector<std::set<SlotId>> provides_;  // [i]: what stage i may put
   std::vector<StageTiming> timings_;
   bool opened_ = false;
 };

@@ -229,3 +229,49 @@ TEST_CASE("A frame carries one value per slot type, put, found and replaced", "[
 }
 
 }  // namespace retarget
+
+namespace retarget {
+namespace {
+
+// Puts a Fitted whatever its contract says; counts its commits.
+class PuttingStage : public FrameStage {
+ public:
+  explicit PuttingStage(Contract contract) : contract_(std::move(contract)) {}
+  std::string_view name() const override { return "putter"; }
+  Contract contract() const override { return contract_; }
+  void process(Frame& frame, StageContext&) override { frame.Put(Fitted{}); }
+  void commit() override { ++commits; }
+  int commits = 0;
+
+ private:
+  Contract contract_;
+};
+
+}  // namespace
+
+TEST_CASE("A stage may put only what its contract provides, and commits after the run",
+          "[runner]") {
+  for (bool threaded : {true, false}) {
+    INFO("threaded " << threaded);
+    std::atomic<bool> cancel{false};
+    {
+      std::vector<std::unique_ptr<FrameStage>> stages;
+      stages.push_back(std::make_unique<PuttingStage>(kImageToTrack));  // declares Found only
+      Runner runner(std::make_unique<CountingSource>(3, nullptr), std::move(stages), {threaded, 1});
+      CHECK_THROWS_WITH(runner.Run(cancel),
+                        "putter: a stage put 'fit' into a frame, which its contract does not "
+                        "provide");
+    }
+    std::vector<std::unique_ptr<FrameStage>> stages;
+    auto declared = std::make_unique<PuttingStage>(Contract{{ImageSlot()}, {SlotOf<Fitted>()}});
+    PuttingStage* stage = declared.get();
+    stages.push_back(std::move(declared));
+    Runner runner(std::make_unique<CountingSource>(3, nullptr), std::move(stages), {threaded, 1});
+    CHECK(runner.Run(cancel).frames == 3);
+    CHECK(stage->commits == 0);  // the caller commits, once it is content with the run
+    runner.Commit();
+    CHECK(stage->commits == 1);
+  }
+}
+
+}  // namespace retarget
