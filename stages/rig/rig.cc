@@ -102,25 +102,11 @@ void OrientFileTriangles(const Points& mean, const std::string& file, const std:
 
 }  // namespace
 
-Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
-  std::error_code ec;
-  std::string folder = folder_arg;
-  while (folder.size() > 1 && folder.back() == '/') folder.pop_back();
-  if (!fs::exists(folder, ec)) throw ConfigError(folder + ": no such rig folder");
-  if (!fs::is_directory(folder, ec))
-    throw ConfigError(folder + ": a rig is a folder holding rig.yaml and the photos");
-  Rig rig;
-  rig.folder = folder;
-  const YamlReader y(rig.yaml_path());
-  if (!fs::exists(rig.yaml_path(), ec)) throw ConfigError(rig.yaml_path() + ": no such file");
-  const YAML::Node root = LoadYamlFile(rig.yaml_path());
-  if (!root.IsMap()) y.Fail("", "expected a mapping of keys (version, scheme, images, ...)");
-  y.CheckKeys(root, "",
-              {"version", "scheme", "points_origin", "triangles", "expressions", "images",
-               "rigid_points", "control_points"});
+namespace {
 
+void ReadScheme(const YamlReader& y, const YAML::Node& root, Rig& rig) {
   if (root["version"] && y.Int(root["version"], "version", 1, 1000) != 1)
-    y.Fail("version", "only version 1 is known");
+    y.Fail(root["version"], "version", "only version 1 is known");
   if (root["scheme"]) {
     const std::string scheme = y.Text(root["scheme"], "scheme");
     if (scheme == "ibug68")
@@ -128,12 +114,15 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
     else if (scheme == "custom")
       rig.scheme = PointScheme::kCustom;
     else
-      y.Fail("scheme", "'" + scheme + "' is not one of ibug68, custom" +
-                           DidYouMean(scheme, {"ibug68", "custom"}));
+      y.Fail(root["scheme"], "scheme",
+             "'" + scheme + "' is not one of ibug68, custom" +
+                 DidYouMean(scheme, {"ibug68", "custom"}));
   }
   if (root["points_origin"])
     rig.points_origin = static_cast<int>(y.Int(root["points_origin"], "points_origin", 0, 1));
+}
 
+void ReadExpressions(const YamlReader& y, const YAML::Node& root, Rig& rig) {
   const YAML::Node expressions = root["expressions"];
   if (!expressions || !expressions.IsSequence() || expressions.size() == 0)
     y.Fail("expressions", "expected a list of expression names, e.g. [neutral, smile]");
@@ -143,61 +132,75 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
       y.Fail(fmt::format("expressions[{}]", i), "'" + name + "' is listed twice");
     rig.expressions.push_back(name);
   }
+}
 
+// A photo's points: its points file, or detected when it has none (ibug68 with a detector).
+Points PhotoPoints(const YamlReader& y, const YAML::Node& entry, const std::string& key,
+                   const RigPhoto& photo, const RigLoadOptions& options, const Rig& rig) {
+  std::error_code ec;
+  const std::string points_path = rig.folder + "/" + photo.points_file;
+  if (fs::exists(points_path, ec)) {
+    try {
+      return ReadPts(points_path, rig.points_origin);
+    } catch (const RunError& e) {
+      y.Fail(key + ".points", e.what());
+    }
+  }
+  if (entry["points"]) y.Fail(key + ".points", photo.points_file + ": no such file");
+  if (rig.scheme != PointScheme::kIbug68)
+    y.Fail(key, photo.points_file +
+                    ": no such file (scheme custom needs a points file for every photo)");
+  if (!options.detector)
+    y.Fail(key, photo.points_file + ": no such file (run 'retarget rig landmarks " + rig.folder +
+                    "' to detect the points)");
+  const cv::Mat image =
+      options.load_images ? photo.image : ReadImageFile(rig.folder + "/" + photo.file);
+  try {
+    return options.detector(image);
+  } catch (const std::exception& e) {
+    y.Fail(key + ".file", photo.file + ": no points file and " + e.what());
+  }
+}
+
+RigPhoto ReadPhoto(const YamlReader& y, const YAML::Node& entry, const std::string& key,
+                   const RigLoadOptions& options, const Rig& rig) {
+  y.CheckKeys(entry, key, {"file", "expression", "points"});
+  RigPhoto photo;
+  photo.file = y.Text(entry["file"], key + ".file");
+  const std::string expression = y.Text(entry["expression"], key + ".expression");
+  const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), expression);
+  if (it == rig.expressions.end())
+    y.Fail(key + ".expression", "'" + expression + "' is not in expressions (" +
+                                    Join(rig.expressions, ", ") + ")" +
+                                    DidYouMean(expression, rig.expressions));
+  photo.expression = static_cast<int>(it - rig.expressions.begin());
+  photo.points_file = entry["points"] ? y.Text(entry["points"], key + ".points")
+                                      : fs::path(photo.file).stem().string() + ".pts";
+  const std::string image_path = rig.folder + "/" + photo.file;
+  std::error_code ec;
+  if (!fs::is_regular_file(image_path, ec)) y.Fail(key + ".file", photo.file + ": no such file");
+  try {
+    photo.image = ReadImage(image_path, &photo.size, options.load_images);
+  } catch (const RunError& e) {
+    y.Fail(key + ".file", photo.file + ": " + e.what());
+  }
+  photo.points_detected = !fs::exists(rig.folder + "/" + photo.points_file, ec);
+  photo.points = PhotoPoints(y, entry, key, photo, options, rig);
+  return photo;
+}
+
+void ReadPhotos(const YamlReader& y, const YAML::Node& root, const RigLoadOptions& options,
+                Rig& rig) {
   const YAML::Node images = root["images"];
   if (!images || !images.IsSequence() || images.size() < 2)
     y.Fail("images", "expected a list of two or more photos: {file: ..., expression: ...}");
   if (images.size() > 1000) y.Fail("images", "more than 1000 photos");
-  for (size_t i = 0; i < images.size(); ++i) {
-    const std::string key = fmt::format("images[{}]", i);
-    y.CheckKeys(images[i], key, {"file", "expression", "points"});
-    RigPhoto photo;
-    photo.file = y.Text(images[i]["file"], key + ".file");
-    const std::string expression = y.Text(images[i]["expression"], key + ".expression");
-    const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), expression);
-    if (it == rig.expressions.end())
-      y.Fail(key + ".expression", "'" + expression + "' is not in expressions (" +
-                                      Join(rig.expressions, ", ") + ")" +
-                                      DidYouMean(expression, rig.expressions));
-    photo.expression = static_cast<int>(it - rig.expressions.begin());
-    photo.points_file = images[i]["points"] ? y.Text(images[i]["points"], key + ".points")
-                                            : fs::path(photo.file).stem().string() + ".pts";
-    const std::string image_path = folder + "/" + photo.file;
-    if (!fs::is_regular_file(image_path, ec)) y.Fail(key + ".file", photo.file + ": no such file");
-    try {
-      photo.image = ReadImage(image_path, &photo.size, options.load_images);
-    } catch (const RunError& e) {
-      y.Fail(key + ".file", photo.file + ": " + e.what());
-    }
-    const std::string points_path = folder + "/" + photo.points_file;
-    if (fs::exists(points_path, ec)) {
-      try {
-        photo.points = ReadPts(points_path, rig.points_origin);
-      } catch (const RunError& e) {
-        throw ConfigError(y.origin() + ": " + key + ".points: " + e.what());
-      }
-    } else if (images[i]["points"]) {
-      y.Fail(key + ".points", photo.points_file + ": no such file");
-    } else if (rig.scheme != PointScheme::kIbug68) {
-      y.Fail(key, photo.points_file +
-                      ": no such file (scheme custom needs a points file for "
-                      "every photo)");
-    } else if (!options.detector) {
-      y.Fail(key, photo.points_file + ": no such file (run 'retarget rig landmarks " + folder +
-                      "' to detect the points)");
-    } else {
-      const cv::Mat image = options.load_images ? photo.image : ReadImageFile(image_path);
-      try {
-        photo.points = options.detector(image);
-      } catch (const std::exception& e) {
-        y.Fail(key + ".file", photo.file + ": no points file and " + e.what());
-      }
-      photo.points_detected = true;
-    }
-    rig.photos.push_back(std::move(photo));
-  }
+  for (size_t i = 0; i < images.size(); ++i)
+    rig.photos.push_back(ReadPhoto(y, images[i], fmt::format("images[{}]", i), options, rig));
+}
 
-  // Point counts.
+// Every photo has the scheme's points, all known and inside the image.
+void CheckPoints(const YamlReader& y, Rig& rig) {
   rig.n_points = static_cast<int>(rig.photos[0].points.size());
   if (rig.scheme == PointScheme::kIbug68 && rig.n_points != 68)
     y.Fail("images[0]", fmt::format("{} has {} points; scheme ibug68 has 68 (use scheme: custom "
@@ -225,8 +228,10 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
                            rig.points_origin == 0 ? " (1-based file? set points_origin: 1)" : ""));
     }
   }
+}
 
-  // Expressions: photos in distinct poses (the rank of their coordinates, paper 3.1).
+// Each expression's photos in distinct poses (the rank of their coordinates, paper 3.1).
+void CheckExpressionPoses(const YamlReader& y, Rig& rig) {
   for (size_t e = 0; e < rig.expressions.size(); ++e) {
     const auto photos = rig.PhotosOf(static_cast<int>(e));
     const std::string& name = rig.expressions[e];
@@ -250,8 +255,9 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
           "will be extrapolated and may look distorted",
           name, conditioning));
   }
+}
 
-  // Rigid points.
+void ReadRigidPoints(const YamlReader& y, const YAML::Node& root, Rig& rig) {
   if (root["rigid_points"]) {
     const YAML::Node list = root["rigid_points"];
     if (!list.IsSequence()) y.Fail("rigid_points", "expected a list of point indices");
@@ -272,8 +278,9 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
   }
   if (rig.rigid_points.size() < 4)
     y.Fail("rigid_points", "at least 4 points that do not move with expression are needed");
+}
 
-  // Control points.
+void ReadControlPoints(const YamlReader& y, const YAML::Node& root, Rig& rig) {
   if (const YAML::Node cp = root["control_points"]) {
     y.CheckKeys(cp, "control_points", {"indices", "xyz"});
     const YAML::Node idx = cp["indices"], xyz = cp["xyz"];
@@ -294,8 +301,10 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
     }
     rig.control_points = control;
   }
+}
 
-  // Triangles.
+// The mesh: automatic on the photos' mean shape, or a file's, turned to the project's winding.
+void ReadTriangles(const YamlReader& y, const YAML::Node& root, Rig& rig) {
   Points mean = MeanShape([&] {
     std::vector<Points> all;
     for (const auto& p : rig.photos) all.push_back(p.points);
@@ -314,7 +323,7 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
     if (rig.triangles.empty()) y.Fail("triangles", "the points do not make any triangle");
   } else {
     rig.auto_triangles = false;
-    const std::string path = folder + "/" + triangles;
+    const std::string path = rig.folder + "/" + triangles;
     std::ifstream in(path);
     if (!in) y.Fail("triangles", triangles + ": no such file (or 'auto')");
     std::stringstream text;
@@ -333,6 +342,34 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
     y.Fail("triangles",
            (rig.auto_triangles ? std::string("auto: ") : triangles + ": ") + problems[0] +
                (problems.size() > 1 ? fmt::format(" (and {} more)", problems.size() - 1) : ""));
+}
+
+}  // namespace
+
+Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
+  std::error_code ec;
+  std::string folder = folder_arg;
+  while (folder.size() > 1 && folder.back() == '/') folder.pop_back();
+  if (!fs::exists(folder, ec)) throw ConfigError(folder + ": no such rig folder");
+  if (!fs::is_directory(folder, ec))
+    throw ConfigError(folder + ": a rig is a folder holding rig.yaml and the photos");
+  Rig rig;
+  rig.folder = folder;
+  const YamlReader y(rig.yaml_path());
+  if (!fs::exists(rig.yaml_path(), ec)) throw ConfigError(rig.yaml_path() + ": no such file");
+  const YAML::Node root = LoadYamlFile(rig.yaml_path());
+  if (!root.IsMap()) y.Fail("", "expected a mapping of keys (version, scheme, images, ...)");
+  y.CheckKeys(root, "",
+              {"version", "scheme", "points_origin", "triangles", "expressions", "images",
+               "rigid_points", "control_points"});
+  ReadScheme(y, root, rig);
+  ReadExpressions(y, root, rig);
+  ReadPhotos(y, root, options, rig);
+  CheckPoints(y, rig);
+  CheckExpressionPoses(y, rig);
+  ReadRigidPoints(y, root, rig);
+  ReadControlPoints(y, root, rig);
+  ReadTriangles(y, root, rig);
   return rig;
 }
 
