@@ -690,6 +690,143 @@ void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const cv::Mat
   }
 }
 
+// Where the face goes, as its opacity: inside its outline where it was textured, feathered,
+// times its own opacity (the forehead band's fade, 1 to 0 up the band) held at 1 over the
+// band's lower part, so that brows raised higher than the subject's stay covered. Empty when
+// nothing would show. `mask`, `textured`: the hard masks.
+cv::Mat FaceAlpha(const SynthesizedFace& face, const cv::Rect& roi, const cv::Rect& local,
+                  double unit, const CompositeOptions& options, cv::Mat* mask, cv::Mat* textured) {
+  cv::compare(face.mask(local), 0, *textured, cv::CMP_GT);
+  cv::bitwise_and(OutlineMask(face.points, face.outline, roi), *textured, *mask);
+  if (cv::countNonZero(*mask) == 0) return {};
+  float peak = 0;
+  cv::Mat alpha = FeatherAlpha(*mask, int(std::lround(options.feather_frac * unit)), &peak);
+  if (peak <= 0) return {};  // too small to show
+  cv::Mat opaque;
+  face.mask(local).convertTo(opaque, CV_32F, 1.0 / (255 * kOpaqueShare));
+  cv::min(opaque, 1.0, opaque);
+  return alpha.mul(opaque);
+}
+
+// The performer's face where known, else the drawn one; with a forehead band like it.
+Points PerformerFace(const SynthesizedFace& face, const Points& performer, const FaceLayout& layout,
+                     double unit) {
+  if (performer.empty() || performer.size() > face.points.size()) return face.points;
+  Points own(face.points.begin(), face.points.begin() + performer.size());
+  for (size_t k = 0; k < performer.size(); ++k)
+    if (IsKnown(performer[k])) own[k] = performer[k];
+  if (layout.has_features() && face.points.size() == performer.size() + layout.brows.size())
+    own = WithForehead(own, layout, unit);
+  return own.size() == face.points.size() ? own : face.points;
+}
+
+// The skin areas of the face and the frame at the working scale (a whole number `factor` of
+// pixels per working pixel, over the part of the face they fill: OpenCV's fast area
+// averaging), with their colours. The skin areas run up the forehead band, whose shading the
+// face takes so that its top blends; the performer's cover is looked for wherever the face
+// goes (its band wider than theirs or not). Sure skin lies below the brows: the band may be
+// hair (a fringe, a low hairline), which in the statistics would pass for skin and hide
+// itself.
+struct FaceAndFrame {
+  WorkScale w;
+  int factor = 1;
+  cv::Size small;
+  cv::Rect whole;                 // the part of the box the working pixels cover
+  cv::Mat face_sure, frame_sure;  // at full scale, for the grain
+  bool found = false;             // enough sure skin on both
+  bool usable = false;            // and at the working scale
+};
+
+FaceAndFrame SkinAtWorkScale(const cv::Mat& synthesized, const cv::Mat& target,
+                             const SynthesizedFace& face, const Points& theirs,
+                             const cv::Mat& textured, const FaceLayout& layout, const cv::Rect& roi,
+                             double unit, const CompositeOptions& options) {
+  FaceAndFrame s;
+  const std::vector<int>& sure =
+      layout.has_features() && !layout.outline.empty() ? layout.outline : face.outline;
+  const cv::Mat face_skin = SkinMask(face.points, face.outline, layout, roi, unit) & textured;
+  const cv::Mat frame_skin = SkinMask(theirs, face.outline, layout, roi, unit);
+  const cv::Mat frame_cover = SkinMask(theirs, face.outline, layout, roi, unit,
+                                       OutlineMask(face.points, face.outline, roi));
+  s.face_sure = SkinMask(face.points, sure, layout, roi, unit) & textured;
+  s.frame_sure = SkinMask(theirs, sure, layout, roi, unit);
+  s.found = cv::countNonZero(s.frame_sure) >= 20 && cv::countNonZero(s.face_sure) >= 20;
+  if (!s.found) return s;
+  WorkScale& w = s.w;
+  s.factor = std::max(1, int(unit / kWorkEyes));
+  w.scale = 1.0 / s.factor;
+  s.small = cv::Size(std::max(1, roi.width / s.factor), std::max(1, roi.height / s.factor));
+  s.whole = cv::Rect(0, 0, std::min(roi.width, s.small.width * s.factor),
+                     std::min(roi.height, s.small.height * s.factor));
+  w.face = SmallLab(synthesized(s.whole), s.small);
+  w.frame = SmallLab(target(s.whole), s.small);
+  w.face_skin = SmallMask(face_skin(s.whole), s.small);
+  w.frame_skin = SmallMask(frame_skin(s.whole), s.small);
+  w.frame_cover = SmallMask(frame_cover(s.whole), s.small);
+  w.face_band = w.face_skin & ~SmallMask(OutlineMask(face.points, sure, roi)(s.whole), s.small);
+  w.face_sure = SmallMask(s.face_sure(s.whole), s.small);
+  w.frame_sure = SmallMask(s.frame_sure(s.whole), s.small);
+  s.usable = cv::countNonZero(w.face_sure) >= 10 && cv::countNonZero(w.frame_sure) >= 10;
+  w.face_colour.sigmas = w.frame_colour.sigmas = options.occlusion_sigmas;
+  RobustStats(w.face, w.face_sure, &w.face_colour.centre, &w.face_colour.spread);
+  RobustStats(w.frame, w.frame_sure, &w.frame_colour.centre, &w.frame_colour.spread);
+  return s;
+}
+
+// The performer's brows, wherever they lie, are neither their skin nor cover: taken out of
+// both. Around them, what is not lit skin is what is left of them (a soft edge, a part too
+// faint to find), not shading: it would darken the shading the face takes. Returns the brows
+// at full scale.
+cv::Mat SetFrameBrowsApart(const cv::Mat& image, const Points& theirs, const FaceLayout& layout,
+                           const cv::Rect& roi, double unit, FaceAndFrame* s) {
+  WorkScale& w = s->w;
+  cv::Mat frame_brows = FrameBrows(image, theirs, layout, roi, unit, s->factor, w.frame_colour);
+  cv::Mat small_brows;
+  cv::resize(frame_brows(s->whole), small_brows, s->small, 0, 0, cv::INTER_AREA);
+  small_brows = small_brows > 0;
+  w.frame_skin &= ~small_brows;
+  w.frame_cover &= ~small_brows;
+  const int r = std::max(1, int(std::lround(kBrowLeftReach * unit * w.scale)));
+  cv::Mat around_brows;
+  cv::dilate(small_brows, around_brows,
+             cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+  KeepLitSkin(&w.frame_skin, w.frame_skin & around_brows, w.frame, w.frame_colour);
+  return frame_brows;
+}
+
+// seamlessClone of the face into the image over the alpha's support; false when empty.
+bool PoissonClone(const cv::Mat& image, const cv::Mat& alpha, const cv::Rect& roi,
+                  cv::Mat* synthesized) {
+  // seamlessClone needs the mask clear of the source's border: pad by a few pixels.
+  const int pad = 3;
+  cv::Mat src, m;
+  cv::copyMakeBorder(*synthesized, src, pad, pad, pad, pad, cv::BORDER_REPLICATE);
+  cv::Mat clone_mask;
+  cv::compare(alpha, 0, clone_mask, cv::CMP_GT);
+  cv::copyMakeBorder(clone_mask, m, pad, pad, pad, pad, cv::BORDER_CONSTANT, 0);
+  const cv::Rect box = cv::boundingRect(m);
+  if (box.empty()) return false;
+  const cv::Point centre(roi.x - pad + box.x + box.width / 2, roi.y - pad + box.y + box.height / 2);
+  cv::Mat blended;
+  cv::seamlessClone(src(box), image, m(box), centre, blended, cv::NORMAL_CLONE);
+  *synthesized = blended(roi).clone();
+  return true;
+}
+
+// target = alpha * face + (1 - alpha) * target, where alpha > 0.
+void BlendInto(cv::Mat& target, const cv::Mat& synthesized, const cv::Mat& alpha) {
+  for (int y = 0; y < target.rows; ++y) {
+    const float* a = alpha.ptr<float>(y);
+    const cv::Vec3b* s = synthesized.ptr<cv::Vec3b>(y);
+    cv::Vec3b* d = target.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < target.cols; ++x) {
+      if (a[x] <= 0.f) continue;  // outside the mask
+      for (int c = 0; c < 3; ++c)
+        d[x][c] = cv::saturate_cast<uchar>(a[x] * s[x][c] + (1.f - a[x]) * d[x][c]);
+    }
+  }
+}
+
 }  // namespace
 
 CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const Points& performer,
@@ -700,22 +837,10 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   const cv::Rect roi = face.roi & cv::Rect(0, 0, image.cols, image.rows);
   if (roi.empty()) return result;
   const cv::Rect local(roi.x - face.roi.x, roi.y - face.roi.y, roi.width, roi.height);
-  // Where the face goes: inside its outline, where it was textured.
-  cv::Mat textured;
-  cv::compare(face.mask(local), 0, textured, cv::CMP_GT);
-  cv::Mat mask;
-  cv::bitwise_and(OutlineMask(face.points, face.outline, roi), textured, mask);
-  if (cv::countNonZero(mask) == 0) return result;
   const double unit = FaceUnit(face.points, layout);
-  float peak = 0;
-  cv::Mat alpha = FeatherAlpha(mask, int(std::lround(options.feather_frac * unit)), &peak);
-  if (peak <= 0) return result;  // too small to show
-  // The face's own opacity (the forehead band's fade, 1 to 0 up the band) held at 1 over the
-  // band's lower part: brows raised higher than the subject's stay covered.
-  cv::Mat opaque;
-  face.mask(local).convertTo(opaque, CV_32F, 1.0 / (255 * kOpaqueShare));
-  cv::min(opaque, 1.0, opaque);
-  alpha = alpha.mul(opaque);
+  cv::Mat mask, textured;
+  cv::Mat alpha = FaceAlpha(face, roi, local, unit, options, &mask, &textured);
+  if (alpha.empty()) return result;
 
   cv::Mat frame_brows;  // the performer's brows as the frame shows them, when looked for
   std::optional<SkinColour> frame_skin_colour;
@@ -724,120 +849,42 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   const bool primed = state->primed;
   cv::Mat target = image(roi);
   cv::Mat synthesized = face.bgr(local);
-  // The performer's face where known, else the drawn one; with a forehead band like it.
-  Points theirs = face.points;
-  if (!performer.empty() && performer.size() <= theirs.size()) {
-    Points own(face.points.begin(), face.points.begin() + performer.size());
-    for (size_t k = 0; k < performer.size(); ++k)
-      if (IsKnown(performer[k])) own[k] = performer[k];
-    if (layout.has_features() && theirs.size() == performer.size() + layout.brows.size())
-      own = WithForehead(own, layout, unit);
-    if (own.size() == theirs.size()) theirs = own;
-  }
+  const Points theirs = PerformerFace(face, performer, layout, unit);
   if (options.color_correct || options.match_grain || options.occlusion) {
-    // The skin areas run up the forehead band, whose shading the face takes so that its top
-    // blends; the performer's cover is looked for wherever the face goes (its band wider than
-    // theirs or not). Sure skin lies below the brows: the band may be hair (a fringe, a low
-    // hairline), which in the statistics would pass for skin and hide itself.
-    const std::vector<int>& sure =
-        layout.has_features() && !layout.outline.empty() ? layout.outline : face.outline;
-    const cv::Mat face_skin = SkinMask(face.points, face.outline, layout, roi, unit) & textured;
-    const cv::Mat frame_skin = SkinMask(theirs, face.outline, layout, roi, unit);
-    const cv::Mat frame_cover = SkinMask(theirs, face.outline, layout, roi, unit,
-                                         OutlineMask(face.points, face.outline, roi));
-    const cv::Mat face_sure = SkinMask(face.points, sure, layout, roi, unit) & textured;
-    const cv::Mat frame_sure = SkinMask(theirs, sure, layout, roi, unit);
-    if (cv::countNonZero(frame_sure) >= 20 && cv::countNonZero(face_sure) >= 20) {
-      // A whole number of pixels per working pixel, over the part of the face they fill:
-      // OpenCV's fast area averaging (a fractional factor takes its general path).
-      WorkScale w;
-      const int factor = std::max(1, int(unit / kWorkEyes));
-      w.scale = 1.0 / factor;
-      const cv::Size small(std::max(1, roi.width / factor), std::max(1, roi.height / factor));
-      const cv::Rect whole(0, 0, std::min(roi.width, small.width * factor),
-                           std::min(roi.height, small.height * factor));
-      w.face = SmallLab(synthesized(whole), small);
-      w.frame = SmallLab(target(whole), small);
-      w.face_skin = SmallMask(face_skin(whole), small);
-      w.frame_skin = SmallMask(frame_skin(whole), small);
-      w.frame_cover = SmallMask(frame_cover(whole), small);
-      w.face_band = w.face_skin & ~SmallMask(OutlineMask(face.points, sure, roi)(whole), small);
-      w.face_sure = SmallMask(face_sure(whole), small);
-      w.frame_sure = SmallMask(frame_sure(whole), small);
-      const bool usable =
-          cv::countNonZero(w.face_sure) >= 10 && cv::countNonZero(w.frame_sure) >= 10;
-      w.face_colour.sigmas = w.frame_colour.sigmas = options.occlusion_sigmas;
-      RobustStats(w.face, w.face_sure, &w.face_colour.centre, &w.face_colour.spread);
-      RobustStats(w.frame, w.frame_sure, &w.frame_colour.centre, &w.frame_colour.spread);
-      if (layout.has_features() && !performer.empty() && usable) {
-        // The performer's brows, wherever they lie, are neither their skin nor cover.
-        frame_skin_colour = w.frame_colour;
-        frame_brows = FrameBrows(image, theirs, layout, roi, unit, factor, w.frame_colour);
-        cv::Mat small_brows;
-        cv::resize(frame_brows(whole), small_brows, small, 0, 0, cv::INTER_AREA);
-        small_brows = small_brows > 0;
-        w.frame_skin &= ~small_brows;
-        w.frame_cover &= ~small_brows;
-        // Around them, what is not lit skin is what is left of them (a soft edge, a part
-        // too faint to find), not shading: it would darken the shading the face takes.
-        const int r = std::max(1, int(std::lround(kBrowLeftReach * unit * w.scale)));
-        cv::Mat around_brows;
-        cv::dilate(small_brows, around_brows,
-                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
-        KeepLitSkin(&w.frame_skin, w.frame_skin & around_brows, w.frame, w.frame_colour);
+    FaceAndFrame s =
+        SkinAtWorkScale(synthesized, target, face, theirs, textured, layout, roi, unit, options);
+    if (s.found) {
+      if (layout.has_features() && !performer.empty() && s.usable) {
+        frame_skin_colour = s.w.frame_colour;
+        frame_brows = SetFrameBrowsApart(image, theirs, layout, roi, unit, &s);
       }
-      if (options.color_correct && usable)
-        synthesized = ApplyTone(synthesized, Tone(w, unit, options, state, primed), factor);
+      if (options.color_correct && s.usable)
+        synthesized = ApplyTone(synthesized, Tone(s.w, unit, options, state, primed), s.factor);
       if (options.match_grain) {
         if (synthesized.datastart == face.bgr.datastart) synthesized = synthesized.clone();
-        MatchGrain(synthesized, target, CheekMask(face.points, layout, roi, face_sure),
-                   CheekMask(theirs, layout, roi, frame_sure), options, state, primed,
+        MatchGrain(synthesized, target, CheekMask(face.points, layout, roi, s.face_sure),
+                   CheekMask(theirs, layout, roi, s.frame_sure), options, state, primed,
                    static_cast<uint64_t>(roi.x * 7919 + roi.y * 104729 + state->grain * 1e3));
       }
-      if (options.occlusion && layout.has_features() && usable) {
+      if (options.occlusion && layout.has_features() && s.usable) {
         // The performer's: what covers their skin stays in front. The subject's: what covers
         // the photo's forehead (hair) is not pasted; below the brows, what is dark or not of
         // skin colour is the subject's own (a beard, a moustache, glasses), and stays.
-        const double u = unit * w.scale;
-        cv::Mat cover = cv::max(Occlusion(w.frame, w.frame_cover, w.frame_colour, u),
-                                Occlusion(w.face, w.face_band, w.face_colour, u));
-        cover = Upscaled(cover, factor, roi.size());
-        alpha = alpha.mul(1.0 - cover);
+        const double u = unit * s.w.scale;
+        cv::Mat cover = cv::max(Occlusion(s.w.frame, s.w.frame_cover, s.w.frame_colour, u),
+                                Occlusion(s.w.face, s.w.face_band, s.w.face_colour, u));
+        alpha = alpha.mul(1.0 - Upscaled(cover, s.factor, roi.size()));
       }
       state->primed = true;
     }
   }
-
-  if (options.mode == BlendMode::kPoisson) {
-    // seamlessClone needs the mask clear of the source's border: pad by a few pixels.
-    const int pad = 3;
-    cv::Mat src, m;
-    cv::copyMakeBorder(synthesized, src, pad, pad, pad, pad, cv::BORDER_REPLICATE);
-    cv::Mat clone_mask;
-    cv::compare(alpha, 0, clone_mask, cv::CMP_GT);
-    cv::copyMakeBorder(clone_mask, m, pad, pad, pad, pad, cv::BORDER_CONSTANT, 0);
-    const cv::Rect box = cv::boundingRect(m);
-    if (box.empty()) return result;
-    const cv::Point centre(roi.x - pad + box.x + box.width / 2,
-                           roi.y - pad + box.y + box.height / 2);
-    cv::Mat blended;
-    cv::seamlessClone(src(box), image, m(box), centre, blended, cv::NORMAL_CLONE);
-    synthesized = blended(roi).clone();
-  }
+  if (options.mode == BlendMode::kPoisson && !PoissonClone(image, alpha, roi, &synthesized))
+    return result;
   if (layout.has_features() && !performer.empty() && opacity >= 1)
     EraseUncoveredBrows(target, theirs, frame_brows, layout, roi, alpha, mask, unit,
                         frame_skin_colour ? &*frame_skin_colour : nullptr);
   if (opacity != 1) alpha *= opacity;
-  for (int y = 0; y < roi.height; ++y) {
-    const float* a = alpha.ptr<float>(y);
-    const cv::Vec3b* s = synthesized.ptr<cv::Vec3b>(y);
-    cv::Vec3b* d = target.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < roi.width; ++x) {
-      if (a[x] <= 0.f) continue;  // outside the mask
-      for (int c = 0; c < 3; ++c)
-        d[x][c] = cv::saturate_cast<uchar>(a[x] * s[x][c] + (1.f - a[x]) * d[x][c]);
-    }
-  }
+  BlendInto(target, synthesized, alpha);
   result.roi = roi;
   result.alpha = alpha;
   return result;
