@@ -60,11 +60,94 @@ std::vector<double> ParseExpressionWeights(const std::string& spec,
   }
 }
 
-namespace {
-
 void LogRigWarnings(const Rig& rig, const RigModel& model, spdlog::logger& log) {
   for (const auto& w : rig.warnings) log.warn("{}: {}", rig.folder, w);
   for (const auto& w : model.warnings) log.warn("{}: {}", rig.folder, w);
+}
+
+namespace {
+
+// A still: the image written, the face's points and orientation, the face as drawn.
+struct Still {
+  cv::Mat image;
+  Points points;
+  Orientation orientation;
+  SynthesizedFace face;
+};
+
+// The canvas for angles: as asked, else the rig's median photo size.
+cv::Size CanvasFor(const RenderRequest& request, const Rig& rig) {
+  if (request.size.area() > 0) return request.size;
+  std::vector<int> w, h;
+  for (const auto& p : rig.photos) w.push_back(p.size.width), h.push_back(p.size.height);
+  std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+  std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+  return {w[w.size() / 2], h[h.size() / 2]};
+}
+
+// The face at the asked angles, centred on the canvas. PNG keeps the face alone (alpha = the
+// face); other formats get a grey ground.
+Still RenderAtAngles(const RenderRequest& request, const Rig& rig, const RigModel& model,
+                     const FaceSynthesizer& synthesizer, const std::vector<double>& weights) {
+  if (!HasHeadAngles(model.orientation_source))
+    throw ConfigError(rig.yaml_path() +
+                      ": rendering at --yaw/--pitch/--roll needs head angles, which two distinct "
+                      "poses of a custom scheme do not fix: add a photo in a third pose or "
+                      "control_points (render by --reference works with these two)");
+  Still still;
+  const cv::Size canvas = CanvasFor(request, rig);
+  still.points = synthesizer.PointsAt(*request.angles, weights, model.median_scale, {0, 0});
+  std::vector<cv::Point2f> as_float(still.points.begin(), still.points.end());
+  const cv::Rect2f box = cv::boundingRect(as_float);
+  const cv::Point2d shift(canvas.width / 2.0 - (box.x + box.width / 2.0),
+                          canvas.height / 2.0 - (box.y + box.height / 2.0));
+  for (auto& p : still.points) p += shift;
+  still.orientation = OrientHead(rig, model, still.points, weights);
+  still.face = synthesizer.Render(UniformShape(still.points, weights), canvas, still.orientation);
+  const bool alpha = fs::path(request.output).extension() == ".png";
+  still.image =
+      cv::Mat(canvas, alpha ? CV_8UC4 : CV_8UC3, alpha ? cv::Scalar::all(0) : cv::Scalar::all(128));
+  if (!still.face.roi.empty()) {
+    cv::Mat pixels = still.face.bgr;
+    if (alpha) {
+      std::vector<cv::Mat> channels;
+      cv::split(pixels, channels);
+      channels.push_back(still.face.mask);
+      cv::merge(channels, pixels);
+    }
+    pixels.copyTo(still.image(still.face.roi), still.face.mask);
+  }
+  return still;
+}
+
+// The face composited onto the reference photo, at the pose of its points.
+Still RenderOntoReference(const RenderRequest& request, const Rig& rig, const RigModel& model,
+                          const FaceSynthesizer& synthesizer, const std::vector<double>& weights,
+                          int origin) {
+  Still still;
+  still.image = ReadImageFile(request.reference);
+  if (still.image.empty())
+    throw RunError(request.reference + (fs::exists(request.reference)
+                                            ? ": cannot be read as an image"
+                                            : ": no such file"));
+  const Points reference = ReadPts(request.reference_points, origin);
+  if (static_cast<int>(reference.size()) != rig.n_points)
+    throw RunError(
+        fmt::format("{}: {} points where the rig has {} (write -1 -1 for points not marked)",
+                    request.reference_points, reference.size(), rig.n_points));
+  if (CountKnown(reference) < 4)
+    throw RunError(request.reference_points + ": " + std::to_string(CountKnown(reference)) +
+                   " known points; at least 4 are needed");
+  try {
+    still.points = synthesizer.PointsFor(reference, weights);
+  } catch (const RunError& e) {
+    throw RunError(request.reference_points + ": " + e.what());
+  }
+  still.orientation = OrientHead(rig, model, still.points, weights);
+  still.face = synthesizer.Render(UniformShape(still.points, weights), still.image.size(),
+                                  still.orientation);
+  CompositeFace(still.image, still.face, reference, LayoutOf(rig), request.config.composite);
+  return still;
 }
 
 }  // namespace
@@ -83,87 +166,29 @@ void RunRender(const RenderRequest& request) {
              request.points_origin >= 0 ? "--points-origin" : "the rig's points_origin");
   const FaceSynthesizer synthesizer(rig, model, request.config.synthesize);
 
-  cv::Mat image;
-  Points points;
-  Orientation orientation;
-  SynthesizedFace face;
-  if (request.angles && !HasHeadAngles(model.orientation_source))
-    throw ConfigError(rig.yaml_path() +
-                      ": rendering at --yaw/--pitch/--roll needs head angles, which two distinct "
-                      "poses of a custom scheme do not fix: add a photo in a third pose or "
-                      "control_points (render by --reference works with these two)");
-  if (request.angles) {
-    cv::Size canvas = request.size;
-    if (canvas.area() == 0) {
-      std::vector<int> w, h;
-      for (const auto& p : rig.photos) w.push_back(p.size.width), h.push_back(p.size.height);
-      std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-      std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
-      canvas = {w[w.size() / 2], h[h.size() / 2]};
-    }
-    points = synthesizer.PointsAt(*request.angles, weights, model.median_scale, {0, 0});
-    std::vector<cv::Point2f> as_float(points.begin(), points.end());
-    const cv::Rect2f box = cv::boundingRect(as_float);
-    const cv::Point2d shift(canvas.width / 2.0 - (box.x + box.width / 2.0),
-                            canvas.height / 2.0 - (box.y + box.height / 2.0));
-    for (auto& p : points) p += shift;
-    orientation = OrientHead(rig, model, points, weights);
-    face = synthesizer.Render(UniformShape(points, weights), canvas, orientation);
-    // PNG keeps the face alone (alpha = the face); other formats get a grey ground.
-    const bool alpha = fs::path(request.output).extension() == ".png";
-    image = cv::Mat(canvas, alpha ? CV_8UC4 : CV_8UC3,
-                    alpha ? cv::Scalar::all(0) : cv::Scalar::all(128));
-    if (!face.roi.empty()) {
-      cv::Mat pixels = face.bgr;
-      if (alpha) {
-        std::vector<cv::Mat> channels;
-        cv::split(pixels, channels);
-        channels.push_back(face.mask);
-        cv::merge(channels, pixels);
-      }
-      pixels.copyTo(image(face.roi), face.mask);
-    }
+  const Still still = request.angles
+                          ? RenderAtAngles(request, rig, model, synthesizer, weights)
+                          : RenderOntoReference(request, rig, model, synthesizer, weights, origin);
+  const HeadAngles& got = still.orientation.angles;
+  if (request.angles)
     log->info("rendered at yaw {:.1f}, pitch {:.1f}, roll {:.1f} (asked {:.1f}, {:.1f}, {:.1f})",
-              orientation.angles.yaw_deg, orientation.angles.pitch_deg, orientation.angles.roll_deg,
-              request.angles->yaw_deg, request.angles->pitch_deg, request.angles->roll_deg);
-  } else {
-    image = ReadImageFile(request.reference);
-    if (image.empty())
-      throw RunError(request.reference + (fs::exists(request.reference)
-                                              ? ": cannot be read as an image"
-                                              : ": no such file"));
-    const Points reference = ReadPts(request.reference_points, origin);
-    if (static_cast<int>(reference.size()) != rig.n_points)
-      throw RunError(
-          fmt::format("{}: {} points where the rig has {} (write -1 -1 for points not "
-                      "marked)",
-                      request.reference_points, reference.size(), rig.n_points));
-    if (CountKnown(reference) < 4)
-      throw RunError(request.reference_points + ": " + std::to_string(CountKnown(reference)) +
-                     " known points; at least 4 are needed");
-    try {
-      points = synthesizer.PointsFor(reference, weights);
-    } catch (const RunError& e) {
-      throw RunError(request.reference_points + ": " + e.what());
-    }
-    orientation = OrientHead(rig, model, points, weights);
-    face = synthesizer.Render(UniformShape(points, weights), image.size(), orientation);
-    CompositeFace(image, face, reference, LayoutOf(rig), request.config.composite);
-    log->info("reference pose: yaw {:.1f}, pitch {:.1f}, roll {:.1f}", orientation.angles.yaw_deg,
-              orientation.angles.pitch_deg, orientation.angles.roll_deg);
-  }
-  if (const std::string nothing = NothingDrawn(face); !nothing.empty())
+              got.yaw_deg, got.pitch_deg, got.roll_deg, request.angles->yaw_deg,
+              request.angles->pitch_deg, request.angles->roll_deg);
+  else
+    log->info("reference pose: yaw {:.1f}, pitch {:.1f}, roll {:.1f}", got.yaw_deg, got.pitch_deg,
+              got.roll_deg);
+  if (const std::string nothing = NothingDrawn(still.face); !nothing.empty())
     throw RunError("nothing was drawn: " + nothing);
   std::vector<std::string> sources;
-  for (const auto& s : face.sources)
+  for (const auto& s : still.face.sources)
     sources.push_back(fmt::format("{} {:.2f}", rig.photos[s.photo].file, s.weight));
-  log->info("texture from {}; {} triangles drawn, {} turned away", Join(sources, ", "), face.drawn,
-            face.culled);
+  log->info("texture from {}; {} triangles drawn, {} turned away", Join(sources, ", "),
+            still.face.drawn, still.face.culled);
   if (!request.points_out.empty()) {
     CheckDestination(request.points_out, request.overwrite);
-    WritePts(request.points_out, points, origin);
+    WritePts(request.points_out, still.points, origin);
   }
-  WriteImageSafely(request.output, image, request.overwrite);
+  WriteImageSafely(request.output, still.image, request.overwrite);
 }
 
 void RunRigCheck(const std::string& folder, const std::string& preview, bool overwrite) {

@@ -1,6 +1,8 @@
 // The commands that work on a rig without a video: render, rig check, rig landmarks.
 #pragma once
 
+#include <spdlog/spdlog.h>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -8,6 +10,7 @@
 #include "app/config.h"
 #include "face/head_pose.h"
 #include "stages/rig/rig.h"
+#include "stages/rig/rig_model.h"
 #include "stages/track/landmark_detector.h"
 
 namespace retarget {
@@ -38,6 +41,9 @@ struct RenderRequest {
 };
 
 void RunRender(const RenderRequest& request);
+
+// The rig's and its model's warnings, each naming the rig's folder.
+void LogRigWarnings(const Rig& rig, const RigModel& model, spdlog::logger& log);
 void RunRigCheck(const std::string& folder, const std::string& preview, bool overwrite);
 void RunRigLandmarks(const std::string& folder);
 

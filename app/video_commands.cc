@@ -115,8 +115,7 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   // The rig, prepared once before frame 0; the stages hold references to it.
   const auto rig = std::make_shared<Rig>(LoadRigWithDetector(request.rig_folder, true, detector));
   const auto model = std::make_shared<RigModel>(PrepareRig(*rig));
-  for (const auto& w : rig->warnings) log->warn("{}: {}", rig->folder, w);
-  for (const auto& w : model->warnings) log->warn("{}: {}", rig->folder, w);
+  LogRigWarnings(*rig, *model, *log);
   const auto synthesizer =
       std::make_shared<FaceSynthesizer>(*rig, *model, request.config.synthesize);
   log->info("{}: {} photos, {} expressions, angles from {}", rig->folder, rig->photos.size(),
