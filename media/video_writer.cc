@@ -30,23 +30,9 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
       input_(input),
       options_(options),
       warn_(std::move(warn)) {
-  av::Check(avformat_alloc_output_context2(&output_, nullptr, nullptr, name_for_format.c_str()),
-            name_for_format + ": no container for this file name (use .mp4, .mkv or .mov)");
-  // The muxer reopens its url for the faststart pass: it must be the file being written.
-  av_freep(&output_->url);
-  output_->url = av_strdup(path.c_str());
   const bool lossless = options_.codec == VideoCodec::kFfv1;
-  const char* codec_name = lossless ? "ffv1" : "libx264";
-  const AVCodec* codec = avcodec_find_encoder_by_name(codec_name);
-  if (!codec) throw RunError(fmt::format("encoder {} is not available in this FFmpeg", codec_name));
-  if (avformat_query_codec(output_->oformat, codec->id, FF_COMPLIANCE_NORMAL) != 1)
-    throw RunError(fmt::format("{}: the {} container cannot hold {} (use .mkv)", name_for_format,
-                               output_->oformat->name, codec_name));
   const AVPixelFormat pix_fmt = lossless ? AV_PIX_FMT_BGR0 : AV_PIX_FMT_YUV420P;
-  if (!Supports(codec, pix_fmt))
-    throw RunError(
-        fmt::format("encoder {} does not take {}", codec_name, av_get_pix_fmt_name(pix_fmt)));
-
+  const AVCodec* codec = OpenContainer(pix_fmt);
   width_ = lossless ? input.width : input.width & ~1;
   height_ = lossless ? input.height : input.height & ~1;
   if (width_ < 2 || height_ < 2)
@@ -54,7 +40,39 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
   if (width_ != input.width || height_ != input.height)
     warn_(fmt::format("odd frame size {}x{}: the output is {}x{} (yuv420p needs even sizes)",
                       input.width, input.height, width_, height_));
+  OpenEncoder(codec, pix_fmt);
+  AddVideoStream();
+  audio_ = std::make_unique<AudioRemux>(input.path, output_, options_.audio,
+                                        options_.audio_bitrate_kbps, warn_);
+  sws_ = NewConverter(input.width, input.height);
+  frame_->format = pix_fmt;
+  frame_->width = input.width;  // converted at full size, then the encoder's size is used
+  frame_->height = input.height;
+  av::Check(av_frame_get_buffer(frame_.get(), 0), "av_frame_get_buffer");
+  WriteHeader();
+}
 
+const AVCodec* VideoWriter::OpenContainer(AVPixelFormat pix_fmt) {
+  av::Check(avformat_alloc_output_context2(&output_, nullptr, nullptr, name_.c_str()),
+            name_ + ": no container for this file name (use .mp4, .mkv or .mov)");
+  // The muxer reopens its url for the faststart pass: it must be the file being written.
+  av_freep(&output_->url);
+  output_->url = av_strdup(path_.c_str());
+  const char* codec_name = options_.codec == VideoCodec::kFfv1 ? "ffv1" : "libx264";
+  const AVCodec* codec = avcodec_find_encoder_by_name(codec_name);
+  if (!codec) throw RunError(fmt::format("encoder {} is not available in this FFmpeg", codec_name));
+  if (avformat_query_codec(output_->oformat, codec->id, FF_COMPLIANCE_NORMAL) != 1)
+    throw RunError(fmt::format("{}: the {} container cannot hold {} (use .mkv)", name_,
+                               output_->oformat->name, codec_name));
+  if (!Supports(codec, pix_fmt))
+    throw RunError(
+        fmt::format("encoder {} does not take {}", codec_name, av_get_pix_fmt_name(pix_fmt)));
+  return codec;
+}
+
+void VideoWriter::OpenEncoder(const AVCodec* codec, AVPixelFormat pix_fmt) {
+  const StreamInfo& input = input_;
+  const bool lossless = options_.codec == VideoCodec::kFfv1;
   encoder_.reset(avcodec_alloc_context3(codec));
   if (!encoder_) throw RunError("avcodec_alloc_context3: out of memory");
   AVCodecContext* e = encoder_.get();
@@ -81,37 +99,33 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
     av::Check(av_opt_set_double(e->priv_data, "crf", options_.crf, 0), "libx264 crf");
   }
   if (output_->oformat->flags & AVFMT_GLOBALHEADER) e->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-  av::Check(avcodec_open2(e, codec, nullptr), fmt::format("avcodec_open2({})", codec_name));
+  av::Check(avcodec_open2(e, codec, nullptr), fmt::format("avcodec_open2({})", codec->name));
+}
 
+void VideoWriter::AddVideoStream() {
+  const AVCodecContext* e = encoder_.get();
   stream_ = avformat_new_stream(output_, nullptr);
   if (!stream_) throw RunError("avformat_new_stream: out of memory");
   av::Check(avcodec_parameters_from_context(stream_->codecpar, e),
             "avcodec_parameters_from_context");
   stream_->time_base = e->time_base;
   stream_->sample_aspect_ratio = e->sample_aspect_ratio;
-  if (input.frame_rate.valid()) {
-    stream_->avg_frame_rate = ToAv(input.frame_rate);
-    stream_->r_frame_rate = ToAv(input.frame_rate);
+  if (input_.frame_rate.valid()) {
+    stream_->avg_frame_rate = ToAv(input_.frame_rate);
+    stream_->r_frame_rate = ToAv(input_.frame_rate);
   }
+}
 
-  audio_ = std::make_unique<AudioRemux>(input.path, output_, options_.audio,
-                                        options_.audio_bitrate_kbps, warn_);
-
-  sws_ = NewConverter(input.width, input.height);
-  frame_->format = pix_fmt;
-  frame_->width = input.width;  // converted at full size, then the encoder's size is used
-  frame_->height = input.height;
-  av::Check(av_frame_get_buffer(frame_.get(), 0), "av_frame_get_buffer");
-
+void VideoWriter::WriteHeader() {
   if (!(output_->oformat->flags & AVFMT_NOFILE))
-    av::Check(avio_open(&output_->pb, path.c_str(), AVIO_FLAG_WRITE), "opening " + path);
+    av::Check(avio_open(&output_->pb, path_.c_str(), AVIO_FLAG_WRITE), "opening " + path_);
   AVDictionary* mux_options = nullptr;
   const std::string muxer = output_->oformat->name;
   if (options_.faststart && (muxer.find("mp4") != std::string::npos || muxer == "mov"))
     av_dict_set(&mux_options, "movflags", "+faststart", 0);
   const int rc = avformat_write_header(output_, &mux_options);
   av_dict_free(&mux_options);
-  av::Check(rc, "writing the header of " + name_for_format);
+  av::Check(rc, "writing the header of " + name_);
   header_written_ = true;
 }
 

@@ -63,6 +63,12 @@ class VideoWriter {
   std::string Describe() const;  // "h264 1280x720 crf 18 veryfast, 1 audio stream: aac copied"
 
  private:
+  // The constructor's steps: the muxer and the encoder it takes (checked against the
+  // container and the pixel format), the encoder opened, its stream, the header written.
+  const AVCodec* OpenContainer(AVPixelFormat pix_fmt);
+  void OpenEncoder(const AVCodec* codec, AVPixelFormat pix_fmt);
+  void AddVideoStream();
+  void WriteHeader();
   void Drain(bool flushing);
   av::SwsPtr NewConverter(int width, int height) const;  // BGR to the encoder's format
   bool Takes(const AVFrame* source) const;
