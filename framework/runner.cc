@@ -132,69 +132,74 @@ RunSummary Runner::Run(const std::atomic<bool>& cancel,
     ++summary.status_counts[static_cast<size_t>(frame.status)];
     if (observer) observer(frame);
   };
+  std::vector<StageSummary> closes =
+      options_.threaded ? RunThreaded(read, finish) : RunOnOneThread(read, finish);
+  summary.stages.emplace_back(source_->name(), source_->close(contexts_[0]));
+  for (size_t i = 0; i < stages_.size(); ++i)
+    summary.stages.emplace_back(stages_[i]->name(), std::move(closes[i]));
+  summary.timings = timings_;
+  summary.wall_s = MillisecondsSince(run_start) / 1000.0;
+  return summary;
+}
 
-  if (!options_.threaded) {
-    Frame frame;
-    while (read(frame)) {
-      for (size_t i = 0; i < stages_.size(); ++i) ProcessStage(i, frame);
-      finish(frame);
+std::vector<StageSummary> Runner::RunOnOneThread(const ReadFrame& read, const FinishFrame& finish) {
+  Frame frame;
+  while (read(frame)) {
+    for (size_t i = 0; i < stages_.size(); ++i) ProcessStage(i, frame);
+    finish(frame);
+  }
+  std::vector<StageSummary> closes;
+  for (size_t i = 0; i < stages_.size(); ++i) closes.push_back(stages_[i]->close(contexts_[i + 1]));
+  return closes;
+}
+
+std::vector<StageSummary> Runner::RunThreaded(const ReadFrame& read, const FinishFrame& finish) {
+  // links[0]: source -> stage 0, ..., links[n]: last stage -> this thread.
+  std::vector<std::unique_ptr<BoundedQueue<Frame>>> links;
+  for (size_t i = 0; i <= stages_.size(); ++i)
+    links.push_back(std::make_unique<BoundedQueue<Frame>>(options_.queue_frames));
+  FirstError error;
+  std::vector<StageSummary> closes(stages_.size());
+  auto abort_all = [&] {
+    for (auto& link : links) link->abort();
+  };
+  std::vector<std::thread> threads;
+  threads.emplace_back([&] {
+    try {
+      Frame frame;
+      while (read(frame))
+        if (!links[0]->push(std::move(frame))) return;
+      links[0]->close();
+    } catch (...) {
+      error.Set(std::current_exception());
+      abort_all();
     }
-    for (size_t i = 0; i < stages_.size(); ++i)
-      summary.stages.emplace_back(stages_[i]->name(), stages_[i]->close(contexts_[i + 1]));
-  } else {
-    // links[0]: source -> stage 0, ..., links[n]: last stage -> this thread.
-    std::vector<std::unique_ptr<BoundedQueue<Frame>>> links;
-    for (size_t i = 0; i <= stages_.size(); ++i)
-      links.push_back(std::make_unique<BoundedQueue<Frame>>(options_.queue_frames));
-    FirstError error;
-    std::vector<StageSummary> closes(stages_.size());
-    auto abort_all = [&] {
-      for (auto& link : links) link->abort();
-    };
-    std::vector<std::thread> threads;
-    threads.emplace_back([&] {
+  });
+  for (size_t i = 0; i < stages_.size(); ++i) {
+    threads.emplace_back([&, i] {
       try {
-        Frame frame;
-        while (read(frame))
-          if (!links[0]->push(std::move(frame))) return;
-        links[0]->close();
+        while (std::optional<Frame> frame = links[i]->pop()) {
+          ProcessStage(i, *frame);
+          if (!links[i + 1]->push(std::move(*frame))) return;
+        }
+        if (error.Get()) return;  // aborted upstream: no flush
+        closes[i] = stages_[i]->close(contexts_[i + 1]);
+        links[i + 1]->close();
       } catch (...) {
         error.Set(std::current_exception());
         abort_all();
       }
     });
-    for (size_t i = 0; i < stages_.size(); ++i) {
-      threads.emplace_back([&, i] {
-        try {
-          while (std::optional<Frame> frame = links[i]->pop()) {
-            ProcessStage(i, *frame);
-            if (!links[i + 1]->push(std::move(*frame))) return;
-          }
-          if (error.Get()) return;  // aborted upstream: no flush
-          closes[i] = stages_[i]->close(contexts_[i + 1]);
-          links[i + 1]->close();
-        } catch (...) {
-          error.Set(std::current_exception());
-          abort_all();
-        }
-      });
-    }
-    try {
-      while (std::optional<Frame> frame = links.back()->pop()) finish(*frame);
-    } catch (...) {
-      error.Set(std::current_exception());
-      abort_all();
-    }
-    for (auto& t : threads) t.join();
-    if (auto e = error.Get()) std::rethrow_exception(e);
-    for (size_t i = 0; i < stages_.size(); ++i)
-      summary.stages.emplace_back(stages_[i]->name(), std::move(closes[i]));
   }
-  summary.stages.insert(summary.stages.begin(),
-                        {std::string(source_->name()), source_->close(contexts_[0])});
-  summary.timings = timings_;
-  summary.wall_s = MillisecondsSince(run_start) / 1000.0;
-  return summary;
+  try {
+    while (std::optional<Frame> frame = links.back()->pop()) finish(*frame);
+  } catch (...) {
+    error.Set(std::current_exception());
+    abort_all();
+  }
+  for (auto& t : threads) t.join();
+  if (auto e = error.Get()) std::rethrow_exception(e);
+  return closes;
 }
 
 }  // namespace retarget

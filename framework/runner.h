@@ -63,8 +63,13 @@ class Runner {
   void Commit();
 
  private:
-  struct Link;
+  using ReadFrame = std::function<bool(Frame&)>;
+  using FinishFrame = std::function<void(const Frame&)>;
   void ProcessStage(size_t i, Frame& frame);
+  // The frames through every stage, then the stages' closes: on the calling thread, or one
+  // thread per stage joined by bounded queues.
+  std::vector<StageSummary> RunOnOneThread(const ReadFrame& read, const FinishFrame& finish);
+  std::vector<StageSummary> RunThreaded(const ReadFrame& read, const FinishFrame& finish);
 
   std::unique_ptr<FrameSource> source_;
   std::vector<std::unique_ptr<FrameStage>> stages_;
