@@ -277,6 +277,76 @@ bool BulgesAway(const std::vector<cv::Point3d>& points) {
   return cov < 0;
 }
 
+// The registered measurement matrix (2F x R): each photo's points about their centre
+// (`centres`), x rows then y rows per photo.
+cv::Mat MeasurementMatrix(const std::vector<Points>& photos, std::vector<cv::Point2d>* centres) {
+  const int f_count = static_cast<int>(photos.size());
+  const int r_count = static_cast<int>(photos[0].size());
+  cv::Mat w(2 * f_count, r_count, CV_64F);
+  for (int f = 0; f < f_count; ++f) {
+    if (static_cast<int>(photos[f].size()) != r_count)
+      throw RunError("factorization: photos with different numbers of rigid points");
+    cv::Point2d centre(0, 0);
+    for (const auto& p : photos[f]) {
+      if (!IsKnown(p)) throw RunError("factorization needs every rigid point of every photo");
+      centre += p;
+    }
+    centre *= 1.0 / r_count;
+    centres->push_back(centre);
+    for (int k = 0; k < r_count; ++k) {
+      w.at<double>(2 * f, k) = photos[f][k].x - centre.x;
+      w.at<double>(2 * f + 1, k) = photos[f][k].y - centre.y;
+    }
+  }
+  return w;
+}
+
+// Metric constraints on the motion (2F x 3): per photo, |a|^2 - |b|^2 = 0 and a.b = 0 under
+// L, as rows of six unknowns (L symmetric).
+cv::Mat MetricConstraints(const cv::Mat& motion) {
+  const int f_count = motion.rows / 2;
+  cv::Mat constraints(2 * f_count, 6, CV_64F);
+  for (int f = 0; f < f_count; ++f) {
+    const cv::Vec3d a(motion.ptr<double>(2 * f)), b(motion.ptr<double>(2 * f + 1));
+    const cv::Vec<double, 6> equal = Quadratic(a, a) - Quadratic(b, b);
+    const cv::Vec<double, 6> ortho = Quadratic(a, b);
+    for (int j = 0; j < 6; ++j) {
+      constraints.at<double>(2 * f, j) = equal[j];
+      constraints.at<double>(2 * f + 1, j) = ortho[j];
+    }
+  }
+  return constraints;
+}
+
+// The depth mirror: z -> -z in the head frame with R -> D R D (D = diag(1, 1, -1)); by the
+// point said to face the camera, else so that the face bulges toward it.
+void ChooseDepthSign(int forward_point, MetricShape* shape) {
+  std::vector<cv::Point3d>& points = shape->points;
+  const bool mirrored = forward_point >= 0 && forward_point < static_cast<int>(points.size())
+                            ? points[forward_point].z > 0
+                            : BulgesAway(points);
+  if (!mirrored) return;
+  const cv::Matx33d d(1, 0, 0, 0, 1, 0, 0, 0, -1);
+  for (auto& p : points) p.z = -p.z;
+  for (auto& r : shape->rotations) r = d * r * d;
+}
+
+// RMS distance of the shape projected by each photo's camera to the photo's points.
+double ReprojectionRms(const Factorization& f, const std::vector<Points>& photos) {
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < photos.size(); ++i)
+    for (size_t k = 0; k < f.shape.size(); ++k, ++n) {
+      const cv::Point3d& q = f.shape[k];
+      const cv::Vec3d c = f.rotations[i] * cv::Vec3d(q.x, q.y, q.z);
+      const cv::Point2d proj(f.scales[i] * c[0] + f.centres[i].x,
+                             f.scales[i] * c[1] + f.centres[i].y);
+      const cv::Point2d d = proj - photos[i][k];
+      sum += d.dot(d);
+    }
+  return std::sqrt(sum / double(n));
+}
+
 }  // namespace
 
 Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions options) {
@@ -288,41 +358,14 @@ Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions 
     throw RunError("factorization: reference photo out of range");
 
   Factorization out;
-  cv::Mat w(2 * f_count, r_count, CV_64F);
-  for (int f = 0; f < f_count; ++f) {
-    if (static_cast<int>(photos[f].size()) != r_count)
-      throw RunError("factorization: photos with different numbers of rigid points");
-    cv::Point2d centre(0, 0);
-    for (const auto& p : photos[f]) {
-      if (!IsKnown(p)) throw RunError("factorization needs every rigid point of every photo");
-      centre += p;
-    }
-    centre *= 1.0 / r_count;
-    out.centres.push_back(centre);
-    for (int k = 0; k < r_count; ++k) {
-      w.at<double>(2 * f, k) = photos[f][k].x - centre.x;
-      w.at<double>(2 * f + 1, k) = photos[f][k].y - centre.y;
-    }
-  }
-  cv::SVD svd(w);
+  cv::SVD svd(MeasurementMatrix(photos, &out.centres));
   cv::Mat root = cv::Mat::zeros(3, 3, CV_64F);
   for (int i = 0; i < 3 && i < svd.w.rows; ++i)
     root.at<double>(i, i) = std::sqrt(svd.w.at<double>(i));
   const cv::Mat motion = svd.u.colRange(0, 3) * root;  // 2F x 3
   const cv::Mat shape = root * svd.vt.rowRange(0, 3);  // 3 x R
 
-  // Metric constraints: per photo, |a|^2 - |b|^2 = 0 and a.b = 0 under L.
-  cv::Mat constraints(2 * f_count, 6, CV_64F);
-  for (int f = 0; f < f_count; ++f) {
-    const cv::Vec3d a(motion.ptr<double>(2 * f)), b(motion.ptr<double>(2 * f + 1));
-    const cv::Vec<double, 6> equal = Quadratic(a, a) - Quadratic(b, b);
-    const cv::Vec<double, 6> ortho = Quadratic(a, b);
-    for (int j = 0; j < 6; ++j) {
-      constraints.at<double>(2 * f, j) = equal[j];
-      constraints.at<double>(2 * f + 1, j) = ortho[j];
-    }
-  }
-  cv::SVD metric(constraints, cv::SVD::FULL_UV);
+  cv::SVD metric(MetricConstraints(motion), cv::SVD::FULL_UV);
   // Determined when the null space is one-dimensional: the fifth singular value is clearly
   // above the sixth (zero for exact data).
   const int n_sv = metric.w.rows;
@@ -338,32 +381,11 @@ Factorization Factorize(const std::vector<Points>& photos, FactorizationOptions 
     chosen =
         Upgrade(motion, shape, Symmetric(metric.vt.ptr<double>(5)), options.reference_photo, true);
   }
-  std::vector<cv::Matx33d>& rotations = chosen.rotations;
-  std::vector<cv::Point3d>& points = chosen.points;
-  const std::vector<double>& scales = chosen.scales;
-  // The depth mirror: z -> -z in the head frame with R -> D R D (D = diag(1, 1, -1)); by the
-  // point said to face the camera, else so that the face bulges toward it.
-  const bool mirrored = options.forward_point >= 0 && options.forward_point < r_count
-                            ? points[options.forward_point].z > 0
-                            : BulgesAway(points);
-  if (mirrored) {
-    const cv::Matx33d d(1, 0, 0, 0, 1, 0, 0, 0, -1);
-    for (auto& p : points) p.z = -p.z;
-    for (auto& r : rotations) r = d * r * d;
-  }
-  out.rotations = rotations;
-  out.scales = scales;
-  out.shape = points;
-  double sum = 0;
-  for (int f = 0; f < f_count; ++f)
-    for (int k = 0; k < r_count; ++k) {
-      const cv::Vec3d c = rotations[f] * cv::Vec3d(points[k].x, points[k].y, points[k].z);
-      const cv::Point2d proj(scales[f] * c[0] + out.centres[f].x,
-                             scales[f] * c[1] + out.centres[f].y);
-      const cv::Point2d d = proj - photos[f][k];
-      sum += d.dot(d);
-    }
-  out.residual_px = std::sqrt(sum / (f_count * r_count));
+  ChooseDepthSign(options.forward_point, &chosen);
+  out.rotations = chosen.rotations;
+  out.scales = chosen.scales;
+  out.shape = chosen.points;
+  out.residual_px = ReprojectionRms(out, photos);
   return out;
 }
 
