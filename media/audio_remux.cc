@@ -28,7 +28,57 @@ struct AudioRemux::Track {
   ~Track() {
     if (fifo) av_audio_fifo_free(fifo);
   }
+  // The output stream as a copy of the input's.
+  void SetUpCopy(const char* name);
+  // Decoder, resampler, FIFO and AAC encoder, and the output stream from the encoder.
+  void SetUpAac(const AVFormatContext* output, int bitrate_kbps, const char* name);
 };
+
+void AudioRemux::Track::SetUpCopy(const char* name) {
+  av::Check(avcodec_parameters_copy(out->codecpar, in->codecpar), "avcodec_parameters_copy");
+  out->codecpar->codec_tag = 0;
+  out->time_base = in->time_base;
+  description = fmt::format("{} copied", name);
+}
+
+void AudioRemux::Track::SetUpAac(const AVFormatContext* output, int bitrate_kbps,
+                                 const char* name) {
+  const AVCodec* dec = avcodec_find_decoder(in->codecpar->codec_id);
+  const AVCodec* enc = avcodec_find_encoder(AV_CODEC_ID_AAC);
+  if (!dec) throw RunError(fmt::format("no decoder for {}", name));
+  if (!enc) throw RunError("no AAC encoder");
+  decoder.reset(avcodec_alloc_context3(dec));
+  av::Check(avcodec_parameters_to_context(decoder.get(), in->codecpar),
+            "avcodec_parameters_to_context");
+  decoder->pkt_timebase = in->time_base;
+  av::Check(avcodec_open2(decoder.get(), dec, nullptr), "opening the audio decoder");
+  AVCodecContext* d = decoder.get();
+  if (d->ch_layout.order == AV_CHANNEL_ORDER_UNSPEC || d->ch_layout.nb_channels == 0) {
+    const int n = std::max(1, d->ch_layout.nb_channels);
+    av_channel_layout_uninit(&d->ch_layout);
+    av_channel_layout_default(&d->ch_layout, n);
+  }
+  encoder.reset(avcodec_alloc_context3(enc));
+  AVCodecContext* e = encoder.get();
+  e->sample_rate = d->sample_rate;
+  av::Check(av_channel_layout_copy(&e->ch_layout, &d->ch_layout), "channel layout");
+  e->sample_fmt = enc->sample_fmts ? enc->sample_fmts[0] : AV_SAMPLE_FMT_FLTP;
+  e->bit_rate = int64_t(bitrate_kbps) * 1000;
+  e->time_base = {1, d->sample_rate};
+  if (output->oformat->flags & AVFMT_GLOBALHEADER) e->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+  av::Check(avcodec_open2(e, enc, nullptr), "opening the AAC encoder");
+  SwrContext* swr = nullptr;
+  av::Check(swr_alloc_set_opts2(&swr, &e->ch_layout, e->sample_fmt, e->sample_rate, &d->ch_layout,
+                                d->sample_fmt, d->sample_rate, 0, nullptr),
+            "swr_alloc_set_opts2");
+  resampler.reset(swr);
+  av::Check(swr_init(swr), "swr_init");
+  fifo = av_audio_fifo_alloc(e->sample_fmt, e->ch_layout.nb_channels, 4096);
+  if (!fifo) throw RunError("av_audio_fifo_alloc: out of memory");
+  av::Check(avcodec_parameters_from_context(out->codecpar, e), "avcodec_parameters_from_context");
+  out->time_base = e->time_base;
+  description = fmt::format("{} re-encoded to AAC", name);
+}
 
 namespace {
 
@@ -65,50 +115,10 @@ AudioRemux::AudioRemux(const std::string& input_path, AVFormatContext* output, A
           mode == AudioMode::kAac ? in->codecpar->codec_id != AV_CODEC_ID_AAC : !fits;
       track->out = avformat_new_stream(output, nullptr);
       if (!track->out) throw RunError("avformat_new_stream: out of memory");
-      if (!track->transcode) {
-        av::Check(avcodec_parameters_copy(track->out->codecpar, in->codecpar),
-                  "avcodec_parameters_copy");
-        track->out->codecpar->codec_tag = 0;
-        track->out->time_base = in->time_base;
-        track->description = fmt::format("{} copied", name);
-      } else {
-        const AVCodec* dec = avcodec_find_decoder(in->codecpar->codec_id);
-        const AVCodec* enc = avcodec_find_encoder(AV_CODEC_ID_AAC);
-        if (!dec) throw RunError(fmt::format("no decoder for {}", name));
-        if (!enc) throw RunError("no AAC encoder");
-        track->decoder.reset(avcodec_alloc_context3(dec));
-        av::Check(avcodec_parameters_to_context(track->decoder.get(), in->codecpar),
-                  "avcodec_parameters_to_context");
-        track->decoder->pkt_timebase = in->time_base;
-        av::Check(avcodec_open2(track->decoder.get(), dec, nullptr), "opening the audio decoder");
-        AVCodecContext* d = track->decoder.get();
-        if (d->ch_layout.order == AV_CHANNEL_ORDER_UNSPEC || d->ch_layout.nb_channels == 0) {
-          const int n = std::max(1, d->ch_layout.nb_channels);
-          av_channel_layout_uninit(&d->ch_layout);
-          av_channel_layout_default(&d->ch_layout, n);
-        }
-        track->encoder.reset(avcodec_alloc_context3(enc));
-        AVCodecContext* e = track->encoder.get();
-        e->sample_rate = d->sample_rate;
-        av::Check(av_channel_layout_copy(&e->ch_layout, &d->ch_layout), "channel layout");
-        e->sample_fmt = enc->sample_fmts ? enc->sample_fmts[0] : AV_SAMPLE_FMT_FLTP;
-        e->bit_rate = int64_t(aac_bitrate_kbps) * 1000;
-        e->time_base = {1, d->sample_rate};
-        if (output->oformat->flags & AVFMT_GLOBALHEADER) e->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-        av::Check(avcodec_open2(e, enc, nullptr), "opening the AAC encoder");
-        SwrContext* swr = nullptr;
-        av::Check(swr_alloc_set_opts2(&swr, &e->ch_layout, e->sample_fmt, e->sample_rate,
-                                      &d->ch_layout, d->sample_fmt, d->sample_rate, 0, nullptr),
-                  "swr_alloc_set_opts2");
-        track->resampler.reset(swr);
-        av::Check(swr_init(swr), "swr_init");
-        track->fifo = av_audio_fifo_alloc(e->sample_fmt, e->ch_layout.nb_channels, 4096);
-        if (!track->fifo) throw RunError("av_audio_fifo_alloc: out of memory");
-        av::Check(avcodec_parameters_from_context(track->out->codecpar, e),
-                  "avcodec_parameters_from_context");
-        track->out->time_base = e->time_base;
-        track->description = fmt::format("{} re-encoded to AAC", name);
-      }
+      if (track->transcode)
+        track->SetUpAac(output, aac_bitrate_kbps, name);
+      else
+        track->SetUpCopy(name);
       track_of_input_[i] = static_cast<int>(tracks_.size());
       tracks_.push_back(std::move(track));
     } catch (const std::exception& e) {
