@@ -13,10 +13,9 @@
 
 namespace {
 // The job frees and allocates frame-sized buffers (1-8 MB) on every frame and thread. glibc
-// would give them to mmap and back to the kernel each time (and trim its heaps), and on
-// virtual machines like ours each such round costs page faults and TLB shoot-downs on both
-// cores: on a 10 s 720p clip sys time went from 0.56-1.07 s to 0.54-0.62 s. Keep them in
-// the heap (freed memory is reused, so memory stays flat in clip length).
+// would give them to mmap and back to the kernel each time (and trim its heaps), and each
+// such round costs page faults and TLB shoot-downs on every core. Kept in the heap, freed
+// memory is reused, so memory stays flat in clip length.
 void KeepBuffersInTheHeap() {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);

@@ -1,4 +1,4 @@
-# Fuzz targets (issue 7): each <name>_fuzz.cc defines LLVMFuzzerTestOneInput for one reader
+# Fuzz targets: each <name>_fuzz.cc defines LLVMFuzzerTestOneInput for one reader
 # of user files. With RETARGET_FUZZ (clang) they link with libFuzzer and scripts/fuzz runs
 # them; otherwise each links replay_main.cc and CTest replays its checked-in corpus
 # (corpus/<name>/), under the sanitizers in the sanitized build.

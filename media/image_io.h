@@ -1,7 +1,7 @@
 // Image files written through OpenCV's codecs, loaded the first time an image is written.
 // Linked in, libopencv_imgcodecs brings GDAL and some eighty more libraries into every start
-// of the program (0.13-0.25 s on our machines, most of what a start costs); loaded here, only
-// the commands that write an image pay for it. Images are read through FFmpeg
+// of the program (most of what a start costs); loaded here, only the commands that write an
+// image pay for it. Images are read through FFmpeg
 // (media/image_file.h).
 #pragma once
 

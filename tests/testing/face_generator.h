@@ -1,4 +1,4 @@
-// Synthetic ground truth (issue 4): a textured 3-D head rendered at known poses and
+// Synthetic ground truth: a textured 3-D head rendered at known poses and
 // expressions, with its 68 iBUG landmarks projected exactly.
 //
 // The head is a dense surface (a grid of thousands of vertices) shaped by a thin-plate

@@ -1,4 +1,4 @@
-// Generated clips with ground truth, for the frame-accuracy regression suite (issue 4).
+// Generated clips with ground truth, for the frame-accuracy regression suite.
 //
 // A performer (one FaceGenerator identity) moves along a smooth pose and expression path;
 // a subject (another identity, or the same for self-reenactment) gets a generated rig. Per

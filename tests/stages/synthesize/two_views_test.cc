@@ -27,7 +27,7 @@ namespace {
 constexpr int kPoints = 60;  // the iBUG points without the inner lips
 // The representative points the paper marks: eye corners, nose base, mouth corners, jaw ends.
 const std::vector<int> kMarked = {36, 39, 42, 45, 33, 48, 54, 0, 16};
-// The paper's bars (issue 14): points below 0.7 of the peer's error, the face 1 dB and 0.03
+// The paper's bars: points below 0.7 of the peer's error, the face 1 dB and 0.03
 // SSIM above it, nine points within 1.3 of all points' error.
 constexpr double kPointRatio = 0.7, kPsnrGainDb = 1.0, kSsimGain = 0.03, kFewPointRatio = 1.3;
 
