@@ -25,10 +25,10 @@
 namespace retarget {
 namespace fs = std::filesystem;
 
-Rig LoadRigWithDetector(const std::string& folder, bool load_images, DetectorFuture detector) {
+Rig LoadRigWithDetector(const std::string& folder, PhotoPixels pixels, DetectorFuture detector) {
   auto shared = std::make_shared<DetectorFuture>(std::move(detector));
   RigLoadOptions options;
-  options.load_images = load_images;
+  options.pixels = pixels;
   options.detector = [shared](const cv::Mat& image) {  // loaded only when a photo needs it
     if (!shared->valid()) *shared = LoadLandmarkDetectorAsync();
     return shared->get()->DetectLargest(image);
@@ -264,7 +264,7 @@ void RunRigCheck(const std::string& folder, const std::string& preview, bool ove
 }
 
 void RunRigLandmarks(const std::string& folder) {
-  const Rig rig = LoadRigWithDetector(folder, false);
+  const Rig rig = LoadRigWithDetector(folder, PhotoPixels::kSizesOnly);
   int written = 0;
   for (const auto& photo : rig.photos) {
     if (!photo.points_detected) continue;

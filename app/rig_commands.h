@@ -17,7 +17,7 @@ namespace retarget {
 
 // Loads a rig; photos without points get them from dlib's 68-point detector (loaded only
 // when one is needed).
-Rig LoadRigWithDetector(const std::string& folder, bool load_images = true,
+Rig LoadRigWithDetector(const std::string& folder, PhotoPixels pixels = PhotoPixels::kKept,
                         DetectorFuture detector = {});
 
 // "smile=0.7,neutral=0.3" -> one weight per rig expression. Expressions not named get 0,

@@ -35,8 +35,8 @@ namespace {
 RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
                         DetectorFuture detector, std::unique_ptr<TrackedFacesStage> output) {
   std::vector<std::unique_ptr<FrameStage>> stages;
-  stages.push_back(
-      std::make_unique<TrackStage>(config.track, n_points, nullptr, std::move(detector), true));
+  stages.push_back(std::make_unique<TrackStage>(config.track, n_points, nullptr,
+                                                std::move(detector), Backfill::kFollowBack));
   stages.push_back(std::move(output));
   Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
                 config.run);
@@ -113,7 +113,8 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   DetectorFuture detector;
   if (!track) detector = LoadLandmarkDetectorAsync();
   // The rig, prepared once before frame 0; the stages hold references to it.
-  const auto rig = std::make_shared<Rig>(LoadRigWithDetector(request.rig_folder, true, detector));
+  const auto rig =
+      std::make_shared<Rig>(LoadRigWithDetector(request.rig_folder, PhotoPixels::kKept, detector));
   const auto model = std::make_shared<RigModel>(PrepareRig(*rig));
   LogRigWarnings(*rig, *model, *log);
   const auto synthesizer =
@@ -163,7 +164,7 @@ RunSummary RunTrackJob(const TrackRequest& request) {
   CheckDestination(request.output, request.overwrite);
   int n_points = 68;
   if (!request.rig_folder.empty())
-    n_points = LoadRigWithDetector(request.rig_folder, false).n_points;
+    n_points = LoadRigWithDetector(request.rig_folder, PhotoPixels::kSizesOnly).n_points;
   SafeLineFile out(request.output, request.overwrite);
   return RunTrackPass(request.input, request.config, n_points, {},
                       std::make_unique<TrackedFacesStage>(

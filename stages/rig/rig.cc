@@ -67,12 +67,12 @@ constexpr double kMaxImageMegapixels = 100;
 // (pose_basis.h) they are one pose, below this the basis is weak.
 constexpr double kGoodPoseConditioning = 0.03;
 
-cv::Mat ReadImage(const std::string& path, cv::Size* size, bool load) {
+cv::Mat ReadImage(const std::string& path, cv::Size* size, PhotoPixels pixels) {
   cv::Mat image = ReadImageFile(path);
   if (image.empty()) throw RunError("cannot be read as an image");
   if (double(image.total()) / 1e6 > kMaxImageMegapixels) throw RunError("the image is too large");
   *size = image.size();
-  return load ? image : cv::Mat();
+  return pixels == PhotoPixels::kKept ? image : cv::Mat();
 }
 
 // A triangle file's mesh turned to the project's winding, each triangle on its own (files
@@ -153,8 +153,9 @@ Points PhotoPoints(const YamlReader& y, const YAML::Node& entry, const std::stri
   if (!options.detector)
     y.Fail(key, photo.points_file + ": no such file (run 'retarget rig landmarks " + rig.folder +
                     "' to detect the points)");
-  const cv::Mat image =
-      options.load_images ? photo.image : ReadImageFile(rig.folder + "/" + photo.file);
+  const cv::Mat image = options.pixels == PhotoPixels::kKept
+                            ? photo.image
+                            : ReadImageFile(rig.folder + "/" + photo.file);
   try {
     return options.detector(image);
   } catch (const std::exception& e) {
@@ -180,7 +181,7 @@ RigPhoto ReadPhoto(const YamlReader& y, const YAML::Node& entry, const std::stri
   std::error_code ec;
   if (!fs::is_regular_file(image_path, ec)) y.Fail(key + ".file", photo.file + ": no such file");
   try {
-    photo.image = ReadImage(image_path, &photo.size, options.load_images);
+    photo.image = ReadImage(image_path, &photo.size, options.pixels);
   } catch (const RunError& e) {
     y.Fail(key + ".file", photo.file + ": " + e.what());
   }

@@ -54,11 +54,15 @@ struct Rig {
 };
 
 // Detects the points of a photo (ibug68 order); throws RunError when it finds no face.
-using LandmarkDetector = std::function<Points(const cv::Mat& image)>;
+// What a loaded rig keeps of its photos: their pixels, or only their sizes (rig landmarks,
+// quick checks).
+enum class PhotoPixels { kKept, kSizesOnly };
+
+using PhotoPointsDetector = std::function<Points(const cv::Mat& image)>;
 
 struct RigLoadOptions {
-  LandmarkDetector detector;  // for photos without a points file; none: they are an error
-  bool load_images = true;    // false: read only sizes (rig landmarks, quick checks)
+  PhotoPointsDetector detector;  // for photos without a points file; none: they are an error
+  PhotoPixels pixels = PhotoPixels::kKept;
 };
 
 Rig LoadRig(const std::string& folder, const RigLoadOptions& options = {});

@@ -24,8 +24,8 @@ const char* ToString(OrientationSource source) {
   return "?";
 }
 
-cv::Point3d Triangulate(const std::vector<OrthoCamera>& cameras,
-                        const std::vector<cv::Point2d>& image, double fallback_depth) {
+cv::Point3d PointNearestToRays(const std::vector<OrthoCamera>& cameras,
+                               const std::vector<cv::Point2d>& image, double fallback_depth) {
   std::vector<double> rows;  // a 3 coefficients + rhs per equation
   for (size_t f = 0; f < cameras.size(); ++f) {
     if (!IsKnown(image[f])) continue;
@@ -189,7 +189,7 @@ int PrepareShapes(const Rig& rig, RigModel* model) {
           photos.size() == 1
               ? (depth_source >= 0 ? model->shapes[depth_source][k].z : Ibug68MeanFace()[k].z)
               : NAN;
-      model->shapes[e][k] = Triangulate(cams, image, fallback);
+      model->shapes[e][k] = PointNearestToRays(cams, image, fallback);
     }
   }
   return depth_source;

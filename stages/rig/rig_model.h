@@ -68,7 +68,7 @@ Points ControlPointsAt(const RigModel& model, int n_points, const HeadAngles& an
 
 // The 3-D point nearest to the rays of `image` points seen by `cameras` (least squares);
 // NaN image points are skipped. `fallback_depth`, when finite, fixes z (for a single view).
-cv::Point3d Triangulate(const std::vector<OrthoCamera>& cameras,
-                        const std::vector<cv::Point2d>& image, double fallback_depth);
+cv::Point3d PointNearestToRays(const std::vector<OrthoCamera>& cameras,
+                               const std::vector<cv::Point2d>& image, double fallback_depth);
 
 }  // namespace retarget

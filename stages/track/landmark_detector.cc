@@ -86,12 +86,12 @@ LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(ne
 LandmarkDetector68::~LandmarkDetector68() = default;
 
 std::vector<cv::Rect> LandmarkDetector68::DetectFaces(const cv::Mat& bgr, int max_side,
-                                                      bool try_harder) const {
+                                                      Effort effort) const {
   if (bgr.empty()) return {};
   const cv::Mat gray = GrayImage(bgr);
   const double first = std::min(1.0, double(max_side) / std::max(gray.cols, gray.rows));
   std::vector<double> scales{first};
-  if (try_harder) {
+  if (effort == Effort::kHarder) {
     if (first < 1.0) scales.push_back(1.0);
     if (std::max(gray.cols, gray.rows) <= 2000) scales.push_back(2.0);  // small faces
   }
@@ -128,7 +128,7 @@ Points LandmarkDetector68::Landmarks(const cv::Mat& bgr, const cv::Rect& box) co
 }
 
 Points LandmarkDetector68::DetectLargest(const cv::Mat& bgr) const {
-  const auto boxes = DetectFaces(bgr, 800, true);
+  const auto boxes = DetectFaces(bgr, 800, Effort::kHarder);
   if (boxes.empty()) throw RunError("no face found");
   return Landmarks(bgr, boxes.front());
 }

@@ -46,9 +46,10 @@ class LandmarkDetector68 {
 
   // Face boxes, largest first, in the image's pixels. Detection runs on the image scaled so
   // its longer side is at most `max_side` px (HOG finds faces of ~80 px and more); with
-  // `try_harder`, when that finds nothing, again at full size and at twice the size.
+  // Effort::kHarder, when that finds nothing, again at full size and at twice the size.
+  enum class Effort { kOnce, kHarder };
   std::vector<cv::Rect> DetectFaces(const cv::Mat& bgr, int max_side = 800,
-                                    bool try_harder = false) const;
+                                    Effort effort = Effort::kOnce) const;
   // The 68 points of the face in `box`, at sub-pixel precision (pixel centres at integers).
   Points Landmarks(const cv::Mat& bgr, const cv::Rect& box) const;
   // The 68 points of the largest face, trying harder; RunError "no face found" when there is

@@ -55,12 +55,12 @@ bool InPicture(const Points& points, cv::Size size) {
 }  // namespace
 
 TrackStage::TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported,
-                       DetectorFuture detector, bool follow_back)
+                       DetectorFuture detector, Backfill backfill)
     : options_(options),
       n_points_(n_points),
       imported_(std::move(imported)),
       loading_(std::move(detector)),
-      follow_back_(follow_back) {
+      backfill_mode_(backfill) {
   // Started now, before any decoding, so that a missing model fails at once.
   if (!imported_ && n_points_ == 68 && !loading_.valid()) loading_ = LoadLandmarkDetectorAsync();
 }
@@ -69,7 +69,7 @@ TrackStage::~TrackStage() = default;
 
 Contract TrackStage::contract() const {
   Contract c{{ImageSlot()}, {SlotOf<TrackResult>()}};
-  if (follow_back_) c.provides.insert(SlotOf<FollowedBack>());
+  if (backfill_mode_ == Backfill::kFollowBack) c.provides.insert(SlotOf<FollowedBack>());
   return c;
 }
 
@@ -85,7 +85,7 @@ void TrackStage::open(const StreamInfo&, StageContext& ctx) {
                     n_points_));
   detector_ = loading_.get();
   tracker_ = std::make_unique<FaceTracker>(*detector_, options_);
-  if (follow_back_) backfill_ = std::make_unique<TrackBackfill>();
+  if (backfill_mode_ == Backfill::kFollowBack) backfill_ = std::make_unique<TrackBackfill>();
 }
 
 void TrackStage::process(Frame& frame, StageContext&) {

@@ -15,13 +15,17 @@ namespace retarget {
 // The configuration's section for TrackerOptions (config/default.yaml).
 const OptionTable<TrackerOptions>& TableOf(const TrackerOptions&);
 
+// Whole-clip passes follow a face found after frames without one back into them
+// (track_backfill.h); the main job does not.
+enum class Backfill { kNone, kFollowBack };
+
 class TrackStage : public FrameStage {
  public:
   // `imported` null: the built-in tracker (needs n_points == 68), with `detector` (loaded
-  // here when not given). With `follow_back` (whole-clip passes), a face found after frames
+  // here when not given). With Backfill::kFollowBack (whole-clip passes), a face found after frames
   // without one is also tracked back into them, and put on its frame as FollowedBack.
   TrackStage(TrackerOptions options, int n_points, std::unique_ptr<TrackReader> imported,
-             DetectorFuture detector = {}, bool follow_back = false);
+             DetectorFuture detector = {}, Backfill backfill = Backfill::kNone);
   ~TrackStage() override;
   std::string_view name() const override { return "track"; }
   Contract contract() const override;
@@ -38,11 +42,11 @@ class TrackStage : public FrameStage {
   DetectorFuture loading_;
   std::shared_ptr<const LandmarkDetector68> detector_;
   std::unique_ptr<FaceTracker> tracker_;
-  std::unique_ptr<TrackBackfill> backfill_;  // with follow_back
+  std::unique_ptr<TrackBackfill> backfill_;  // with Backfill::kFollowBack
   // Faces narrower than this are tracked but warned of: too few pixels for the subject.
   static constexpr double kSmallFacePx = 64;
   int64_t found_ = 0, lost_ = 0, small_ = 0, outside_ = 0;
-  bool follow_back_;
+  Backfill backfill_mode_;
 };
 
 }  // namespace retarget

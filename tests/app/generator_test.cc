@@ -42,7 +42,7 @@ TEST_CASE("Generated faces are found by dlib, with the true points on them", "[g
       FaceGenerator::Weights w;
       if (expression != "neutral") w[expression] = 1.0;
       const Points truth = face.Render(image, {yaw, 4, 0}, w, {1.5, {160, 170}, 0});
-      const auto boxes = detector.DetectFaces(image, 800, true);
+      const auto boxes = detector.DetectFaces(image, 800, LandmarkDetector68::Effort::kHarder);
       REQUIRE(boxes.size() == 1);
       // dlib's points land near the truth (the jaw excepted: dlib follows the silhouette).
       const Points got = detector.Landmarks(image, boxes[0]);

@@ -213,7 +213,7 @@ TEST_CASE("The real 300-VW frame pairs are tracked close to their annotations",
     FaceTracker tracker(detector, {});
     Points truth;
     const cv::Mat first = load("401", "000731", &truth);
-    CHECK(detector.DetectFaces(first, 1400, true).empty());
+    CHECK(detector.DetectFaces(first, 1400, LandmarkDetector68::Effort::kHarder).empty());
     tracker.Start(first, truth);
     const cv::Mat second = load("401", "000732", &truth);
     const TrackResult r = tracker.Track(second);
