@@ -46,6 +46,8 @@ retarget_test(synthesize_test unit stages/synthesize/texture_mapper_test.cc
   stages/synthesize/reference_render_test.cc stages/synthesize/synthesize_stage_test.cc
   stages/synthesize/two_views_test.cc)
 target_link_libraries(synthesize_test PRIVATE retarget_synthesize retarget_orient)
+retarget_test(orient_test unit stages/orient/orient_stage_test.cc)
+target_link_libraries(orient_test PRIVATE retarget_orient retarget_synthesize)
 
 retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/track/track_io_test.cc
   stages/track/face_tracker_test.cc stages/track/shape_model_test.cc
@@ -54,9 +56,10 @@ target_link_libraries(track_test PRIVATE retarget_track retarget_decode dlib::dl
 # It instantiates dlib's detector too, and the linker may keep its copy for the library's.
 retarget_unsanitized(stages/track/shape_model_test.cc)
 retarget_test(cli_test cli app/render_test.cc app/retarget_test.cc)
-retarget_test(composite_test unit stages/composite/compositor_test.cc)
+retarget_test(composite_test unit stages/composite/compositor_test.cc
+  stages/composite/composite_stage_test.cc)
 target_link_libraries(composite_test PRIVATE retarget_composite)
-retarget_test(fit_test unit stages/fit/frame_fitter_test.cc)
+retarget_test(fit_test unit stages/fit/frame_fitter_test.cc stages/fit/fit_stage_test.cc)
 target_link_libraries(fit_test PRIVATE retarget_fit)
 retarget_test(generator_test cli app/generator_test.cc)
 target_link_libraries(generator_test PRIVATE retarget_track nlohmann_json::nlohmann_json)
