@@ -1,6 +1,7 @@
 // The layers as the code runs, checked on the sources' includes: each layer uses only the
-// layers below it, and a stage folder's algorithms know nothing of the framework (only its
-// *_stage adapter does). Prints the include edges between layers (scripts/layers).
+// layers below it, a stage folder's algorithms know nothing of the framework (only its
+// *_stage adapter does), and no stage folder includes another but the rig they share. Prints the
+// include edges between layers (scripts/layers).
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -45,6 +46,13 @@ std::string LayerOf(const std::string& path) {
   return adapter ? "stages" : "algorithms";
 }
 
+// "fit" for "stages/fit/fit_stage.h", "" outside stages/.
+std::string StageFolderOf(const std::string& path) {
+  if (path.rfind("stages/", 0) != 0) return "";
+  const size_t end = path.find('/', 7);
+  return end == std::string::npos ? "" : path.substr(7, end - 7);
+}
+
 struct Include {
   std::string from, to;  // project paths
 };
@@ -80,6 +88,10 @@ TEST_CASE("Each layer includes only the layers below it", "[layers]") {
     const auto layer = std::find_if(Layers().begin(), Layers().end(),
                                     [&](const Layer& l) { return l.name == from; });
     if (!layer->uses.count(to)) wrong.push_back(inc.from + " -> " + inc.to);
+    // Between stage folders, only down to the rig they share: no stage knows another.
+    const std::string from_stage = StageFolderOf(inc.from), to_stage = StageFolderOf(inc.to);
+    if (!from_stage.empty() && !to_stage.empty() && from_stage != to_stage && to_stage != "rig")
+      wrong.push_back(inc.from + " -> " + inc.to + " (another stage)");
   }
   std::ostringstream table;
   table << "include edges between layers (from -> to: count):\n";
