@@ -92,6 +92,13 @@ std::filesystem::path WriteTwoPhotoCustomRig(const std::filesystem::path& folder
   return folder;
 }
 
+TwoPoseSubject::TwoPoseSubject() {
+  WriteSyntheticRig(dir.path() / "rig", TwoPoseRig());
+  rig = LoadRig((dir.path() / "rig").string());
+  model = PrepareRig(rig);
+  synthesizer = std::make_unique<FaceSynthesizer>(rig, model, SynthesizeOptions{});
+}
+
 std::vector<SyntheticPhoto> TwoPoseRig() {
   return {{"neutral_left.png", "neutral", {-20, 0, 0}},
           {"neutral_right.png", "neutral", {20, 0, 0}},

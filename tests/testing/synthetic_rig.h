@@ -5,11 +5,16 @@
 #include <opencv2/core.hpp>
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "face/head_pose.h"
 #include "stages/rig/pts_io.h"
+#include "stages/rig/rig.h"
+#include "stages/rig/rig_model.h"
+#include "stages/synthesize/face_synthesizer.h"
+#include "tests/testing/helpers.h"
 
 namespace retarget::testing {
 
@@ -50,6 +55,17 @@ std::filesystem::path WriteTwoPhotoCustomRig(const std::filesystem::path& folder
 
 // A two-poses-per-expression rig of neutral and smile at yaw -20 and +20.
 std::vector<SyntheticPhoto> TwoPoseRig();
+
+// TwoPoseRig written to a temporary folder, loaded, prepared and ready to draw: what the
+// stage adapters' tests start from.
+struct TwoPoseSubject {
+  TwoPoseSubject();
+  TempDir dir;
+  Rig rig;
+  RigModel model;
+  std::unique_ptr<FaceSynthesizer> synthesizer;
+  const std::vector<double> neutral{1, 0};  // the weights of its neutral expression
+};
 
 }  // namespace retarget::testing
 

@@ -15,19 +15,14 @@ using namespace testing;
 
 TEST_CASE("The composite stage draws the face, marks it changed and fades it back in",
           "[composite][stage]") {
-  TempDir dir;
-  WriteSyntheticRig(dir.path() / "rig", TwoPoseRig());
-  const Rig rig = LoadRig((dir.path() / "rig").string());
-  const RigModel model = PrepareRig(rig);
-  const FaceSynthesizer synthesizer(rig, model, {});
-  const std::vector<double> neutral{1, 0};
-  const Points points = synthesizer.PointsAt({0, 0, 0}, neutral, 0.8, {80, 84});
-  const SynthesizedFace face = synthesizer.Render(UniformShape(points, neutral), {160, 160},
-                                                  OrientHead(rig, model, points, neutral));
+  const TwoPoseSubject s;
+  const Points points = s.synthesizer->PointsAt({0, 0, 0}, s.neutral, 0.8, {80, 84});
+  const SynthesizedFace face = s.synthesizer->Render(UniformShape(points, s.neutral), {160, 160},
+                                                     OrientHead(s.rig, s.model, points, s.neutral));
   REQUIRE(NothingDrawn(face).empty());
   CompositeOptions options;
   options.fade_frames = 4;
-  CompositeStage stage(options, LayoutOf(rig));
+  CompositeStage stage(options, LayoutOf(s.rig));
   StageContext ctx;
   auto frame_of = [&](FrameStatus status) {
     Frame frame;

@@ -12,15 +12,7 @@ using namespace testing;
 
 namespace {
 
-struct FitFixture {
-  TempDir dir;
-  Rig rig;
-  RigModel model;
-  FitFixture() {
-    WriteSyntheticRig(dir.path() / "rig", TwoPoseRig());
-    rig = LoadRig((dir.path() / "rig").string());
-    model = PrepareRig(rig);
-  }
+struct FitFixture : TwoPoseSubject {
   // A frame whose tracker found the rig's first photo's face, or nothing.
   Frame FrameWith(int64_t index, bool found) const {
     Frame frame;

@@ -13,23 +13,18 @@ using namespace testing;
 
 TEST_CASE("The orient stage orients each fitted face and flags those beyond the rig",
           "[orient][stage]") {
-  TempDir dir;
-  WriteSyntheticRig(dir.path() / "rig", TwoPoseRig());
-  const Rig rig = LoadRig((dir.path() / "rig").string());
-  const RigModel model = PrepareRig(rig);
-  const FaceSynthesizer synthesizer(rig, model, {});
-  const std::vector<double> neutral{1, 0};
+  const TwoPoseSubject s;
   double rig_max = -90;
-  for (const auto& a : model.angles) rig_max = std::max(rig_max, a.yaw_deg);
-  OrientStage stage(rig, model);
+  for (const auto& a : s.model.angles) rig_max = std::max(rig_max, a.yaw_deg);
+  OrientStage stage(s.rig, s.model);
   StageContext ctx;
   auto frame_at = [&](double yaw) {
     Frame frame;
     frame.status = FrameStatus::kOk;
     FitResult fit;
     fit.ok = true;
-    fit.points = synthesizer.PointsAt({yaw, 0, 0}, neutral, 0.8, {160, 160});
-    fit.weights = neutral;
+    fit.points = s.synthesizer->PointsAt({yaw, 0, 0}, s.neutral, 0.8, {160, 160});
+    fit.weights = s.neutral;
     frame.Put(std::move(fit));
     stage.process(frame, ctx);
     return frame.Get<Orientation>();

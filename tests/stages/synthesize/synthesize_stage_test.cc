@@ -13,14 +13,13 @@ using namespace testing;
 
 TEST_CASE("A frame whose face would be turned away holds the last good face",
           "[synthesize][stage]") {
-  TempDir dir;
-  WriteSyntheticRig(dir.path() / "rig", TwoPoseRig());
-  const Rig rig = LoadRig((dir.path() / "rig").string());
-  const RigModel model = PrepareRig(rig);
-  const FaceSynthesizer synthesizer(rig, model, {});
+  const TwoPoseSubject subject;
+  const Rig& rig = subject.rig;
+  const RigModel& model = subject.model;
+  const FaceSynthesizer& synthesizer = *subject.synthesizer;
   SynthesizeStage stage(synthesizer);
   StageContext ctx;
-  const std::vector<double> neutral{1, 0};
+  const std::vector<double>& neutral = subject.neutral;
   const Points good = synthesizer.PointsAt({0, 0, 0}, neutral, 0.8, {80, 84});
   Points mirrored = good;  // every triangle goes round the other way
   for (auto& p : mirrored) p.x = 160 - p.x;
