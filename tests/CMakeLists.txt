@@ -38,7 +38,7 @@ retarget_test(app_test unit app/config_test.cc app/pose_plot_test.cc app/report_
   app/layers_test.cc)
 retarget_test(media_test unit media/image_io_test.cc)
 retarget_test(video_io_test video media/video_io_test.cc media/video_reader_test.cc
-  media/image_file_test.cc)
+  media/image_file_test.cc stages/encode/encode_stage_test.cc)
 retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.cc
   stages/rig/triangulation_test.cc stages/rig/rig_test.cc stages/rig/rig_model_test.cc)
 target_link_libraries(rig_test PRIVATE retarget_rig)
@@ -51,7 +51,7 @@ target_link_libraries(orient_test PRIVATE retarget_orient retarget_synthesize)
 
 retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/track/track_io_test.cc
   stages/track/face_tracker_test.cc stages/track/shape_model_test.cc
-  stages/track/track_backfill_test.cc)
+  stages/track/track_backfill_test.cc stages/track/track_stage_test.cc)
 target_link_libraries(track_test PRIVATE retarget_track retarget_decode dlib::dlib)
 # It instantiates dlib's detector too, and the linker may keep its copy for the library's.
 retarget_unsanitized(stages/track/shape_model_test.cc)
