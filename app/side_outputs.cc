@@ -1,7 +1,6 @@
 #include "app/side_outputs.h"
 
 #include "media/image_io.h"
-#include "stages/rig/mean_face.h"
 #include "stages/track/track_backfill.h"
 #include "stages/track/track_stage.h"
 
@@ -15,7 +14,7 @@ TrackedFace TrackedFaceOf(int64_t frame, const TrackResult& track) {
   face.points = track.points;
   face.confidence = track.confidence;
   face.trust = track.trust;
-  if (track.points.size() == 68) face.angles = MeanFaceAngles(face.points);
+  face.angles = track.angles;  // the tracker's fit, not a second one
   return face;
 }
 

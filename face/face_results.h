@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,8 @@ struct TrackResult {
   double confidence = 0;  // 0..1
   PointTrust trust;       // per point (empty: all trusted, none hidden)
   bool detected = false;  // a face detection ran this frame
+  // The head's angles from the mean face, fitted with the trust (none: not fitted).
+  std::optional<HeadAngles> angles;
 };
 
 // The subject's face fitted to a frame: its points and expression.

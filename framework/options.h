@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "base/error.h"
+#include "base/text.h"
 #include "base/yaml_document.h"
 
 namespace retarget {
@@ -120,11 +121,11 @@ class OptionTable {
     E T::*member = base_member;
     std::vector<std::string> keys;
     for (const auto& [name, value] : names) keys.push_back(name);
-    comment += " (" + JoinNames(keys) + ")";
+    comment += " (" + Join(keys, ", ") + ")";
     return Add(
         std::move(key), std::move(comment),
         [member, names, keys](const YAML::Node& n, const std::string& path, T& out) {
-          if (!n.IsScalar()) ThrowTypeError(n, path, "one of " + JoinNames(keys));
+          if (!n.IsScalar()) ThrowTypeError(n, path, "one of " + Join(keys, ", "));
           for (const auto& [name, value] : names) {
             if (name == n.Scalar()) {
               out.*member = value;
@@ -132,7 +133,7 @@ class OptionTable {
             }
           }
           throw ConfigError(yaml_scalar::Where(n) + path + ": '" + n.Scalar() + "' is not one of " +
-                            JoinNames(keys) + Suggest(n.Scalar(), keys));
+                            Join(keys, ", ") + DidYouMean(n.Scalar(), keys));
         },
         [member, names](const T& in) {
           for (const auto& [name, value] : names)
@@ -181,25 +182,10 @@ class OptionTable {
         {std::move(key), std::move(comment), std::move(load), std::move(save), std::move(check)});
     return *this;
   }
-  static std::string JoinNames(const std::vector<std::string>& names);
-  static std::string Suggest(const std::string& word, const std::vector<std::string>& names);
 
   std::string section_;
   std::vector<Field> fields_;
 };
-
-std::string JoinOptionNames(const std::vector<std::string>& names);
-std::string SuggestOptionName(const std::string& word, const std::vector<std::string>& names);
-
-template <class T>
-std::string OptionTable<T>::JoinNames(const std::vector<std::string>& names) {
-  return JoinOptionNames(names);
-}
-template <class T>
-std::string OptionTable<T>::Suggest(const std::string& word,
-                                    const std::vector<std::string>& names) {
-  return SuggestOptionName(word, names);
-}
 
 // An options struct of any type seen through its table: what the configuration loader and
 // the default.yaml writer work on.

@@ -104,18 +104,24 @@ std::vector<double> FacingCamera(const cv::Matx33d& rotation) {
   return facing;
 }
 
-PointTrust PoseTrust(const Points& points) {
-  PointTrust trust;
-  if (points.size() != Ibug68MeanFace().size()) return trust;
+std::optional<MeanFacePose> FitMeanFace(const Points& points) {
+  if (points.size() != Ibug68MeanFace().size()) return std::nullopt;
   const auto rotation = MeanFaceRotation(points);
-  if (!rotation) return trust;
+  if (!rotation) return std::nullopt;
+  MeanFacePose pose;
+  pose.angles = AnglesFromRotation(*rotation);
   const std::vector<double> facing = FacingCamera(*rotation);
   for (size_t k = 0; k < points.size(); ++k) {
     const double seen = std::clamp(facing[k] / kFacingTrusted, 0.0, 1.0);
-    trust.confidence.push_back(kHiddenConfidence + (1 - kHiddenConfidence) * float(seen));
-    trust.hidden.push_back(facing[k] < 0);
+    pose.trust.confidence.push_back(kHiddenConfidence + (1 - kHiddenConfidence) * float(seen));
+    pose.trust.hidden.push_back(facing[k] < 0);
   }
-  return trust;
+  return pose;
+}
+
+PointTrust PoseTrust(const Points& points) {
+  const auto pose = FitMeanFace(points);
+  return pose ? pose->trust : PointTrust{};
 }
 
 }  // namespace retarget

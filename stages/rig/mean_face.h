@@ -32,9 +32,16 @@ std::optional<HeadAngles> MeanFaceAngles(const Points& points);
 // 0 a jaw point lies on the face's outline, below 0 behind the face.
 std::vector<double> FacingCamera(const cv::Matx33d& rotation);
 
-// What the head's pose says of a tracker's 68 points: each one's confidence, lowered as its
-// surface turns toward the outline (to a tenth at it), and whether it is hidden behind it.
-// Empty when no camera fits the points.
+// What the mean face fitted to a tracker's 68 points says of them, from one fit: the head's
+// angles, and each point's trust (its confidence, lowered as its surface turns toward the
+// outline, to a tenth at it, and whether it is hidden behind it). None when no camera fits.
+struct MeanFacePose {
+  HeadAngles angles;
+  PointTrust trust;
+};
+std::optional<MeanFacePose> FitMeanFace(const Points& points);
+
+// FitMeanFace's trust; empty when no camera fits the points.
 PointTrust PoseTrust(const Points& points);
 
 }  // namespace retarget

@@ -355,7 +355,7 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   }
   out.found = true;
   out.points = fused;
-  out.trust = PoseTrust(fused);
+  if (const auto pose = FitMeanFace(fused)) out.trust = pose->trust, out.angles = pose->angles;
   last_box_ = BoxOf(fused);
   last_seen_ = frame_;
   const double flow_share = flowed.empty() ? 1.0 : double(flow_ok) / double(fused.size());
