@@ -1,6 +1,6 @@
 # The application: the configuration of all stages, the job, the command line, main().
 add_library(retarget_app config.cc job.cc cli.cc libav_log.cc rig_commands.cc report.cc
-  video_commands.cc pose_plot.cc debug_video.cc side_outputs.cc)
+  video_commands.cc segments.cc batch.cc pose_plot.cc debug_video.cc side_outputs.cc)
 retarget_target(retarget_app)
 target_include_directories(retarget_app PUBLIC ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(retarget_app PUBLIC retarget_framework retarget_media retarget_decode retarget_encode

@@ -9,10 +9,12 @@
 #include <iostream>
 #include <memory>
 
+#include "app/batch.h"
 #include "app/config.h"
 #include "app/job.h"
 #include "app/libav_log.h"
 #include "app/rig_commands.h"
+#include "app/segments.h"
 #include "app/version.h"
 #include "app/video_commands.h"
 #include "base/error.h"
@@ -58,8 +60,7 @@ void PrintSummary(const GlobalArgs& global, const RunSummary& summary, const std
 }
 
 void LogEffectiveConfig(Config& config) {
-  StageLogger("config")->debug("effective configuration:\n{}",
-                               ConfigLoader(config.Sections()).Dump());
+  StageLogger("config")->debug("effective configuration:\n{}", ConfigYaml(config));
 }
 
 // One command of the table: Define adds its options under `parent` and returns the CLI11
@@ -100,17 +101,27 @@ class RetargetCommand : public Command {
         "--neutral-frame", neutral_frame_,
         "the performer's neutral frame for fit.mode relative (default: the first with a face)");
     app.add_flag("--overwrite", job_.overwrite, "replace existing output files");
+    app.add_option("--range", range_,
+                   "write only frames A:B (from A, before B; 12.5s:30s in seconds), video only: "
+                   "a segment to join");
+    app.add_option("--warm-up", job_.warm_up_frames,
+                   "frames before --range run for the stages' state, not written (default 60)")
+        ->check(CLI::Range(0, 100000));
+    app.add_option("--plan", plan_, "run a segment of a plan (retarget plan)");
+    app.add_option("--segment", segment_, "the plan's segment to run (0-based)");
     return &app;
   }
   bool Chosen(const CLI::App&) const override {
-    return !job_.input.empty() || !job_.rig_folder.empty();
+    return !job_.input.empty() || !job_.rig_folder.empty() || !plan_.empty() || segment_ >= 0;
   }
   int Run(const GlobalArgs& global) override {
+    if (!plan_.empty() || segment_ >= 0) return RunPlanSegment(global);
     if (job_.input.empty()) throw ConfigError("--input is required (the reference video)");
     if (job_.rig_folder.empty()) throw ConfigError("--rig is required (the subject's rig folder)");
     job_.config = LoadConfig(global.config_file, global.sets);
     LogEffectiveConfig(job_.config);
     if (neutral_frame_ >= 0) job_.neutral_frame = neutral_frame_;
+    if (!range_.empty()) job_.range = ParseFrameRange(range_);
     job_.quiet = global.quiet;
     std::string output;
     PrintSummary(global, RunRetargetJob(job_, &output), output);
@@ -118,8 +129,121 @@ class RetargetCommand : public Command {
   }
 
  private:
+  // --plan plan.json --segment K: everything else comes from the plan.
+  int RunPlanSegment(const GlobalArgs& global) {
+    if (plan_.empty() || segment_ < 0)
+      throw ConfigError("--plan and --segment go together (retarget --plan plan.json --segment K)");
+    if (!job_.input.empty() || !job_.rig_folder.empty() || !range_.empty() ||
+        !global.config_file.empty() || !global.sets.empty())
+      throw ConfigError(
+          "--plan takes the input, rig, range and options from the plan; give "
+          "only --segment (and -q/-v)");
+    const std::string line = RunSegment(ReadPlan(plan_), segment_, global.quiet);
+    if (!global.quiet) fmt::print(stderr, "retarget: {}\n", line);
+    return 0;
+  }
+
   RetargetRequest job_;
   int64_t neutral_frame_ = -1;
+  std::string range_, plan_;
+  int segment_ = -1;
+};
+
+// retarget plan: the clip cut into segments for a job engine (app/segments.h).
+class PlanCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& parent) override {
+    CLI::App* cmd = parent.add_subcommand(
+        "plan", "cut a video into segments that a job engine runs by index (then retarget join)");
+    cmd->add_option("-i,--input", plan_.job.input, "the reference video")->required();
+    cmd->add_option("--rig", plan_.job.rig_folder, "the subject's rig folder")->required();
+    cmd->add_option("-o,--output", plan_.plan_path, "the plan to write (.json)")->required();
+    CLI::Option* count = cmd->add_option("--segments", plan_.segments, "this many segments")
+                             ->check(CLI::Range(1, 100000));
+    cmd->add_option("--segment-seconds", plan_.segment_seconds, "segments of about this long")
+        ->check(CLI::PositiveNumber)
+        ->excludes(count);
+    cmd->add_option("--segment-dir", plan_.segment_dir,
+                    "where segments go (default: beside the plan)");
+    CLI::Option* track_file = cmd->add_option("--track-file", plan_.job.track_file,
+                                              "points instead of the first pass's tracker");
+    cmd->add_option("--track-dir", plan_.job.track_dir, "points from a folder of .pts")
+        ->excludes(track_file);
+    cmd->add_option("--expression-track", plan_.job.expression_track,
+                    "impose expression weights from keyframes (YAML)");
+    cmd->add_option("--neutral-frame", neutral_frame_, "the performer's neutral frame");
+    cmd->add_option("--warm-up", plan_.job.warm_up_frames,
+                    "frames before each segment run for the stages' state (default 60)")
+        ->check(CLI::Range(0, 100000));
+    cmd->add_flag("--overwrite", plan_.job.overwrite, "replace an existing plan and track");
+    config_.Add(cmd);
+    return cmd;
+  }
+  int Run(const GlobalArgs& global) override {
+    plan_.job.config = config_.Load(global);
+    plan_.job.quiet = global.quiet;
+    if (neutral_frame_ >= 0) plan_.job.neutral_frame = neutral_frame_;
+    const SegmentPlan plan = MakePlan(plan_);
+    if (!global.quiet)
+      fmt::print(stderr, "retarget: {} frames in {} segments -> {}\n", plan.frames,
+                 plan.segments.size(), plan.path);
+    return 0;
+  }
+
+ private:
+  PlanRequest plan_;
+  int64_t neutral_frame_ = -1;
+  CommandConfigArgs config_;
+};
+
+// retarget batch jobs.csv [--row K | --status]: a job list (app/batch.h).
+class BatchCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& parent) override {
+    CLI::App* cmd = parent.add_subcommand(
+        "batch", "run a job list (CSV or YAML of input, rig, output), all rows or one");
+    cmd->add_option("list", batch_.list, "the job list (.csv, .yaml)")->required();
+    CLI::Option* row = cmd->add_option("--row", batch_.row, "run only this row (0-based)")
+                           ->check(CLI::NonNegativeNumber);
+    cmd->add_flag("--status", batch_.status_only, "print what is done, run nothing")->excludes(row);
+    cmd->add_flag("--overwrite", batch_.overwrite, "redo outputs this batch did not make");
+    config_.Add(cmd);
+    return cmd;
+  }
+  int Run(const GlobalArgs& global) override {
+    batch_.config = config_.Load(global);
+    batch_.quiet = global.quiet;
+    return RunBatch(batch_);
+  }
+
+ private:
+  BatchRequest batch_;
+  CommandConfigArgs config_;
+};
+
+// retarget join plan.json -o out.mp4: the plan's segments by stream copy, the input's audio.
+class JoinCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& parent) override {
+    CLI::App* cmd = parent.add_subcommand(
+        "join", "join a plan's segments by stream copy, with the input's audio");
+    cmd->add_option("plan", plan_, "the plan (retarget plan)")->required();
+    cmd->add_option("-o,--output", output_, "the joined video")->required();
+    cmd->add_flag("--overwrite", overwrite_, "replace an existing output file");
+    return cmd;
+  }
+  int Run(const GlobalArgs& global) override {
+    const SegmentPlan plan = ReadPlan(plan_);
+    JoinPlan(plan, output_, overwrite_);
+    if (!global.quiet)
+      fmt::print(stderr, "retarget: {} segments joined, {} frames -> {}\n", plan.segments.size(),
+                 plan.frames, output_);
+    return 0;
+  }
+
+ private:
+  std::string plan_, output_;
+  bool overwrite_ = false;
 };
 
 // Copies a video through decode and encode only: the frame-exact video path without the
@@ -346,6 +470,9 @@ int RunCommandLine(int argc, char** argv) {
   add(app, std::make_unique<TranscodeCommand>());
   add(app, std::make_unique<RenderCommand>());
   add(app, std::make_unique<TrackCommand>());
+  add(app, std::make_unique<PlanCommand>());
+  add(app, std::make_unique<JoinCommand>());
+  add(app, std::make_unique<BatchCommand>());
   CLI::App* rig = app.add_subcommand("rig", "check a rig folder, or detect its points");
   rig->require_subcommand(1);
   add(*rig, std::make_unique<RigCheckCommand>());
@@ -356,7 +483,7 @@ int RunCommandLine(int argc, char** argv) {
   SetUpProcess(global);
   if (global.print_config) {  // the defaults with --config and --set applied
     Config config = LoadConfig(global.config_file, global.sets);
-    std::cout << ConfigLoader(config.Sections()).Dump();
+    std::cout << ConfigYaml(config);
     return 0;
   }
   for (const Entry& entry : commands)

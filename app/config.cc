@@ -16,9 +16,16 @@ Config LoadConfig(const std::string& config_file, const std::vector<std::string>
   return config;
 }
 
-std::string DefaultConfigYaml() {
+Config LoadConfigText(const std::string& yaml, const std::string& origin) {
   Config config;
-  return ConfigLoader(config.Sections()).Dump();
+  ConfigLoader loader(config.Sections());
+  loader.LoadText(yaml, origin);
+  loader.Check();
+  return config;
 }
+
+std::string ConfigYaml(Config config) { return ConfigLoader(config.Sections()).Dump(); }
+
+std::string DefaultConfigYaml() { return ConfigYaml(Config()); }
 
 }  // namespace retarget

@@ -33,6 +33,13 @@ struct Config {
 // ConfigError on any problem.
 Config LoadConfig(const std::string& config_file, const std::vector<std::string>& sets);
 
+// The configuration from YAML text (a plan's), over the defaults, checked; `origin` names it
+// in errors.
+Config LoadConfigText(const std::string& yaml, const std::string& origin);
+
+// The effective configuration as YAML (what --print-config prints).
+std::string ConfigYaml(Config config);
+
 // The defaults as commented YAML (what config/default.yaml holds).
 std::string DefaultConfigYaml();
 

@@ -24,6 +24,7 @@ struct OriginalImage {
 class KeepOriginalStage : public FrameStage {
  public:
   std::string_view name() const override { return "keep"; }
+  bool sees_warm_up() const override { return false; }  // for an output only
   Contract contract() const override { return {{ImageSlot()}, {SlotOf<OriginalImage>()}}; }
   void process(Frame& frame, StageContext&) override {
     frame.Put(OriginalImage{frame.image.clone()});
@@ -35,6 +36,7 @@ class DebugVideoStage : public FrameStage {
   DebugVideoStage(std::string path, bool overwrite, const Rig& rig)
       : path_(std::move(path)), overwrite_(overwrite), rig_(rig) {}
   std::string_view name() const override { return "debug"; }
+  bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override;
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;

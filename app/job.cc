@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "base/error.h"
@@ -30,8 +32,11 @@ std::string SummaryLine(const RunSummary& summary, const std::string& output) {
   std::vector<std::string> stage_ms;
   for (const auto& t : summary.timings)
     stage_ms.push_back(fmt::format("{} {:.1f}", t.name, t.mean_ms()));
-  return fmt::format("{} frames ({}) in {:.1f} s, {:.1f} fps; ms/frame: {} -> {}", summary.frames,
-                     Join(statuses, ", "), summary.wall_s, fps, Join(stage_ms, ", "), output);
+  const std::string warm_up =
+      summary.warm_up_frames ? fmt::format(" after {} warm-up", summary.warm_up_frames) : "";
+  return fmt::format("{} frames ({}){} in {:.1f} s, {:.1f} fps; ms/frame: {} -> {}", summary.frames,
+                     Join(statuses, ", "), warm_up, summary.wall_s, fps, Join(stage_ms, ", "),
+                     output);
 }
 
 void CheckJobFiles(const std::string& input, const std::vector<std::string>& outputs,
@@ -47,7 +52,13 @@ void CheckJobFiles(const std::string& input, const std::vector<std::string>& out
 
 RunSummary RunWithProgress(Runner& runner) {
   const StreamInfo& stream = runner.Open();
-  Progress progress(stream.frames_expected);
+  const FrameRange& range = runner.range();
+  int64_t expected = stream.frames_expected;
+  if (range.unit == FrameRange::Unit::kFrames && !range.whole()) {
+    double end = expected > 0 ? std::min(double(expected), range.end) : range.end;
+    expected = std::isinf(end) ? 0 : std::max<int64_t>(0, int64_t(end - range.begin));
+  }
+  Progress progress(expected);
   int64_t done = 0;
   RunSummary summary;
   try {
@@ -69,6 +80,7 @@ RunSummary RunJob(JobRequest request) {
   for (auto& side : request.side_outputs) stages.push_back(std::move(side));
   Runner runner(std::make_unique<DecodeSource>(request.input, request.config.decode),
                 std::move(stages), request.config.run);
+  runner.Restrict(request.range);
   const RunSummary summary = RunWithProgress(runner);
   // What the stages have to say, once, at the end (their counts go to the summary line).
   for (const auto& [stage, stage_summary] : summary.stages)

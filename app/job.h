@@ -19,6 +19,7 @@ struct JobRequest {
   bool overwrite = false;
   bool quiet = false;  // no progress line, no summary
   Config config;
+  FrameRange range;                                 // the frames written (all by default)
   std::vector<std::unique_ptr<FrameStage>> stages;  // between decode and encode
   // After encode: the side outputs (side_outputs.h), committed after the video.
   std::vector<std::unique_ptr<FrameStage>> side_outputs;

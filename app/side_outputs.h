@@ -21,6 +21,7 @@ class ReportStage : public FrameStage {
   ReportStage(const std::string& path, bool overwrite, const Rig& rig, Json neutral)
       : writer_(path, overwrite, rig, std::move(neutral)) {}
   std::string_view name() const override { return "report"; }
+  bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext&) override { stream_ = stream; }
   void process(Frame& frame, StageContext&) override { writer_.Write(frame, stream_); }
@@ -37,6 +38,7 @@ class PlotStage : public FrameStage {
   PlotStage(std::string path, bool overwrite, std::vector<std::string> expressions)
       : path_(std::move(path)), overwrite_(overwrite), plot_(std::move(expressions)) {}
   std::string_view name() const override { return "plot"; }
+  bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext&) override { stream_ = stream; }
   void process(Frame& frame, StageContext&) override { plot_.Add(frame, stream_); }
@@ -57,6 +59,7 @@ class TrackedFacesStage : public FrameStage {
                              std::function<void()> commit = {})
       : take_(std::move(take)), commit_(std::move(commit)) {}
   std::string_view name() const override { return "faces"; }
+  bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override;
   void process(Frame& frame, StageContext&) override;
   void commit() override {
@@ -66,6 +69,19 @@ class TrackedFacesStage : public FrameStage {
  private:
   std::function<void(const TrackedFace&)> take_;
   std::function<void()> commit_;
+};
+
+// Every frame's pts in order (a plan's frame count and its segments' first and last times).
+class FrameTimesStage : public FrameStage {
+ public:
+  explicit FrameTimesStage(std::vector<int64_t>* pts) : pts_(pts) {}
+  std::string_view name() const override { return "times"; }
+  bool sees_warm_up() const override { return false; }  // an output
+  Contract contract() const override { return {}; }
+  void process(Frame& frame, StageContext&) override { pts_->push_back(frame.pts); }
+
+ private:
+  std::vector<int64_t>* pts_;
 };
 
 }  // namespace retarget

@@ -7,6 +7,7 @@
 #include "app/debug_video.h"
 #include "app/job.h"
 #include "app/rig_commands.h"
+#include "app/segments.h"
 #include "app/side_outputs.h"
 #include "base/error.h"
 #include "base/safe_output.h"
@@ -29,28 +30,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Decodes and tracks the whole clip, handing each found face to `on_face` in frame order:
-// `retarget track`, and the main job's first pass. A face found after frames without one is
-// followed back into them (track_backfill.h).
-RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
-                        DetectorFuture detector, std::unique_ptr<TrackedFacesStage> output) {
-  std::vector<std::unique_ptr<FrameStage>> stages;
-  stages.push_back(std::make_unique<TrackStage>(config.track, n_points, nullptr,
-                                                std::move(detector), Backfill::kFollowBack));
-  stages.push_back(std::move(output));
-  Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
-                config.run);
-  const RunSummary summary = RunWithProgress(runner);
-  // The counts (the main job's track stage warns, once, of what it finds in the track).
-  for (const auto& [stage, stage_summary] : summary.stages) {
-    std::vector<std::string> counts;
-    for (const auto& [what, n] : stage_summary.counts)
-      counts.push_back(fmt::format("{} {}", what, n));
-    if (!counts.empty()) StageLogger(stage)->info("{}", Join(counts, ", "));
-  }
-  return summary;
-}
-
 // The performer's rest needs the whole clip: the imported track read through, or the clip
 // tracked first. Either is kept and drives the run, so the rest and the frames it is
 // measured against are the same points: the tracker's readings depend on what it has
@@ -64,9 +43,13 @@ std::vector<TrackedFace> WholeTrack(const RetargetRequest& request, int n_points
     return faces;
   }
   StageLogger("track")->info("first pass: the clip tracked for the performer's rest");
-  RunTrackPass(
-      request.input, request.config, n_points, std::move(detector),
-      std::make_unique<TrackedFacesStage>([&](const TrackedFace& face) { faces.push_back(face); }));
+  // Each face as a track file keeps it, so that a run on `retarget track`'s file (a plan's
+  // segments) is this run, frame for frame.
+  std::vector<std::unique_ptr<FrameStage>> outputs;
+  outputs.push_back(std::make_unique<TrackedFacesStage>([&](const TrackedFace& face) {
+    faces.push_back(ParseTrackLine(FormatTrackLine(face), "the first pass"));
+  }));
+  RunTrackPass(request.input, request.config, n_points, std::move(detector), std::move(outputs));
   return faces;
 }
 
@@ -93,6 +76,25 @@ PerformerNeutral NeutralOf(const Rig& rig, const RigModel& model,
 
 }  // namespace
 
+RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
+                        DetectorFuture detector, std::vector<std::unique_ptr<FrameStage>> outputs) {
+  std::vector<std::unique_ptr<FrameStage>> stages;
+  stages.push_back(std::make_unique<TrackStage>(config.track, n_points, nullptr,
+                                                std::move(detector), Backfill::kFollowBack));
+  for (auto& output : outputs) stages.push_back(std::move(output));
+  Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
+                config.run);
+  const RunSummary summary = RunWithProgress(runner);
+  // The counts (the main job's track stage warns, once, of what it finds in the track).
+  for (const auto& [stage, stage_summary] : summary.stages) {
+    std::vector<std::string> counts;
+    for (const auto& [what, n] : stage_summary.counts)
+      counts.push_back(fmt::format("{} {}", what, n));
+    if (!counts.empty()) StageLogger(stage)->info("{}", Join(counts, ", "));
+  }
+  return summary;
+}
+
 RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   auto log = StageLogger("rig");
   JobRequest job;
@@ -101,6 +103,12 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   job.overwrite = request.overwrite;
   job.quiet = request.quiet;
   job.config = request.config;
+  job.config.encode.tags = request.tags;
+  job.range = request.range;
+  if (!job.range.whole()) {
+    job.range.warm_up_frames = request.warm_up_frames;
+    job.config.encode.audio = AudioMode::kNone;  // a segment: the join muxes the input's audio
+  }
   *output = job.output;
   // Every output is checked before the slow set-up (rig, models).
   std::vector<std::string> outputs = {job.output};
@@ -134,6 +142,9 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
     const bool imported = track != nullptr;
     std::vector<TrackedFace> faces = WholeTrack(request, rig->n_points, detector, track.get());
     neutral = NeutralOf(*rig, *model, faces, request.neutral_frame);
+    if (job.range.unit == FrameRange::Unit::kFrames && !job.range.whole())
+      job.range.warm_up_frames =
+          WarmUpFrames(faces, static_cast<int64_t>(job.range.begin), request.warm_up_frames);
     track = TrackInMemory(std::move(faces), imported ? "the track file" : "the first pass");
   }
 
@@ -166,10 +177,13 @@ RunSummary RunTrackJob(const TrackRequest& request) {
   if (!request.rig_folder.empty())
     n_points = LoadRigWithDetector(request.rig_folder, PhotoPixels::kSizesOnly).n_points;
   SafeLineFile out(request.output, request.overwrite);
-  return RunTrackPass(request.input, request.config, n_points, {},
-                      std::make_unique<TrackedFacesStage>(
-                          [&](const TrackedFace& face) { out.WriteLine(FormatTrackLine(face)); },
-                          [&] { out.Commit(); }));
+  std::vector<std::unique_ptr<FrameStage>> outputs;
+  outputs.push_back(std::make_unique<TrackedFacesStage>(
+      [&](const TrackedFace& face) { out.WriteLine(FormatTrackLine(face)); },
+      [&] { out.Commit(); }));
+  if (request.frame_times)
+    outputs.push_back(std::make_unique<FrameTimesStage>(request.frame_times));
+  return RunTrackPass(request.input, request.config, n_points, {}, std::move(outputs));
 }
 
 }  // namespace retarget

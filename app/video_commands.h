@@ -6,6 +6,8 @@
 
 #include "app/config.h"
 #include "framework/runner.h"
+#include "media/output_container.h"
+#include "stages/track/landmark_detector.h"
 
 namespace retarget {
 
@@ -16,6 +18,12 @@ struct RetargetRequest {
   std::optional<int64_t> neutral_frame;
   bool overwrite = false, quiet = false;
   Config config;
+  // A segment (--range): only these frames are written, video only; the stages run over
+  // warm_up_frames before it (further back where the face was lost then, so a held face is
+  // the one the whole run holds).
+  FrameRange range;
+  int64_t warm_up_frames = 60;
+  ContainerTags tags;  // written into the output's container (a segment's identity)
 };
 
 // decode -> track -> fit -> orient -> synthesize -> composite -> encode; returns the summary
@@ -26,8 +34,15 @@ struct TrackRequest {
   std::string input, output, rig_folder;
   bool overwrite = false, quiet = false;
   Config config;
+  std::vector<int64_t>* frame_times = nullptr;  // when set: every frame's pts (a plan's)
 };
 
 RunSummary RunTrackJob(const TrackRequest& request);
+
+// `retarget track`'s pass: decodes and tracks the whole clip into `outputs` (stages that
+// take the TrackResult, or only the frames), a face found after frames without one followed
+// back into them. `detector` may be empty (loaded here).
+RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
+                        DetectorFuture detector, std::vector<std::unique_ptr<FrameStage>> outputs);
 
 }  // namespace retarget

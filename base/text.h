@@ -21,6 +21,9 @@ std::string DidYouMean(std::string_view word, const std::vector<std::string>& ca
 std::string CountOf(long long n, std::string_view noun);
 
 // Joins items with sep.
+// `s` without leading and trailing spaces, tabs and carriage returns.
+std::string Trim(const std::string& s);
+
 std::string Join(const std::vector<std::string>& items, std::string_view sep);
 
 }  // namespace retarget

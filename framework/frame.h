@@ -50,6 +50,8 @@ struct Frame {
   int64_t pts = 0;       // presentation time in StreamInfo::time_base
   int64_t duration = 0;  // in StreamInfo::time_base, 0 when unknown
   bool corrupt = false;  // the decoder reported damage (concealed or repeated frame)
+  // Before a range's first frame (frame_range.h): through the stages for their state only.
+  bool warm_up = false;
   FrameStatus status = FrameStatus::kPassthrough;
 
   // Milliseconds each stage spent on this frame, in pipeline order.

@@ -86,7 +86,13 @@ const StreamInfo& Runner::Open() {
   return stream_;
 }
 
+void Runner::Restrict(const FrameRange& range) {
+  range_ = range;
+  source_->restrict(range);
+}
+
 void Runner::ProcessStage(size_t i, Frame& frame) {
+  if (frame.warm_up && !stages_[i]->sees_warm_up()) return;
   const auto start = std::chrono::steady_clock::now();
   frame.RestrictPuts(&provides_[i]);
   try {
@@ -113,21 +119,32 @@ RunSummary Runner::Run(const std::atomic<bool>& cancel,
   RunSummary summary;
   int64_t next_index = 0;
 
-  // Reads the next frame from the source; false at the end of the stream.
+  // Reads the next frame of the range from the source; false at the end of the stream or
+  // of the range.
   auto read = [&](Frame& frame) {
-    if (cancel.load()) throw Interrupted("interrupted");
-    const auto start = std::chrono::steady_clock::now();
-    frame = Frame{};
-    frame.index = next_index;
-    if (!source_->next(frame, contexts_[0])) return false;
-    const double ms = MillisecondsSince(start);
-    frame.stage_ms.emplace_back(source_->name(), ms);
-    timings_[0].total_ms += ms;
-    ++timings_[0].frames;
-    ++next_index;
-    return true;
+    for (;;) {
+      if (cancel.load()) throw Interrupted("interrupted");
+      const auto start = std::chrono::steady_clock::now();
+      frame = Frame{};
+      frame.index = next_index;
+      if (!source_->next(frame, contexts_[0])) return false;
+      ++next_index;
+      const FrameRange::Place place = range_.PlaceOf(frame.index, frame.pts, stream_);
+      if (place == FrameRange::Place::kAfter) return false;
+      if (place == FrameRange::Place::kBefore) continue;
+      frame.warm_up = place == FrameRange::Place::kWarmUp;
+      const double ms = MillisecondsSince(start);
+      frame.stage_ms.emplace_back(source_->name(), ms);
+      timings_[0].total_ms += ms;
+      ++timings_[0].frames;
+      return true;
+    }
   };
   auto finish = [&](const Frame& frame) {
+    if (frame.warm_up) {
+      ++summary.warm_up_frames;
+      return;
+    }
     ++summary.frames;
     ++summary.status_counts[static_cast<size_t>(frame.status)];
     if (observer) observer(frame);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "framework/frame_range.h"
 #include "framework/options.h"
 #include "framework/stage.h"
 
@@ -34,7 +35,8 @@ struct StageTiming {
 
 // What a run did: the summary that "does the talking" at the end.
 struct RunSummary {
-  int64_t frames = 0;
+  int64_t frames = 0;          // through every stage (a range's warm-up not counted)
+  int64_t warm_up_frames = 0;  // before a range, through the stages that keep state
   std::array<int64_t, kFrameStatusCount> status_counts{};  // indexed by FrameStatus
   std::vector<StageTiming> timings;                        // source first, then stages in order
   std::vector<std::pair<std::string, StageSummary>> stages;
@@ -49,6 +51,12 @@ class Runner {
 
   // Each stage's needs must be provided by the source or an earlier stage (ConfigError).
   void CheckContracts() const;
+
+  // Runs only `range` (before Open): frames before its warm-up are read and dropped, the
+  // warm-up goes to the stages that see it (FrameStage::sees_warm_up), reading stops at
+  // the range's end.
+  void Restrict(const FrameRange& range);
+  const FrameRange& range() const { return range_; }
 
   // Checks contracts, opens the source (so a bad input fails before anything else is
   // touched), then the stages in order. Returns the stream the source delivers.
@@ -74,6 +82,7 @@ class Runner {
   std::unique_ptr<FrameSource> source_;
   std::vector<std::unique_ptr<FrameStage>> stages_;
   RunOptions options_;
+  FrameRange range_;
   StreamInfo stream_;
   std::vector<StageContext> contexts_;      // [0] source, [i + 1] stage i
   std::vector<std::set<SlotId>> provides_;  // [i]: what stage i may put

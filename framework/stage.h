@@ -22,6 +22,7 @@
 
 #include "base/stream_info.h"
 #include "framework/frame.h"
+#include "framework/frame_range.h"
 
 namespace retarget {
 
@@ -53,6 +54,8 @@ class FrameSource {
   virtual StreamInfo open(StageContext& ctx) = 0;
   // Fills the next frame; false at the end of the stream.
   virtual bool next(Frame& frame, StageContext& ctx) = 0;
+  // The run writes only `range`: frames before its warm-up may come without a picture.
+  virtual void restrict(const FrameRange&) {}
   virtual StageSummary close(StageContext&) { return {}; }
 };
 
@@ -65,6 +68,9 @@ class FrameStage {
   virtual void process(Frame& frame, StageContext& ctx) = 0;
   virtual StageSummary close(StageContext&) { return {}; }
   virtual void commit() {}
+  // Whether the stage sees warm-up frames (Frame::warm_up). The stages that carry state from
+  // frame to frame must; the outputs do not, since they write only the range.
+  virtual bool sees_warm_up() const { return true; }
 };
 
 }  // namespace retarget

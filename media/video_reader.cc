@@ -207,7 +207,7 @@ void VideoReader::TakeFrame(AVFrame* frame) {
   if (options_.keep_source && rotate_code_ < 0 && frame->width == info_.width &&
       frame->height == info_.height)
     source = av::FramePtr(av_frame_clone(frame));
-  const bool wanted = !options_.picture_wanted || options_.picture_wanted(stats_.frames);
+  const bool wanted = !options_.picture_wanted || options_.picture_wanted(stats_.frames, pts);
   Deliver(wanted ? Convert(frame) : cv::Mat(), std::move(source), pts,
           frame->pkt_duration > 0 ? frame->pkt_duration : 0, damaged);
 }
@@ -216,7 +216,8 @@ void VideoReader::RepeatLostBefore(int64_t pts) {
   while (!sent_pts_.empty() && sent_pts_.top() < pts) {
     const int64_t lost = sent_pts_.top();
     sent_pts_.pop();
-    if (last_image_.empty() || lost <= last_pts_) continue;
+    // (Counted even when the pictures are not wanted, so frame numbers stay the decoder's.)
+    if (last_pts_ == INT64_MIN || lost <= last_pts_) continue;
     ++stats_.repeated;
     Deliver(last_image_, last_source_, lost, frame_ticks_, true);
   }

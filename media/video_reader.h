@@ -38,9 +38,9 @@ struct VideoReaderOptions {
   bool keep_source = false;       // also give out the decoded picture (DecodedFrame::source)
   // A quick look (points, not pictures to keep): the decoder skips its deblocking filter.
   bool skim = false;
-  // Frames (by index) whose picture is wanted; the others come without one (empty bgr).
-  // Empty: every frame's.
-  std::function<bool(int64_t frame)> picture_wanted;
+  // Frames (by index and pts) whose picture is wanted; the others come without one (empty
+  // bgr). Empty: every frame's.
+  std::function<bool(int64_t frame, int64_t pts)> picture_wanted;
 };
 
 struct DecodedFrame {

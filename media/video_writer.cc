@@ -53,11 +53,8 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
 }
 
 const AVCodec* VideoWriter::OpenContainer(AVPixelFormat pix_fmt) {
-  av::Check(avformat_alloc_output_context2(&output_, nullptr, nullptr, name_.c_str()),
-            name_ + ": no container for this file name (use .mp4, .mkv or .mov)");
-  // The muxer reopens its url for the faststart pass: it must be the file being written.
-  av_freep(&output_->url);
-  output_->url = av_strdup(path_.c_str());
+  container_ = std::make_unique<OutputContainer>(path_, name_);
+  output_ = container_->get();
   const char* codec_name = options_.codec == VideoCodec::kFfv1 ? "ffv1" : "libx264";
   const AVCodec* codec = avcodec_find_encoder_by_name(codec_name);
   if (!codec) throw RunError(fmt::format("encoder {} is not available in this FFmpeg", codec_name));
@@ -117,24 +114,11 @@ void VideoWriter::AddVideoStream() {
 }
 
 void VideoWriter::WriteHeader() {
-  if (!(output_->oformat->flags & AVFMT_NOFILE))
-    av::Check(avio_open(&output_->pb, path_.c_str(), AVIO_FLAG_WRITE), "opening " + path_);
-  AVDictionary* mux_options = nullptr;
-  const std::string muxer = output_->oformat->name;
-  if (options_.faststart && (muxer.find("mp4") != std::string::npos || muxer == "mov"))
-    av_dict_set(&mux_options, "movflags", "+faststart", 0);
-  const int rc = avformat_write_header(output_, &mux_options);
-  av_dict_free(&mux_options);
-  av::Check(rc, "writing the header of " + name_);
+  container_->WriteHeader(options_.faststart, options_.tags);
   header_written_ = true;
 }
 
-VideoWriter::~VideoWriter() {
-  if (output_) {
-    if (output_->pb && !(output_->oformat->flags & AVFMT_NOFILE)) avio_closep(&output_->pb);
-    avformat_free_context(output_);
-  }
-}
+VideoWriter::~VideoWriter() = default;
 
 std::string VideoWriter::Describe() const {
   const std::string video =
@@ -246,11 +230,7 @@ void VideoWriter::Finish() {
   av::Check(avcodec_send_frame(encoder_.get(), nullptr), "flushing the video encoder");
   Drain(true);
   audio_->Finish();
-  av::Check(av_write_trailer(output_), name_ + ": finishing the file");
-  if (output_->pb && !(output_->oformat->flags & AVFMT_NOFILE)) {
-    if (output_->pb->error < 0) av::Check(output_->pb->error, name_ + ": writing");
-    av::Check(avio_closep(&output_->pb), name_ + ": closing");
-  }
+  container_->Finish();
 }
 
 }  // namespace retarget

@@ -23,6 +23,7 @@
 #include "base/stream_info.h"
 #include "media/audio_remux.h"
 #include "media/av_util.h"
+#include "media/output_container.h"
 
 namespace retarget {
 
@@ -36,6 +37,7 @@ struct VideoWriterOptions {
   AudioMode audio = AudioMode::kCopy;    // copy | aac | none
   int audio_bitrate_kbps = 192;          // when re-encoding to AAC
   bool faststart = true;                 // MP4/MOV: index at the front, plays while loading
+  ContainerTags tags;                    // container metadata (a segment's identity)
 };
 
 class VideoWriter {
@@ -79,7 +81,8 @@ class VideoWriter {
   StreamInfo input_;
   VideoWriterOptions options_;
   Warn warn_;
-  AVFormatContext* output_ = nullptr;
+  std::unique_ptr<OutputContainer> container_;  // before audio_, which writes into it
+  AVFormatContext* output_ = nullptr;           // container_'s
   av::CodecPtr encoder_;
   AVStream* stream_ = nullptr;
   av::SwsPtr sws_;

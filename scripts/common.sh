@@ -10,6 +10,7 @@ RETARGET_PACKAGES=(
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libswresample-dev
   libdlib-dev libdlib-data nlohmann-json3-dev
   ffmpeg   # ffmpeg/ffprobe: test fixtures and the reference the tests compare against
+  parallel # GNU parallel: the segment engine the tests drive (docs/segments.md)
 )
 
 # Installs the packages that are missing; quiet and quick when all are present.

@@ -35,7 +35,8 @@ endfunction()
 retarget_test(base_test unit base/safe_output_test.cc base/text_test.cc)
 retarget_test(framework_test unit framework/options_test.cc framework/runner_test.cc)
 retarget_test(app_test unit app/config_test.cc app/pose_plot_test.cc app/report_test.cc
-  app/layers_test.cc)
+  app/layers_test.cc app/plan_test.cc)
+target_link_libraries(app_test PRIVATE yaml-cpp)
 retarget_test(media_test unit media/image_io_test.cc)
 retarget_test(video_io_test video media/video_io_test.cc media/video_reader_test.cc
   media/image_file_test.cc stages/encode/encode_stage_test.cc)
@@ -66,6 +67,8 @@ target_link_libraries(generator_test PRIVATE retarget_track nlohmann_json::nlohm
 retarget_test(regression_test regression regression/regression_test.cc)
 target_link_libraries(regression_test PRIVATE yaml-cpp)
 retarget_test(bad_input_test cli app/bad_input_test.cc)
+retarget_test(segments_test cli app/segments_test.cc)
+target_link_libraries(segments_test PRIVATE yaml-cpp)
 
 # Benchmarks and the fixture tools (not tests): scripts/bench*, scripts/make-example run them
 # from build/. The sanitized build, which only runs the tests, leaves them out.

@@ -18,6 +18,10 @@ const OptionTable<DecodeOptions>& TableOf(const DecodeOptions&) {
 StreamInfo DecodeSource::open(StageContext& ctx) {
   VideoReaderOptions reader_options = options_;
   reader_options.keep_source = true;  // for the encoder (DecodedPicture)
+  if (!range_.whole())                // frames before the range's warm-up are only counted
+    reader_options.picture_wanted = [this](int64_t frame, int64_t pts) {
+      return range_.PlaceOf(frame, pts, reader_->info()) != FrameRange::Place::kBefore;
+    };
   reader_ = std::make_unique<VideoReader>(path_, reader_options);
   const StreamInfo& s = reader_->info();
   ctx.log->info("{}: {} {}x{}, {}/{} fps, {} frames{}", s.path, s.codec, s.width, s.height,

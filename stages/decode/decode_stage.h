@@ -23,11 +23,13 @@ class DecodeSource : public FrameSource {
   Contract contract() const override { return {{}, {ImageSlot(), SlotOf<DecodedPicture>()}}; }
   StreamInfo open(StageContext& ctx) override;
   bool next(Frame& frame, StageContext& ctx) override;
+  void restrict(const FrameRange& range) override { range_ = range; }
   StageSummary close(StageContext& ctx) override;
 
  private:
   std::string path_;
   DecodeOptions options_;
+  FrameRange range_;
   std::unique_ptr<VideoReader> reader_;
 };
 

@@ -24,6 +24,7 @@ class EncodeStage : public FrameStage {
   EncodeStage(std::string final_path, bool overwrite, EncodeOptions options)
       : final_path_(std::move(final_path)), overwrite_(overwrite), options_(options) {}
   std::string_view name() const override { return "encode"; }
+  bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;

@@ -11,18 +11,13 @@
 
 #include "base/error.h"
 #include "base/safe_output.h"
+#include "base/text.h"
 
 namespace retarget {
 namespace {
 
 constexpr int kMaxPoints = 100000;
 constexpr size_t kMaxBytes = 8 << 20;
-
-std::string Trim(const std::string& s) {
-  const size_t b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
 
 bool ParseNumber(const std::string& s, double* out) {
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);

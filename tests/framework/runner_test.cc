@@ -275,3 +275,75 @@ TEST_CASE("A stage may put only what its contract provides, and commits after th
 }
 
 }  // namespace retarget
+
+namespace retarget {
+namespace {
+
+// Records the frames it sees, and whether they were warm-up frames.
+class RecordingStage : public FrameStage {
+ public:
+  RecordingStage(bool sees_warm_up, std::vector<std::pair<int64_t, bool>>* seen)
+      : sees_(sees_warm_up), seen_(seen) {}
+  std::string_view name() const override { return sees_ ? "state" : "output"; }
+  Contract contract() const override { return {{ImageSlot()}, {}}; }
+  bool sees_warm_up() const override { return sees_; }
+  void process(Frame& frame, StageContext&) override {
+    seen_->emplace_back(frame.index, frame.warm_up);
+  }
+
+ private:
+  bool sees_;
+  std::vector<std::pair<int64_t, bool>>* seen_;
+};
+
+std::vector<std::pair<int64_t, bool>> Frames(int64_t from, int64_t to, int64_t warm_before) {
+  std::vector<std::pair<int64_t, bool>> frames;
+  for (int64_t i = from; i < to; ++i) frames.emplace_back(i, i < warm_before);
+  return frames;
+}
+
+}  // namespace
+
+TEST_CASE("A range runs its warm-up through the stages that keep state, and writes only itself",
+          "[unit][runner][range]") {
+  for (const bool threaded : {true, false}) {
+    std::vector<std::pair<int64_t, bool>> state, output;
+    std::vector<std::unique_ptr<FrameStage>> stages;
+    stages.push_back(std::make_unique<RecordingStage>(true, &state));
+    stages.push_back(std::make_unique<RecordingStage>(false, &output));
+    Runner runner(std::make_unique<CountingSource>(40, nullptr), std::move(stages), {threaded, 1});
+    FrameRange range = ParseFrameRange("20:30");
+    range.warm_up_frames = 5;
+    runner.Restrict(range);
+    const RunSummary summary = runner.Run(std::atomic<bool>(false));
+    CHECK(state == Frames(15, 30, 20));  // frames numbered as the source delivers them
+    CHECK(output == Frames(20, 30, 0));
+    CHECK(summary.frames == 10);
+    CHECK(summary.warm_up_frames == 5);
+  }
+}
+
+TEST_CASE("Ranges parse in frames or seconds, and place frames as the report times them",
+          "[unit][range]") {
+  StreamInfo stream;
+  stream.time_base = {1, 1000};
+  stream.frame_rate = {25, 1};
+  using Place = FrameRange::Place;
+  FrameRange seconds = ParseFrameRange("12.5s:30s");
+  seconds.warm_up_frames = 25;  // one second at 25 fps
+  CHECK(seconds.PlaceOf(0, 11499, stream) == Place::kBefore);
+  CHECK(seconds.PlaceOf(0, 11500, stream) == Place::kWarmUp);
+  CHECK(seconds.PlaceOf(0, 12500, stream) == Place::kInside);  // 12.5 s itself is inside
+  CHECK(seconds.PlaceOf(0, 29999, stream) == Place::kInside);
+  CHECK(seconds.PlaceOf(0, 30000, stream) == Place::kAfter);
+  const FrameRange open = ParseFrameRange("750:");
+  CHECK(open.PlaceOf(749, 0, stream) == Place::kBefore);
+  CHECK(open.PlaceOf(1 << 30, 0, stream) == Place::kInside);
+  CHECK(open.ToString() == "750:");
+  CHECK(ParseFrameRange("0:750").ToString() == "0:750");
+  CHECK(ParseFrameRange("0:750").whole() == false);
+  for (const char* bad : {"", "5", "1:2:3", "3:2", "2:2", "1s:20", "-1:5", "1.5:3", "a:b", ":5"})
+    CHECK_THROWS_WITH(ParseFrameRange(bad), Catch::Contains("--range"));
+}
+
+}  // namespace retarget

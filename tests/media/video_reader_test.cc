@@ -45,7 +45,7 @@ TEST_CASE("A skimming first pass gives every frame, pictures only of those wante
   const auto expected = DecodeWithFfmpeg(in);
   VideoReaderOptions skim;
   skim.skim = true;
-  skim.picture_wanted = [](int64_t f) { return f % 3 == 0; };
+  skim.picture_wanted = [](int64_t f, int64_t) { return f % 3 == 0; };
   VideoReader reader(in, skim);
   DecodedFrame frame;
   size_t n = 0;

@@ -90,6 +90,10 @@ CommandResult RunRetarget(const std::vector<std::string>& args) {
 }
 
 int SpawnWhenWriting(std::vector<std::string> argv, const TempDir& dir, int temps) {
+  return SpawnWhenWriting(std::move(argv), dir.path(), temps);
+}
+
+int SpawnWhenWriting(std::vector<std::string> argv, const fs::path& dir, int temps) {
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);
@@ -100,7 +104,9 @@ int SpawnWhenWriting(std::vector<std::string> argv, const TempDir& dir, int temp
   for (int i = 0; i < 4800; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
     int n = 0;
-    for (const auto& name : dir.List()) n += name.find("retarget-tmp") != std::string::npos;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir, ec))
+      n += entry.path().filename().string().find("retarget-tmp") != std::string::npos;
     if (n >= temps) return pid;
   }
   kill(pid, SIGKILL);

@@ -44,6 +44,7 @@ std::string SharedDir();  // ../shared beside the repository
 // pid once `dir` holds `temps` temporary outputs (".*retarget-tmp*": frames are flowing);
 // fails the test if none appear within 10 s.
 int SpawnWhenWriting(std::vector<std::string> argv, const TempDir& dir, int temps = 1);
+int SpawnWhenWriting(std::vector<std::string> argv, const fs::path& dir, int temps = 1);
 
 // The lines of a text file.
 std::vector<std::string> ReadLines(const std::string& path);
