@@ -46,7 +46,8 @@ endif()
 function(retarget_unsanitized)
   if(RETARGET_SANITIZE)
     set_source_files_properties(${ARGN} PROPERTIES
-      COMPILE_OPTIONS "-fno-sanitize=address,undefined" SKIP_UNITY_BUILD_INCLUSION ON)
+      COMPILE_OPTIONS "-fno-sanitize=address,undefined" SKIP_UNITY_BUILD_INCLUSION ON
+      SKIP_PRECOMPILE_HEADERS ON)
   endif()
 endfunction()
 

@@ -91,6 +91,8 @@ Json PlanJson(const SegmentPlan& plan) {
                         {"output", InPlan(dir, s.output)},
                         {"first_pts", s.first_pts},
                         {"last_pts", s.last_pts}});
+  Json key_frames = Json::array();
+  for (const auto& key : plan.key_frames) key_frames.push_back({key.frame, key.pts});
   Json options = {{"track_file", InPlan(dir, plan.track_file)},
                   {"expression_track", InPlan(dir, plan.expression_track)},
                   {"neutral_frame", plan.neutral_frame ? Json(*plan.neutral_frame) : Json()},
@@ -104,6 +106,7 @@ Json PlanJson(const SegmentPlan& plan) {
           {"options", options},
           {"frames", plan.frames},
           {"time_base", fmt::format("{}/{}", plan.time_base.num, plan.time_base.den)},
+          {"key_frames", key_frames},
           {"segments", segments}};
 }
 
@@ -164,16 +167,16 @@ void CheckSources(const SegmentPlan& plan) {
 
 // Every frame's pts: from the first pass, which writes the whole clip's track to
 // `track_out`, or (a track given: `track_out` empty) by decoding only.
-std::vector<int64_t> FirstPass(const PlanRequest& request, const std::string& track_out) {
-  std::vector<int64_t> pts;
+FrameTimes FirstPass(const PlanRequest& request, const std::string& track_out) {
+  FrameTimes times;
   const RetargetRequest& job = request.job;
   if (track_out.empty()) {
     std::vector<std::unique_ptr<FrameStage>> stages;
-    stages.push_back(std::make_unique<FrameTimesStage>(&pts));
+    stages.push_back(std::make_unique<FrameTimesStage>(&times));
     Runner runner(std::make_unique<DecodeSource>(job.input, job.config.decode), std::move(stages),
                   job.config.run);
     RunWithProgress(runner);
-    return pts;
+    return times;
   }
   TrackRequest track;
   track.input = job.input;
@@ -182,10 +185,10 @@ std::vector<int64_t> FirstPass(const PlanRequest& request, const std::string& tr
   track.overwrite = true;  // the plan's own file (the plan itself was checked)
   track.quiet = job.quiet;
   track.config = job.config;
-  track.frame_times = &pts;
+  track.frame_times = &times;
   StageLogger("plan")->info("first pass: the whole clip tracked into {}", track_out);
   RunTrackJob(track);
-  return pts;
+  return times;
 }
 
 void WritePlanFile(const SegmentPlan& plan, bool overwrite) {
@@ -218,6 +221,14 @@ int64_t WarmUpFrames(const std::vector<TrackedFace>& faces, int64_t begin, int64
   return begin - start;
 }
 
+FrameRange::KeyFrame KeyFrameAtOrBefore(const std::vector<FrameRange::KeyFrame>& key_frames,
+                                        int64_t frame) {
+  FrameRange::KeyFrame found;
+  for (const auto& key : key_frames)
+    if (key.frame <= frame) found = key;
+  return found;
+}
+
 SegmentPlan MakePlan(const PlanRequest& request) {
   const RetargetRequest& job = request.job;
   CheckJobFiles(job.input, {request.plan_path}, job.overwrite);
@@ -241,7 +252,9 @@ SegmentPlan MakePlan(const PlanRequest& request) {
                         ? (job.track_file.empty() ? job.track_dir : job.track_file)
                         : (dir / (fs::path(plan.path).stem().string() + ".track.jsonl")).string();
   plan.time_base = VideoReader(job.input, {}).info().time_base;
-  const std::vector<int64_t> pts = FirstPass(request, track_given ? "" : plan.track_file);
+  const FrameTimes times = FirstPass(request, track_given ? "" : plan.track_file);
+  const std::vector<int64_t>& pts = times.pts;
+  plan.key_frames = times.key_frames;
   plan.frames = static_cast<int64_t>(pts.size());
   if (plan.frames == 0) throw RunError(job.input + ": no frames to plan");
   int count = request.segments;
@@ -293,6 +306,8 @@ SegmentPlan ReadPlan(const std::string& path) {
     const std::string tb = json.at("time_base").get<std::string>();
     if (std::sscanf(tb.c_str(), "%d/%d", &plan.time_base.num, &plan.time_base.den) != 2)
       throw bad("time_base");
+    for (const Json& key : json.at("key_frames"))
+      plan.key_frames.push_back({key.at(0).get<int64_t>(), key.at(1).get<int64_t>()});
     for (const Json& s : json.at("segments")) {
       PlanSegment segment;
       segment.index = s.at("index").get<int>();
@@ -327,6 +342,7 @@ RetargetRequest SegmentJob(const SegmentPlan& plan, int index) {
   job.range.begin = static_cast<double>(segment.begin);
   job.range.end = static_cast<double>(segment.end);
   job.warm_up_frames = plan.warm_up_frames;
+  job.key_frames = plan.key_frames;
   job.tags = {{kSegmentTag, SegmentTag(plan, segment)}};
   return job;
 }

@@ -42,6 +42,7 @@ struct SegmentPlan {
   int64_t warm_up_frames = 60;
   int64_t frames = 0;
   Rational time_base;
+  std::vector<FrameRange::KeyFrame> key_frames;  // where a segment's decoding may start
   std::vector<PlanSegment> segments;
 };
 
@@ -60,6 +61,10 @@ std::vector<std::pair<int64_t, int64_t>> SplitFrames(int64_t frames, int count);
 // was tracked at begin - warm, from `warm` before the last face tracked before then (a run
 // over the whole clip holds that face there). `faces` in frame order.
 int64_t WarmUpFrames(const std::vector<TrackedFace>& faces, int64_t begin, int64_t warm);
+
+// The last of `key_frames` (in frame order) at or before `frame`; frame 0 when none is.
+FrameRange::KeyFrame KeyFrameAtOrBefore(const std::vector<FrameRange::KeyFrame>& key_frames,
+                                        int64_t frame);
 
 // Runs the first pass (or reads the given track's frames), splits, writes the plan file.
 SegmentPlan MakePlan(const PlanRequest& request);

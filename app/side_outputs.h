@@ -71,17 +71,25 @@ class TrackedFacesStage : public FrameStage {
   std::function<void()> commit_;
 };
 
-// Every frame's pts in order (a plan's frame count and its segments' first and last times).
+// Every frame's pts in order, and which are key frames (a plan's frame count, its
+// segments' first and last times, and where their decoding may start).
+struct FrameTimes {
+  std::vector<int64_t> pts;
+  std::vector<FrameRange::KeyFrame> key_frames;
+};
 class FrameTimesStage : public FrameStage {
  public:
-  explicit FrameTimesStage(std::vector<int64_t>* pts) : pts_(pts) {}
+  explicit FrameTimesStage(FrameTimes* times) : times_(times) {}
   std::string_view name() const override { return "times"; }
   bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override { return {}; }
-  void process(Frame& frame, StageContext&) override { pts_->push_back(frame.pts); }
+  void process(Frame& frame, StageContext&) override {
+    if (frame.key) times_->key_frames.push_back({frame.index, frame.pts});
+    times_->pts.push_back(frame.pts);
+  }
 
  private:
-  std::vector<int64_t>* pts_;
+  FrameTimes* times_;
 };
 
 }  // namespace retarget

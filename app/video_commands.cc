@@ -148,6 +148,9 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
     track = TrackInMemory(std::move(faces), imported ? "the track file" : "the first pass");
   }
 
+  if (job.range.unit == FrameRange::Unit::kFrames && !job.range.whole())
+    job.range.start = KeyFrameAtOrBefore(
+        request.key_frames, static_cast<int64_t>(job.range.begin) - job.range.warm_up_frames);
   job.stages.push_back(std::make_unique<TrackStage>(request.config.track, rig->n_points,
                                                     std::move(track), detector));
   job.stages.push_back(std::make_unique<FitStage>(*rig, *model, request.config.fit,

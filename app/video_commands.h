@@ -5,6 +5,7 @@
 #include <string>
 
 #include "app/config.h"
+#include "app/side_outputs.h"
 #include "framework/runner.h"
 #include "media/output_container.h"
 #include "stages/track/landmark_detector.h"
@@ -23,6 +24,7 @@ struct RetargetRequest {
   // the one the whole run holds).
   FrameRange range;
   int64_t warm_up_frames = 60;
+  std::vector<FrameRange::KeyFrame> key_frames;  // where decoding may start (a plan's)
   ContainerTags tags;  // written into the output's container (a segment's identity)
 };
 
@@ -34,7 +36,7 @@ struct TrackRequest {
   std::string input, output, rig_folder;
   bool overwrite = false, quiet = false;
   Config config;
-  std::vector<int64_t>* frame_times = nullptr;  // when set: every frame's pts (a plan's)
+  FrameTimes* frame_times = nullptr;  // when set: every frame's pts and key frames (a plan's)
 };
 
 RunSummary RunTrackJob(const TrackRequest& request);

@@ -50,6 +50,7 @@ struct Frame {
   int64_t pts = 0;       // presentation time in StreamInfo::time_base
   int64_t duration = 0;  // in StreamInfo::time_base, 0 when unknown
   bool corrupt = false;  // the decoder reported damage (concealed or repeated frame)
+  bool key = false;      // a key frame: a source may start decoding here
   // Before a range's first frame (frame_range.h): through the stages for their state only.
   bool warm_up = false;
   FrameStatus status = FrameStatus::kPassthrough;

@@ -19,6 +19,12 @@ struct FrameRange {
   double begin = 0;                                      // first frame (or second) written
   double end = std::numeric_limits<double>::infinity();  // first one not written
   int64_t warm_up_frames = 0;                            // before begin, through the stages
+  // A key frame at or before the warm-up (a plan's first pass found it), where the source may
+  // start instead of the stream's first frame; frame 0 means the start.
+  struct KeyFrame {
+    int64_t frame = 0;
+    int64_t pts = 0;
+  } start;
 
   bool whole() const { return begin <= 0 && end == std::numeric_limits<double>::infinity(); }
   // Where a frame of `index` and `pts` lies.

@@ -88,7 +88,7 @@ const StreamInfo& Runner::Open() {
 
 void Runner::Restrict(const FrameRange& range) {
   range_ = range;
-  source_->restrict(range);
+  first_index_ = source_->restrict(range);
 }
 
 void Runner::ProcessStage(size_t i, Frame& frame) {
@@ -117,7 +117,7 @@ RunSummary Runner::Run(const std::atomic<bool>& cancel,
   for (auto& ctx : contexts_) ctx.cancel = &cancel;
   const auto run_start = std::chrono::steady_clock::now();
   RunSummary summary;
-  int64_t next_index = 0;
+  int64_t next_index = first_index_;
 
   // Reads the next frame of the range from the source; false at the end of the stream or
   // of the range.

@@ -83,6 +83,7 @@ class Runner {
   std::vector<std::unique_ptr<FrameStage>> stages_;
   RunOptions options_;
   FrameRange range_;
+  int64_t first_index_ = 0;  // of the source's first frame (a range's start)
   StreamInfo stream_;
   std::vector<StageContext> contexts_;      // [0] source, [i + 1] stage i
   std::vector<std::set<SlotId>> provides_;  // [i]: what stage i may put

@@ -54,8 +54,10 @@ class FrameSource {
   virtual StreamInfo open(StageContext& ctx) = 0;
   // Fills the next frame; false at the end of the stream.
   virtual bool next(Frame& frame, StageContext& ctx) = 0;
-  // The run writes only `range`: frames before its warm-up may come without a picture.
-  virtual void restrict(const FrameRange&) {}
+  // The run writes only `range`: frames before its warm-up may come without a picture, and
+  // the source may start at range.start. Returns the index of the first frame next() will
+  // deliver (0: the stream's first).
+  virtual int64_t restrict(const FrameRange&) { return 0; }
   virtual StageSummary close(StageContext&) { return {}; }
 };
 

@@ -118,6 +118,17 @@ bool VideoReader::Read(DecodedFrame* out) {
   return true;
 }
 
+bool VideoReader::StartAt(int64_t index, int64_t pts) {
+  if (av_seek_frame(input_.get(), stream_index_, pts, AVSEEK_FLAG_BACKWARD) < 0) return false;
+  avcodec_flush_buffers(decoder_.get());
+  sent_pts_ = {};
+  seek_pts_ = pts;
+  stats_.frames = index;
+  while (pending_.empty())
+    if (finished_ || !DecodeMore()) return false;
+  return pending_.front().pts == pts;
+}
+
 bool VideoReader::DecodeMore() {
   for (;;) {
     const int rc = avcodec_receive_frame(decoder_.get(), frame_.get());
@@ -186,6 +197,7 @@ bool VideoReader::DecodeMore() {
 
 void VideoReader::TakeFrame(AVFrame* frame) {
   int64_t pts = frame->best_effort_timestamp;
+  if (pts != AV_NOPTS_VALUE && pts < seek_pts_) return;  // before the key frame sought
   const bool damaged = frame->decode_error_flags != 0 || (frame->flags & AV_FRAME_FLAG_CORRUPT);
   if (pts != AV_NOPTS_VALUE) {
     if (stats_.decode_errors > 0) RepeatLostBefore(pts);
@@ -210,6 +222,7 @@ void VideoReader::TakeFrame(AVFrame* frame) {
   const bool wanted = !options_.picture_wanted || options_.picture_wanted(stats_.frames, pts);
   Deliver(wanted ? Convert(frame) : cv::Mat(), std::move(source), pts,
           frame->pkt_duration > 0 ? frame->pkt_duration : 0, damaged);
+  pending_.back().key = frame->key_frame;
 }
 
 void VideoReader::RepeatLostBefore(int64_t pts) {

@@ -50,6 +50,7 @@ struct DecodedFrame {
   int64_t pts = 0;
   int64_t duration = 0;
   bool corrupt = false;  // flagged by the decoder, or a repeat standing in for a lost frame
+  bool key = false;      // a key frame: decoding may start here
 };
 
 struct DecodeStats {
@@ -72,6 +73,10 @@ class VideoReader {
   const StreamInfo& info() const { return info_; }
   // The next frame in presentation order; false at the end of the stream.
   bool Read(DecodedFrame* out);
+  // Before the first Read: seeks to the key frame a first pass found as frame `index` at
+  // `pts`, so that the frames read are that one and those after, numbered from `index`.
+  // False when the seek lands elsewhere: then open a new reader and read from the start.
+  bool StartAt(int64_t index, int64_t pts);
   const DecodeStats& stats() const { return stats_; }
   // RunError if the damage exceeded max_error_rate.
   void CheckErrorRate() const;
@@ -99,6 +104,7 @@ class VideoReader {
   int rotate_code_ = -1;  // cv::RotateFlags, -1 none
   int64_t frame_ticks_ = 1;
   int64_t last_pts_ = INT64_MIN;
+  int64_t seek_pts_ = INT64_MIN;   // after StartAt: earlier frames (leading pictures) dropped
   int coded_w_ = 0, coded_h_ = 0;  // size before rotation of the first frame
   bool flushing_ = false, finished_ = false;
   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> sent_pts_;

@@ -37,6 +37,13 @@ build_tree() {
   cmake --build "$dir" -j"$(nproc)"
 }
 
+# build_tools DIR: the build, and the benchmarks and fixture tools (build/tests/*_bench,
+# bench_fixtures, make_example), which the tests' build leaves out.
+build_tools() {
+  build_tree "$1"
+  cmake --build "$1" -j"$(nproc)" --target tools
+}
+
 # measure NAME COMMAND...: runs COMMAND, adding its wall seconds and peak RSS (KB) to the
 # caller's associative arrays times[NAME] and rss[NAME] (declare -A them); its output goes to
 # $work/out and $work/err ($work: the caller's scratch folder).

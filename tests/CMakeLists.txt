@@ -12,6 +12,14 @@ target_compile_definitions(retarget_testing PRIVATE
   RETARGET_BINARY="$<TARGET_FILE:retarget>" RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(retarget_testing retarget)
 
+# Catch2's header and OpenCV's core, parsed once for every test source (3.5 s a source
+# otherwise, half the build of the tests).
+add_library(retarget_test_pch OBJECT testing/pch.cc)
+retarget_target(retarget_test_pch)
+target_link_libraries(retarget_test_pch PRIVATE Catch2::Catch2 opencv_core)
+target_compile_definitions(retarget_test_pch PRIVATE RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_precompile_headers(retarget_test_pch PRIVATE <catch2/catch.hpp> <opencv2/core.hpp>)
+
 # retarget_test(NAME LABEL source...): one Catch2 executable, its cases registered with CTest
 # under LABEL (unit: algorithms and framework, no video; video: the binary on clips). A case
 # that prints "SKIPPED: <reason>" (testing/test_photos.h: the research data is absent) is
@@ -21,6 +29,7 @@ function(retarget_test name label)
   retarget_target(${name})
   target_link_libraries(${name} PRIVATE retarget_testing retarget_app Catch2::Catch2WithMain)
   target_compile_definitions(${name} PRIVATE RETARGET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_precompile_headers(${name} REUSE_FROM retarget_test_pch)
   # Cases tagged [heavy] (long generated clips, beside plain dlib or through the whole job as
   # in the regression suite) take paths the shorter cases take too: they add nothing a
   # sanitizer would find that those miss, and take minutes under it, so are left out there.
@@ -70,8 +79,9 @@ retarget_test(bad_input_test cli app/bad_input_test.cc)
 retarget_test(segments_test cli app/segments_test.cc)
 target_link_libraries(segments_test PRIVATE yaml-cpp)
 
-# Benchmarks and the fixture tools (not tests): scripts/bench*, scripts/make-example run them
-# from build/. The sanitized build, which only runs the tests, leaves them out.
+# Benchmarks and the fixture tools (not tests): scripts/bench*, scripts/make-example build
+# them (the `tools` target) and run them from build/; the tests' build leaves them out, and
+# the sanitized build does not define them.
 if(NOT RETARGET_SANITIZE)
   # The tools' Catch session, compiled once for all (the helpers they call check with Catch).
   add_library(retarget_catch_runner OBJECT testing/catch_runner.cc)
@@ -89,11 +99,13 @@ if(NOT RETARGET_SANITIZE)
   target_link_libraries(bench_fixtures PRIVATE retarget_testing retarget_catch_runner)
   add_executable(make_example testing/make_example.cc)
   target_link_libraries(make_example PRIVATE retarget_testing retarget_catch_runner)
-  foreach(tool synthesize_bench track_bench expression_bench composite_bench bench_fixtures
-      make_example
-      retarget_catch_runner)
+  set(tools synthesize_bench track_bench expression_bench composite_bench bench_fixtures
+    make_example)
+  foreach(tool ${tools} retarget_catch_runner)
     retarget_target(${tool})
+    set_target_properties(${tool} PROPERTIES EXCLUDE_FROM_ALL ON)
   endforeach()
+  add_custom_target(tools DEPENDS ${tools})
 endif()
 
 # In the sanitized build: one whole main job on the bundled example under LeakSanitizer

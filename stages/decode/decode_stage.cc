@@ -15,6 +15,11 @@ const OptionTable<DecodeOptions>& TableOf(const DecodeOptions&) {
   return table;
 }
 
+int64_t DecodeSource::restrict(const FrameRange& range) {
+  range_ = range;
+  return range.start.frame;
+}
+
 StreamInfo DecodeSource::open(StageContext& ctx) {
   VideoReaderOptions reader_options = options_;
   reader_options.keep_source = true;  // for the encoder (DecodedPicture)
@@ -23,6 +28,17 @@ StreamInfo DecodeSource::open(StageContext& ctx) {
       return range_.PlaceOf(frame, pts, reader_->info()) != FrameRange::Place::kBefore;
     };
   reader_ = std::make_unique<VideoReader>(path_, reader_options);
+  const bool seek = range_.start.frame > 0;
+  if (seek && reader_->StartAt(range_.start.frame, range_.start.pts)) {
+    ctx.log->debug("{}: starting at key frame {}", path_, range_.start.frame);
+  } else if (seek) {
+    // The key frame is not where the first pass saw it: decode from the start instead, and
+    // hand out frames from the same one on.
+    ctx.log->info("{}: seeking to frame {} landed elsewhere; decoding from the start", path_,
+                  range_.start.frame);
+    reader_ = std::make_unique<VideoReader>(path_, reader_options);
+    skip_until_ = range_.start.frame;
+  }
   const StreamInfo& s = reader_->info();
   ctx.log->info("{}: {} {}x{}, {}/{} fps, {} frames{}", s.path, s.codec, s.width, s.height,
                 s.frame_rate.num, s.frame_rate.den, s.frames_expected,
@@ -34,12 +50,15 @@ StreamInfo DecodeSource::open(StageContext& ctx) {
 
 bool DecodeSource::next(Frame& frame, StageContext&) {
   DecodedFrame decoded;
-  if (!reader_->Read(&decoded)) return false;
+  do {
+    if (!reader_->Read(&decoded)) return false;
+  } while (read_++ < skip_until_);
   frame.image = std::move(decoded.bgr);
   frame.Put(DecodedPicture{std::move(decoded.source), {}});
   frame.pts = decoded.pts;
   frame.duration = decoded.duration;
   frame.corrupt = decoded.corrupt;
+  frame.key = decoded.key;
   return true;
 }
 

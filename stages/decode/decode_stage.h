@@ -23,13 +23,15 @@ class DecodeSource : public FrameSource {
   Contract contract() const override { return {{}, {ImageSlot(), SlotOf<DecodedPicture>()}}; }
   StreamInfo open(StageContext& ctx) override;
   bool next(Frame& frame, StageContext& ctx) override;
-  void restrict(const FrameRange& range) override { range_ = range; }
+  int64_t restrict(const FrameRange& range) override;
   StageSummary close(StageContext& ctx) override;
 
  private:
   std::string path_;
   DecodeOptions options_;
   FrameRange range_;
+  int64_t skip_until_ = 0;  // the reader's first frames dropped (a seek that failed)
+  int64_t read_ = 0;        // frames read from the reader
   std::unique_ptr<VideoReader> reader_;
 };
 

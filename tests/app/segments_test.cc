@@ -84,24 +84,38 @@ TEST_CASE("A plan's segments run through GNU parallel join into the single run, 
     return;
   }
   TempDir dir;
+  // The example with a key frame every 10 frames, so that segments start decoding at one.
+  const std::string input = dir / "keyed.mp4";
+  Ffmpeg(
+      {"-i", kExample, "-c:v", "libx264", "-g", "10", "-sc_threshold", "0", "-c:a", "copy", input});
   const std::string single = dir / "single.mkv", joined = dir / "joined.mkv";
   RequireOk(RunRetarget(
-      {"-q", "--input", kExample, "--rig", kRig, "-o", single, "--set", "encode.codec=ffv1"}));
+      {"-q", "--input", input, "--rig", kRig, "-o", single, "--set", "encode.codec=ffv1"}));
   // The shipped script: plan, 4 segments as 2 parallel jobs, join.
   RequireOk(
       RunCommand({"env", Env("RETARGET", RetargetBinary()), SourceDir() + "/engines/parallel.sh",
-                  "--input", kExample, "--rig", kRig, "-o", joined, "--segments", "4", "--jobs",
-                  "2", "--work", dir / "work", "--", "--set", "encode.codec=ffv1"}));
+                  "--input", input, "--rig", kRig, "-o", joined, "--segments", "4", "--jobs", "2",
+                  "--work", dir / "work", "--", "--set", "encode.codec=ffv1"}));
   RequireSameVideo(single, joined);
-  CHECK(Probe(joined).frame_times.size() == Probe(kExample).frame_times.size());
+  CHECK(Probe(joined).frame_times.size() == Probe(input).frame_times.size());
 
   const std::string plan = dir / "work/plan.json";
   const std::string part2 = dir / "work/plan.part002.nut";
+  const auto before_seek = PacketSums(dir / "work/plan.part003.nut", "v");
   {  // a finished segment run again is skipped
     INFO("a finished segment run again is skipped");
     const CommandResult again = RunRetarget({"--plan", plan, "--segment", "2"});
     RequireOk(again);
     CHECK(again.err.find("done already") != std::string::npos);
+  }
+  {  // the last segment starts decoding at the key frame before its warm-up
+    INFO("the last segment seeks");
+    fs::remove(dir / "work/plan.part003.nut");
+    const CommandResult seeking = RunRetarget({"-v", "--plan", plan, "--segment", "3"});
+    RequireOk(seeking);
+    CHECK(seeking.err.find("starting at key frame 30") != std::string::npos);  // 90 - 60
+    CHECK(seeking.err.find("landed elsewhere") == std::string::npos);
+    CHECK(PacketSums(dir / "work/plan.part003.nut", "v") == before_seek);
   }
   {  // a killed segment, rerun (by the Slurm script), gives the same result
     INFO("a killed segment, rerun (by the Slurm script), gives the same result");
@@ -158,7 +172,7 @@ std::string ShortClip(const TempDir& dir) {
 
 }  // namespace
 
-TEST_CASE("--range writes only its frames, video only, numbered and timed as the report does",
+TEST_CASE("A range writes only its frames, video only, numbered and timed as the report does",
           "[cli][segments]") {
   TempDir dir;
   RequireOk(RunRetarget({"-q", "--input", kExample, "--rig", kRig, "-o", dir / "single.mkv",
