@@ -74,6 +74,28 @@ class Command {
   virtual bool Chosen(const CLI::App& defined) const { return defined.parsed(); }
 };
 
+// What a job reads beside the video and the rig, and its segments' warm-up: the main job's
+// options, and a plan's for its segments.
+void AddJobInputOptions(CLI::App* cmd, RetargetRequest& job, int64_t& neutral_frame) {
+  CLI::Option* track_file =
+      cmd->add_option("--track-file", job.track_file,
+                      "points instead of the built-in tracker: JSON lines or an OpenFace CSV");
+  cmd->add_option("--track-dir", job.track_dir, "points from a folder of per-frame .pts (300-VW)")
+      ->excludes(track_file);
+  cmd->add_option("--points-origin", job.points_origin,
+                  "first pixel centre of --track-dir .pts files: 1 (300-VW, default) or 0")
+      ->check(CLI::Range(0, 1));
+  cmd->add_option("--expression-track", job.expression_track,
+                  "impose expression weights from keyframes (YAML)");
+  cmd->add_option(
+      "--neutral-frame", neutral_frame,
+      "the performer's neutral frame for fit.mode relative (default: the first with a face)");
+  cmd->add_option("--warm-up", job.warm_up_frames,
+                  "frames before a range (a segment) run for the stages' state, not written "
+                  "(default 60)")
+      ->check(CLI::Range(0, 100000));
+}
+
 // The main job: retarget --input ref.mp4 --rig subject/ (options on the top level).
 class RetargetCommand : public Command {
  public:
@@ -87,26 +109,11 @@ class RetargetCommand : public Command {
                    "sources, composite");
     app.add_option("--plot", job_.plot,
                    "draw yaw/pitch/roll and expression weights over time (.png)");
-    CLI::Option* track_file =
-        app.add_option("--track-file", job_.track_file,
-                       "points instead of the built-in tracker: JSON lines or an OpenFace CSV");
-    app.add_option("--track-dir", job_.track_dir, "points from a folder of per-frame .pts (300-VW)")
-        ->excludes(track_file);
-    app.add_option("--points-origin", job_.points_origin,
-                   "first pixel centre of --track-dir .pts files: 1 (300-VW, default) or 0")
-        ->check(CLI::Range(0, 1));
-    app.add_option("--expression-track", job_.expression_track,
-                   "impose expression weights from keyframes (YAML)");
-    app.add_option(
-        "--neutral-frame", neutral_frame_,
-        "the performer's neutral frame for fit.mode relative (default: the first with a face)");
+    AddJobInputOptions(&app, job_, neutral_frame_);
     app.add_flag("--overwrite", job_.overwrite, "replace existing output files");
     app.add_option("--range", range_,
                    "write only frames A:B (from A, before B; 12.5s:30s in seconds), video only: "
                    "a segment to join");
-    app.add_option("--warm-up", job_.warm_up_frames,
-                   "frames before --range run for the stages' state, not written (default 60)")
-        ->check(CLI::Range(0, 100000));
     app.add_option("--plan", plan_, "run a segment of a plan (retarget plan)");
     app.add_option("--segment", segment_, "the plan's segment to run (0-based)");
     return &app;
@@ -165,16 +172,7 @@ class PlanCommand : public Command {
         ->excludes(count);
     cmd->add_option("--segment-dir", plan_.segment_dir,
                     "where segments go (default: beside the plan)");
-    CLI::Option* track_file = cmd->add_option("--track-file", plan_.job.track_file,
-                                              "points instead of the first pass's tracker");
-    cmd->add_option("--track-dir", plan_.job.track_dir, "points from a folder of .pts")
-        ->excludes(track_file);
-    cmd->add_option("--expression-track", plan_.job.expression_track,
-                    "impose expression weights from keyframes (YAML)");
-    cmd->add_option("--neutral-frame", neutral_frame_, "the performer's neutral frame");
-    cmd->add_option("--warm-up", plan_.job.warm_up_frames,
-                    "frames before each segment run for the stages' state (default 60)")
-        ->check(CLI::Range(0, 100000));
+    AddJobInputOptions(cmd, plan_.job, neutral_frame_);
     cmd->add_flag("--overwrite", plan_.job.overwrite, "replace an existing plan and track");
     config_.Add(cmd);
     return cmd;

@@ -94,6 +94,7 @@ Json PlanJson(const SegmentPlan& plan) {
   Json key_frames = Json::array();
   for (const auto& key : plan.key_frames) key_frames.push_back({key.frame, key.pts});
   Json options = {{"track_file", InPlan(dir, plan.track_file)},
+                  {"points_origin", plan.points_origin},
                   {"expression_track", InPlan(dir, plan.expression_track)},
                   {"neutral_frame", plan.neutral_frame ? Json(*plan.neutral_frame) : Json()},
                   {"warm_up_frames", plan.warm_up_frames},
@@ -244,6 +245,7 @@ SegmentPlan MakePlan(const PlanRequest& request) {
   plan.rig_fingerprint = FolderFingerprint(job.rig_folder);
   plan.config = YamlToJson(YAML::Load(ConfigYaml(job.config)));
   plan.expression_track = job.expression_track;
+  plan.points_origin = job.points_origin;
   plan.neutral_frame = job.neutral_frame;
   plan.warm_up_frames = job.warm_up_frames;
   // The whole-clip facts: the track every segment reads (and finds the rest in).
@@ -297,6 +299,7 @@ SegmentPlan ReadPlan(const std::string& path) {
     plan.rig_fingerprint = json.at("rig_fingerprint").get<std::string>();
     const Json& options = json.at("options");
     plan.track_file = FromPlan(dir, options.at("track_file").get<std::string>());
+    plan.points_origin = options.at("points_origin").get<int>();
     plan.expression_track = FromPlan(dir, options.at("expression_track").get<std::string>());
     if (!options.at("neutral_frame").is_null())
       plan.neutral_frame = options.at("neutral_frame").get<int64_t>();
@@ -338,6 +341,7 @@ RetargetRequest SegmentJob(const SegmentPlan& plan, int index) {
   job.track_file = plan.track_file;
   if (fs::is_directory(plan.track_file)) job.track_dir = plan.track_file, job.track_file.clear();
   job.expression_track = plan.expression_track;
+  job.points_origin = plan.points_origin;
   job.neutral_frame = plan.neutral_frame;
   job.range.begin = static_cast<double>(segment.begin);
   job.range.end = static_cast<double>(segment.end);

@@ -38,6 +38,7 @@ struct SegmentPlan {
   std::string rig, rig_fingerprint;
   Json config;                               // the effective configuration, section by section
   std::string track_file, expression_track;  // resolved paths ("" when none)
+  int points_origin = 1;                     // of a track folder's .pts files
   std::optional<int64_t> neutral_frame;
   int64_t warm_up_frames = 60;
   int64_t frames = 0;
