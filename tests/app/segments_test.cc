@@ -162,11 +162,12 @@ TEST_CASE("A plan's segments run through GNU parallel join into the single run, 
 
 namespace {
 
-// A 1 s clip (30 frames, with sound) of the example, for the quicker cases.
-std::string ShortClip(const TempDir& dir) {
+// The example's first `seconds` (30 frames a second, with sound), for the quicker cases: they
+// run the sanitized binary too, where every frame costs.
+std::string ShortClip(const TempDir& dir, const std::string& seconds) {
   const std::string clip = dir / "short.mp4";
-  Ffmpeg(
-      {"-i", kExample, "-t", "1", "-c:v", "libx264", "-preset", "ultrafast", "-c:a", "aac", clip});
+  Ffmpeg({"-i", kExample, "-t", seconds, "-c:v", "libx264", "-preset", "ultrafast", "-c:a", "aac",
+          clip});
   return clip;
 }
 
@@ -175,38 +176,44 @@ std::string ShortClip(const TempDir& dir) {
 TEST_CASE("A range writes only its frames, video only, numbered and timed as the report does",
           "[cli][segments]") {
   TempDir dir;
-  RequireOk(RunRetarget({"-q", "--input", kExample, "--rig", kRig, "-o", dir / "single.mkv",
-                         "--set", "encode.codec=ffv1"}));
-  RequireOk(RunRetarget({"-q", "--input", kExample, "--rig", kRig, "--range", "1s:2s", "-o",
-                         dir / "part.nut", "--report", dir / "part.jsonl", "--set",
+  const std::string clip = ShortClip(dir, "2");
+  RequireOk(RunRetarget({"-q", "--input", clip, "--rig", kRig, "-o", dir / "single.mkv", "--set",
+                         "encode.codec=ffv1"}));
+  // Frames 45-59 after a warm-up of 40 (5-44), not from the clip's start: the stages' state at
+  // frame 45 must be the single run's (the tone's smoothing, slowest to forget, takes ~30
+  // frames to fall below a pixel step; a 10-frame warm-up differs for 19 frames).
+  RequireOk(RunRetarget({"-q", "--input", clip, "--rig", kRig, "--range", "1.5s:2s", "--warm-up",
+                         "40", "-o", dir / "part.nut", "--report", dir / "part.jsonl", "--set",
                          "encode.codec=ffv1"}));
   const auto lines = ReadLines(dir / "part.jsonl");
-  REQUIRE(lines.size() == 30);  // 1 s at 30 fps
-  CHECK(lines.front().find("\"frame\": 30,") != std::string::npos);
+  REQUIRE(lines.size() == 15);  // 0.5 s at 30 fps
+  CHECK(lines.front().find("\"frame\": 45,") != std::string::npos);
   CHECK(lines.back().find("\"frame\": 59,") != std::string::npos);
   const VideoProbe part = Probe(dir / "part.nut");
   CHECK(part.audio_streams == 0);
-  REQUIRE(part.frame_times.size() == 30);
-  CHECK(part.frame_times.front() == Approx(1.0));
-  // The frames are the single run's: the warm-up gave the stages the same state at frame 30.
+  REQUIRE(part.frame_times.size() == 15);
+  CHECK(part.frame_times.front() == Approx(1.5));
   const auto all = DecodeWithFfmpeg(dir / "single.mkv"), some = DecodeWithFfmpeg(dir / "part.nut");
-  REQUIRE(some.size() == 30);
-  for (size_t i = 0; i < some.size(); ++i) CHECK(cv::norm(all[30 + i], some[i], cv::NORM_INF) == 0);
+  REQUIRE(all.size() == 60);
+  REQUIRE(some.size() == 15);
+  for (size_t i = 0; i < some.size(); ++i) CHECK(cv::norm(all[45 + i], some[i], cv::NORM_INF) == 0);
 }
 
 TEST_CASE("Join refuses segments from another plan, made by hand, or from a changed input",
           "[cli][segments]") {
   TempDir dir;
-  const std::string clip = ShortClip(dir);
+  const std::string clip = ShortClip(dir, "0.5");  // 15 frames: segments 0:8 and 8:15
   fs::create_directories(dir / "a");
   fs::create_directories(dir / "b");
-  const auto plan = [&](const std::string& path, const std::string& warm_up) {
+  // Plan a with both segments run; plan b (another warm-up, so another plan) with its first.
+  const auto plan = [&](const std::string& path, const std::string& warm_up, int segments_run) {
     RequireOk(RunRetarget({"-q", "plan", "--input", clip, "--rig", kRig, "--segments", "2",
                            "--warm-up", warm_up, "-o", path}));
-    for (const char* k : {"0", "1"}) RequireOk(RunRetarget({"-q", "--plan", path, "--segment", k}));
+    for (int k = 0; k < segments_run; ++k)
+      RequireOk(RunRetarget({"-q", "--plan", path, "--segment", std::to_string(k)}));
   };
-  plan(dir / "a/plan.json", "60");
-  plan(dir / "b/plan.json", "30");
+  plan(dir / "a/plan.json", "60", 2);
+  plan(dir / "b/plan.json", "30", 1);
   RequireOk(RunRetarget({"-q", "join", dir / "a/plan.json", "-o", dir / "a.mp4"}));
   const auto refused = [&](const std::string& why) {
     const CommandResult r = RunRetarget({"join", dir / "a/plan.json", "-o", dir / "no.mp4"});
@@ -218,7 +225,7 @@ TEST_CASE("Join refuses segments from another plan, made by hand, or from a chan
   fs::copy_file(dir / "b/plan.part000.mp4", dir / "a/plan.part000.mp4",
                 fs::copy_options::overwrite_existing);
   refused("segment 0 (" + (dir / "a/plan.part000.mp4") + ") was made from another plan");
-  RequireOk(RunRetarget({"-q", "--input", clip, "--rig", kRig, "--range", "0:15", "-o",
+  RequireOk(RunRetarget({"-q", "--input", clip, "--rig", kRig, "--range", "0:8", "-o",
                          dir / "a/plan.part000.mp4", "--overwrite"}));
   refused("was not made by a plan's segment run");
   // A rerun of the segment replaces what is not its own.
@@ -247,7 +254,7 @@ TEST_CASE("Join refuses segments from another plan, made by hand, or from a chan
 TEST_CASE("A batch runs every row, skips complete outputs, redoes unfinished ones, and reports",
           "[cli][segments][batch]") {
   TempDir dir;
-  const std::string clip = ShortClip(dir);
+  const std::string clip = ShortClip(dir, "0.5");
   fs::copy_file(clip, dir / "second.mp4");
   std::ofstream(dir / "jobs.csv") << "input,rig,output\n"
                                   << "short.mp4," << kRig << ",out/first.mp4\n"
@@ -257,8 +264,8 @@ TEST_CASE("A batch runs every row, skips complete outputs, redoes unfinished one
   fs::create_directories(dir / "out");
   const CommandResult first = RunRetarget({"batch", dir / "jobs.csv"});
   CHECK(first.exit_code == 1);  // the missing input's row failed, the others ran
-  CHECK(first.err.find("row 0: done, 30 frames") != std::string::npos);
-  CHECK(first.err.find("row 1: done, 30 frames") != std::string::npos);
+  CHECK(first.err.find("row 0: done, 15 frames") != std::string::npos);
+  CHECK(first.err.find("row 1: done, 15 frames") != std::string::npos);
   CHECK(first.err.find("row 2: failed: " + (dir / "missing.mp4") + ": no such file") !=
         std::string::npos);
   CHECK(first.out.find("row  status") != std::string::npos);  // the final table
