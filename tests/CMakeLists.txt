@@ -38,7 +38,17 @@ function(retarget_test name label)
   else()
     set(spec)
   endif()
-  catch_discover_tests(${name} ${spec} PROPERTIES LABELS ${label} SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+  # The cases through the whole binary take seconds each, the unit cases milliseconds: CTest
+  # starts the costlier first (on a fresh tree it has no timings of its own), so the last
+  # minute is not one long case on one core while the other idles.
+  set(cost 1)
+  if(label STREQUAL "cli" OR label STREQUAL "regression")
+    set(cost 10)
+  elseif(label STREQUAL "video")
+    set(cost 5)
+  endif()
+  catch_discover_tests(${name} ${spec} PROPERTIES LABELS ${label} COST ${cost}
+    SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endfunction()
 
 retarget_test(base_test unit base/safe_output_test.cc base/text_test.cc)
