@@ -63,6 +63,9 @@ P Centroid(const std::vector<P>& points, const std::vector<int>& idx) {
 double EyeDistance(const Points& points, const FaceLayout& layout);
 
 FaceLayout Ibug68Layout();
+// The 68 points of the horizontally mirrored image (`width` px wide): left and right swap,
+// so each point takes its mirror partner's place.
+Points MirrorIbug68(const Points& points, int width);
 // One region, "face", for any scheme of n points.
 FaceLayout GenericLayout(int n_points);
 

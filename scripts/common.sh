@@ -9,6 +9,7 @@ RETARGET_PACKAGES=(
   libopencv-dev libceres-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev catch2
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libswresample-dev
   libdlib-dev libdlib-data nlohmann-json3-dev
+  opencv-data # OpenCV's profile-face cascade: heads turned past dlib's frontal detector
   ffmpeg   # ffmpeg/ffprobe: test fixtures and the reference the tests compare against
   parallel # GNU parallel: the segment engine the tests drive (docs/segments.md)
 )

@@ -101,6 +101,9 @@ if(NOT RETARGET_SANITIZE)
     retarget_testing retarget_catch_runner)
   add_executable(track_bench bench/track_bench.cc)
   target_link_libraries(track_bench PRIVATE retarget_track retarget_testing retarget_catch_runner)
+  add_executable(detect_bench bench/detect_bench.cc)
+  target_link_libraries(detect_bench PRIVATE retarget_track retarget_testing retarget_catch_runner
+    opencv_objdetect)
   add_executable(expression_bench bench/expression_bench.cc)
   target_link_libraries(expression_bench PRIVATE retarget_testing retarget_fit retarget_catch_runner)
   add_executable(composite_bench bench/composite_bench.cc)
@@ -109,7 +112,7 @@ if(NOT RETARGET_SANITIZE)
   target_link_libraries(bench_fixtures PRIVATE retarget_testing retarget_catch_runner)
   add_executable(make_example testing/make_example.cc)
   target_link_libraries(make_example PRIVATE retarget_testing retarget_catch_runner)
-  set(tools synthesize_bench track_bench expression_bench composite_bench bench_fixtures
+  set(tools synthesize_bench track_bench detect_bench expression_bench composite_bench bench_fixtures
     make_example)
   foreach(tool ${tools} retarget_catch_runner)
     retarget_target(${tool})

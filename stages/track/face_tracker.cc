@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "base/error.h"
+#include "face/face_layout.h"
 #include "stages/rig/factorization.h"
 #include "stages/rig/mean_face.h"
 
@@ -27,6 +28,12 @@ constexpr int kDisagreementsToDetect = 2;
 // further turned, their answer is worse than the flow's (the predictor was trained on faces
 // mostly from the front).
 constexpr double kSettlingYawDeg = 35, kSettlingPitchDeg = 25;
+// Without a face, the frame is searched for one (a detection at two sizes and in the mirror,
+// ~80 ms at 720p) on each of the first this many frames, then on one in kSearchEvery: a
+// stretch without a face costs a fifth, and the whole-clip passes follow a face found so back
+// into the frames between (track_backfill.h); a live track finds it at most that late.
+constexpr int kEagerSearchFrames = 30;
+constexpr int kSearchEvery = 5;
 // The face frame's size in the mean face's millimetres (about the eyes' outer corners apart).
 constexpr double kFaceFrameMm = 100;
 
@@ -147,33 +154,13 @@ bool FaceTracker::Initialise(const cv::Mat& gray, TrackResult* out) {
     boxes = detector_.DetectFaces(gray, options_.detect_max_side);
     if (boxes.empty() && std::max(gray.cols, gray.rows) > options_.detect_max_side)
       boxes = detector_.DetectFaces(gray, std::max(gray.cols, gray.rows));  // small faces
-    const cv::Point2d centre(gray.cols / 2.0, gray.rows / 2.0);
-    // Shortly after a loss, the face nearest where the track was: the same person, not
-    // whichever face is largest now.
-    const bool recent = !last_box_.empty() && frame_ - last_seen_ <= kReacquireFrames;
-    auto key = [&](const cv::Rect& r) -> double {
-      if (recent)
-        return cv::norm(
-            cv::Point2d(r.x + r.width / 2.0, r.y + r.height / 2.0) -
-            cv::Point2d(last_box_.x + last_box_.width / 2.0, last_box_.y + last_box_.height / 2.0));
-      switch (options_.face) {
-        case FaceChoice::kLargest:
-          return -double(r.area());
-        case FaceChoice::kCentre:
-          return cv::norm(cv::Point2d(r.x + r.width / 2.0, r.y + r.height / 2.0) - centre);
-        case FaceChoice::kLeftmost:
-          return r.x;
-        case FaceChoice::kRightmost:
-          return -double(r.x + r.width);
-      }
-      return 0;
-    };
-    std::stable_sort(boxes.begin(), boxes.end(),
-                     [&](const cv::Rect& a, const cv::Rect& b) { return key(a) < key(b); });
+    std::stable_sort(boxes.begin(), boxes.end(), [&](const cv::Rect& a, const cv::Rect& b) {
+      return ChoiceKey(a, gray.size()) < ChoiceKey(b, gray.size());
+    });
   }
   out->detected = true;
   since_detection_ = 0;
-  if (boxes.empty()) return false;
+  if (boxes.empty()) return previous_.empty() && StartInMirror(gray, out);
   out->points = detector_.Landmarks(gray, boxes.front());
   // Where the detector's box sits relative to the face's frame: the predictor was trained on
   // such boxes, so later seeds from points are made the same way. Learnt when a track starts,
@@ -184,6 +171,47 @@ bool FaceTracker::Initialise(const cv::Mat& gray, TrackResult* out) {
   const cv::Rect& d = boxes.front();
   box_relation_ = {(d.x + d.width / 2.0 - f.centre.x) / f.size,
                    (d.y + d.height / 2.0 - f.centre.y) / f.size, double(d.width) / f.size};
+  return true;
+}
+
+bool FaceTracker::SearchDue() const {
+  return frames_without_face_ < kEagerSearchFrames || frames_without_face_ % kSearchEvery == 0;
+}
+
+double FaceTracker::ChoiceKey(const cv::Rect& r, cv::Size frame) const {
+  const cv::Point2d centre(r.x + r.width / 2.0, r.y + r.height / 2.0);
+  // Shortly after a loss, the face nearest where the track was: the same person, not
+  // whichever face is largest now.
+  if (!last_box_.empty() && frame_ - last_seen_ <= kReacquireFrames)
+    return cv::norm(centre - cv::Point2d(last_box_.x + last_box_.width / 2.0,
+                                         last_box_.y + last_box_.height / 2.0));
+  switch (options_.face) {
+    case FaceChoice::kLargest:
+      return -double(r.area());
+    case FaceChoice::kCentre:
+      return cv::norm(centre - cv::Point2d(frame.width / 2.0, frame.height / 2.0));
+    case FaceChoice::kLeftmost:
+      return r.x;
+    case FaceChoice::kRightmost:
+      return -double(r.x + r.width);
+  }
+  return 0;
+}
+
+bool FaceTracker::StartInMirror(const cv::Mat& gray, TrackResult* out) const {
+  cv::Mat mirrored;
+  cv::flip(gray, mirrored, 1);
+  std::vector<cv::Rect> boxes = detector_.DetectFaces(mirrored, options_.detect_max_side);
+  if (boxes.empty()) return false;
+  const auto unmirrored = [&](const cv::Rect& r) {
+    return cv::Rect(gray.cols - r.x - r.width, r.y, r.width, r.height);
+  };
+  std::stable_sort(boxes.begin(), boxes.end(), [&](const cv::Rect& a, const cv::Rect& b) {
+    return ChoiceKey(unmirrored(a), gray.size()) < ChoiceKey(unmirrored(b), gray.size());
+  });
+  // The predictor reads the face where the detector found it, as on any detection; the
+  // box-to-face relation is not learnt from it (the seeds are made in the image itself).
+  out->points = MirrorIbug68(detector_.Landmarks(mirrored, boxes.front()), gray.cols);
   return true;
 }
 
@@ -326,7 +354,8 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
     predicted = Predict(gray, flowed, flow_ok, &out, &seeded);
   }
   if (previous_.empty()) {
-    if (!Initialise(gray, &out)) {
+    if (!SearchDue() || !Initialise(gray, &out)) {
+      ++frames_without_face_;
       previous_gray_ = gray;
       return out;  // no face
     }
@@ -348,12 +377,14 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   const double shape_error = ShapeError(fused);
   const bool flow_failed = tracking && !flowed.empty() && flow_ok < int(fused.size()) / 3;
   if (shape_error > options_.max_shape_error || (flow_failed && !out.detected)) {
+    ++frames_without_face_;
     previous_.clear();
     previous_gray_ = gray;
     out.found = false;
     return out;
   }
   out.found = true;
+  frames_without_face_ = 0;
   out.points = fused;
   if (const auto pose = FitMeanFace(fused)) out.trust = pose->trust, out.angles = pose->angles;
   last_box_ = BoxOf(fused);

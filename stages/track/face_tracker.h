@@ -13,6 +13,11 @@
 // - Each point's trust, from the head's pose (the mean face fitted to the points): lowered as
 //   a jaw point's surface turns toward the outline, hidden behind it. (The flow's and the
 //   predictor's agreement is no measure of it: they part most where the mouth moves fast.)
+// - The detector reaches further turned one way than the other (on the generated head: 55
+//   degrees of yaw one way, 40 the other), so where it finds no face, it looks in the mirror
+//   image, and the predictor reads the face there (mirrored back).
+// - Without a face, every frame is searched for one for a second, then one frame in five
+//   (searching costs several times tracking).
 // - Loss: no face found, most flow failing, or a shape implausible for a face.
 // - Several faces: track.face (largest by default) at the start, then the one overlapping the
 //   track; after a loss, for two seconds, the one nearest where the track was.
@@ -58,6 +63,9 @@ class FaceTracker {
 
  private:
   bool Initialise(const cv::Mat& gray, TrackResult* out);
+  double ChoiceKey(const cv::Rect& box, cv::Size frame) const;  // lowest: the face to start on
+  bool StartInMirror(const cv::Mat& gray, TrackResult* out) const;
+  bool SearchDue() const;  // whether a frame without a face is searched for one
   double ShapeError(const Points& points) const;
   cv::Rect SeedBox(const Points& points) const;  // the predictor's box for these points
   Points Flow(const cv::Mat& gray, int* held) const;
@@ -73,6 +81,7 @@ class FaceTracker {
   int disagreeing_ = 0;    // seeded predictions in a row that the flow's rigid points disagree with
   cv::Rect last_box_;      // where the face was last seen
   int64_t last_seen_ = 0;  // and when
+  int64_t frames_without_face_ = 0;  // since the last frame with one
   // The detector's box relative to the face's frame (centre offset x, y and side, in units of
   // the frame's size), learnt where a track starts; until then, as on real photos.
   cv::Vec3d box_relation_{0, 0.17, 1.64};

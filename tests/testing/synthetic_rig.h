@@ -71,10 +71,6 @@ struct TwoPoseSubject {
 
 namespace retarget::testing {
 
-// The ibug68 points of the horizontally mirrored image (width `width`): left and right
-// swap, so each index takes its mirror partner's point.
-Points MirrorIbug68(const Points& points, int width);
-
 // A two-photo, one-expression ("neutral") rig made from one turned test photo
 // (test_photos.h: "generated.png", or a research photo such as "image_0010.png"): the photo
 // and its mirror image, a face turned one way and the other. Returns the folder.

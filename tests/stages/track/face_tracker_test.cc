@@ -149,6 +149,32 @@ TEST_CASE("A head turned 40 degrees stays tracked with another person at the fra
   CHECK(sum / frames < kOnFaceMeanError);
 }
 
+TEST_CASE("A head held turned past the detector's reach one way is found in the mirror image",
+          "[track][tracker]") {
+  // The generated head at 45 degrees of yaw, held: dlib's detector reaches about 55 degrees
+  // turned one way and 40 the other (tests/bench/detect_bench.cc), and finds it only in the
+  // mirror image. Before, no track started on it at all.
+  const LandmarkDetector68 detector;
+  const int frames = 40;
+  const testing::TurningHead clip("yaw=45", 20000, false, true);  // within 0.1 degrees of 45
+  FaceTracker tracker(detector, {});
+  int plain = 0, found = 0;
+  for (int t = 0; t < frames; ++t) {
+    Points truth;
+    const cv::Mat frame = clip.Frame(t, &truth);
+    plain += !detector.DetectFaces(frame, 640).empty();
+    const TrackResult r = tracker.Track(frame);
+    if (!r.found) continue;
+    ++found;
+    std::vector<cv::Point2f> corners(truth.begin(), truth.end());
+    const cv::Rect2f box = cv::boundingRect(corners);
+    INFO("frame " << t);
+    CHECK(MeanError(r.points, truth) / std::hypot(box.width, box.height) < kOnFaceError);
+  }
+  CHECK(plain == 0);
+  CHECK(found >= frames - 5);
+}
+
 TEST_CASE("A face that leaves is lost, and found again when it returns",
           "[track][tracker][row12]") {
   const LandmarkDetector68 detector;
