@@ -131,7 +131,8 @@ void Measure(const LandmarkDetector68& landmarks, std::vector<ProfileCascade>& c
     cv::Mat shown = frame.clone();
     for (const auto& p : truth) cv::circle(shown, p, 2, {0, 255, 0}, -1);
     for (const auto& p : r.points) cv::circle(shown, p, 2, {0, 0, 255}, -1);
-    cv::imwrite(fmt::format("{}/off{}.png", dump, row->n), shown);
+    static int dumped = 0;
+    cv::imwrite(fmt::format("{}/off{}.png", dump, ++dumped), shown);
     fmt::print("off by {:.3f}\n", e);
   }
   if (e > 0.1) {
