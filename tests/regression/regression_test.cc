@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <fstream>
 
 #include "stages/rig/triangulation.h"
@@ -199,6 +200,23 @@ TEST_CASE("Frame-accuracy regression: a head turning to 45 degrees", "[regressio
   ClipSpec spec;
   spec.yaw_amplitude = 45;
   Check("turned_head", Run("turned_head", spec, {}, false));
+}
+
+TEST_CASE(
+    "Frame-accuracy regression: a head turning to 50 degrees, and to 40 beside another person",
+    "[regression][heavy]") {
+  // Large pose through the whole job (the tracker holds the face as its far side turns
+  // away); and the same turn, smaller, with another person at the frame's right edge, whom
+  // the track must never slide onto (the frame is wider so that both fit).
+  ClipSpec spec;
+  spec.yaw_amplitude = 50;
+  Check("turned_50", Run("turned_50", spec, {}, false));
+  spec.yaw_amplitude = 40;
+  spec.size = {480, 270};
+  spec.second_person = true;
+  std::vector<std::string> statuses;
+  Check("two_faces", Run("two_faces", spec, {"--set", "track.face=centre"}, false, &statuses));
+  CHECK(std::count(statuses.begin(), statuses.end(), "ok") == spec.frames);
 }
 
 TEST_CASE("Frame-accuracy regression: expression from keyframes", "[regression][heavy]") {

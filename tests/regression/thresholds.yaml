@@ -21,3 +21,9 @@ talking:           {point_rms_px: 10.5, pose_deg: 4.5, face_psnr_db: 15.5, face_
 # A head turning to 45 degrees, the built-in tracker: its far jaw hidden past about 30
 # [6.9 px (jaw line 10.1), 4.1 deg, 18.9 dB, 0.74, 0.48 px].
 turned_head:       {point_rms_px: 9.5, pose_deg: 6.5, face_psnr_db: 17.0, face_ssim: 0.68, jitter_px: 1.0}
+# A head turning to 50 degrees [7.1 px (jaw line 10.0), 5.2 deg, 18.8 dB, 0.73, 1.15 px]; to
+# 40 with another person at the frame's right edge, 480x270, the track started on the centre
+# face, every frame "ok" [6.8 px, 3.8 deg, 18.8 dB, 0.74, 0.41 px; sliding onto the other
+# person would put the points some 200 px off].
+turned_50:         {point_rms_px: 9.5, pose_deg: 7.5, face_psnr_db: 17.0, face_ssim: 0.67, jitter_px: 2.0}
+two_faces:         {point_rms_px: 9.0, pose_deg: 6.0, face_psnr_db: 17.0, face_ssim: 0.68, jitter_px: 1.0}
