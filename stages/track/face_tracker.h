@@ -14,7 +14,7 @@
 //   a jaw point's surface turns toward the outline, hidden behind it. (The flow's and the
 //   predictor's agreement is no measure of it: they part most where the mouth moves fast.)
 // - The detector reaches further turned one way than the other (on the generated head: 55
-//   degrees of yaw one way, 40 the other), so where it finds no face, it looks in the mirror
+//   degrees of yaw one way, under 45 the other), so where it finds no face, it looks in the mirror
 //   image, and the predictor reads the face there (mirrored back).
 // - Without a face, every frame is searched for one for a second, then one frame in five
 //   (searching costs several times tracking).

@@ -152,7 +152,7 @@ TEST_CASE("A head turned 40 degrees stays tracked with another person at the fra
 TEST_CASE("A head held turned past the detector's reach one way is found in the mirror image",
           "[track][tracker]") {
   // The generated head at 45 degrees of yaw, held: dlib's detector reaches about 55 degrees
-  // turned one way and 40 the other (tests/bench/detect_bench.cc), and finds it only in the
+  // turned one way and under 45 the other (tests/bench/detect_bench.cc), and finds it only in the
   // mirror image. Before, no track started on it at all.
   const LandmarkDetector68 detector;
   const int frames = 20;
