@@ -29,7 +29,7 @@ constexpr int kDisagreementsToDetect = 2;
 // mostly from the front).
 constexpr double kSettlingYawDeg = 35, kSettlingPitchDeg = 25;
 // Without a face, the frame is searched for one (a detection at two sizes and in the mirror,
-// ~80 ms at 720p) on each of the first this many frames, then on one in kSearchEvery: a
+// ~135 ms at 720p) on each of the first this many frames, then on one in kSearchEvery: a
 // stretch without a face costs a fifth, and the whole-clip passes follow a face found so back
 // into the frames between (track_backfill.h); a live track finds it at most that late.
 constexpr int kEagerSearchFrames = 30;
@@ -154,9 +154,7 @@ bool FaceTracker::Initialise(const cv::Mat& gray, TrackResult* out) {
     boxes = detector_.DetectFaces(gray, options_.detect_max_side);
     if (boxes.empty() && std::max(gray.cols, gray.rows) > options_.detect_max_side)
       boxes = detector_.DetectFaces(gray, std::max(gray.cols, gray.rows));  // small faces
-    std::stable_sort(boxes.begin(), boxes.end(), [&](const cv::Rect& a, const cv::Rect& b) {
-      return ChoiceKey(a, gray.size()) < ChoiceKey(b, gray.size());
-    });
+    SortByChoice(&boxes, gray.size());
   }
   out->detected = true;
   since_detection_ = 0;
@@ -175,43 +173,49 @@ bool FaceTracker::Initialise(const cv::Mat& gray, TrackResult* out) {
 }
 
 bool FaceTracker::SearchDue() const {
-  return frames_without_face_ < kEagerSearchFrames || frames_without_face_ % kSearchEvery == 0;
+  const int64_t without_face = frame_ - last_seen_ - 1;  // frames since the last with a face
+  return without_face < kEagerSearchFrames || without_face % kSearchEvery == 0;
 }
 
-double FaceTracker::ChoiceKey(const cv::Rect& r, cv::Size frame) const {
-  const cv::Point2d centre(r.x + r.width / 2.0, r.y + r.height / 2.0);
-  // Shortly after a loss, the face nearest where the track was: the same person, not
-  // whichever face is largest now.
-  if (!last_box_.empty() && frame_ - last_seen_ <= kReacquireFrames)
-    return cv::norm(centre - cv::Point2d(last_box_.x + last_box_.width / 2.0,
-                                         last_box_.y + last_box_.height / 2.0));
-  switch (options_.face) {
-    case FaceChoice::kLargest:
-      return -double(r.area());
-    case FaceChoice::kCentre:
-      return cv::norm(centre - cv::Point2d(frame.width / 2.0, frame.height / 2.0));
-    case FaceChoice::kLeftmost:
-      return r.x;
-    case FaceChoice::kRightmost:
-      return -double(r.x + r.width);
-  }
-  return 0;
+// Faces in the order track.face chooses them; shortly after a loss, nearest where the track
+// was: the same person, not whichever face is largest now.
+void FaceTracker::SortByChoice(std::vector<cv::Rect>* boxes, cv::Size frame) const {
+  const auto centre = [](const cv::Rect& r) {
+    return cv::Point2d(r.x + r.width / 2.0, r.y + r.height / 2.0);
+  };
+  const bool recent = !last_box_.empty() && frame_ - last_seen_ <= kReacquireFrames;
+  const auto key = [&](const cv::Rect& r) -> double {
+    if (recent) return cv::norm(centre(r) - centre(last_box_));
+    switch (options_.face) {
+      case FaceChoice::kLargest:
+        return -double(r.area());
+      case FaceChoice::kCentre:
+        return cv::norm(centre(r) - cv::Point2d(frame.width / 2.0, frame.height / 2.0));
+      case FaceChoice::kLeftmost:
+        return r.x;
+      case FaceChoice::kRightmost:
+        return -double(r.x + r.width);
+    }
+    return 0;
+  };
+  std::stable_sort(boxes->begin(), boxes->end(),
+                   [&](const cv::Rect& a, const cv::Rect& b) { return key(a) < key(b); });
 }
 
 bool FaceTracker::StartInMirror(const cv::Mat& gray, TrackResult* out) const {
-  cv::Mat mirrored;
-  cv::flip(gray, mirrored, 1);
-  std::vector<cv::Rect> boxes = detector_.DetectFaces(mirrored, options_.detect_max_side);
-  if (boxes.empty()) return false;
-  const auto unmirrored = [&](const cv::Rect& r) {
+  const auto mirror = [&](const cv::Rect& r) {
     return cv::Rect(gray.cols - r.x - r.width, r.y, r.width, r.height);
   };
-  std::stable_sort(boxes.begin(), boxes.end(), [&](const cv::Rect& a, const cv::Rect& b) {
-    return ChoiceKey(unmirrored(a), gray.size()) < ChoiceKey(unmirrored(b), gray.size());
-  });
+  cv::Mat mirrored;
+  cv::flip(gray, mirrored, 1);
+  std::vector<cv::Rect> boxes;
+  for (const cv::Rect& r : detector_.DetectFaces(mirrored, options_.detect_max_side))
+    boxes.push_back(mirror(r));
+  if (boxes.empty()) return false;
+  SortByChoice(&boxes, gray.size());
   // The predictor reads the face where the detector found it, as on any detection; the
   // box-to-face relation is not learnt from it (the seeds are made in the image itself).
-  out->points = MirrorIbug68(detector_.Landmarks(mirrored, boxes.front()), gray.cols);
+  out->points = MirrorIbug68(detector_.Landmarks(mirrored, mirror(boxes.front())), gray.cols);
   return true;
 }
 
@@ -355,7 +359,6 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   }
   if (previous_.empty()) {
     if (!SearchDue() || !Initialise(gray, &out)) {
-      ++frames_without_face_;
       previous_gray_ = gray;
       return out;  // no face
     }
@@ -377,14 +380,12 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   const double shape_error = ShapeError(fused);
   const bool flow_failed = tracking && !flowed.empty() && flow_ok < int(fused.size()) / 3;
   if (shape_error > options_.max_shape_error || (flow_failed && !out.detected)) {
-    ++frames_without_face_;
     previous_.clear();
     previous_gray_ = gray;
     out.found = false;
     return out;
   }
   out.found = true;
-  frames_without_face_ = 0;
   out.points = fused;
   if (const auto pose = FitMeanFace(fused)) out.trust = pose->trust, out.angles = pose->angles;
   last_box_ = BoxOf(fused);

@@ -14,8 +14,8 @@
 //   a jaw point's surface turns toward the outline, hidden behind it. (The flow's and the
 //   predictor's agreement is no measure of it: they part most where the mouth moves fast.)
 // - The detector reaches further turned one way than the other (on the generated head: 55
-//   degrees of yaw one way, under 45 the other), so where it finds no face, it looks in the mirror
-//   image, and the predictor reads the face there (mirrored back).
+//   degrees of yaw one way, under 45 the other), so where it finds no face, it looks in the
+//   mirror image, and the predictor reads the face there (mirrored back).
 // - Without a face, every frame is searched for one for a second, then one frame in five
 //   (searching costs several times tracking).
 // - Loss: no face found, most flow failing, or a shape implausible for a face.
@@ -63,7 +63,7 @@ class FaceTracker {
 
  private:
   bool Initialise(const cv::Mat& gray, TrackResult* out);
-  double ChoiceKey(const cv::Rect& box, cv::Size frame) const;  // lowest: the face to start on
+  void SortByChoice(std::vector<cv::Rect>* boxes, cv::Size frame) const;  // first: to start on
   bool StartInMirror(const cv::Mat& gray, TrackResult* out) const;
   bool SearchDue() const;  // whether a frame without a face is searched for one
   double ShapeError(const Points& points) const;
@@ -80,8 +80,7 @@ class FaceTracker {
   int64_t frame_ = 0, since_detection_ = 0;
   int disagreeing_ = 0;    // seeded predictions in a row that the flow's rigid points disagree with
   cv::Rect last_box_;      // where the face was last seen
-  int64_t last_seen_ = 0;  // and when
-  int64_t frames_without_face_ = 0;  // since the last frame with one
+  int64_t last_seen_ = 0;  // and when (frames since then, less one: frames without a face)
   // The detector's box relative to the face's frame (centre offset x, y and side, in units of
   // the frame's size), learnt where a track starts; until then, as on real photos.
   cv::Vec3d box_relation_{0, 0.17, 1.64};

@@ -6,6 +6,8 @@
 // how often a fresh tracker starts on the face in its first frame, its point error there
 // ("off": started, but more than 0.1 of the face's diagonal away), and the cost of each.
 //   detect_bench [FRAMES=6]
+// With DETECT_BENCH_DUMP=DIR: each generated case's first frame, and each "off" start drawn
+// (truth green, track red), as PNG files in DIR, to look at.
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -23,6 +25,7 @@
 #include "stages/track/face_tracker.h"
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/catch_runner.h"
+#include "tests/testing/image_measures.h"
 #include "tests/testing/synthetic_rig.h"
 #include "tests/testing/test_photos.h"
 #include "tests/testing/turning_head.h"
@@ -47,13 +50,6 @@ bool Covers(const cv::Rect& box, const Points& truth) {
   const cv::Rect t = TruthBox(truth);
   const cv::Point centre(t.x + t.width / 2, t.y + t.height / 2);
   return box.contains(centre) && box.width > t.width / 3 && box.width < 3 * t.width;
-}
-
-double ErrorOverDiagonal(const Points& got, const Points& truth) {
-  const cv::Rect t = TruthBox(truth);
-  double sum = 0;
-  for (size_t k = 0; k < truth.size(); ++k) sum += cv::norm(got[k] - truth[k]);
-  return sum / double(truth.size()) / std::hypot(t.width, t.height);
 }
 
 // A profile cascade on the image scaled to 640 px and on its mirror (it looks one way), as
@@ -126,7 +122,7 @@ void Measure(const LandmarkDetector68& landmarks, std::vector<ProfileCascade>& c
   const TrackResult r = tracker.Track(frame);
   row->start_ms += Ms(t0);
   if (!r.found) return;
-  const double e = ErrorOverDiagonal(r.points, truth);
+  const double e = testing::NormalisedPointError(r.points, truth);
   if (const char* dump = std::getenv("DETECT_BENCH_DUMP"); dump && e > 0.1) {
     cv::Mat shown = frame.clone();
     for (const auto& p : truth) cv::circle(shown, p, 2, {0, 255, 0}, -1);

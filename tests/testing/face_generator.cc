@@ -452,4 +452,9 @@ Points FaceGenerator::RenderAt(cv::Mat& image, const HeadAngles& pose, const Wei
   return points;
 }
 
+void RenderBystander(cv::Mat& frame, const Camera& camera) {
+  static const FaceGenerator bystander(3);
+  bystander.Render(frame, {-10, 0, 0}, {{"neutral", 1.0}}, camera);
+}
+
 }  // namespace retarget::testing

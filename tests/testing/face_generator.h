@@ -57,4 +57,8 @@ class FaceGenerator {
   double iris_hue_ = 0;
 };
 
+// Another person drawn into `frame` at `camera` (identity seed 3, neutral, turned 10 degrees):
+// the bystander at a frame's edge that a track must never slide onto.
+void RenderBystander(cv::Mat& frame, const Camera& camera);
+
 }  // namespace retarget::testing

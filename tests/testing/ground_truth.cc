@@ -78,7 +78,7 @@ FaceGenerator::Weights ExpressionAt(const ClipSpec& spec, int t) {
 
 void WriteGroundTruthClip(const std::filesystem::path& folder, const ClipSpec& spec) {
   std::filesystem::create_directories(folder);
-  const FaceGenerator performer(spec.performer_seed), subject(spec.subject_seed), other(3);
+  const FaceGenerator performer(spec.performer_seed), subject(spec.subject_seed);
   TempDir frames;
   std::ofstream track(folder / "track.jsonl"), truth(folder / "truth.jsonl");
   for (int t = 0; t < spec.frames; ++t) {
@@ -89,7 +89,7 @@ void WriteGroundTruthClip(const std::filesystem::path& folder, const ClipSpec& s
     if (spec.second_person) {
       Camera beside = camera;
       beside.centre = {spec.size.width * 0.97, spec.size.height * 0.55};
-      other.Render(reference, {-10, 0, 0}, {{"neutral", 1.0}}, beside);
+      RenderBystander(reference, beside);
     }
     const Points performer_points = performer.Render(reference, pose, expression, camera);
     cv::Mat expected = reference.clone();

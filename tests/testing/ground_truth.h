@@ -41,8 +41,8 @@ struct ClipSpec {
   bool expressions = true;  // false: a neutral face throughout
   ExpressionPath path_kind = ExpressionPath::kStandard;
   unsigned path_seed = 0;  // 0: the standard path; else a random smooth path of this seed
-  // Another person (seed 3) at the frame's right edge, partly out of it, facing the camera,
-  // left as they are in the output: the track must stay on the performer.
+  // Another person (RenderBystander) at the frame's right edge, partly out of it, facing the
+  // camera, left as they are in the output: the track must stay on the performer.
   bool second_person = false;
 };
 

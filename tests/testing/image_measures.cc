@@ -7,6 +7,14 @@
 
 namespace retarget::testing {
 
+double NormalisedPointError(const Points& got, const Points& truth) {
+  std::vector<cv::Point2f> t(truth.begin(), truth.end());
+  const cv::Rect box = cv::boundingRect(t);
+  double sum = 0;
+  for (size_t k = 0; k < truth.size(); ++k) sum += cv::norm(got[k] - truth[k]);
+  return sum / static_cast<double>(truth.size()) / std::hypot(box.width, box.height);
+}
+
 namespace {
 
 cv::Mat Grey(const cv::Mat& image) {

@@ -1,5 +1,5 @@
-// Image comparison measures for tests and benches: PSNR and SSIM over a mask, and a
-// thin-plate-spline warp (the peer that the paper's method is measured against).
+// Comparison measures for tests and benches: PSNR and SSIM over a mask, points against their
+// truth, and a thin-plate-spline warp (the peer that the paper's method is measured against).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -7,6 +7,10 @@
 #include "stages/rig/pts_io.h"
 
 namespace retarget::testing {
+
+// Mean point distance over the diagonal of the true points' bounding box: the usual
+// normalisation of 300-W style benchmarks when the box, not the eyes, is known.
+double NormalisedPointError(const Points& got, const Points& truth);
 
 // Peak signal-to-noise ratio in dB of a against b (8-bit, same size and type) over the
 // non-zero pixels of `mask` (empty: everywhere).

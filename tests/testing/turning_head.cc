@@ -28,7 +28,7 @@ cv::Mat TurningHead::Frame(int t, Points* truth) const {
   if (second_person_) {
     Camera beside = camera;
     beside.centre = {1230 - 10 * std::sin(2 * M_PI * t / frames_), 380};
-    other_.Render(frame, {-10, 0, 0}, {{"neutral", 1.0}}, beside);
+    RenderBystander(frame, beside);
   }
   *truth = generator_.Render(frame, pose, {{"neutral", 1.0}}, camera);
   cv::Mat noise(frame.size(), CV_16SC3);

@@ -31,7 +31,6 @@ class TurningHead {
   bool second_person_ = false;
   bool starts_turned_ = false;
   FaceGenerator generator_{7};
-  FaceGenerator other_{3};
 };
 
 }  // namespace retarget::testing

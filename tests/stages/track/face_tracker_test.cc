@@ -7,6 +7,7 @@
 #include <string>
 
 #include "stages/track/face_tracker.h"
+#include "tests/testing/image_measures.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/turning_head.h"
 
@@ -138,22 +139,20 @@ TEST_CASE("A head turned 40 degrees stays tracked with another person at the fra
   options.face = FaceChoice::kLeftmost;  // the track starts on the turning head
   FaceTracker tracker(detector, options);
   double sum = 0;
-  TrackEveryFrame(
-      tracker, clip, frames, [&](const cv::Mat&, const Points& truth, const TrackResult& r) {
-        std::vector<cv::Point2f> corners(truth.begin(), truth.end());
-        const cv::Rect2f box = cv::boundingRect(corners);
-        const double error = MeanError(r.points, truth) / std::hypot(box.width, box.height);
-        CHECK(error < kOnFaceError);
-        sum += error;
-      });
+  TrackEveryFrame(tracker, clip, frames,
+                  [&](const cv::Mat&, const Points& truth, const TrackResult& r) {
+                    const double error = testing::NormalisedPointError(r.points, truth);
+                    CHECK(error < kOnFaceError);
+                    sum += error;
+                  });
   CHECK(sum / frames < kOnFaceMeanError);
 }
 
 TEST_CASE("A head held turned past the detector's reach one way is found in the mirror image",
           "[track][tracker]") {
   // The generated head at 45 degrees of yaw, held: dlib's detector reaches about 55 degrees
-  // turned one way and under 45 the other (tests/bench/detect_bench.cc), and finds it only in the
-  // mirror image. Before, no track started on it at all.
+  // turned one way and under 45 the other (tests/bench/detect_bench.cc), and finds it only
+  // in the mirror image. Before, no track started on it at all.
   const LandmarkDetector68 detector;
   const int frames = 20;
   const testing::TurningHead clip("yaw=45", 20000, false, true);  // within 0.1 degrees of 45
@@ -166,10 +165,8 @@ TEST_CASE("A head held turned past the detector's reach one way is found in the 
     const TrackResult r = tracker.Track(frame);
     if (!r.found) continue;
     ++found;
-    std::vector<cv::Point2f> corners(truth.begin(), truth.end());
-    const cv::Rect2f box = cv::boundingRect(corners);
     INFO("frame " << t);
-    CHECK(MeanError(r.points, truth) / std::hypot(box.width, box.height) < kOnFaceError);
+    CHECK(testing::NormalisedPointError(r.points, truth) < kOnFaceError);
   }
   CHECK(plain == 0);
   CHECK(found >= frames * 3 / 4);  // 17 of 20 measured
@@ -216,11 +213,7 @@ TEST_CASE("The real 300-VW frame pairs are tracked close to their annotations",
     *truth = ReadPts(base + clip + "/annot/" + f + ".pts", 1);
     return cv::imread(base + clip + "/imgs/" + f + ".jpg");
   };
-  auto error = [](const Points& got, const Points& truth) {
-    std::vector<cv::Point2f> t(truth.begin(), truth.end());
-    const cv::Rect2f box = cv::boundingRect(t);
-    return MeanError(got, truth) / std::hypot(box.width, box.height);
-  };
+  const auto error = testing::NormalisedPointError;
   // 001: detected, then tracked three frames on.
   {
     FaceTracker tracker(detector, {});

@@ -5,21 +5,12 @@
 #include "base/error.h"
 #include "stages/track/landmark_detector.h"
 #include "tests/testing/helpers.h"
+#include "tests/testing/image_measures.h"
 #include "tests/testing/test_photos.h"
 
 namespace retarget {
 
-namespace {
-// Mean point distance over the diagonal of the annotation's bounding box: the usual
-// normalisation of 300-W style benchmarks when the box, not the eyes, is known.
-double NormalisedError(const Points& got, const Points& truth) {
-  std::vector<cv::Point2f> t(truth.begin(), truth.end());
-  const cv::Rect box = cv::boundingRect(t);
-  double sum = 0;
-  for (size_t k = 0; k < truth.size(); ++k) sum += cv::norm(got[k] - truth[k]);
-  return sum / static_cast<double>(truth.size()) / std::hypot(box.width, box.height);
-}
-}  // namespace
+using testing::NormalisedPointError;
 
 TEST_CASE("dlib's 68 points land on real annotated faces", "[track][landmarks]") {
   const LandmarkDetector68 detector;
@@ -32,7 +23,7 @@ TEST_CASE("dlib's 68 points land on real annotated faces", "[track][landmarks]")
     const Points& truth = photo.points;
     const Points got = detector.DetectLargest(photo.image);
     REQUIRE(got.size() == 68);
-    CHECK(NormalisedError(got, truth) < 0.05);
+    CHECK(NormalisedPointError(got, truth) < 0.05);
   }
   CHECK_THROWS_WITH(detector.DetectLargest(cv::Mat(200, 200, CV_8UC3, cv::Scalar::all(90))),
                     "no face found");
