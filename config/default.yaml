@@ -6,7 +6,7 @@ run:
   queue_frames: 1  # frames buffered between two stages
 
 decode:
-  threads: 0             # decoder threads, 0 = automatic
+  threads: 0             # decoder threads, 0 = one per four cores (the encoder and the stages fill the rest)
   max_megapixels: 40.0   # frames larger than this are refused
   strict: false          # stop at the first decode error instead of concealing it
   max_error_rate: 0.667  # share of damaged frames above which the run fails

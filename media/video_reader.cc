@@ -8,12 +8,22 @@ extern "C" {
 #include <libavutil/pixdesc.h>
 }
 
+#include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "base/error.h"
 
 namespace retarget {
 namespace {
+
+// Decoder threads when none are asked for: one per four cores. The decoder always runs
+// beside the encoder and the stages, which keep the cores busy; FFmpeg's own choice (frame
+// threads on every core) only adds their overhead: on 2 cores, 0.6 ms of CPU a 720p frame
+// more than one thread, and no sooner done.
+int AutomaticDecoderThreads() {
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 4);
+}
 
 // The clockwise rotation FFmpeg's -autorotate applies for a display matrix, in degrees
 // (0, 90, 180 or 270), or -1 for an angle that is not a multiple of 90.
@@ -57,7 +67,7 @@ VideoReader::VideoReader(const std::string& path, VideoReaderOptions options)
   av::Check(avcodec_parameters_to_context(decoder_.get(), par),
             "avcodec_parameters_to_context(" + path + ")");
   decoder_->pkt_timebase = stream->time_base;
-  decoder_->thread_count = options_.threads;
+  decoder_->thread_count = options_.threads > 0 ? options_.threads : AutomaticDecoderThreads();
   if (options_.skim) decoder_->skip_loop_filter = AVDISCARD_ALL;
   av::Check(avcodec_open2(decoder_.get(), codec, nullptr),
             fmt::format("avcodec_open2({})", codec->name));

@@ -31,7 +31,7 @@
 namespace retarget {
 
 struct VideoReaderOptions {
-  int threads = 0;                // decoder threads, 0 = FFmpeg's choice
+  int threads = 0;                // decoder threads, 0 = one per four cores
   double max_megapixels = 40.0;   // larger frames are refused
   bool strict = false;            // the first decode error ends the run
   double max_error_rate = 0.667;  // share of damaged frames above which the run fails
