@@ -1,5 +1,6 @@
 #include "stages/composite/compositor.h"
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
 
@@ -224,6 +225,14 @@ cv::Mat CheekMask(const Points& p, const FaceLayout& l, const cv::Rect& roi, con
   return cv::countNonZero(cheeks) >= 20 ? cheeks : skin;
 }
 
+// A one-channel image as `channels` equal channels.
+cv::Mat Replicated(const cv::Mat& one, int channels) {
+  if (channels == 1) return one;
+  cv::Mat out;
+  cv::merge(std::vector<cv::Mat>(channels, one), out);
+  return out;
+}
+
 // The low-pass of every channel of `image` over `mask` (a normalised convolution: what is
 // outside the mask is filled from the skin around it). Low-frequency, so computed on a copy
 // scaled down until sigma is about 3 px. `support`: the share of the mask around each pixel.
@@ -233,21 +242,15 @@ cv::Mat MaskedLowPass(const cv::Mat& image, const cv::Mat& mask, double sigma,
   const cv::Size small(std::max(1, image.cols / factor), std::max(1, image.rows / factor));
   cv::Mat weight, value;
   mask.convertTo(weight, CV_32F, 1.0 / 255);
-  std::vector<cv::Mat> channels(image.channels(), weight);
-  cv::Mat weights;
-  cv::merge(channels, weights);
-  value = image.mul(weights);
+  value = image.mul(Replicated(weight, image.channels()));
   cv::resize(value, value, small, 0, 0, cv::INTER_AREA);
-  cv::resize(weights, weights, small, 0, 0, cv::INTER_AREA);
+  cv::resize(weight, weight, small, 0, 0, cv::INTER_AREA);
   const double s = sigma / factor;
   cv::GaussianBlur(value, value, {0, 0}, s);
-  cv::GaussianBlur(weights, weights, {0, 0}, s);
-  cv::Mat low = value / cv::max(weights, 1e-4);
+  cv::GaussianBlur(weight, weight, {0, 0}, s);
+  cv::Mat low = value / Replicated(cv::max(weight, 1e-4), image.channels());
   cv::resize(low, low, image.size(), 0, 0, cv::INTER_LINEAR);
-  if (support) {
-    cv::extractChannel(weights, *support, 0);
-    cv::resize(*support, *support, image.size(), 0, 0, cv::INTER_LINEAR);
-  }
+  if (support) cv::resize(weight, *support, image.size(), 0, 0, cv::INTER_LINEAR);
   return low;
 }
 
@@ -429,6 +432,22 @@ ToneMap Tone(const WorkScale& w, double unit, const CompositeOptions& options,
   return {LabToBgr(toned_lab) - LabToBgr(w.face)};
 }
 
+// 16 bytes as four vectors of floats, and back: rounded as cv::saturate_cast rounds (to
+// nearest, ties to even) and saturated.
+void ToFloats(const cv::v_uint8x16& v, cv::v_float32x4 (&f)[4]) {
+  cv::v_uint16x8 half[2];
+  cv::v_expand(v, half[0], half[1]);
+  for (int h = 0; h < 2; ++h) {
+    cv::v_uint32x4 quarter[2];
+    cv::v_expand(half[h], quarter[0], quarter[1]);
+    for (int q = 0; q < 2; ++q) f[2 * h + q] = cv::v_cvt_f32(cv::v_reinterpret_as_s32(quarter[q]));
+  }
+}
+cv::v_uint8x16 FromFloats(const cv::v_float32x4 (&f)[4]) {
+  return cv::v_pack_u(cv::v_pack(cv::v_round(f[0]), cv::v_round(f[1])),
+                      cv::v_pack(cv::v_round(f[2]), cv::v_round(f[3])));
+}
+
 // A map of working scale `factor` up to `size` (the last partial block as the last pixel):
 // one replicated pixel past the map's edge, so the full-size result is a view, not a copy.
 cv::Mat Upscaled(const cv::Mat& map, int factor, cv::Size size) {
@@ -439,16 +458,24 @@ cv::Mat Upscaled(const cv::Mat& map, int factor, cv::Size size) {
   return up(cv::Rect(0, 0, size.width, size.height));
 }
 
-// The tone applied at full size.
+// The tone applied at full size, 16 values at a time.
 cv::Mat ApplyTone(const cv::Mat& face_bgr, const ToneMap& t, int factor) {
   const cv::Size size = face_bgr.size();
   const cv::Mat delta = Upscaled(t.bgr, factor, size);
   cv::Mat toned(size, CV_8UC3);
+  const int n = 3 * size.width;
   for (int r = 0; r < size.height; ++r) {
     const uchar* p = face_bgr.ptr<uchar>(r);
     const float* d = delta.ptr<float>(r);
     uchar* o = toned.ptr<uchar>(r);
-    for (int x = 0; x < 3 * size.width; ++x) o[x] = cv::saturate_cast<uchar>(p[x] + d[x]);
+    int x = 0;
+    for (; x + 16 <= n; x += 16) {
+      cv::v_float32x4 f[4];
+      ToFloats(cv::v_load(p + x), f);
+      for (int q = 0; q < 4; ++q) f[q] = f[q] + cv::v_load(d + x + 4 * q);
+      cv::v_store(o + x, FromFloats(f));
+    }
+    for (; x < n; ++x) o[x] = cv::saturate_cast<uchar>(p[x] + d[x]);
   }
   return toned;
 }
@@ -813,17 +840,36 @@ bool PoissonClone(const cv::Mat& image, const cv::Mat& alpha, const cv::Rect& ro
   return true;
 }
 
-// target = alpha * face + (1 - alpha) * target, where alpha > 0.
+// One channel of 16 pixels blended: a * s + (1 - a) * d.
+cv::v_uint8x16 Blend16(const cv::v_float32x4 (&a)[4], const cv::v_uint8x16& s,
+                       const cv::v_uint8x16& d) {
+  cv::v_float32x4 sf[4], df[4];
+  ToFloats(s, sf);
+  ToFloats(d, df);
+  const cv::v_float32x4 one = cv::v_setall_f32(1.f);
+  for (int q = 0; q < 4; ++q) sf[q] = a[q] * sf[q] + (one - a[q]) * df[q];
+  return FromFloats(sf);
+}
+
+// target = alpha * face + (1 - alpha) * target (alpha is 0 outside the mask, where this
+// leaves the target as it is), 16 pixels at a time.
 void BlendInto(cv::Mat& target, const cv::Mat& synthesized, const cv::Mat& alpha) {
   for (int y = 0; y < target.rows; ++y) {
     const float* a = alpha.ptr<float>(y);
-    const cv::Vec3b* s = synthesized.ptr<cv::Vec3b>(y);
-    cv::Vec3b* d = target.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < target.cols; ++x) {
-      if (a[x] <= 0.f) continue;  // outside the mask
-      for (int c = 0; c < 3; ++c)
-        d[x][c] = cv::saturate_cast<uchar>(a[x] * s[x][c] + (1.f - a[x]) * d[x][c]);
+    const uchar* s = synthesized.ptr<uchar>(y);
+    uchar* d = target.ptr<uchar>(y);
+    int x = 0;
+    for (; x + 16 <= target.cols; x += 16) {
+      const cv::v_float32x4 w[4] = {cv::v_load(a + x), cv::v_load(a + x + 4), cv::v_load(a + x + 8),
+                                    cv::v_load(a + x + 12)};
+      cv::v_uint8x16 sb, sg, sr, db, dg, dr;
+      cv::v_load_deinterleave(s + 3 * x, sb, sg, sr);
+      cv::v_load_deinterleave(d + 3 * x, db, dg, dr);
+      cv::v_store_interleave(d + 3 * x, Blend16(w, sb, db), Blend16(w, sg, dg), Blend16(w, sr, dr));
     }
+    for (; x < target.cols; ++x)
+      for (int c = 0; c < 3; ++c)
+        d[3 * x + c] = cv::saturate_cast<uchar>(a[x] * s[3 * x + c] + (1.f - a[x]) * d[3 * x + c]);
   }
 }
 

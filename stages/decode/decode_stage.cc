@@ -5,7 +5,8 @@ namespace retarget {
 const OptionTable<DecodeOptions>& TableOf(const DecodeOptions&) {
   static const auto table =
       OptionTable<DecodeOptions>("decode")
-          .Int("threads", &DecodeOptions::threads, 0, 64, "decoder threads, 0 = one per four cores (the encoder and the stages fill the rest)")
+          .Int("threads", &DecodeOptions::threads, 0, 64,
+               "decoder threads, 0 = one per four cores (the encoder and the stages fill the rest)")
           .Real("max_megapixels", &DecodeOptions::max_megapixels, 0.01, 1000.0,
                 "frames larger than this are refused")
           .Bool("strict", &DecodeOptions::strict,
