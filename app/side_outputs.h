@@ -21,6 +21,7 @@ class ReportStage : public FrameStage {
   ReportStage(const std::string& path, bool overwrite, const Rig& rig, Json neutral)
       : writer_(path, overwrite, rig, std::move(neutral)) {}
   std::string_view name() const override { return "report"; }
+  bool light() const override { return true; }
   bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext&) override { stream_ = stream; }
@@ -38,6 +39,7 @@ class PlotStage : public FrameStage {
   PlotStage(std::string path, bool overwrite, std::vector<std::string> expressions)
       : path_(std::move(path)), overwrite_(overwrite), plot_(std::move(expressions)) {}
   std::string_view name() const override { return "plot"; }
+  bool light() const override { return true; }
   bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext&) override { stream_ = stream; }
@@ -59,6 +61,7 @@ class TrackedFacesStage : public FrameStage {
                              std::function<void()> commit = {})
       : take_(std::move(take)), commit_(std::move(commit)) {}
   std::string_view name() const override { return "faces"; }
+  bool light() const override { return true; }
   bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override;
   void process(Frame& frame, StageContext&) override;
@@ -81,6 +84,7 @@ class FrameTimesStage : public FrameStage {
  public:
   explicit FrameTimesStage(FrameTimes* times) : times_(times) {}
   std::string_view name() const override { return "times"; }
+  bool light() const override { return true; }
   bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override { return {}; }
   void process(Frame& frame, StageContext&) override {

@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include <malloc.h>
+
 #include "app/debug_video.h"
 #include "app/job.h"
 #include "app/rig_commands.h"
@@ -146,6 +148,11 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
       job.range.warm_up_frames =
           WarmUpFrames(faces, static_cast<int64_t>(job.range.begin), request.warm_up_frames);
     track = TrackInMemory(std::move(faces), imported ? "the track file" : "the first pass");
+    // The run reads that track: the landmark model (its mapping, ~65 MB resident) is done
+    // with, and what the first pass freed goes back to the system rather than adding to the
+    // run's peak.
+    detector = {};
+    malloc_trim(0);
   }
 
   if (job.range.unit == FrameRange::Unit::kFrames && !job.range.whole())

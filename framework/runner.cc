@@ -170,10 +170,25 @@ std::vector<StageSummary> Runner::RunOnOneThread(const ReadFrame& read, const Fi
   return closes;
 }
 
+// The stages each thread runs, in order: a light stage shares the next stage's thread, and
+// light stages at the end the last thread's.
+std::vector<std::pair<size_t, size_t>> Runner::ThreadGroups() const {
+  std::vector<std::pair<size_t, size_t>> groups;
+  size_t first = 0;
+  for (size_t i = 0; i < stages_.size(); ++i)
+    if (!stages_[i]->light()) groups.emplace_back(first, i + 1), first = i + 1;
+  if (first < stages_.size()) {
+    if (groups.empty()) groups.emplace_back(first, stages_.size());
+    groups.back().second = stages_.size();
+  }
+  return groups;
+}
+
 std::vector<StageSummary> Runner::RunThreaded(const ReadFrame& read, const FinishFrame& finish) {
-  // links[0]: source -> stage 0, ..., links[n]: last stage -> this thread.
+  const std::vector<std::pair<size_t, size_t>> groups = ThreadGroups();
+  // links[0]: source -> group 0, ..., links[n]: last group -> this thread.
   std::vector<std::unique_ptr<BoundedQueue<Frame>>> links;
-  for (size_t i = 0; i <= stages_.size(); ++i)
+  for (size_t i = 0; i <= groups.size(); ++i)
     links.push_back(std::make_unique<BoundedQueue<Frame>>(options_.queue_frames));
   FirstError error;
   std::vector<StageSummary> closes(stages_.size());
@@ -192,16 +207,17 @@ std::vector<StageSummary> Runner::RunThreaded(const ReadFrame& read, const Finis
       abort_all();
     }
   });
-  for (size_t i = 0; i < stages_.size(); ++i) {
-    threads.emplace_back([&, i] {
+  for (size_t g = 0; g < groups.size(); ++g) {
+    threads.emplace_back([&, g] {
+      const auto [first, end] = groups[g];
       try {
-        while (std::optional<Frame> frame = links[i]->pop()) {
-          ProcessStage(i, *frame);
-          if (!links[i + 1]->push(std::move(*frame))) return;
+        while (std::optional<Frame> frame = links[g]->pop()) {
+          for (size_t i = first; i < end; ++i) ProcessStage(i, *frame);
+          if (!links[g + 1]->push(std::move(*frame))) return;
         }
         if (error.Get()) return;  // aborted upstream: no flush
-        closes[i] = stages_[i]->close(contexts_[i + 1]);
-        links[i + 1]->close();
+        for (size_t i = first; i < end; ++i) closes[i] = stages_[i]->close(contexts_[i + 1]);
+        links[g + 1]->close();
       } catch (...) {
         error.Set(std::current_exception());
         abort_all();

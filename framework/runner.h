@@ -1,9 +1,10 @@
 // Runs one source and a chain of frame stages over a whole stream.
 //
 // Streaming: frames flow one at a time through bounded queues, one thread per stage when
-// `threaded` (so decode, the face stages and encode overlap on both cores), or all on the
-// calling thread otherwise. Memory is bounded by queue_frames per link, not clip length.
-// The first failure in any stage stops every thread and is rethrown from Run() once.
+// `threaded` (so decode, the face stages and encode overlap on both cores; a light stage
+// shares the next one's thread), or all on the calling thread otherwise. Memory is bounded by
+// queue_frames per link, not clip length. The first failure in any stage stops every thread and is
+// rethrown from Run() once.
 #pragma once
 
 #include <array>
@@ -74,10 +75,11 @@ class Runner {
   using ReadFrame = std::function<bool(Frame&)>;
   using FinishFrame = std::function<void(const Frame&)>;
   void ProcessStage(size_t i, Frame& frame);
-  // The frames through every stage, then the stages' closes: on the calling thread, or one
-  // thread per stage joined by bounded queues.
+  // The frames through every stage, then the stages' closes: on the calling thread, or a
+  // thread per group of stages (ThreadGroups: [first, end) each) joined by bounded queues.
   std::vector<StageSummary> RunOnOneThread(const ReadFrame& read, const FinishFrame& finish);
   std::vector<StageSummary> RunThreaded(const ReadFrame& read, const FinishFrame& finish);
+  std::vector<std::pair<size_t, size_t>> ThreadGroups() const;
 
   std::unique_ptr<FrameSource> source_;
   std::vector<std::unique_ptr<FrameStage>> stages_;

@@ -73,6 +73,10 @@ class FrameStage {
   // Whether the stage sees warm-up frames (Frame::warm_up). The stages that carry state from
   // frame to frame must; the outputs do not, since they write only the range.
   virtual bool sees_warm_up() const { return true; }
+  // Whether a frame costs the stage well under a millisecond: a threaded run gives it no
+  // thread of its own but runs it on the next stage's, since every thread holds frames (a
+  // 1080p frame is ~9 MB) and the stage would gain nothing from one.
+  virtual bool light() const { return false; }
 };
 
 }  // namespace retarget

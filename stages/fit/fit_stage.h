@@ -20,6 +20,7 @@ class FitStage : public FrameStage {
   FitStage(const Rig& rig, const RigModel& model, FitOptions options, LostPolicy on_lost,
            PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions);
   std::string_view name() const override { return "fit"; }
+  bool light() const override { return true; }
   Contract contract() const override { return {{SlotOf<TrackResult>()}, {SlotOf<FitResult>()}}; }
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;

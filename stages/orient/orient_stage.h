@@ -13,6 +13,7 @@ class OrientStage : public FrameStage {
  public:
   OrientStage(const Rig& rig, const RigModel& model);
   std::string_view name() const override { return "orient"; }
+  bool light() const override { return true; }
   Contract contract() const override { return {{SlotOf<FitResult>()}, {SlotOf<Orientation>()}}; }
   void process(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;

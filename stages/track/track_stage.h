@@ -28,6 +28,8 @@ class TrackStage : public FrameStage {
              DetectorFuture detector = {}, Backfill backfill = Backfill::kNone);
   ~TrackStage() override;
   std::string_view name() const override { return "track"; }
+  // Reading a track is light; tracking is not.
+  bool light() const override { return imported_ != nullptr; }
   Contract contract() const override;
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;

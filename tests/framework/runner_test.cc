@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <mutex>
+#include <set>
+#include <thread>
 
 #include "base/error.h"
 #include "framework/runner.h"
@@ -54,14 +56,20 @@ class AddStage : public FrameStage {
       throw RunError(name_ + " failed at frame " + std::to_string(fail_at_));
     frame.image += cv::Scalar::all(amount_);
     frame.status = FrameStatus::kOk;
+    std::lock_guard<std::mutex> lock(mutex_);
+    threads.insert(std::this_thread::get_id());
   }
+  bool light() const override { return is_light; }
   StageSummary close(StageContext&) override {
     closed = true;
     return {{{"frames", 1}}, {}};
   }
   bool closed = false;
+  bool is_light = false;
+  std::set<std::thread::id> threads;  // that ran process()
 
  private:
+  std::mutex mutex_;
   std::string name_;
   int amount_;
   Contract contract_;
@@ -200,6 +208,39 @@ TEST_CASE("Buffering is bounded by the queues, not by the clip", "[runner]") {
   // Three links of `queue` frames, plus one frame in the hands of each of three threads.
   CHECK(worst_lead <= 3 * queue + 3);
   CHECK(observed == 200);
+}
+
+TEST_CASE("Light stages run on the next stage's thread, and fewer frames are held", "[runner]") {
+  // light, heavy, light, light: one thread runs them all (a on b's, and the light ones at
+  // the end on the last), besides the source's.
+  std::atomic<int> produced{0};
+  Chain chain;
+  chain.Add("a", 1, kImageToTrack)->is_light = true;
+  chain.Add("b", 1, kTrackToFit);
+  chain.Add("c", 1, {})->is_light = true;
+  chain.Add("d", 1, {})->is_light = true;
+  const int queue = 2;
+  Runner runner(std::make_unique<CountingSource>(100, &produced), std::move(chain.stages),
+                {true, queue});
+  std::atomic<bool> cancel{false};
+  int observed = 0, worst_lead = 0;
+  std::vector<int> values;
+  runner.Run(cancel, [&](const Frame& f) {
+    ++observed;
+    worst_lead = std::max(worst_lead, produced.load() - observed);
+    values.push_back(f.image.at<cv::Vec3b>(0, 0)[0]);
+  });
+  REQUIRE(values.size() == 100);
+  for (int i = 0; i < 100; ++i) CHECK(values[i] == (i + 4) % 256);
+  for (auto* stage : chain.raw) CHECK(stage->threads.size() == 1);
+  CHECK(chain.raw[0]->threads == chain.raw[1]->threads);
+  CHECK(chain.raw[2]->threads == chain.raw[1]->threads);  // the light ones at the end
+  CHECK(chain.raw[3]->threads == chain.raw[1]->threads);
+  CHECK(*chain.raw[1]->threads.begin() != std::this_thread::get_id());
+  for (auto* stage : chain.raw) CHECK(stage->closed);
+  // Two links of `queue` frames and a frame in the hands of each of two threads (the
+  // source's and the stages'); a thread for each stage would hold up to 5 * queue + 5.
+  CHECK(worst_lead <= 2 * queue + 2);
 }
 
 }  // namespace retarget
