@@ -1,5 +1,6 @@
 #include "stages/synthesize/texture_mapper.h"
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -130,6 +131,18 @@ std::vector<cv::Matx23f> Barycentrics(const std::vector<Triangle>& triangles,
   return barycentric;
 }
 
+// Calls run(x0, x1, t) for each stretch of row `ids` drawn by one triangle t (-1: none).
+template <class Run>
+void ForEachRun(const int* ids, int cols, Run&& run) {
+  for (int x0 = 0; x0 < cols;) {
+    const int t = ids[x0];
+    int x1 = x0 + 1;
+    while (x1 < cols && ids[x1] == t) ++x1;
+    run(x0, x1, t);
+    x0 = x1;
+  }
+}
+
 // Each source's remap maps over the box, in OpenCV's fixed-point form (integer position +
 // 1/32 sub-pixel index), which cv::remap uses as they are instead of converting float maps
 // on every call.
@@ -144,40 +157,83 @@ void RemapMaps(const cv::Mat& ids, const SourceWarps& warps, std::vector<cv::Mat
   }
   cv::parallel_for_(cv::Range(0, ids.rows), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
-      const int* tri = ids.ptr<int>(y);
       for (size_t s = 0; s < n_sources; ++s) {
         short* xy = (*map_xy)[s].ptr<short>(y);
         ushort* frac = (*map_frac)[s].ptr<ushort>(y);
-        // Source coordinates in 1/32 pixel, stepped along the row while the triangle stays
-        // the same. Rig points lie inside their images, so a triangle's coordinates stay
-        // within a pixel of it (rasterization reaches just past edges): no clamping needed,
-        // and BORDER_REPLICATE covers that pixel.
-        int current = -2;
-        float u = 0, v = 0, du = 0, dv = 0;
-        for (int x = 0; x < ids.cols; ++x) {
-          const int t = tri[x];
+        // Source coordinates in 1/32 pixel, stepped along each triangle's stretch of the
+        // row. Rig points lie inside their images, so a triangle's coordinates stay within
+        // a pixel of it (rasterization reaches just past edges): no clamping needed, and
+        // BORDER_REPLICATE covers that pixel.
+        ForEachRun(ids.ptr<int>(y), ids.cols, [&](int x0, int x1, int t) {
           if (t < 0 || !warps.gives[s][t]) {
-            xy[2 * x] = xy[2 * x + 1] = 0;
-            frac[x] = 0;
-            current = -2;
-            continue;
+            std::fill(xy + 2 * x0, xy + 2 * x1, short(0));
+            std::fill(frac + x0, frac + x1, ushort(0));
+            return;
           }
-          if (t != current) {
-            const cv::Matx23f& a = warps.affine[s][t];
-            u = (a(0, 0) * float(x) + a(0, 1) * float(y) + a(0, 2)) * kTab;
-            v = (a(1, 0) * float(x) + a(1, 1) * float(y) + a(1, 2)) * kTab;
-            du = a(0, 0) * kTab, dv = a(1, 0) * kTab;
-            current = t;
+          const cv::Matx23f& a = warps.affine[s][t];
+          float u = (a(0, 0) * float(x0) + a(0, 1) * float(y) + a(0, 2)) * kTab;
+          float v = (a(1, 0) * float(x0) + a(1, 1) * float(y) + a(1, 2)) * kTab;
+          const float du = a(0, 0) * kTab, dv = a(1, 0) * kTab;
+          for (int x = x0; x < x1; ++x) {
+            const int iu = cvRound(u), iv = cvRound(v);
+            u += du, v += dv;
+            xy[2 * x] = static_cast<short>(iu >> kBits);
+            xy[2 * x + 1] = static_cast<short>(iv >> kBits);
+            frac[x] = static_cast<ushort>((iv & (kTab - 1)) * kTab + (iu & (kTab - 1)));
           }
-          const int iu = cvRound(u), iv = cvRound(v);
-          u += du, v += dv;
-          xy[2 * x] = static_cast<short>(iu >> kBits);
-          xy[2 * x + 1] = static_cast<short>(iv >> kBits);
-          frac[x] = static_cast<ushort>((iv & (kTab - 1)) * kTab + (iu & (kTab - 1)));
-        }
+        });
       }
     }
   });
+}
+
+// BlendSources' pixels x .. x + 3 of row y, inside one triangle: the same arithmetic as one
+// pixel at a time, lane by lane (so the same result to the bit). `src`: the giving sources'
+// rows (BGRA), `corner`: their weights at the triangle's corners, `a`: its opacity there or
+// null.
+void BlendFour(int x, int y, const cv::Matx23f& bc, const std::vector<const uchar*>& src,
+               const std::vector<const cv::Vec3f*>& corner, const cv::Vec3f* a, uchar* dst,
+               uchar* m) {
+  using cv::v_float32x4;
+  const v_float32x4 xs(float(x), float(x + 1), float(x + 2), float(x + 3));
+  const v_float32x4 b1 = cv::v_setall_f32(bc(0, 0)) * xs + cv::v_setall_f32(bc(0, 1) * float(y)) +
+                         cv::v_setall_f32(bc(0, 2));
+  const v_float32x4 b2 = cv::v_setall_f32(bc(1, 0)) * xs + cv::v_setall_f32(bc(1, 1) * float(y)) +
+                         cv::v_setall_f32(bc(1, 2));
+  const v_float32x4 zero = cv::v_setzero_f32();
+  v_float32x4 total = zero, b = zero, g = zero, r = zero;
+  const cv::v_uint32x4 byte = cv::v_setall_u32(0xff);
+  for (size_t k = 0; k < src.size(); ++k) {
+    const cv::Vec3f& c = *corner[k];
+    const v_float32x4 w =
+        cv::v_max(zero, cv::v_setall_f32(c[0]) + b1 * cv::v_setall_f32(c[1] - c[0]) +
+                            b2 * cv::v_setall_f32(c[2] - c[0]));
+    const cv::v_uint32x4 bgra = cv::v_load(reinterpret_cast<const unsigned*>(src[k] + 4 * x));
+    auto channel = [&](int shift) {
+      return cv::v_cvt_f32(cv::v_reinterpret_as_s32((bgra >> shift) & byte));
+    };
+    b = b + w * channel(0), g = g + w * channel(8), r = r + w * channel(16);
+    total = total + w;
+  }
+  const v_float32x4 inv = cv::v_setall_f32(1.f) / total, half = cv::v_setall_f32(0.5f);
+  int ob[4], og[4], orr[4], om[4], given[4];
+  cv::v_store(ob, cv::v_trunc(b * inv + half));
+  cv::v_store(og, cv::v_trunc(g * inv + half));
+  cv::v_store(orr, cv::v_trunc(r * inv + half));
+  cv::v_store(given, cv::v_reinterpret_as_s32(total > zero));
+  if (a) {
+    const cv::Vec3f& o = *a;
+    cv::v_store(om, cv::v_round(cv::v_setall_f32(255.f) *
+                                (cv::v_setall_f32(o[0]) + b1 * cv::v_setall_f32(o[1] - o[0]) +
+                                 b2 * cv::v_setall_f32(o[2] - o[0]))));
+  }
+  for (int i = 0; i < 4; ++i) {
+    if (!given[i]) continue;  // every weight is 0 here
+    uchar* d = dst + 3 * (x + i);
+    d[0] = static_cast<uchar>(ob[i]), d[1] = static_cast<uchar>(og[i]);
+    d[2] = static_cast<uchar>(orr[i]);
+    m[x + i] = a ? cv::saturate_cast<uchar>(om[i]) : 255;
+  }
 }
 
 // The warped sources' weighted sum per pixel, and the face's opacity there (`alpha`: per
@@ -189,38 +245,43 @@ void BlendSources(const cv::Mat& ids, const std::vector<cv::Mat>& warped, const 
   *bgr = cv::Mat::zeros(ids.size(), CV_8UC3);
   *mask = cv::Mat::zeros(ids.size(), CV_8U);
   cv::parallel_for_(cv::Range(0, ids.rows), [&](const cv::Range& rows) {
-    std::vector<const uchar*> src(n_sources);
+    std::vector<const uchar*> src;
+    std::vector<const cv::Vec3f*> corner;
     for (int y = rows.start; y < rows.end; ++y) {
-      const int* tri = ids.ptr<int>(y);
       uchar* dst = bgr->ptr<uchar>(y);
       uchar* m = mask->ptr<uchar>(y);
-      for (size_t s = 0; s < n_sources; ++s) src[s] = warped[s].ptr<uchar>(y);
-      for (int x = 0; x < ids.cols; ++x) {
-        const int t = tri[x];
-        if (t < 0) continue;
+      ForEachRun(ids.ptr<int>(y), ids.cols, [&](int x0, int x1, int t) {
+        if (t < 0) return;
+        // The sources that give texture to this triangle, and their weights at its corners.
+        src.clear(), corner.clear();
+        for (size_t s = 0; s < n_sources; ++s)
+          if (warps.gives[s][t])
+            src.push_back(warped[s].ptr<uchar>(y)), corner.push_back(&warps.corner[s][t]);
+        if (src.empty()) return;  // no source gives texture here
         const cv::Matx23f& bc = barycentric[t];
-        const float b1 = bc(0, 0) * float(x) + bc(0, 1) * float(y) + bc(0, 2);
-        const float b2 = bc(1, 0) * float(x) + bc(1, 1) * float(y) + bc(1, 2);
-        float total = 0, b = 0, g = 0, r = 0;
-        for (size_t s = 0; s < n_sources; ++s) {
-          if (!warps.gives[s][t]) continue;
-          const cv::Vec3f& c = warps.corner[s][t];
-          const float w = std::max(0.f, c[0] + b1 * (c[1] - c[0]) + b2 * (c[2] - c[0]));
-          const uchar* v = src[s] + 4 * x;
-          b += w * v[0], g += w * v[1], r += w * v[2], total += w;
+        const cv::Vec3f* a = alpha.empty() ? nullptr : &alpha[t];
+        int x = x0;
+        for (; x + 4 <= x1; x += 4) BlendFour(x, y, bc, src, corner, a, dst, m);
+        for (; x < x1; ++x) {
+          const float b1 = bc(0, 0) * float(x) + bc(0, 1) * float(y) + bc(0, 2);
+          const float b2 = bc(1, 0) * float(x) + bc(1, 1) * float(y) + bc(1, 2);
+          float total = 0, b = 0, g = 0, r = 0;
+          for (size_t k = 0; k < src.size(); ++k) {
+            const cv::Vec3f& c = *corner[k];
+            const float w = std::max(0.f, c[0] + b1 * (c[1] - c[0]) + b2 * (c[2] - c[0]));
+            const uchar* v = src[k] + 4 * x;
+            b += w * v[0], g += w * v[1], r += w * v[2], total += w;
+          }
+          if (total <= 0) continue;  // every weight is 0 here
+          const float inv = 1.f / total;
+          dst[3 * x] = static_cast<uchar>(b * inv + 0.5f);
+          dst[3 * x + 1] = static_cast<uchar>(g * inv + 0.5f);
+          dst[3 * x + 2] = static_cast<uchar>(r * inv + 0.5f);
+          m[x] = a ? cv::saturate_cast<uchar>(
+                         255.f * ((*a)[0] + b1 * ((*a)[1] - (*a)[0]) + b2 * ((*a)[2] - (*a)[0])))
+                   : 255;
         }
-        if (total <= 0) continue;  // no source gives texture here
-        const float inv = 1.f / total;
-        dst[3 * x] = static_cast<uchar>(b * inv + 0.5f);
-        dst[3 * x + 1] = static_cast<uchar>(g * inv + 0.5f);
-        dst[3 * x + 2] = static_cast<uchar>(r * inv + 0.5f);
-        if (alpha.empty()) {
-          m[x] = 255;
-        } else {
-          const cv::Vec3f& a = alpha[t];
-          m[x] = cv::saturate_cast<uchar>(255.f * (a[0] + b1 * (a[1] - a[0]) + b2 * (a[2] - a[0])));
-        }
-      }
+      });
     }
   });
 }
