@@ -84,8 +84,9 @@ RunSummary RunTrackPass(const std::string& input, const Config& config, int n_po
   stages.push_back(std::make_unique<TrackStage>(config.track, n_points, nullptr,
                                                 std::move(detector), Backfill::kFollowBack));
   for (auto& output : outputs) stages.push_back(std::move(output));
-  Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
-                config.run);
+  DecodeOptions decode = config.decode;
+  decode.luma_only = true;  // the tracker reads grey: no colour conversion of every frame
+  Runner runner(std::make_unique<DecodeSource>(input, decode), std::move(stages), config.run);
   const RunSummary summary = RunWithProgress(runner);
   // The counts (the main job's track stage warns, once, of what it finds in the track).
   for (const auto& [stage, stage_summary] : summary.stages) {

@@ -262,6 +262,59 @@ cv::Mat VideoReader::Convert(const AVFrame* frame) {
   if (double(frame->width) * frame->height / 1e6 > options_.max_megapixels)
     throw RunError(fmt::format("{}: frame {} is {}x{}, larger than decode.max_megapixels", path_,
                                stats_.frames, frame->width, frame->height));
+  cv::Mat picture;
+  if (options_.luma_only) picture = Luma(frame);
+  if (picture.empty()) picture = Bgr(frame);
+  if (options_.luma_only && picture.channels() == 3)
+    cv::cvtColor(picture, picture, cv::COLOR_BGR2GRAY);
+  if (rotate_code_ >= 0) cv::rotate(picture, picture, rotate_code_);
+  if (picture.cols != info_.width || picture.rows != info_.height) {
+    // A size change mid-stream: fit the picture into the first frame's size, letterboxed.
+    ++stats_.resized;
+    const double scale =
+        std::min(double(info_.width) / picture.cols, double(info_.height) / picture.rows);
+    cv::Mat scaled;
+    cv::resize(picture, scaled,
+               cv::Size(std::max(1, int(std::lround(picture.cols * scale))),
+                        std::max(1, int(std::lround(picture.rows * scale)))),
+               0, 0, cv::INTER_AREA);
+    cv::Mat boxed(info_.height, info_.width, picture.type(), cv::Scalar::all(0));
+    scaled.copyTo(boxed(cv::Rect((info_.width - scaled.cols) / 2, (info_.height - scaled.rows) / 2,
+                                 scaled.cols, scaled.rows)));
+    picture = boxed;
+  }
+  return picture;
+}
+
+// The decoded luma plane as full-range 8-bit grey, where the picture has one as its first
+// plane (8-bit YUV and grey formats); empty otherwise. Limited range (16-235) is stretched by
+// a table, as a conversion to RGB and back to grey would stretch it.
+cv::Mat VideoReader::Luma(const AVFrame* frame) const {
+  const auto format = static_cast<AVPixelFormat>(frame->format);
+  const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(format);
+  if (!desc || (desc->flags & (AV_PIX_FMT_FLAG_RGB | AV_PIX_FMT_FLAG_PAL | AV_PIX_FMT_FLAG_BE)) ||
+      desc->comp[0].plane != 0 || desc->comp[0].step != 1 || desc->comp[0].depth != 8 ||
+      desc->comp[0].shift != 0 || desc->comp[0].offset != 0)
+    return {};
+  const cv::Mat plane(frame->height, frame->width, CV_8U, frame->data[0],
+                      static_cast<size_t>(frame->linesize[0]));
+  const bool full_range = frame->color_range == AVCOL_RANGE_JPEG || format == AV_PIX_FMT_YUVJ420P ||
+                          format == AV_PIX_FMT_YUVJ422P || format == AV_PIX_FMT_YUVJ444P ||
+                          format == AV_PIX_FMT_GRAY8;
+  if (full_range) return plane.clone();
+  static const cv::Mat stretch = [] {
+    cv::Mat table(1, 256, CV_8U);
+    for (int y = 0; y < 256; ++y)
+      table.at<uchar>(y) = cv::saturate_cast<uchar>((y - 16) * 255.0 / 219.0);
+    return table;
+  }();
+  cv::Mat luma;
+  cv::LUT(plane, stretch, luma);
+  return luma;
+}
+
+// The picture in 8-bit BGR, by the frame's own colour matrix and range.
+cv::Mat VideoReader::Bgr(const AVFrame* frame) {
   if (!sws_ || frame->width != sws_w_ || frame->height != sws_h_ || frame->format != sws_fmt_) {
     sws_.reset(sws_getContext(
         frame->width, frame->height, static_cast<AVPixelFormat>(frame->format), frame->width,
@@ -290,21 +343,6 @@ cv::Mat VideoReader::Convert(const AVFrame* frame) {
   uint8_t* dst[4] = {bgr.data, nullptr, nullptr, nullptr};
   int dst_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
   sws_scale(sws_.get(), frame->data, frame->linesize, 0, frame->height, dst, dst_stride);
-  if (rotate_code_ >= 0) cv::rotate(bgr, bgr, rotate_code_);
-  if (bgr.cols != info_.width || bgr.rows != info_.height) {
-    // A size change mid-stream: fit the picture into the first frame's size, letterboxed.
-    ++stats_.resized;
-    const double scale = std::min(double(info_.width) / bgr.cols, double(info_.height) / bgr.rows);
-    cv::Mat scaled;
-    cv::resize(bgr, scaled,
-               cv::Size(std::max(1, int(std::lround(bgr.cols * scale))),
-                        std::max(1, int(std::lround(bgr.rows * scale)))),
-               0, 0, cv::INTER_AREA);
-    cv::Mat boxed(info_.height, info_.width, CV_8UC3, cv::Scalar::all(0));
-    scaled.copyTo(boxed(cv::Rect((info_.width - scaled.cols) / 2, (info_.height - scaled.rows) / 2,
-                                 scaled.cols, scaled.rows)));
-    bgr = boxed;
-  }
   return bgr;
 }
 

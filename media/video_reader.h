@@ -38,13 +38,16 @@ struct VideoReaderOptions {
   bool keep_source = false;       // also give out the decoded picture (DecodedFrame::source)
   // A quick look (points, not pictures to keep): the decoder skips its deblocking filter.
   bool skim = false;
+  // The picture as 8-bit grey (its luma plane where it has one), not BGR: for a pass that
+  // only tracks, which spares the colour conversion of every frame.
+  bool luma_only = false;
   // Frames (by index and pts) whose picture is wanted; the others come without one (empty
   // bgr). Empty: every frame's.
   std::function<bool(int64_t frame, int64_t pts)> picture_wanted;
 };
 
 struct DecodedFrame {
-  cv::Mat bgr;
+  cv::Mat bgr;  // 8-bit BGR (grey when VideoReaderOptions::luma_only)
   // The decoded picture when `bgr` is it converted as it is (not turned or resized).
   std::shared_ptr<const AVFrame> source;
   int64_t pts = 0;
@@ -84,7 +87,10 @@ class VideoReader {
  private:
   bool DecodeMore();  // feeds the decoder until frames are pending or the stream ended
   void TakeFrame(AVFrame* frame);
+  // The frame's picture as the options ask (BGR, or grey), upright and in the stream's size.
   cv::Mat Convert(const AVFrame* frame);
+  cv::Mat Luma(const AVFrame* frame) const;
+  cv::Mat Bgr(const AVFrame* frame);
   void Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, int64_t pts, int64_t duration,
                bool corrupt);
   void RepeatLostBefore(int64_t pts);

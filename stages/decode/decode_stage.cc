@@ -23,8 +23,8 @@ int64_t DecodeSource::restrict(const FrameRange& range) {
 
 StreamInfo DecodeSource::open(StageContext& ctx) {
   VideoReaderOptions reader_options = options_;
-  reader_options.keep_source = true;  // for the encoder (DecodedPicture)
-  if (!range_.whole())                // frames before the range's warm-up are only counted
+  reader_options.keep_source = !options_.luma_only;  // for the encoder (DecodedPicture)
+  if (!range_.whole())  // frames before the range's warm-up are only counted
     reader_options.picture_wanted = [this](int64_t frame, int64_t pts) {
       return range_.PlaceOf(frame, pts, reader_->info()) != FrameRange::Place::kBefore;
     };

@@ -4,6 +4,8 @@ extern "C" {
 #include <libavutil/frame.h>
 }
 
+#include <opencv2/imgproc.hpp>
+
 #include <array>
 
 #include "media/video_reader.h"
@@ -34,6 +36,42 @@ TEST_CASE("The reader's pixels agree with ffmpeg's decode", "[video][reader]") {
   }
   CHECK(n == expected.size());
   CHECK(reader.stats().corrupt == 0);
+}
+
+TEST_CASE("A tracking pass's grey is the picture's, from the luma plane or through BGR",
+          "[video][reader]") {
+  TempDir dir;
+  // Limited range (the luma plane stretched), full range (taken as it is), 10-bit (no 8-bit
+  // plane: through BGR); turned by its display matrix like the colour picture.
+  for (const auto& format : {std::vector<std::string>{"-pix_fmt", "yuv420p"},
+                             {"-pix_fmt", "yuvj420p"},
+                             {"-pix_fmt", "yuv420p10le"}}) {
+    INFO(format[1]);
+    const std::string plain = dir / ("plain_" + format[1] + ".mp4"),
+                      in = dir / ("in_" + format[1] + ".mp4");
+    std::vector<std::string> args = {"-f", "lavfi", "-i",   "testsrc2=size=160x120:rate=25",
+                                     "-t", "0.2",   "-c:v", "libx264"};
+    args.insert(args.end(), format.begin(), format.end());
+    args.push_back(plain);
+    Ffmpeg(args);
+    Ffmpeg({"-i", plain, "-c", "copy", "-metadata:s:v:0", "rotate=270", in});
+    VideoReaderOptions luma;
+    luma.luma_only = true;
+    VideoReader reader(in, luma);
+    const auto expected = DecodeWithFfmpeg(in);
+    DecodedFrame frame;
+    size_t n = 0;
+    while (reader.Read(&frame)) {
+      REQUIRE(n < expected.size());
+      REQUIRE(frame.bgr.type() == CV_8UC1);
+      REQUIRE(frame.bgr.size() == cv::Size(120, 160));
+      cv::Mat grey;
+      cv::cvtColor(expected[n], grey, cv::COLOR_BGR2GRAY);
+      CHECK(MeanAbsDiff(frame.bgr, grey) < 1.5);  // the same up to the rounding of RGB
+      ++n;
+    }
+    CHECK(n == expected.size());
+  }
 }
 
 TEST_CASE("A skimming first pass gives every frame, pictures only of those wanted",
