@@ -78,8 +78,10 @@ RunSummary RunJob(JobRequest request) {
   stages.push_back(
       std::make_unique<EncodeStage>(request.output, request.overwrite, request.config.encode));
   for (auto& side : request.side_outputs) stages.push_back(std::move(side));
-  Runner runner(std::make_unique<DecodeSource>(request.input, request.config.decode),
-                std::move(stages), request.config.run);
+  DecodeOptions decode = request.config.decode;
+  decode.colour_on_demand = request.colour_on_demand;
+  Runner runner(std::make_unique<DecodeSource>(request.input, decode), std::move(stages),
+                request.config.run);
   runner.Restrict(request.range);
   const RunSummary summary = RunWithProgress(runner);
   // What the stages have to say, once, at the end (their counts go to the summary line).

@@ -84,9 +84,8 @@ RunSummary RunTrackPass(const std::string& input, const Config& config, int n_po
   stages.push_back(std::make_unique<TrackStage>(config.track, n_points, nullptr,
                                                 std::move(detector), Backfill::kFollowBack));
   for (auto& output : outputs) stages.push_back(std::move(output));
-  DecodeOptions decode = config.decode;
-  decode.luma_only = true;  // the tracker reads grey: no colour conversion of every frame
-  Runner runner(std::make_unique<DecodeSource>(input, decode), std::move(stages), config.run);
+  Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
+                config.run);
   const RunSummary summary = RunWithProgress(runner);
   // The counts (the main job's track stage warns, once, of what it finds in the track).
   for (const auto& [stage, stage_summary] : summary.stages) {
@@ -159,6 +158,10 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   if (job.range.unit == FrameRange::Unit::kFrames && !job.range.whole())
     job.range.start = KeyFrameAtOrBefore(
         request.key_frames, static_cast<int64_t>(job.range.begin) - job.range.warm_up_frames);
+  // Read from a track, the frames' pixels are read only by compositing (around the face) and
+  // the encoder (what compositing drew), which ask for them; the tracker and the debug video
+  // read them all.
+  job.colour_on_demand = track != nullptr && request.debug_video.empty();
   job.stages.push_back(std::make_unique<TrackStage>(request.config.track, rig->n_points,
                                                     std::move(track), detector));
   job.stages.push_back(std::make_unique<FitStage>(*rig, *model, request.config.fit,

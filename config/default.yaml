@@ -2,7 +2,7 @@
 # Use with --config FILE, or override single keys with --set section.key=value.
 
 run:
-  threaded: true   # run each stage on its own thread (false: everything on one thread)
+  threaded: true   # run the stages on threads of their own (a light one on the next one's; false: everything on one thread)
   queue_frames: 1  # frames buffered between two stages
 
 decode:

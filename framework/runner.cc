@@ -14,12 +14,12 @@
 namespace retarget {
 
 const OptionTable<RunOptions>& TableOf(const RunOptions&) {
-  static const auto table =
-      OptionTable<RunOptions>("run")
-          .Bool("threaded", &RunOptions::threaded,
-                "run each stage on its own thread (false: everything on one thread)")
-          .Int("queue_frames", &RunOptions::queue_frames, 1, 64,
-               "frames buffered between two stages");
+  static const auto table = OptionTable<RunOptions>("run")
+                                .Bool("threaded", &RunOptions::threaded,
+                                      "run the stages on threads of their own (a light one on the "
+                                      "next one's; false: everything on one thread)")
+                                .Int("queue_frames", &RunOptions::queue_frames, 1, 64,
+                                     "frames buffered between two stages");
   return table;
 }
 

@@ -230,8 +230,12 @@ void VideoReader::TakeFrame(AVFrame* frame) {
       frame->height == info_.height)
     source = av::FramePtr(av_frame_clone(frame));
   const bool wanted = !options_.picture_wanted || options_.picture_wanted(stats_.frames, pts);
-  Deliver(wanted ? Convert(frame) : cv::Mat(), std::move(source), pts,
-          frame->pkt_duration > 0 ? frame->pkt_duration : 0, damaged);
+  const bool pending = wanted && source && options_.colour_on_demand;
+  Deliver(!wanted   ? cv::Mat()
+          : pending ? Unfilled(frame)
+                    : Convert(frame),
+          std::move(source), pts, frame->pkt_duration > 0 ? frame->pkt_duration : 0, damaged,
+          pending);
   pending_.back().key = frame->key_frame;
 }
 
@@ -242,18 +246,26 @@ void VideoReader::RepeatLostBefore(int64_t pts) {
     // (Counted even when the pictures are not wanted, so frame numbers stay the decoder's.)
     if (last_pts_ == INT64_MIN || lost <= last_pts_) continue;
     ++stats_.repeated;
-    Deliver(last_image_, last_source_, lost, frame_ticks_, true);
+    // A picture whose colours are still to come is not shared: each frame converts its own.
+    Deliver(last_pending_ ? Unfilled(last_source_.get()) : last_image_, last_source_, lost,
+            frame_ticks_, true, last_pending_);
   }
 }
 
 void VideoReader::Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, int64_t pts,
-                          int64_t duration, bool corrupt) {
+                          int64_t duration, bool corrupt, bool pending) {
   last_pts_ = pts;
   last_image_ = image;
   last_source_ = source;
+  last_pending_ = pending;
   ++stats_.frames;
   if (corrupt) ++stats_.corrupt;
-  pending_.push_back({std::move(image), std::move(source), pts, duration, corrupt});
+  pending_.push_back({std::move(image), pending, std::move(source), pts, duration, corrupt});
+}
+
+// An 8-bit BGR image of the picture's size, not filled (one spare row, as Whole's).
+cv::Mat VideoReader::Unfilled(const AVFrame* frame) {
+  return cv::Mat(frame->height + 1, frame->width, CV_8UC3).rowRange(0, frame->height);
 }
 
 cv::Mat VideoReader::Convert(const AVFrame* frame) {
@@ -262,11 +274,7 @@ cv::Mat VideoReader::Convert(const AVFrame* frame) {
   if (double(frame->width) * frame->height / 1e6 > options_.max_megapixels)
     throw RunError(fmt::format("{}: frame {} is {}x{}, larger than decode.max_megapixels", path_,
                                stats_.frames, frame->width, frame->height));
-  cv::Mat picture;
-  if (options_.luma_only) picture = Luma(frame);
-  if (picture.empty()) picture = Bgr(frame);
-  if (options_.luma_only && picture.channels() == 3)
-    cv::cvtColor(picture, picture, cv::COLOR_BGR2GRAY);
+  cv::Mat picture = colour_.Whole(*frame);
   if (rotate_code_ >= 0) cv::rotate(picture, picture, rotate_code_);
   if (picture.cols != info_.width || picture.rows != info_.height) {
     // A size change mid-stream: fit the picture into the first frame's size, letterboxed.
@@ -284,66 +292,6 @@ cv::Mat VideoReader::Convert(const AVFrame* frame) {
     picture = boxed;
   }
   return picture;
-}
-
-// The decoded luma plane as full-range 8-bit grey, where the picture has one as its first
-// plane (8-bit YUV and grey formats); empty otherwise. Limited range (16-235) is stretched by
-// a table, as a conversion to RGB and back to grey would stretch it.
-cv::Mat VideoReader::Luma(const AVFrame* frame) const {
-  const auto format = static_cast<AVPixelFormat>(frame->format);
-  const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(format);
-  if (!desc || (desc->flags & (AV_PIX_FMT_FLAG_RGB | AV_PIX_FMT_FLAG_PAL | AV_PIX_FMT_FLAG_BE)) ||
-      desc->comp[0].plane != 0 || desc->comp[0].step != 1 || desc->comp[0].depth != 8 ||
-      desc->comp[0].shift != 0 || desc->comp[0].offset != 0)
-    return {};
-  const cv::Mat plane(frame->height, frame->width, CV_8U, frame->data[0],
-                      static_cast<size_t>(frame->linesize[0]));
-  const bool full_range = frame->color_range == AVCOL_RANGE_JPEG || format == AV_PIX_FMT_YUVJ420P ||
-                          format == AV_PIX_FMT_YUVJ422P || format == AV_PIX_FMT_YUVJ444P ||
-                          format == AV_PIX_FMT_GRAY8;
-  if (full_range) return plane.clone();
-  static const cv::Mat stretch = [] {
-    cv::Mat table(1, 256, CV_8U);
-    for (int y = 0; y < 256; ++y)
-      table.at<uchar>(y) = cv::saturate_cast<uchar>((y - 16) * 255.0 / 219.0);
-    return table;
-  }();
-  cv::Mat luma;
-  cv::LUT(plane, stretch, luma);
-  return luma;
-}
-
-// The picture in 8-bit BGR, by the frame's own colour matrix and range.
-cv::Mat VideoReader::Bgr(const AVFrame* frame) {
-  if (!sws_ || frame->width != sws_w_ || frame->height != sws_h_ || frame->format != sws_fmt_) {
-    sws_.reset(sws_getContext(
-        frame->width, frame->height, static_cast<AVPixelFormat>(frame->format), frame->width,
-        frame->height, AV_PIX_FMT_BGR24, SWS_BILINEAR, nullptr, nullptr, nullptr));
-    if (!sws_)
-      throw RunError(fmt::format("{}: cannot convert pixel format {}", path_,
-                                 av_get_pix_fmt_name(static_cast<AVPixelFormat>(frame->format))));
-    const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(frame->format));
-    const bool is_rgb = desc && (desc->flags & AV_PIX_FMT_FLAG_RGB);
-    if (!is_rgb) {
-      const int matrix =
-          frame->colorspace == AVCOL_SPC_UNSPECIFIED || frame->colorspace == AVCOL_SPC_RGB
-              ? SWS_CS_DEFAULT
-              : frame->colorspace;
-      const int full_range =
-          frame->color_range == AVCOL_RANGE_JPEG || frame->format == AV_PIX_FMT_YUVJ420P ||
-          frame->format == AV_PIX_FMT_YUVJ422P || frame->format == AV_PIX_FMT_YUVJ444P;
-      sws_setColorspaceDetails(sws_.get(), sws_getCoefficients(matrix), full_range,
-                               sws_getCoefficients(SWS_CS_DEFAULT), 1, 0, 1 << 16, 1 << 16);
-    }
-    sws_w_ = frame->width, sws_h_ = frame->height, sws_fmt_ = frame->format;
-  }
-  // swscale's SIMD writes whole vectors, past the end of a row whose size is not a multiple
-  // of them: one spare row takes the last row's overrun (earlier rows' goes into the next).
-  cv::Mat bgr = cv::Mat(frame->height + 1, frame->width, CV_8UC3).rowRange(0, frame->height);
-  uint8_t* dst[4] = {bgr.data, nullptr, nullptr, nullptr};
-  int dst_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
-  sws_scale(sws_.get(), frame->data, frame->linesize, 0, frame->height, dst, dst_stride);
-  return bgr;
 }
 
 void VideoReader::CheckErrorRate() const {

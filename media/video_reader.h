@@ -27,6 +27,7 @@
 
 #include "base/stream_info.h"
 #include "media/av_util.h"
+#include "media/picture_colour.h"
 
 namespace retarget {
 
@@ -38,16 +39,17 @@ struct VideoReaderOptions {
   bool keep_source = false;       // also give out the decoded picture (DecodedFrame::source)
   // A quick look (points, not pictures to keep): the decoder skips its deblocking filter.
   bool skim = false;
-  // The picture as 8-bit grey (its luma plane where it has one), not BGR: for a pass that
-  // only tracks, which spares the colour conversion of every frame.
-  bool luma_only = false;
+  // With keep_source: the picture's colours left to convert on demand (DecodedFrame::source,
+  // PictureColour) where the source is the picture as it is: `bgr` is allocated, not filled.
+  bool colour_on_demand = false;
   // Frames (by index and pts) whose picture is wanted; the others come without one (empty
   // bgr). Empty: every frame's.
   std::function<bool(int64_t frame, int64_t pts)> picture_wanted;
 };
 
 struct DecodedFrame {
-  cv::Mat bgr;  // 8-bit BGR (grey when VideoReaderOptions::luma_only)
+  cv::Mat bgr;                  // 8-bit BGR
+  bool colour_pending = false;  // `bgr` not filled: its colours are to come from `source`
   // The decoded picture when `bgr` is it converted as it is (not turned or resized).
   std::shared_ptr<const AVFrame> source;
   int64_t pts = 0;
@@ -87,12 +89,11 @@ class VideoReader {
  private:
   bool DecodeMore();  // feeds the decoder until frames are pending or the stream ended
   void TakeFrame(AVFrame* frame);
-  // The frame's picture as the options ask (BGR, or grey), upright and in the stream's size.
+  // The frame's picture in BGR, upright and in the stream's size.
   cv::Mat Convert(const AVFrame* frame);
-  cv::Mat Luma(const AVFrame* frame) const;
-  cv::Mat Bgr(const AVFrame* frame);
+  static cv::Mat Unfilled(const AVFrame* frame);
   void Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, int64_t pts, int64_t duration,
-               bool corrupt);
+               bool corrupt, bool pending);
   void RepeatLostBefore(int64_t pts);
   // A decode error (libav's rc, or 0 for damage the decoder concealed): counted, and fatal
   // in strict mode.
@@ -104,8 +105,7 @@ class VideoReader {
   av::CodecPtr decoder_;
   av::FramePtr frame_ = av::NewFrame();
   av::PacketPtr packet_ = av::NewPacket();
-  av::SwsPtr sws_;
-  int sws_w_ = 0, sws_h_ = 0, sws_fmt_ = -1;
+  PictureColour colour_;
   int stream_index_ = -1;
   int rotate_code_ = -1;  // cv::RotateFlags, -1 none
   int64_t frame_ticks_ = 1;
@@ -116,6 +116,7 @@ class VideoReader {
   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> sent_pts_;
   cv::Mat last_image_;
   std::shared_ptr<const AVFrame> last_source_;
+  bool last_pending_ = false;
   std::deque<DecodedFrame> pending_;
   StreamInfo info_;
   DecodeStats stats_;

@@ -160,14 +160,25 @@ bool VideoWriter::Takes(const AVFrame* source) const {
          SwsMatrix(source->colorspace) == SwsMatrix(input_.color.matrix);
 }
 
-// Converts `rect` of `bgr` into frame_, from even corners (a 4:2:0 chroma sample covers 2x2)
+// What ConvertRect converts for `rect`: from even corners (a 4:2:0 chroma sample covers 2x2)
 // over a size rounded up to 16 px so that the converter is seldom made anew.
-void VideoWriter::ConvertRect(const cv::Mat& bgr, cv::Rect rect) {
-  rect &= cv::Rect(0, 0, bgr.cols, bgr.rows);
-  if (rect.empty()) return;
+cv::Rect VideoWriter::RectConverted(cv::Rect rect) const {
+  rect &= cv::Rect(0, 0, input_.width, input_.height);
+  if (rect.empty()) return {};
   const int x = rect.x & ~1, y = rect.y & ~1;
-  const int w = std::min((rect.br().x - x + 15) & ~15, bgr.cols - x);
-  const int h = std::min((rect.br().y - y + 15) & ~15, bgr.rows - y);
+  return {x, y, std::min((rect.br().x - x + 15) & ~15, input_.width - x),
+          std::min((rect.br().y - y + 15) & ~15, input_.height - y)};
+}
+
+cv::Rect VideoWriter::Reads(const AVFrame* source, cv::Rect changed) const {
+  return Takes(source) ? RectConverted(changed) : cv::Rect(0, 0, input_.width, input_.height);
+}
+
+// Converts `rect` of `bgr` (RectConverted's) into frame_.
+void VideoWriter::ConvertRect(const cv::Mat& bgr, cv::Rect rect) {
+  rect = RectConverted(rect);
+  if (rect.empty()) return;
+  const int x = rect.x, y = rect.y, w = rect.width, h = rect.height;
   if (!rect_sws_ || rect_size_ != cv::Size(w, h)) {
     rect_sws_ = NewConverter(w, h);
     rect_size_ = {w, h};

@@ -58,6 +58,9 @@ class VideoWriter {
   void Write(const cv::Mat& bgr, int64_t pts, int64_t duration, const AVFrame* source = nullptr,
              cv::Rect changed = {});
   void Finish();
+  // The part of `bgr` that Write reads, given `source` and `changed`: about `changed` where
+  // it takes `source`'s pixels as they are, else all of it.
+  cv::Rect Reads(const AVFrame* source, cv::Rect changed) const;
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -73,7 +76,9 @@ class VideoWriter {
   void WriteHeader();
   void Drain(bool flushing);
   av::SwsPtr NewConverter(int width, int height) const;  // BGR to the encoder's format
+  // Whether Write takes `source`'s pixels as they are (in the encoder's format and colours).
   bool Takes(const AVFrame* source) const;
+  cv::Rect RectConverted(cv::Rect rect) const;
   void ConvertRect(const cv::Mat& bgr, cv::Rect rect);
 
   std::string path_;

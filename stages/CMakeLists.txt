@@ -26,7 +26,7 @@ target_link_libraries(retarget_synthesize PUBLIC retarget_rig opencv_core PRIVAT
 # Compositing the synthesized face into a reference image.
 add_library(retarget_composite composite/compositor.cc composite/composite_stage.cc)
 retarget_target(retarget_composite)
-target_link_libraries(retarget_composite PUBLIC retarget_synthesize opencv_core
+target_link_libraries(retarget_composite PUBLIC retarget_synthesize retarget_media opencv_core
   PRIVATE opencv_imgproc opencv_photo)
 
 # Tracking: dlib's face detector and 68-point predictor, the tracker, imported tracks.

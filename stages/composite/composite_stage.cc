@@ -44,9 +44,11 @@ void CompositeStage::process(Frame& frame, StageContext&) {
   const double opacity =
       options_.fade_frames > 0 ? std::min(1.0, double(since_lost_) / options_.fade_frames) : 1.0;
   const TrackResult& track = frame.Get<TrackResult>();
+  static const Points kNone;
+  const Points& performer = track.found ? track.points : kNone;
+  ColourIn(frame, CompositeReads(face, performer, layout_, frame.image.size()), colour_);
   const CompositeResult& drawn =
-      frame.Put(CompositeFace(frame.image, face, track.found ? track.points : Points{}, layout_,
-                              options_, opacity, &state_));
+      frame.Put(CompositeFace(frame.image, face, performer, layout_, options_, opacity, &state_));
   MarkChanged(frame, drawn.roi);
 }
 

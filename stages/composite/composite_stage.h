@@ -7,6 +7,7 @@
 
 #include "framework/options.h"
 #include "framework/stage.h"
+#include "media/picture_colour.h"
 #include "stages/composite/compositor.h"
 
 namespace retarget {
@@ -29,6 +30,7 @@ class CompositeStage : public FrameStage {
   CompositeOptions options_;
   FaceLayout layout_;
   CompositeState state_;
+  PictureColour colour_;  // the frame's colours where it reads them, when converted on demand
   int since_lost_ = 1 << 20;
 };
 

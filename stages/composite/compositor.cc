@@ -576,6 +576,14 @@ void KeepLitSkin(cv::Mat* skin, const cv::Mat& where, const cv::Mat& lab,
   *skin &= ~unlit;
 }
 
+// Where the performer's brows are looked for in the frame (FrameBrows): around their points,
+// as far up as a brow and the skin above it reach.
+cv::Rect BrowsSearchArea(const Points& p, const FaceLayout& l, double unit,
+                         const cv::Rect& bounds) {
+  const int reach = int(std::ceil((kBrowRunStart + kBrowRunLongest + kBrowSkinAbove) * unit)) + 2;
+  return Around(PickPoints(p, l.brows), reach, bounds);
+}
+
 // The performer's own brows as the frame shows them: from each brow's points up the face,
 // a run of pixels far darker than the skin that starts near the points and ends in lighter
 // skin within a brow's height (a run that goes on is hair, and stays cover). The points of
@@ -585,9 +593,7 @@ void KeepLitSkin(cv::Mat* skin, const cv::Mat& where, const cv::Mat& lab,
 // smaller; the mask returned is `roi`'s, full size. `skin`: the performer's.
 cv::Mat FrameBrows(const cv::Mat& image, const Points& p, const FaceLayout& l, const cv::Rect& roi,
                    double unit, int factor, const SkinColour& skin) {
-  const int reach = int(std::ceil((kBrowRunStart + kBrowRunLongest + kBrowSkinAbove) * unit)) + 2;
-  const cv::Rect around =
-      Around(PickPoints(p, l.brows), reach, cv::Rect(0, 0, image.cols, image.rows));
+  const cv::Rect around = BrowsSearchArea(p, l, unit, cv::Rect(0, 0, image.cols, image.rows));
   cv::Mat brows = cv::Mat::zeros(roi.size(), CV_8U);
   if (around.width < factor || around.height < factor) return brows;
   const cv::Size small_size(around.width / factor, around.height / factor);
@@ -874,6 +880,19 @@ void BlendInto(cv::Mat& target, const cv::Mat& synthesized, const cv::Mat& alpha
 }
 
 }  // namespace
+
+cv::Rect CompositeReads(const SynthesizedFace& face, const Points& performer,
+                        const FaceLayout& layout, cv::Size image) {
+  const cv::Rect bounds(0, 0, image.width, image.height);
+  if (face.roi.empty() || face.points.empty()) return {};
+  // The face's box (and a pixel or two about it, for Poisson blending's border).
+  cv::Rect reads = (face.roi - cv::Point(2, 2) + cv::Size(4, 4)) & bounds;
+  if (layout.has_features() && !performer.empty()) {
+    const double unit = FaceUnit(face.points, layout);
+    reads |= BrowsSearchArea(PerformerFace(face, performer, layout, unit), layout, unit, bounds);
+  }
+  return reads;
+}
 
 CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const Points& performer,
                               const FaceLayout& layout, const CompositeOptions& options,

@@ -62,4 +62,9 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
                               const FaceLayout& layout, const CompositeOptions& options,
                               double opacity = 1.0, CompositeState* state = nullptr);
 
+// The part of an image of `image` size that CompositeFace reads for these arguments: the
+// face's box, and where the performer's brows are looked for.
+cv::Rect CompositeReads(const SynthesizedFace& face, const Points& performer,
+                        const FaceLayout& layout, cv::Size image);
+
 }  // namespace retarget

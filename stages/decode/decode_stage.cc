@@ -23,8 +23,8 @@ int64_t DecodeSource::restrict(const FrameRange& range) {
 
 StreamInfo DecodeSource::open(StageContext& ctx) {
   VideoReaderOptions reader_options = options_;
-  reader_options.keep_source = !options_.luma_only;  // for the encoder (DecodedPicture)
-  if (!range_.whole())  // frames before the range's warm-up are only counted
+  reader_options.keep_source = true;  // for the encoder (DecodedPicture)
+  if (!range_.whole())                // frames before the range's warm-up are only counted
     reader_options.picture_wanted = [this](int64_t frame, int64_t pts) {
       return range_.PlaceOf(frame, pts, reader_->info()) != FrameRange::Place::kBefore;
     };
@@ -55,7 +55,7 @@ bool DecodeSource::next(Frame& frame, StageContext&) {
     if (!reader_->Read(&decoded)) return false;
   } while (read_++ < skip_until_);
   frame.image = std::move(decoded.bgr);
-  frame.Put(DecodedPicture{std::move(decoded.source), {}});
+  frame.Put(DecodedPicture{std::move(decoded.source), {}, decoded.colour_pending, {}});
   frame.pts = decoded.pts;
   frame.duration = decoded.duration;
   frame.corrupt = decoded.corrupt;

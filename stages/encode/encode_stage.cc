@@ -49,6 +49,8 @@ void EncodeStage::open(const StreamInfo& stream, StageContext& ctx) {
 
 void EncodeStage::process(Frame& frame, StageContext&) {
   const DecodedPicture* decoded = frame.Find<DecodedPicture>();
+  if (decoded)  // colours converted on demand: what the encoder converts back
+    ColourIn(frame, writer_->Reads(decoded->picture.get(), decoded->changed), colour_);
   writer_->Write(frame.image, frame.pts, frame.duration, decoded ? decoded->picture.get() : nullptr,
                  decoded ? decoded->changed : cv::Rect());
 }

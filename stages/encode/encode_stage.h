@@ -10,6 +10,7 @@
 #include "base/safe_output.h"
 #include "framework/options.h"
 #include "framework/stage.h"
+#include "media/picture_colour.h"
 #include "media/video_writer.h"
 
 namespace retarget {
@@ -37,6 +38,7 @@ class EncodeStage : public FrameStage {
   std::unique_ptr<SafeOutput> output_;
   EncodeOptions options_;
   std::unique_ptr<VideoWriter> writer_;
+  PictureColour colour_;
   std::vector<std::string> warnings_;
 };
 

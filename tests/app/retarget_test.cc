@@ -63,6 +63,40 @@ TEST_CASE("The main job: the face replaced, everything else kept", "[cli][retarg
   CHECK(RunRetarget({"--input", clip, "--rig", rig.string()}).exit_code == 1);
 }
 
+TEST_CASE("Colours converted only where the stages look give the output of whole frames",
+          "[cli][retarget]") {
+  // A run converts each frame to BGR only around the face (the compositor's reads, the
+  // encoder's); one with --debug-video (which shows whole frames) converts them all.
+  TempDir dir;
+  const auto rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
+  const std::string clip = dir / "ref.mp4";
+  WriteMovingFaceClip(clip, Small(), 15, false);
+  // H.264 takes the decoded picture outside the face; FFV1 (BGR) converts the whole frame
+  // back, on demand; Poisson blending reads about the face's edge.
+  for (const auto& extra :
+       {std::vector<std::string>{"-o", "out.mp4"},
+        {"-o", "out.mkv", "--set", "encode.codec=ffv1", "--set", "composite.mode=poisson"}}) {
+    const std::string name = extra[1];
+    INFO(name);
+    std::vector<std::string> part = {
+        "-q", "--input", clip, "--rig", rig.string(), "-o", dir / ("part_" + name)};
+    part.insert(part.end(), extra.begin() + 2, extra.end());
+    std::vector<std::string> whole = part;
+    whole[6] = dir / ("whole_" + name);
+    whole.insert(whole.end(), {"--debug-video", dir / ("debug_" + name + ".mp4")});
+    const CommandResult a = RunRetarget(part), b = RunRetarget(whole);
+    INFO(a.err << b.err);
+    REQUIRE(a.exit_code == 0);
+    REQUIRE(b.exit_code == 0);
+    const auto from_part = DecodeWithFfmpeg(dir / ("part_" + name));
+    const auto from_whole = DecodeWithFfmpeg(dir / ("whole_" + name));
+    REQUIRE(from_part.size() == 15);
+    REQUIRE(from_whole.size() == 15);
+    for (size_t i = 0; i < from_part.size(); ++i)
+      CHECK(cv::norm(from_part[i], from_whole[i], cv::NORM_INF) == 0);
+  }
+}
+
 TEST_CASE("Only the face changes: lossless output outside the face equals the input",
           "[cli][retarget]") {
   TempDir dir;

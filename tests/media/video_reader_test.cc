@@ -8,6 +8,7 @@ extern "C" {
 
 #include <array>
 
+#include "media/picture_colour.h"
 #include "media/video_reader.h"
 #include "media/video_writer.h"
 #include "tests/testing/helpers.h"
@@ -36,42 +37,6 @@ TEST_CASE("The reader's pixels agree with ffmpeg's decode", "[video][reader]") {
   }
   CHECK(n == expected.size());
   CHECK(reader.stats().corrupt == 0);
-}
-
-TEST_CASE("A tracking pass's grey is the picture's, from the luma plane or through BGR",
-          "[video][reader]") {
-  TempDir dir;
-  // Limited range (the luma plane stretched), full range (taken as it is), 10-bit (no 8-bit
-  // plane: through BGR); turned by its display matrix like the colour picture.
-  for (const auto& format : {std::vector<std::string>{"-pix_fmt", "yuv420p"},
-                             {"-pix_fmt", "yuvj420p"},
-                             {"-pix_fmt", "yuv420p10le"}}) {
-    INFO(format[1]);
-    const std::string plain = dir / ("plain_" + format[1] + ".mp4"),
-                      in = dir / ("in_" + format[1] + ".mp4");
-    std::vector<std::string> args = {"-f", "lavfi", "-i",   "testsrc2=size=160x120:rate=25",
-                                     "-t", "0.2",   "-c:v", "libx264"};
-    args.insert(args.end(), format.begin(), format.end());
-    args.push_back(plain);
-    Ffmpeg(args);
-    Ffmpeg({"-i", plain, "-c", "copy", "-metadata:s:v:0", "rotate=270", in});
-    VideoReaderOptions luma;
-    luma.luma_only = true;
-    VideoReader reader(in, luma);
-    const auto expected = DecodeWithFfmpeg(in);
-    DecodedFrame frame;
-    size_t n = 0;
-    while (reader.Read(&frame)) {
-      REQUIRE(n < expected.size());
-      REQUIRE(frame.bgr.type() == CV_8UC1);
-      REQUIRE(frame.bgr.size() == cv::Size(120, 160));
-      cv::Mat grey;
-      cv::cvtColor(expected[n], grey, cv::COLOR_BGR2GRAY);
-      CHECK(MeanAbsDiff(frame.bgr, grey) < 1.5);  // the same up to the rounding of RGB
-      ++n;
-    }
-    CHECK(n == expected.size());
-  }
 }
 
 TEST_CASE("A skimming first pass gives every frame, pictures only of those wanted",
@@ -143,6 +108,37 @@ cv::Mat Plane(const AVFrame* f, int i) {
   return cv::Mat(h, w, CV_8U, f->data[i], size_t(f->linesize[i]));
 }
 }  // namespace
+
+TEST_CASE("A part of a picture converts to the colours the whole does", "[video][reader]") {
+  TempDir dir;
+  for (const char* format : {"yuv420p", "yuv444p", "nv12", "yuv420p10le"}) {
+    INFO(format);
+    const std::string in = dir / (std::string(format) + ".mkv");
+    Ffmpeg({"-f", "lavfi", "-i", "testsrc2=size=200x150:rate=25", "-t", "0.08", "-c:v", "ffv1",
+            "-pix_fmt", format, in});
+    VideoReaderOptions keep;
+    keep.keep_source = true;
+    VideoReader reader(in, keep);
+    DecodedFrame frame;
+    REQUIRE(reader.Read(&frame));
+    REQUIRE(frame.source);
+    PictureColour colour;
+    const cv::Mat whole = colour.Whole(*frame.source).clone();
+    // Odd corners, sizes that are not whole 16 px, against every edge, and the whole.
+    for (const cv::Rect rect :
+         {cv::Rect(37, 29, 41, 33), cv::Rect(0, 0, 17, 9), cv::Rect(150, 101, 50, 49),
+          cv::Rect(191, 3, 9, 140), cv::Rect(0, 0, 200, 150)}) {
+      INFO(rect);
+      cv::Mat part(150, 200, CV_8UC3, cv::Scalar(1, 2, 3));
+      CHECK(colour.Part(*frame.source, rect, part) == rect);
+      CHECK(cv::norm(part(rect), whole(rect), cv::NORM_INF) == 0);
+      // Nothing outside it is written.
+      cv::Mat outside = part.clone();
+      outside(rect).setTo(cv::Scalar(1, 2, 3));
+      CHECK(cv::norm(outside, cv::Mat(150, 200, CV_8UC3, cv::Scalar(1, 2, 3)), cv::NORM_INF) == 0);
+    }
+  }
+}
 
 TEST_CASE("The encoder takes the decoded picture as it is outside what was drawn",
           "[video][reader]") {
