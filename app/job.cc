@@ -78,8 +78,11 @@ RunSummary RunJob(JobRequest request) {
   stages.push_back(
       std::make_unique<EncodeStage>(request.output, request.overwrite, request.config.encode));
   for (auto& side : request.side_outputs) stages.push_back(std::move(side));
+  // Where every stage asks for the pixels it reads, the decoder converts no more of each
+  // frame to BGR than they ask for.
   DecodeOptions decode = request.config.decode;
-  decode.colour_on_demand = request.colour_on_demand;
+  decode.colour_on_demand = std::none_of(
+      stages.begin(), stages.end(), [](const auto& stage) { return stage->reads_whole_image(); });
   Runner runner(std::make_unique<DecodeSource>(request.input, decode), std::move(stages),
                 request.config.run);
   runner.Restrict(request.range);

@@ -23,9 +23,6 @@ struct JobRequest {
   std::vector<std::unique_ptr<FrameStage>> stages;  // between decode and encode
   // After encode: the side outputs (side_outputs.h), committed after the video.
   std::vector<std::unique_ptr<FrameStage>> side_outputs;
-  // Every stage that reads pixels asks for the part it reads (decoded_picture.h ColourIn):
-  // the decoder converts no more of each frame to BGR than that.
-  bool colour_on_demand = false;
 };
 
 // "<folder>/<stem>.retargeted.mp4" beside the input.

@@ -22,6 +22,7 @@ class ReportStage : public FrameStage {
       : writer_(path, overwrite, rig, std::move(neutral)) {}
   std::string_view name() const override { return "report"; }
   bool light() const override { return true; }
+  bool reads_whole_image() const override { return false; }
   bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext&) override { stream_ = stream; }
@@ -40,6 +41,7 @@ class PlotStage : public FrameStage {
       : path_(std::move(path)), overwrite_(overwrite), plot_(std::move(expressions)) {}
   std::string_view name() const override { return "plot"; }
   bool light() const override { return true; }
+  bool reads_whole_image() const override { return false; }
   bool sees_warm_up() const override { return false; }  // an output
   Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext&) override { stream_ = stream; }

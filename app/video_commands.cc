@@ -158,10 +158,6 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   if (job.range.unit == FrameRange::Unit::kFrames && !job.range.whole())
     job.range.start = KeyFrameAtOrBefore(
         request.key_frames, static_cast<int64_t>(job.range.begin) - job.range.warm_up_frames);
-  // Read from a track, the frames' pixels are read only by compositing (around the face) and
-  // the encoder (what compositing drew), which ask for them; the tracker and the debug video
-  // read them all.
-  job.colour_on_demand = track != nullptr && request.debug_video.empty();
   job.stages.push_back(std::make_unique<TrackStage>(request.config.track, rig->n_points,
                                                     std::move(track), detector));
   job.stages.push_back(std::make_unique<FitStage>(*rig, *model, request.config.fit,

@@ -77,6 +77,10 @@ class FrameStage {
   // thread of its own but runs it on the next stage's, since every thread holds frames (a
   // 1080p frame is ~9 MB) and the stage would gain nothing from one.
   virtual bool light() const { return false; }
+  // Whether the stage may read any of the frame's pixels without asking for them first
+  // (media/decoded_picture.h ColourIn). True, the safe default, has the decoder convert whole
+  // frames; a stage that reads no pixels, or asks for those it reads, says false.
+  virtual bool reads_whole_image() const { return true; }
 };
 
 }  // namespace retarget

@@ -51,18 +51,8 @@ void ColourIn(FrameT& frame, const cv::Rect& rect, PictureColour& colour) {
              cv::Rect(all.x, had.br().y, all.width, all.br().y - had.br().y),
              cv::Rect(all.x, had.y, had.x - all.x, had.height),
              cv::Rect(had.br().x, had.y, all.br().x - had.br().x, had.height)};
-  for (const cv::Rect& band : bands) {
-    if (band.empty()) continue;
-    if (colour.Part(*decoded->picture, band, frame.image).empty()) {
-      // A format without planes to start in: the whole picture, kept where it was there.
-      const cv::Mat whole = colour.Whole(*decoded->picture);
-      cv::Mat keep = frame.image(had).clone();
-      whole.copyTo(frame.image);
-      if (!had.empty()) keep.copyTo(frame.image(had));
-      decoded->converted = cv::Rect(0, 0, frame.image.cols, frame.image.rows);
-      return;
-    }
-  }
+  for (const cv::Rect& band : bands)
+    if (!band.empty()) colour.Part(*decoded->picture, band, frame.image);
   decoded->converted = all;
 }
 

@@ -44,8 +44,12 @@ SwsContext* PictureColour::Converter(const AVFrame& p, int width, int height) {
   return sws_.get();
 }
 
+cv::Mat PictureColour::Image(const AVFrame& p) {
+  return cv::Mat(p.height + 1, p.width, CV_8UC3).rowRange(0, p.height);
+}
+
 cv::Mat PictureColour::Whole(const AVFrame& p) {
-  cv::Mat bgr = cv::Mat(p.height + 1, p.width, CV_8UC3).rowRange(0, p.height);
+  cv::Mat bgr = Image(p);
   uint8_t* dst[4] = {bgr.data, nullptr, nullptr, nullptr};
   int dst_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
   sws_scale(Converter(p, p.width, p.height), p.data, p.linesize, 0, p.height, dst, dst_stride);
@@ -57,8 +61,10 @@ cv::Rect PictureColour::Part(const AVFrame& p, cv::Rect rect, cv::Mat& bgr) {
   if (rect.empty()) return {};
   const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(p.format));
   if (!desc || !(desc->flags & AV_PIX_FMT_FLAG_PLANAR) ||
-      (desc->flags & (AV_PIX_FMT_FLAG_HWACCEL | AV_PIX_FMT_FLAG_BITSTREAM | AV_PIX_FMT_FLAG_PAL)))
-    return {};
+      (desc->flags & (AV_PIX_FMT_FLAG_HWACCEL | AV_PIX_FMT_FLAG_BITSTREAM | AV_PIX_FMT_FLAG_PAL))) {
+    Whole(p)(rect).copyTo(bgr(rect));  // no planes to start inside
+    return rect;
+  }
   const int grid_x = 1 << desc->log2_chroma_w, grid_y = 1 << desc->log2_chroma_h;
   int x = rect.x / grid_x * grid_x, y = rect.y / grid_y * grid_y;
   const int w = std::min((rect.br().x - x + 15) / 16 * 16, p.width);

@@ -14,13 +14,16 @@ namespace retarget {
 
 class PictureColour {
  public:
-  // The whole picture in 8-bit BGR (one spare row below, which swscale's SIMD may overrun).
+  // An 8-bit BGR image of the picture's size, not filled, with a spare row below (swscale's
+  // SIMD may write past a row's end).
+  static cv::Mat Image(const AVFrame& picture);
+  // The whole picture in 8-bit BGR (in an Image).
   cv::Mat Whole(const AVFrame& picture);
   // `rect` of the picture converted into the same place of `bgr` (8-bit BGR, the picture's
   // size), and nothing else of it: converted from corners on the chroma grid over a size
   // rounded up to 16 px (so that the converter is seldom made anew, and its columns take the
-  // whole picture's code path). Returns `rect` within the picture; empty where the format has
-  // no planes to start inside (then only Whole converts it).
+  // whole picture's code path); a format without planes to start inside, from the whole
+  // picture. Returns `rect` within the picture.
   cv::Rect Part(const AVFrame& picture, cv::Rect rect, cv::Mat& bgr);
 
  private:

@@ -232,7 +232,7 @@ void VideoReader::TakeFrame(AVFrame* frame) {
   const bool wanted = !options_.picture_wanted || options_.picture_wanted(stats_.frames, pts);
   const bool pending = wanted && source && options_.colour_on_demand;
   Deliver(!wanted   ? cv::Mat()
-          : pending ? Unfilled(frame)
+          : pending ? PictureColour::Image(*frame)
                     : Convert(frame),
           std::move(source), pts, frame->pkt_duration > 0 ? frame->pkt_duration : 0, damaged,
           pending);
@@ -247,7 +247,7 @@ void VideoReader::RepeatLostBefore(int64_t pts) {
     if (last_pts_ == INT64_MIN || lost <= last_pts_) continue;
     ++stats_.repeated;
     // A picture whose colours are still to come is not shared: each frame converts its own.
-    Deliver(last_pending_ ? Unfilled(last_source_.get()) : last_image_, last_source_, lost,
+    Deliver(last_pending_ ? PictureColour::Image(*last_source_) : last_image_, last_source_, lost,
             frame_ticks_, true, last_pending_);
   }
 }
@@ -261,11 +261,6 @@ void VideoReader::Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, 
   ++stats_.frames;
   if (corrupt) ++stats_.corrupt;
   pending_.push_back({std::move(image), pending, std::move(source), pts, duration, corrupt});
-}
-
-// An 8-bit BGR image of the picture's size, not filled (one spare row, as Whole's).
-cv::Mat VideoReader::Unfilled(const AVFrame* frame) {
-  return cv::Mat(frame->height + 1, frame->width, CV_8UC3).rowRange(0, frame->height);
 }
 
 cv::Mat VideoReader::Convert(const AVFrame* frame) {

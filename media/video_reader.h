@@ -91,7 +91,6 @@ class VideoReader {
   void TakeFrame(AVFrame* frame);
   // The frame's picture in BGR, upright and in the stream's size.
   cv::Mat Convert(const AVFrame* frame);
-  static cv::Mat Unfilled(const AVFrame* frame);
   void Deliver(cv::Mat image, std::shared_ptr<const AVFrame> source, int64_t pts, int64_t duration,
                bool corrupt, bool pending);
   void RepeatLostBefore(int64_t pts);

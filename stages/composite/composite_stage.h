@@ -20,6 +20,7 @@ class CompositeStage : public FrameStage {
   CompositeStage(CompositeOptions options, FaceLayout layout)
       : options_(options), layout_(std::move(layout)) {}
   std::string_view name() const override { return "composite"; }
+  bool reads_whole_image() const override { return false; }  // asks for CompositeReads
   Contract contract() const override {
     return {{ImageSlot(), SlotOf<TrackResult>(), SlotOf<SynthesizedFace>()},
             {SlotOf<CompositeResult>()}};

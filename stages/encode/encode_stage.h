@@ -25,7 +25,8 @@ class EncodeStage : public FrameStage {
   EncodeStage(std::string final_path, bool overwrite, EncodeOptions options)
       : final_path_(std::move(final_path)), overwrite_(overwrite), options_(options) {}
   std::string_view name() const override { return "encode"; }
-  bool sees_warm_up() const override { return false; }  // an output
+  bool reads_whole_image() const override { return false; }  // asks for VideoWriter::Reads
+  bool sees_warm_up() const override { return false; }       // an output
   Contract contract() const override { return {{ImageSlot()}, {}}; }
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;

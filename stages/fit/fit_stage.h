@@ -21,6 +21,7 @@ class FitStage : public FrameStage {
            PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions);
   std::string_view name() const override { return "fit"; }
   bool light() const override { return true; }
+  bool reads_whole_image() const override { return false; }
   Contract contract() const override { return {{SlotOf<TrackResult>()}, {SlotOf<FitResult>()}}; }
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;

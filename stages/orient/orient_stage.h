@@ -14,6 +14,7 @@ class OrientStage : public FrameStage {
   OrientStage(const Rig& rig, const RigModel& model);
   std::string_view name() const override { return "orient"; }
   bool light() const override { return true; }
+  bool reads_whole_image() const override { return false; }
   Contract contract() const override { return {{SlotOf<FitResult>()}, {SlotOf<Orientation>()}}; }
   void process(Frame& frame, StageContext& ctx) override;
   StageSummary close(StageContext& ctx) override;

@@ -18,6 +18,7 @@ class SynthesizeStage : public FrameStage {
  public:
   explicit SynthesizeStage(const FaceSynthesizer& synthesizer) : synthesizer_(synthesizer) {}
   std::string_view name() const override { return "synthesize"; }
+  bool reads_whole_image() const override { return false; }  // no pixels
   Contract contract() const override {
     return {{SlotOf<FitResult>(), SlotOf<Orientation>()}, {SlotOf<SynthesizedFace>()}};
   }

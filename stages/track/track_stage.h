@@ -30,6 +30,7 @@ class TrackStage : public FrameStage {
   std::string_view name() const override { return "track"; }
   // Reading a track is light; tracking is not.
   bool light() const override { return imported_ != nullptr; }
+  bool reads_whole_image() const override { return !imported_; }  // the tracker does
   Contract contract() const override;
   void open(const StreamInfo& stream, StageContext& ctx) override;
   void process(Frame& frame, StageContext& ctx) override;
