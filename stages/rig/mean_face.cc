@@ -14,6 +14,13 @@ namespace {
 constexpr double kFacingTrusted = 0.3;
 constexpr float kHiddenConfidence = 0.1f;
 
+// The points the head's rotation is read from: the nose and the eyes' corners, which neither
+// the expression nor the turn moves over the face. The jaw's outline does slide (it is marked
+// where the face's edge is, not at fixed places on it) and pulls a fit to all 68 points
+// toward the front: on the generated head's true points such a fit reads a yaw of 45 degrees
+// as 16, and 65 as 32.
+constexpr int kRotationPoints[] = {27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 39, 42, 45};
+
 }  // namespace
 
 const std::vector<cv::Point3d>& Ibug68MeanFace() {
@@ -77,8 +84,13 @@ const std::vector<cv::Point3d>& Ibug68MeanFace() {
 double TypicalFaceDepthRatio() { return DepthRatio(Ibug68MeanFace()); }
 
 std::optional<cv::Matx33d> MeanFaceRotation(const Points& points) {
+  Points fixed(points.size(), cv::Point2d(NAN, NAN));
+  int known = 0;
+  for (const int k : kRotationPoints)
+    if (k < int(points.size()) && IsKnown(points[k])) fixed[k] = points[k], ++known;
   try {
-    return FitOrthoCamera(Ibug68MeanFace(), points).rotation;
+    // Too few of them known (the flow lost them): all the points there are.
+    return FitOrthoCamera(Ibug68MeanFace(), known >= 6 ? fixed : points).rotation;
   } catch (const RunError&) {
     return std::nullopt;
   }

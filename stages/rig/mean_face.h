@@ -21,7 +21,8 @@ const std::vector<cv::Point3d>& Ibug68MeanFace();
 double TypicalFaceDepthRatio();
 
 // The head's rotation (camera = rotation * head) that the mean face, seen by the scaled
-// orthographic camera fitting the 68 points (unknown ones skipped), gives; none when no
+// orthographic camera fitting the nose and the eyes' corners among the 68 points (unknown
+// ones skipped; all the points when fewer than six of those are known), gives; none when no
 // camera fits. And the same as angles.
 std::optional<cv::Matx33d> MeanFaceRotation(const Points& points);
 std::optional<HeadAngles> MeanFaceAngles(const Points& points);

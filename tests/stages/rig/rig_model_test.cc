@@ -1,10 +1,13 @@
 // The prepared rig on synthetic rigs with known poses and shapes.
 #include <catch2/catch.hpp>
 
+#include <tuple>
+
 #include "stages/rig/mean_face.h"
 #include "stages/rig/rig_model.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/synthetic_rig.h"
+#include "tests/testing/turning_head.h"
 
 namespace retarget {
 using namespace testing;
@@ -191,6 +194,28 @@ TEST_CASE("The trust in points follows the pose: hidden jaw points weigh little"
   CHECK_FALSE(turned.hidden[8]);
   // No camera fits too few points: no trust.
   CHECK(PoseTrust(Points(68, cv::Point2d(NAN, NAN))).empty());
+}
+
+TEST_CASE("The head's angles read through the mean face follow the turn, not the outline",
+          "[rig][mean_face]") {
+  // The generated head's true points, its jaw marked along the face's outline as annotators
+  // and the predictor mark it. A fit to all 68 points let the outline pull it toward the
+  // front: a yaw of 45 degrees read as 16, 65 as 32, a pitch of 20 as 6.
+  constexpr double kToleranceDeg = 3;  // the generated head is not the mean face
+  for (const auto& [spec, yaw, pitch] : {std::tuple<const char*, double, double>{"yaw=30", 30, 0},
+                                         {"yaw=-45", -45, 0},
+                                         {"yaw=65", 65, 0},
+                                         {"pitch=20", 0, 20},
+                                         {"pitch=-30", 0, -30}}) {
+    const TurningHead head(spec, 20000, false, true);  // held at the angle
+    Points truth;
+    head.Frame(0, &truth);
+    const auto angles = MeanFaceAngles(truth);
+    INFO(spec);
+    REQUIRE(angles);
+    CHECK(angles->yaw_deg == Approx(yaw).margin(kToleranceDeg));
+    CHECK(angles->pitch_deg == Approx(pitch).margin(kToleranceDeg));
+  }
 }
 
 }  // namespace retarget
