@@ -34,6 +34,17 @@ constexpr double kSettlingYawDeg = 35, kSettlingPitchDeg = 25;
 // into the frames between (track_backfill.h); a live track finds it at most that late.
 constexpr int kEagerSearchFrames = 30;
 constexpr int kSearchEvery = 5;
+// Where flow and predictor part (see Fuse), how far the point moves toward the predictor:
+// all the way while the head is turned little (the predictor follows a blink or a fast mouth
+// that the flow lags), halfway once it is turned past where the predictor is reliable
+// (trained mostly on faces from the front: on the generated head held at yaw 30 it is 0.042
+// of the face's diagonal off, at 45 0.05-0.057, at 55 0.075-0.08, at 65 0.12-0.13), where
+// flow and predictor are each off on either side, and taking one then the other jumps by the
+// gap. Halfway, an answer the predictor keeps is reached within a few predictions and a
+// one-off one moves the point half as far.
+constexpr double kReliableYawDeg = 30, kUnreliableYawDeg = 45;
+constexpr double kReliablePitchDeg = 20, kUnreliablePitchDeg = 30;
+constexpr double kUnreliablePull = 0.5;
 // The face frame's size in the mean face's millimetres (about the eyes' outer corners apart).
 constexpr double kFaceFrameMm = 100;
 
@@ -87,6 +98,17 @@ bool DetectionSettles(const Points& points) {
   const auto a = MeanFaceAngles(points);
   return a && std::abs(a->yaw_deg) <= kSettlingYawDeg &&
          std::abs(a->pitch_deg) <= kSettlingPitchDeg;
+}
+
+// kReliableYawDeg..kUnreliableYawDeg (and pitch) as 1..0 for the head's `angles` (1 when
+// they are unknown).
+double PredictorReliability(const std::optional<HeadAngles>& angles) {
+  if (!angles) return 1;
+  const auto ramp = [](double deg, double reliable, double unreliable) {
+    return std::clamp((unreliable - std::abs(deg)) / (unreliable - reliable), 0.0, 1.0);
+  };
+  return std::min(ramp(angles->yaw_deg, kReliableYawDeg, kUnreliableYawDeg),
+                  ramp(angles->pitch_deg, kReliablePitchDeg, kUnreliablePitchDeg));
 }
 
 double Overlap(const cv::Rect& a, const cv::Rect& b) {
@@ -230,6 +252,7 @@ cv::Rect FaceTracker::SeedBox(const Points& points) const {
 void FaceTracker::Start(const cv::Mat& image, const Points& points) {
   previous_gray_ = OwnedGrayImage(image);
   previous_ = points;
+  previous_angles_ = MeanFaceAngles(points);
   last_box_ = BoxOf(points);
   last_seen_ = frame_;
   since_detection_ = 0;
@@ -329,15 +352,19 @@ Points FaceTracker::Predict(const cv::Mat& gray, const Points& flowed, int flow_
   return predicted;
 }
 
-// Where flow and predictor agree, mostly the flow; else the predictor.
+// Where flow and predictor agree, mostly the flow; else toward the predictor, all the way
+// while it is reliable at the head's pose.
 Points FaceTracker::Fuse(const Points& predicted, const Points& flowed) const {
   const double size = FaceSize(predicted);
   Points fused = predicted;
   if (flowed.empty()) return fused;
+  const double apart_pull =
+      kUnreliablePull + (1 - kUnreliablePull) * PredictorReliability(previous_angles_);
   for (size_t k = 0; k < fused.size(); ++k) {
     if (!IsKnown(flowed[k])) continue;
     const cv::Point2d d = predicted[k] - flowed[k];
-    if (cv::norm(d) < options_.agree_frac * size) fused[k] = flowed[k] + options_.detector_pull * d;
+    const bool agree = cv::norm(d) < options_.agree_frac * size;
+    fused[k] = flowed[k] + (agree ? options_.detector_pull : apart_pull) * d;
   }
   return fused;
 }
@@ -388,6 +415,7 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   out.found = true;
   out.points = fused;
   if (const auto pose = FitMeanFace(fused)) out.trust = pose->trust, out.angles = pose->angles;
+  previous_angles_ = out.angles;
   last_box_ = BoxOf(fused);
   last_seen_ = frame_;
   const double flow_share = flowed.empty() ? 1.0 : double(flow_ok) / double(fused.size());

@@ -7,7 +7,8 @@
 // - Every frame: the predictor, seeded from where the previous points' eyes and nose put the
 //   face, and optical flow of the previous points (forward-backward checked). Where both
 //   agree, the flow position pulled a little toward the predictor's (no jitter, no drift);
-//   where they disagree, the predictor; where the predictor's rigid points leave the flow's,
+//   where they disagree, the predictor (halfway, once the head is turned past where the
+//   predictor is reliable); where the predictor's rigid points leave the flow's,
 //   the flow, and after two such frames a detection decides (while the head is turned little
 //   enough for it to).
 // - Each point's trust, from the head's pose (the mean face fitted to the points): lowered as
@@ -26,6 +27,7 @@
 #include <opencv2/core.hpp>
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "face/face_results.h"
@@ -76,7 +78,8 @@ class FaceTracker {
   const LandmarkDetector68& detector_;
   TrackerOptions options_;
   cv::Mat previous_gray_;
-  Points previous_;  // last frame's points, empty when lost
+  Points previous_;                            // last frame's points, empty when lost
+  std::optional<HeadAngles> previous_angles_;  // and the head's angles the mean face reads
   int64_t frame_ = 0, since_detection_ = 0;
   int disagreeing_ = 0;    // seeded predictions in a row that the flow's rigid points disagree with
   cv::Rect last_box_;      // where the face was last seen

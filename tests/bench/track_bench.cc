@@ -1,7 +1,8 @@
 // Tracking benchmark: a real annotated face moved along a smooth known path (MovingFace),
 // tracked by FaceTracker and by plain dlib (detector and predictor on every frame), in the
 // same run. Prints mean point error normalised by the face box diagonal, lost frames, jitter
-// (RMS frame-to-frame change of the error) and ms per frame.
+// (RMS frame-to-frame change of the error: of the diagonal, in pixels, and in pixels over the
+// inner points) and ms per frame.
 //   track_bench [FRAMES=300] [PHOTO=image_0010.png] [KEY=VALUE of the track section...]
 // PHOTO `yaw=D` or `pitch=D`: instead, the generated head (tests/testing/turning_head.h)
 // turning smoothly from the front to D degrees and back, twice over the clip, drifting
@@ -27,6 +28,7 @@
 #include "stages/track/track_backfill.h"
 #include "stages/track/track_stage.h"
 #include "tests/testing/catch_runner.h"
+#include "tests/testing/image_measures.h"
 #include "tests/testing/moving_face.h"
 #include "tests/testing/turning_head.h"
 
@@ -35,6 +37,10 @@ using namespace retarget;
 struct Score {
   double error_sum = 0, jitter_sum = 0, ms = 0;
   int error_n = 0, jitter_n = 0, lost = 0;
+  // The same jitter in the frame's pixels, over all points and over the inner ones (brows,
+  // eyes, nose, mouth: the jaw's outline slides as the head turns, and the fit weighs it
+  // down).
+  testing::PointJitter jitter_px[2] = {testing::PointJitter(0), testing::PointJitter(17)};
   Points previous_error;
   std::vector<double> frame_error;  // per frame, mean error/diag (NaN: lost)
   void Add(const Points& got, const Points& truth, bool found, double frame_ms) {
@@ -42,6 +48,7 @@ struct Score {
     if (!found) {
       ++lost;
       previous_error.clear();
+      for (auto& j : jitter_px) j.Break();
       frame_error.push_back(NAN);
       return;
     }
@@ -49,6 +56,7 @@ struct Score {
     std::vector<cv::Point2f> t(truth.begin(), truth.end());
     const cv::Rect2f box = cv::boundingRect(t);
     const double diagonal = std::hypot(box.width, box.height);
+    for (auto& j : jitter_px) j.Add(got, truth);
     Points error;
     for (size_t k = 0; k < truth.size(); ++k) {
       error.push_back((got[k] - truth[k]) * (1.0 / diagonal));
@@ -76,6 +84,7 @@ struct Score {
     return n ? sum / n : NAN;
   }
   double jitter() const { return jitter_n ? std::sqrt(jitter_sum / jitter_n) : NAN; }
+  double jitter_in_px(bool inner) const { return jitter_px[inner].Rms(); }
 };
 
 namespace {
@@ -135,12 +144,12 @@ TEST_CASE("track bench") {
   if (backfill.backfilled() > 0)
     fmt::print("the tracker followed the face back into {} frames before it was found\n",
                backfill.backfilled());
-  fmt::print("{:<22} {:>12} {:>6} {:>12} {:>10}\n", "", "error/diag", "lost", "jitter/diag",
-             "ms/frame");
+  fmt::print("{:<22} {:>12} {:>6} {:>12} {:>10} {:>10} {:>10}\n", "", "error/diag", "lost",
+             "jitter/diag", "jitter px", "inner px", "ms/frame");
   for (const auto& [name, s] : {std::pair<const char*, const Score&>{"retarget tracker", ours},
                                 std::pair<const char*, const Score&>{"plain dlib", plain}})
-    fmt::print("{:<22} {:>12.4f} {:>6} {:>12.5f} {:>10.2f}\n", name, s.error(), s.lost, s.jitter(),
-               s.ms / frames);
+    fmt::print("{:<22} {:>12.4f} {:>6} {:>12.5f} {:>10.2f} {:>10.2f} {:>10.2f}\n", name, s.error(),
+               s.lost, s.jitter(), s.jitter_in_px(false), s.jitter_in_px(true), s.ms / frames);
   fmt::print(
       "jitter ratio plain/ours: {:.2f}  error ratio ours/plain: {:.2f}, where both find "
       "the face: {:.2f}\n",

@@ -15,6 +15,19 @@ double NormalisedPointError(const Points& got, const Points& truth) {
   return sum / static_cast<double>(truth.size()) / std::hypot(box.width, box.height);
 }
 
+void PointJitter::Add(const Points& got, const Points& truth) {
+  Points error;
+  for (size_t k = first_; k < truth.size(); ++k) error.push_back(got[k] - truth[k]);
+  if (previous_.size() == error.size())
+    for (size_t k = 0; k < error.size(); ++k) {
+      const cv::Point2d d = error[k] - previous_[k];
+      sum_ += d.dot(d), ++n_;
+    }
+  previous_ = std::move(error);
+}
+
+double PointJitter::Rms() const { return n_ ? std::sqrt(sum_ / n_) : NAN; }
+
 namespace {
 
 cv::Mat Grey(const cv::Mat& image) {

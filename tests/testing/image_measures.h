@@ -12,6 +12,23 @@ namespace retarget::testing {
 // normalisation of 300-W style benchmarks when the box, not the eyes, is known.
 double NormalisedPointError(const Points& got, const Points& truth);
 
+// A track's jitter: the RMS frame-to-frame change of its points' error (found minus true), in
+// pixels, over the points from `first` on (17: the inner ones, brows to mouth, without the
+// jaw's outline). A frame without a face breaks the sequence.
+class PointJitter {
+ public:
+  explicit PointJitter(size_t first = 0) : first_(first) {}
+  void Add(const Points& got, const Points& truth);
+  void Break() { previous_.clear(); }
+  double Rms() const;
+
+ private:
+  size_t first_;
+  Points previous_;  // the last frame's errors
+  double sum_ = 0;
+  int n_ = 0;
+};
+
 // Peak signal-to-noise ratio in dB of a against b (8-bit, same size and type) over the
 // non-zero pixels of `mask` (empty: everywhere).
 double Psnr(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {});

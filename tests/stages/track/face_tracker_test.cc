@@ -130,6 +130,25 @@ TEST_CASE("A head turning 60 degrees in half a second stays on its face",
   CHECK(e.ours <= kTurnedErrorRatio * e.plain);  // 1.01 measured
 }
 
+TEST_CASE("A head turning to 70 degrees keeps its inner points steady", "[track][tracker][heavy]") {
+  // Turned past where the predictor is reliable, flow and predictor are each off on either
+  // side of the face's features: where they part, the track moves halfway toward the
+  // predictor. Before, it took the predictor's point whole, and jittered 1.6 px frame to
+  // frame over the inner points; 0.9 now.
+  constexpr double kMaxInnerJitterPx = 1.2;
+  const LandmarkDetector68 detector;
+  const int frames = 300;
+  const testing::TurningHead clip("yaw=70", frames);
+  FaceTracker tracker(detector, {});
+  testing::PointJitter jitter(17);
+  TrackEveryFrame(tracker, clip, frames,
+                  [&](const cv::Mat&, const Points& truth, const TrackResult& r) {
+                    jitter.Add(r.points, truth);
+                  });
+  INFO("inner points' jitter " << jitter.Rms() << " px");
+  CHECK(jitter.Rms() < kMaxInnerJitterPx);
+}
+
 TEST_CASE("A head turned 40 degrees stays tracked with another person at the frame's edge",
           "[track][tracker][heavy]") {
   const LandmarkDetector68 detector;
