@@ -24,6 +24,11 @@ constexpr double kMaxRigidDisagreement = 0.03;
 // every this many frames): the flow may be the one drifting, as on the skin of a head turning
 // fast, and only an answer independent of the track tells which.
 constexpr int kDisagreementsToDetect = 2;
+// Apart by this much (several times the predictor's own wander), the two tell of faces in
+// different places: the track slid, or the predictor's seed did. A detection decides at once,
+// so that a track off its face is set right (or dropped) on its next prediction, not after
+// two more.
+constexpr double kSlidDisagreement = 0.06;
 // Within these angles the detector and predictor are trusted to settle such a disagreement;
 // further turned, their answer is worse than the flow's (the predictor was trained on faces
 // mostly from the front).
@@ -397,8 +402,15 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   // face of another size or shape than the image shows; fed back as the next seed, frame
   // after frame, that shrinks (or squashes) the track away from the face while every shape
   // still looks like one. Then the flow carries the points this frame. (A detection is
-  // independent of the track: it corrects the flow's drift.)
-  const bool disagree = seeded && RigidDisagreement(predicted, flowed) > kMaxRigidDisagreement;
+  // independent of the track: it corrects the flow's drift.) Far apart, one of them slid:
+  // a detection decides now.
+  const double apart = seeded ? RigidDisagreement(predicted, flowed) : 0.0;
+  if (apart > kSlidDisagreement && DetectionSettles(previous_)) {
+    TrackResult probe;
+    out.detected = true;
+    if (Initialise(gray, &probe)) predicted = probe.points, seeded = false;
+  }
+  const bool disagree = seeded && apart > kMaxRigidDisagreement;
   if (seeded || out.detected) disagreeing_ = disagree ? disagreeing_ + 1 : 0;
   if (disagree)
     for (size_t k = 0; k < predicted.size(); ++k)

@@ -167,6 +167,33 @@ TEST_CASE("A head turned 40 degrees stays tracked with another person at the fra
   CHECK(sum / frames < kOnFaceMeanError);
 }
 
+TEST_CASE("A track put off its face is set right within two frames", "[track][tracker]") {
+  // Known points a sixth to half of the face's width beside it (a track that slid): the
+  // flow follows them over the skin and the background, the predictor seeded there leaves
+  // them. So far apart, a detection decides at once. Before, it waited for two such
+  // predictions (predicting every other frame): four frames off the face.
+  const LandmarkDetector68 detector;
+  const testing::MovingFace photo;
+  const testing::TurningHead head("yaw=20", 300);
+  for (const double shift : {0.15, 0.3, 0.5})
+    for (const bool generated : {false, true}) {
+      const auto frame_at = [&](int t, Points* truth) {
+        return generated ? head.Frame(t, truth) : photo.Frame(t, truth);
+      };
+      Points truth;
+      const cv::Mat first = frame_at(0, &truth);
+      std::vector<cv::Point2f> extent(truth.begin(), truth.end());
+      Points off = truth;
+      for (auto& p : off) p.x += shift * cv::boundingRect(extent).width;
+      FaceTracker tracker(detector, {});
+      tracker.Start(first, off);
+      TrackResult r;
+      for (int t = 1; t <= 2; ++t) r = tracker.Track(frame_at(t, &truth));
+      INFO((generated ? "generated head" : "real photo") << ", off by " << shift);
+      if (r.found) CHECK(testing::NormalisedPointError(r.points, truth) < kOnFaceError);
+    }
+}
+
 TEST_CASE("A head held turned past the detector's reach one way is found in the mirror image",
           "[track][tracker]") {
   // The generated head at 45 degrees of yaw, held: dlib's detector reaches about 55 degrees
