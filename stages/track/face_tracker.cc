@@ -42,8 +42,9 @@ constexpr int kSearchEvery = 5;
 // Where flow and predictor part (see Fuse), how far the point moves toward the predictor:
 // all the way while the head is turned little (the predictor follows a blink or a fast mouth
 // that the flow lags), halfway once it is turned past where the predictor is reliable
-// (trained mostly on faces from the front: on the generated head held at yaw 30 it is 0.042
-// of the face's diagonal off, at 45 0.05-0.057, at 55 0.075-0.08, at 65 0.12-0.13), where
+// (trained mostly on faces from the front: seeded where the true points put the face, on the
+// generated head held at yaw 0 it is 0.034 of the face's diagonal off, at 30 0.04, at 45
+// 0.05-0.057, at 55 0.075-0.08, at 65 0.12-0.13), where
 // flow and predictor are each off on either side, and taking one then the other jumps by the
 // gap. Halfway, an answer the predictor keeps is reached within a few predictions and a
 // one-off one moves the point half as far.
