@@ -98,12 +98,11 @@ FaceFrame FaceFrameOf(const Points& p) {
   return {cv::Point2d(b.x + b.width / 2.0, b.y + b.height / 2.0), double(std::max(1, b.width))};
 }
 
-// Whether the head the points show is turned little enough for a detection to settle a
-// disagreement between flow and predictor.
-bool DetectionSettles(const Points& points) {
-  const auto a = MeanFaceAngles(points);
-  return a && std::abs(a->yaw_deg) <= kSettlingYawDeg &&
-         std::abs(a->pitch_deg) <= kSettlingPitchDeg;
+// Whether the head, at these angles (the mean face's reading of the track's points), is turned
+// little enough for a detection to settle a disagreement between flow and predictor.
+bool DetectionSettles(const std::optional<HeadAngles>& angles) {
+  return angles && std::abs(angles->yaw_deg) <= kSettlingYawDeg &&
+         std::abs(angles->pitch_deg) <= kSettlingPitchDeg;
 }
 
 // kReliableYawDeg..kUnreliableYawDeg (and pitch) as 1..0 for the head's `angles` (1 when
@@ -316,6 +315,13 @@ Points FaceTracker::Flow(const cv::Mat& gray, int* held) const {
   return flowed;
 }
 
+// A detection around the track (marked in `out`): its face's points, none when it finds no face.
+Points FaceTracker::DetectNearTrack(const cv::Mat& gray, TrackResult* out) {
+  TrackResult probe;
+  out->detected = true;
+  return Initialise(gray, &probe) ? probe.points : Points();
+}
+
 // While tracking: this frame's predicted points. A detection when one is due; between
 // predictions, where it holds, the flow; else the predictor on a seed the flow moved
 // (`*seeded`).
@@ -324,14 +330,12 @@ Points FaceTracker::Predict(const cv::Mat& gray, const Points& flowed, int flow_
   Points predicted;
   if (since_detection_ >= options_.redetect_every ||
       (disagreeing_ >= kDisagreementsToDetect && since_detection_ >= kDisagreementsToDetect &&
-       DetectionSettles(previous_))) {
+       DetectionSettles(previous_angles_))) {
     // A detection near the track corrects the predictor's seed: every redetect_every frames,
     // and when the predictor keeps disagreeing with the flow. Missing it is no loss by
     // itself: the detector misses faces that are partly out of frame or turned, which the
     // flow and the shape check still follow; a face that is really gone fails those.
-    TrackResult probe;
-    if (Initialise(gray, &probe)) predicted = probe.points;
-    out->detected = true;
+    predicted = DetectNearTrack(gray, out);
   }
   // Between predictions the flow alone carries the points, where it holds for nearly all.
   const bool flow_holds = flow_ok >= int(previous_.size()) * 9 / 10;
@@ -406,11 +410,9 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   // independent of the track: it corrects the flow's drift.) Far apart, one of them slid:
   // a detection decides now.
   const double apart = seeded ? RigidDisagreement(predicted, flowed) : 0.0;
-  if (apart > kSlidDisagreement && DetectionSettles(previous_)) {
-    TrackResult probe;
-    out.detected = true;
-    if (Initialise(gray, &probe)) predicted = probe.points, seeded = false;
-  }
+  if (apart > kSlidDisagreement && DetectionSettles(previous_angles_))
+    if (Points found = DetectNearTrack(gray, &out); !found.empty())
+      predicted = std::move(found), seeded = false;
   const bool disagree = seeded && apart > kMaxRigidDisagreement;
   if (seeded || out.detected) disagreeing_ = disagree ? disagreeing_ + 1 : 0;
   if (disagree)
@@ -421,6 +423,7 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   const bool flow_failed = tracking && !flowed.empty() && flow_ok < int(fused.size()) / 3;
   if (shape_error > options_.max_shape_error || (flow_failed && !out.detected)) {
     previous_.clear();
+    previous_angles_.reset();
     previous_gray_ = gray;
     out.found = false;
     return out;

@@ -65,6 +65,7 @@ class FaceTracker {
 
  private:
   bool Initialise(const cv::Mat& gray, TrackResult* out);
+  Points DetectNearTrack(const cv::Mat& gray, TrackResult* out);
   void SortByChoice(std::vector<cv::Rect>* boxes, cv::Size frame) const;  // first: to start on
   bool StartInMirror(const cv::Mat& gray, TrackResult* out) const;
   bool SearchDue() const;  // whether a frame without a face is searched for one

@@ -35,20 +35,18 @@
 using namespace retarget;
 
 struct Score {
-  double error_sum = 0, jitter_sum = 0, ms = 0;
-  int error_n = 0, jitter_n = 0, lost = 0;
-  // The same jitter in the frame's pixels, over all points and over the inner ones (brows,
-  // eyes, nose, mouth: the jaw's outline slides as the head turns, and the fit weighs it
-  // down).
-  testing::PointJitter jitter_px[2] = {testing::PointJitter(0), testing::PointJitter(17)};
-  Points previous_error;
+  double error_sum = 0, ms = 0;
+  int error_n = 0, lost = 0;
+  // Jitter: of the face's diagonal over all points, and in the frame's pixels over all points
+  // and over the inner ones (brows, eyes, nose, mouth: the jaw's outline slides as the head
+  // turns, and the fit weighs it down).
+  testing::PointJitter jitter_diag{0}, jitter_px{0}, jitter_inner_px{17};
   std::vector<double> frame_error;  // per frame, mean error/diag (NaN: lost)
   void Add(const Points& got, const Points& truth, bool found, double frame_ms) {
     ms += frame_ms;
     if (!found) {
       ++lost;
-      previous_error.clear();
-      for (auto& j : jitter_px) j.Break();
+      for (auto* j : {&jitter_diag, &jitter_px, &jitter_inner_px}) j->Break();
       frame_error.push_back(NAN);
       return;
     }
@@ -56,22 +54,16 @@ struct Score {
     std::vector<cv::Point2f> t(truth.begin(), truth.end());
     const cv::Rect2f box = cv::boundingRect(t);
     const double diagonal = std::hypot(box.width, box.height);
-    for (auto& j : jitter_px) j.Add(got, truth);
-    Points error;
+    jitter_diag.Add(got, truth, 1.0 / diagonal);
+    jitter_px.Add(got, truth);
+    jitter_inner_px.Add(got, truth);
     for (size_t k = 0; k < truth.size(); ++k) {
-      error.push_back((got[k] - truth[k]) * (1.0 / diagonal));
-      error_sum += cv::norm(error.back());
-      frame_sum += cv::norm(error.back());
+      const double e = cv::norm(got[k] - truth[k]) / diagonal;
+      error_sum += e;
+      frame_sum += e;
       ++error_n;
     }
     frame_error.push_back(frame_sum / double(truth.size()));
-    if (!previous_error.empty())
-      for (size_t k = 0; k < error.size(); ++k) {
-        const cv::Point2d d = error[k] - previous_error[k];
-        jitter_sum += d.dot(d);
-        ++jitter_n;
-      }
-    previous_error = error;
   }
   double error() const { return error_n ? error_sum / error_n : NAN; }
   // The mean error over the frames where `other` found the face (and this did).
@@ -83,8 +75,6 @@ struct Score {
         sum += frame_error[t], ++n;
     return n ? sum / n : NAN;
   }
-  double jitter() const { return jitter_n ? std::sqrt(jitter_sum / jitter_n) : NAN; }
-  double jitter_in_px(bool inner) const { return jitter_px[inner].Rms(); }
 };
 
 namespace {
@@ -149,11 +139,12 @@ TEST_CASE("track bench") {
   for (const auto& [name, s] : {std::pair<const char*, const Score&>{"retarget tracker", ours},
                                 std::pair<const char*, const Score&>{"plain dlib", plain}})
     fmt::print("{:<22} {:>12.4f} {:>6} {:>12.5f} {:>10.2f} {:>10.2f} {:>10.2f}\n", name, s.error(),
-               s.lost, s.jitter(), s.jitter_in_px(false), s.jitter_in_px(true), s.ms / frames);
+               s.lost, s.jitter_diag.Rms(), s.jitter_px.Rms(), s.jitter_inner_px.Rms(),
+               s.ms / frames);
   fmt::print(
       "jitter ratio plain/ours: {:.2f}  error ratio ours/plain: {:.2f}, where both find "
       "the face: {:.2f}\n",
-      plain.jitter() / ours.jitter(), ours.error() / plain.error(),
+      plain.jitter_diag.Rms() / ours.jitter_diag.Rms(), ours.error() / plain.error(),
       ours.ErrorWhere(plain) / plain.ErrorWhere(ours));
 }
 

@@ -15,9 +15,9 @@ double NormalisedPointError(const Points& got, const Points& truth) {
   return sum / static_cast<double>(truth.size()) / std::hypot(box.width, box.height);
 }
 
-void PointJitter::Add(const Points& got, const Points& truth) {
+void PointJitter::Add(const Points& got, const Points& truth, double scale) {
   Points error;
-  for (size_t k = first_; k < truth.size(); ++k) error.push_back(got[k] - truth[k]);
+  for (size_t k = first_; k < truth.size(); ++k) error.push_back((got[k] - truth[k]) * scale);
   if (previous_.size() == error.size())
     for (size_t k = 0; k < error.size(); ++k) {
       const cv::Point2d d = error[k] - previous_[k];

@@ -12,13 +12,14 @@ namespace retarget::testing {
 // normalisation of 300-W style benchmarks when the box, not the eyes, is known.
 double NormalisedPointError(const Points& got, const Points& truth);
 
-// A track's jitter: the RMS frame-to-frame change of its points' error (found minus true), in
-// pixels, over the points from `first` on (17: the inner ones, brows to mouth, without the
-// jaw's outline). A frame without a face breaks the sequence.
+// A track's jitter: the RMS frame-to-frame change of its points' error (found minus true, in
+// pixels times each frame's `scale`: 1 / the face's diagonal, say), over the points from
+// `first` on (17: the inner ones, brows to mouth, without the jaw's outline). A frame without
+// a face breaks the sequence.
 class PointJitter {
  public:
   explicit PointJitter(size_t first = 0) : first_(first) {}
-  void Add(const Points& got, const Points& truth);
+  void Add(const Points& got, const Points& truth, double scale = 1);
   void Break() { previous_.clear(); }
   double Rms() const;
 
