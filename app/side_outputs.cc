@@ -7,7 +7,8 @@
 namespace retarget {
 namespace {
 
-// What the track records of a frame: points, confidence, each point's trust, head angles.
+// What the track records of a frame: points, confidence, each point's trust, head angles,
+// irises.
 TrackedFace TrackedFaceOf(int64_t frame, const TrackResult& track) {
   TrackedFace face;
   face.frame = frame;
@@ -15,6 +16,7 @@ TrackedFace TrackedFaceOf(int64_t frame, const TrackResult& track) {
   face.confidence = track.confidence;
   face.trust = track.trust;
   face.angles = track.angles;  // the tracker's fit, not a second one
+  face.irises = track.irises;
   return face;
 }
 

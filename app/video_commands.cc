@@ -73,6 +73,14 @@ PerformerNeutral NeutralOf(const Rig& rig, const RigModel& model,
   if (named && neutral.empty())
     throw ConfigError(
         fmt::format("--neutral-frame {}: no face that can be fitted in that frame", *named));
+  const FaceLayout layout = LayoutOf(rig);
+  std::vector<cv::Point2d> gazes;
+  for (const auto& face : faces) {
+    double confidence = 0;
+    const auto gaze = FaceGaze(face.irises, face.points, layout, &confidence);
+    if (gaze && confidence >= kSureGaze) gazes.push_back(*gaze);
+  }
+  if (!neutral.empty()) neutral.gaze = RestGaze(gazes);
   return neutral;
 }
 

@@ -41,6 +41,7 @@ synthesize:
   cull_backfaces: true  # leave out triangles turned away from the camera
   pose_floor_deg: 2.0   # pose weights are 1 / (angle^power + floor^power)
   pose_power: 2.0       # how fast a photo's weight falls with its angle to the target (paper: 2)
+  gaze: follow          # the subject's irises look where the performer's do (follow), or as in the rig's photos (keep) (follow, keep)
 
 composite:
   mode: feather            # how the face edge blends: soft alpha edge, or Poisson (gradient) blending (feather, poisson)

@@ -5,11 +5,13 @@
 
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "face/head_pose.h"
+#include "face/iris.h"
 #include "face/points.h"
 
 namespace retarget {
@@ -28,6 +30,9 @@ struct TrackResult {
   bool detected = false;  // a face detection ran this frame
   // The head's angles from the mean face, fitted with the trust (none: not fitted).
   std::optional<HeadAngles> angles;
+  // Each eye's iris (ibug68: the image-left eye, 36-41, first), not found where the lids
+  // cover it or the scheme has no eyes.
+  std::array<Iris, 2> irises;
 };
 
 // The subject's face fitted to a frame: its points and expression.
@@ -46,6 +51,12 @@ struct FitResult {
   Points rest_points;
   double motion_px = 0;    // RMS motion beyond the rig's expressions
   double residual_px = 0;  // RMS distance of the fitted rigid points to the tracked
+  // The performer's gaze as followed (where the irises sit in the eyes, GazeInEye: along the
+  // corners 0..1, across over the eye's width; held while the lids cover them), and how far
+  // it is from where the performer looks ahead: the subject's irises move by as much. None
+  // before the performer's irises are first seen.
+  std::optional<cv::Point2d> gaze;
+  cv::Point2d gaze_shift{0, 0};
 };
 
 // The subject's head orientation in a frame, for blending, culling and depth order.

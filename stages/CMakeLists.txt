@@ -19,7 +19,7 @@ target_link_libraries(retarget_rig PUBLIC retarget_face retarget_base opencv_cor
 
 # Synthesis: blending weights and the blended triangle-wise texture mapping.
 add_library(retarget_synthesize synthesize/blend_weights.cc synthesize/texture_mapper.cc
-  synthesize/face_synthesizer.cc synthesize/synthesize_stage.cc)
+  synthesize/face_synthesizer.cc synthesize/iris_painter.cc synthesize/synthesize_stage.cc)
 retarget_target(retarget_synthesize)
 target_link_libraries(retarget_synthesize PUBLIC retarget_rig opencv_core PRIVATE opencv_imgproc)
 
@@ -69,7 +69,7 @@ add_custom_target(retarget_compiled_shape_model ALL DEPENDS ${compiled_shape_mod
 
 # The per-frame fit of pose coefficients and expression weights (Ceres).
 add_library(retarget_fit fit/expression_transfer.cc fit/frame_fitter.cc fit/expression_track.cc
-  fit/fit_stage.cc)
+  fit/fit_stage.cc fit/gaze_follower.cc)
 retarget_target(retarget_fit)
 target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_framework
   PRIVATE Ceres::ceres opencv_calib3d)

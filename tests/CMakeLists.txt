@@ -57,6 +57,7 @@ retarget_test(app_test unit app/config_test.cc app/pose_plot_test.cc app/report_
   app/layers_test.cc app/plan_test.cc)
 target_link_libraries(app_test PRIVATE yaml-cpp)
 retarget_test(media_test unit media/image_io_test.cc)
+retarget_test(face_test unit face/iris_test.cc)
 retarget_test(video_io_test video media/video_io_test.cc media/video_reader_test.cc
   media/image_file_test.cc stages/encode/encode_stage_test.cc)
 retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.cc
@@ -101,6 +102,9 @@ if(NOT RETARGET_SANITIZE)
     retarget_testing retarget_catch_runner)
   add_executable(track_bench bench/track_bench.cc)
   target_link_libraries(track_bench PRIVATE retarget_track retarget_testing retarget_catch_runner)
+  add_executable(upper_face_bench bench/upper_face_bench.cc)
+  target_link_libraries(upper_face_bench PRIVATE retarget_track retarget_testing
+    retarget_catch_runner opencv_imgcodecs)
   add_executable(detect_bench bench/detect_bench.cc)
   target_link_libraries(detect_bench PRIVATE retarget_track retarget_testing retarget_catch_runner
     opencv_objdetect)
@@ -112,7 +116,7 @@ if(NOT RETARGET_SANITIZE)
   target_link_libraries(bench_fixtures PRIVATE retarget_testing retarget_catch_runner)
   add_executable(make_example testing/make_example.cc)
   target_link_libraries(make_example PRIVATE retarget_testing retarget_catch_runner)
-  set(tools synthesize_bench track_bench detect_bench expression_bench composite_bench bench_fixtures
+  set(tools synthesize_bench track_bench upper_face_bench detect_bench expression_bench composite_bench bench_fixtures
     make_example)
   foreach(tool ${tools} retarget_catch_runner)
     retarget_target(${tool})

@@ -405,17 +405,26 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
   size_ = layout_.has_features() ? EyeDistance(subject_neutral_, layout_)
                                  : 2.0 * ShapeSize(subject_neutral_);
   const double size = size_;
-  noise_ = kMotionNoise * size_;
+  // The lids and brows are read more steadily than the mouth and move less: their motion is
+  // taken from half the noise on (a lid's flutter of 0.02 of the eyes' distance passes at
+  // 60%, not 40%). A blink moves the upper lid by the whole opening (0.1-0.2 of the eyes'
+  // distance, more on wide eyes), and brows rise by up to a quarter of it.
   std::vector<double> region_limit(layout_.regions.size(), 0.3);
+  std::vector<double> region_noise(layout_.regions.size(), kMotionNoise);
   if (layout_.has_features()) {
     region_limit[layout_.region("mouth")] = 0.5;
-    region_limit[layout_.region("eyes")] = 0.15;
-    region_limit[layout_.region("brows")] = 0.2;
+    region_limit[layout_.region("eyes")] = 0.25;
+    region_limit[layout_.region("brows")] = 0.3;
+    region_noise[layout_.region("eyes")] = region_noise[layout_.region("brows")] =
+        0.5 * kMotionNoise;
   }
   limit_.assign(n, 0.0);
+  noise_.assign(n, 0.0);
   for (size_t k = 0; k < n; ++k)
-    for (size_t r = 0; r < region_limit.size(); ++r)
+    for (size_t r = 0; r < region_limit.size(); ++r) {
       limit_[k] += layout_.membership[k][r] * region_limit[r] * size;
+      noise_[k] += layout_.membership[k][r] * region_noise[r] * size;
+    }
   scale_.assign(n, cv::Point2d(1, 1));
   closing_pairs_ = LipPairs(layout_);
   for (const auto& pair : LidPairs(layout_)) closing_pairs_.push_back(pair);
@@ -445,11 +454,22 @@ void ExpressionTransfer::SetPerformerNeutral(const Points& neutral, bool scale_r
       region_scale[0] = ratio(ShapeSize(s), ShapeSize(p));
     }
   }
+  // Up and down, the lids move by the eyes' openings' ratio: a blink closes the subject's
+  // eye, whatever its height against the performer's.
+  std::vector<double> region_scale_y = region_scale;
+  if (scale_regions && layout_.has_features()) {
+    const double s = EyeOpening(subject_neutral_, layout_),
+                 p = EyeOpening(performer_neutral_, layout_);
+    const double r = s / p;
+    if (std::isfinite(r) && r > 0) region_scale_y[layout_.region("eyes")] = std::clamp(r, 0.6, 1.6);
+  }
   for (size_t k = 0; k < n; ++k) {
-    double sk = 0;
-    for (size_t r = 0; r < region_scale.size(); ++r)
-      sk += layout_.membership[k][r] * region_scale[r];
-    scale_[k] = {sk, sk};
+    double sx = 0, sy = 0;
+    for (size_t r = 0; r < region_scale.size(); ++r) {
+      sx += layout_.membership[k][r] * region_scale[r];
+      sy += layout_.membership[k][r] * region_scale_y[r];
+    }
+    scale_[k] = {sx, sy};
   }
 }
 
@@ -560,17 +580,46 @@ TransferResult ExpressionTransfer::Transfer(const Points& performer,
   out.motion.assign(n, cv::Point2d(0, 0));
   for (size_t k = 0; k < n; ++k) {
     if (!IsKnown(target[k])) continue;
-    // Below a tracker's noise, motion is left out (soft threshold, so it starts smoothly);
-    // the jaw line, a silhouette that slides as the head turns, moves by its weight (and
-    // where it is hidden behind the outline, hardly).
+    // Motion near a tracker's noise is damped and larger motion passes nearly whole (a dead
+    // zone that starts smoothly: length^3 / (length^2 + noise^2), which takes a blink's lids
+    // at 0.1 of the eyes' distance to 94% where subtracting the noise left 75%); the jaw
+    // line, a silhouette that slides as the head turns, moves by its weight (and where it is
+    // hidden behind the outline, hardly).
     cv::Point2d m = target[k] - shown[k];
     const double length = cv::norm(m);
-    if (length <= noise_) continue;
-    m *= options_.motion_gain * weights[k] * std::min(length - noise_, limit_[k]) / length;
+    if (length <= 0) continue;
+    const double passed = length * length * length / (length * length + noise_[k] * noise_[k]);
+    m *= options_.motion_gain * weights[k] * std::min(passed, limit_[k]) / length;
     out.motion[k] = m;
   }
   KeepClosedPairsApart(shown, &out.motion);
   return out;
+}
+
+Points ExpressionTransfer::Displacement(const TransferResult& result) const {
+  const size_t n = subject_neutral_.size();
+  const auto mix = PointMix(result.geometry_weights);
+  Points out(n, cv::Point2d(0, 0));
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t e = 0; e < offsets_.size(); ++e) out[k] += mix[k][e] * offsets_[e][k];
+    if (k < result.motion.size()) out[k] += result.motion[k];
+  }
+  return out;
+}
+
+std::vector<double> ExpressionTransfer::RegionChange(const TransferResult& now,
+                                                     const TransferResult& before) const {
+  const Points a = Displacement(now), b = Displacement(before);
+  std::vector<double> change(layout_.regions.size(), 0.0);
+  for (size_t r = 0; r < change.size(); ++r) {
+    double sum = 0, mass = 0;
+    for (size_t k = 0; k < a.size(); ++k) {
+      const double m = layout_.membership[k][r];
+      sum += m * (a[k] - b[k]).dot(a[k] - b[k]), mass += m;
+    }
+    change[r] = mass > 0 ? std::sqrt(sum / mass) / size_ : 0.0;
+  }
+  return change;
 }
 
 void ExpressionTransfer::KeepClosedPairsApart(const Points& shown, Points* motion) const {

@@ -47,6 +47,7 @@ struct PerformerNeutral {
   std::vector<int64_t> region_frames;  // per region: the frame that shows its rest best
   int frames = 0;                      // frames it was estimated from
   int64_t given_frame = -1;            // the frame it was taken from when one was named
+  cv::Point2d gaze{NAN, NAN};          // where the performer looks ahead (FaceGaze; NaN: unknown)
   bool empty() const { return shape.empty(); }
 };
 
@@ -105,6 +106,13 @@ class ExpressionTransfer {
   // The face's overall mix: each expression's weight in the regions it moves.
   std::vector<double> OverallMix(const std::vector<std::vector<double>>& region_weights) const;
 
+  // Each point's canonical displacement from the subject's neutral: the weights' shapes and
+  // the motion beyond them.
+  Points Displacement(const TransferResult& result) const;
+  // Per region, how far the displacement moved from `before` to `now` (RMS over its points,
+  // in the subject's eye distances).
+  std::vector<double> RegionChange(const TransferResult& now, const TransferResult& before) const;
+
   const FaceLayout& layout() const { return layout_; }
   // Per point (x, y): how performer motion is scaled onto the subject.
   const std::vector<cv::Point2d>& motion_scale() const { return scale_; }
@@ -123,7 +131,7 @@ class ExpressionTransfer {
   Points performer_neutral_;
   std::vector<cv::Point2d> scale_;  // per point
   double size_ = 1;                 // the subject's eye distance (or shape size), canonical
-  double noise_ = 0;                // motion below this is taken for the tracker's noise
+  std::vector<double> noise_;       // per point: motion below this is the tracker's noise
   std::vector<double> limit_;       // per point: largest motion beyond the rig, canonical
   std::vector<std::vector<double>> activity_;       // [region][expression]: how much it moves there
   std::vector<std::pair<int, int>> closing_pairs_;  // upper and lower lip or lid points

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "base/error.h"
 #include "base/text.h"
 
@@ -61,7 +63,8 @@ FitStage::FitStage(const Rig& rig, const RigModel& model, FitOptions options, Lo
       on_lost_(on_lost),
       neutral_(std::move(neutral)),
       expressions_(std::move(expressions)),
-      fitter_(rig, model, options) {
+      fitter_(rig, model, options),
+      gaze_(neutral_.gaze) {
   fitter_.SetPerformerNeutral(neutral_);
 }
 
@@ -104,6 +107,10 @@ void FitStage::process(Frame& frame, StageContext&) {
   for (const auto& region : r.region_weights)
     for (double w : region)
       r.extrapolating |= bound > 0 && (w < -kNearBound * bound || w > 1 + kNearBound * bound);
+  double confidence = 0;
+  const auto reading = FaceGaze(track.irises, track.points, fitter_.layout(), &confidence);
+  r.gaze = gaze_.Follow(reading, confidence);
+  if (r.gaze && std::isfinite(gaze_.rest().x)) r.gaze_shift = *r.gaze - gaze_.rest();
   fell_back_ += r.fell_back;
   not_fitted_ += !r.ok;
   extrapolated_ += r.extrapolating;

@@ -7,6 +7,7 @@
 #include "framework/stage.h"
 #include "stages/fit/expression_track.h"
 #include "stages/fit/frame_fitter.h"
+#include "stages/fit/gaze_follower.h"
 
 namespace retarget {
 
@@ -33,6 +34,7 @@ class FitStage : public FrameStage {
   PerformerNeutral neutral_;
   std::unique_ptr<ExpressionTrack> expressions_;
   FrameFitter fitter_;
+  GazeFollower gaze_;
   FitResult last_;
   int64_t held_ = 0, fell_back_ = 0, extrapolated_ = 0, not_fitted_ = 0;
 };

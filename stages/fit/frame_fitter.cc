@@ -77,6 +77,9 @@ constexpr double kMinMeshCoverage = 0.1;
 // Frame-to-frame motion of the face's points (as a share of its size) that a steady
 // tracker's noise reaches; faster motion eases the pose smoothing.
 constexpr double kPoseNoise = 0.1;
+// The same for a region's expression, in the subject's eye distances: still lids and brows
+// change by well under this from frame to frame, a blink's by 0.05-0.1.
+constexpr double kExpressionNoise = 0.03;
 
 int NeutralExpression(const Rig& rig) {
   const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), "neutral");
@@ -357,18 +360,31 @@ void FrameFitter::Smooth(Solution* solution) const {
     c.tx = p.tx + kp * (c.tx - p.tx);
     c.ty = p.ty + kp * (c.ty - p.ty);
   }
-  const double ke = 1.0 / (1.0 + options_.expression_smoothing);
+  // Expression the same way, region by region: a blink closes in 2-3 frames and a filter of
+  // a frame's delay halves it, so a region that moves faster than a tracker's noise is
+  // followed at once while a still one stays put.
   TransferResult& now = solution->expression;
   const TransferResult& before = last_good_.expression;
-  auto pull = [ke](std::vector<std::vector<double>>& w,
-                   const std::vector<std::vector<double>>& w0) {
+  const std::vector<double> change = transfer_.RegionChange(now, before);
+  std::vector<double> ke(change.size());
+  for (size_t r = 0; r < change.size(); ++r) {
+    const double speed = change[r] / kExpressionNoise;
+    ke[r] = 1.0 / (1.0 + options_.expression_smoothing / (1.0 + speed * speed));
+  }
+  auto pull = [&ke](std::vector<std::vector<double>>& w,
+                    const std::vector<std::vector<double>>& w0) {
     for (size_t r = 0; r < w.size(); ++r)
-      for (size_t e = 0; e < w[r].size(); ++e) w[r][e] = w0[r][e] + ke * (w[r][e] - w0[r][e]);
+      for (size_t e = 0; e < w[r].size(); ++e)
+        w[r][e] = w0[r][e] + ke[r] * (w[r][e] - w0[r][e]);
   };
   pull(now.region_weights, before.region_weights);
   pull(now.geometry_weights, before.geometry_weights);
-  for (size_t k = 0; k < now.motion.size(); ++k)
-    now.motion[k] = before.motion[k] + ke * (now.motion[k] - before.motion[k]);
+  const FaceLayout& layout = transfer_.layout();
+  for (size_t k = 0; k < now.motion.size(); ++k) {
+    double kk = 0;
+    for (size_t r = 0; r < ke.size(); ++r) kk += layout.membership[k][r] * ke[r];
+    now.motion[k] = before.motion[k] + kk * (now.motion[k] - before.motion[k]);
+  }
 }
 
 }  // namespace retarget

@@ -81,7 +81,8 @@ std::vector<Triangle> ForeheadTriangles(const FaceLayout& l, int first, const Po
 }  // namespace
 
 FaceShape UniformShape(const Points& points, const std::vector<double>& expression_weights) {
-  return {points, std::vector<std::vector<double>>(points.size(), expression_weights), {}};
+  return {points, std::vector<std::vector<double>>(points.size(), expression_weights), {}, {},
+          {0, 0}};
 }
 
 FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options)
@@ -102,6 +103,10 @@ FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, Synthesi
     const auto band =
         ForeheadTriangles(layout_, rig.n_points, photos.front().points, rig.triangles);
     triangles_.insert(triangles_.end(), band.begin(), band.end());
+  }
+  if (options_.gaze == GazeMode::kFollow && layout_.has_features()) {
+    irises_ = std::make_unique<IrisPainter>(&photos, layout_);
+    if (!irises_->active()) irises_.reset();
   }
   std::vector<int> layers = Layers(triangles_, layout_);
   mapper_ = std::make_unique<TextureMapper>(std::move(photos), triangles_, layers);
@@ -180,6 +185,7 @@ SynthesizedFace FaceSynthesizer::Render(const FaceShape& shape, cv::Size canvas,
   std::vector<std::vector<double>> mix = shape.mix;
   std::vector<float> alpha;
   Points interior = InteriorPoints(shape);
+  const Points placement = interior.empty() ? shape.points : interior;
   if (layout_.has_features()) {
     double scale = 1;
     try {
@@ -217,6 +223,7 @@ SynthesizedFace FaceSynthesizer::Render(const FaceShape& shape, cv::Size canvas,
   SynthesizedFace face = mapper_->Synthesize(request);
   face.sources = blend.sources;
   if (opening > kOpenMouth) PaintCavity(&face, shape.points);
+  if (irises_) irises_->Paint(&face, drawn, placement, shape.gaze_shift, blend.sources);
   // The outline: the jaw, then the forehead's top back (or the rig's outline, if any).
   face.outline = layout_.has_features() ? layout_.jaw : FaceOutline(rig_);
   if (layout_.has_features())

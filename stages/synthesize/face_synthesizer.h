@@ -11,25 +11,33 @@
 #include "stages/rig/rig.h"
 #include "stages/rig/rig_model.h"
 #include "stages/synthesize/blend_weights.h"
+#include "stages/synthesize/iris_painter.h"
 #include "stages/synthesize/texture_mapper.h"
 
 namespace retarget {
+
+// Where the subject's irises look: the performer's way (each photo's taken out and drawn
+// again, iris_painter.h), or as in the photos.
+enum class GazeMode { kFollow, kKeep };
 
 struct SynthesizeOptions {
   int max_sources = 4;          // photos blended per frame
   bool cull_backfaces = true;   // reverse triangles are not drawn (paper 4.2)
   double pose_floor_deg = 2.0;  // pose weight 1 / (angle^power + floor^power)
   double pose_power = 2.0;
+  GazeMode gaze = GazeMode::kFollow;
 };
 
 // What is drawn: the points, each point's expression mix ([point][expression]); for the
 // inside of the eyes, the points as the rig's expressions alone place them; and the
 // performer's points, whose jaw line the face's outline follows (either empty: not used).
+// And how far the irises move from where the subject looks ahead (GazeInEye units).
 struct FaceShape {
   Points points;
   std::vector<std::vector<double>> mix;
   Points rest;
   Points performer;
+  cv::Point2d gaze_shift{0, 0};
 };
 // One mix for every point.
 FaceShape UniformShape(const Points& points, const std::vector<double>& expression_weights);
@@ -69,6 +77,7 @@ class FaceSynthesizer {
   const RigModel& model_;
   SynthesizeOptions options_;
   std::unique_ptr<TextureMapper> mapper_;
+  std::unique_ptr<IrisPainter> irises_;  // GazeMode::kFollow, a layout with eyes
   // The inside of the mouth where no photo has it: shaded dark toward the middle.
   void PaintCavity(SynthesizedFace* face, const Points& points) const;
   // The forehead's points above the brows for a head turned `rotation` at `scale` px per

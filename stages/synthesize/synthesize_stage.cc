@@ -16,7 +16,11 @@ const OptionTable<SynthesizeOptions>& TableOf(const SynthesizeOptions&) {
           .Real("pose_floor_deg", &SynthesizeOptions::pose_floor_deg, 0.1, 90.0,
                 "pose weights are 1 / (angle^power + floor^power)")
           .Real("pose_power", &SynthesizeOptions::pose_power, 0.5, 8.0,
-                "how fast a photo's weight falls with its angle to the target (paper: 2)");
+                "how fast a photo's weight falls with its angle to the target (paper: 2)")
+          .Choice("gaze", &SynthesizeOptions::gaze,
+                  {{"follow", GazeMode::kFollow}, {"keep", GazeMode::kKeep}},
+                  "the subject's irises look where the performer's do (follow), or as in the "
+                  "rig's photos (keep)");
   return table;
 }
 
@@ -29,7 +33,8 @@ void SynthesizeStage::process(Frame& frame, StageContext&) {
   }
   const TrackResult* track = frame.Find<TrackResult>();
   SynthesizedFace face = synthesizer_.Render({fit.points, fit.point_weights, fit.rest_points,
-                                              track && track->found ? track->points : Points{}},
+                                              track && track->found ? track->points : Points{},
+                                              fit.gaze_shift},
                                              frame.image.size(), orientation);
   // A face outside the picture shows nothing, rightly; one turned away is a failure. (A held
   // face is shared, not copied: the composite stage only reads it.)

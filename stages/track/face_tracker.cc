@@ -16,6 +16,7 @@ namespace retarget {
 
 namespace {
 
+const FaceLayout kLayout = Ibug68Layout();
 constexpr int64_t kReacquireFrames = 60;  // after a loss, prefer the old place this long
 // How far the predictor's rigid points may lie from the flow's, a share of the face's size:
 // a predictor on a good seed stays within about 1%.
@@ -431,6 +432,7 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   out.found = true;
   out.points = fused;
   if (const auto pose = FitMeanFace(fused)) out.trust = pose->trust, out.angles = pose->angles;
+  for (int e = 0; e < 2; ++e) out.irises[e] = LocateIris(gray, PickPoints(fused, kLayout.eyes[e]));
   previous_angles_ = out.angles;
   last_box_ = BoxOf(fused);
   last_seen_ = frame_;

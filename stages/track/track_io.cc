@@ -288,6 +288,27 @@ PointTrust ParseTrust(const nlohmann::json& j, size_t n_points, const std::strin
   return trust;
 }
 
+// "irises": [[x, y, radius, confidence] or null, ...], one an eye, optional.
+std::array<Iris, 2> ParseIrises(const nlohmann::json& j, const std::string& where) {
+  std::array<Iris, 2> irises;
+  if (!j.contains("irises")) return irises;
+  const auto& list = j["irises"];
+  const char* form = ": \"irises\" must be two of [x, y, radius, confidence] or null";
+  if (!list.is_array() || list.size() != 2) throw RunError(where + form);
+  for (size_t e = 0; e < 2; ++e) {
+    const auto& v = list[e];
+    if (v.is_null()) continue;
+    if (!v.is_array() || v.size() != 4) throw RunError(where + form);
+    Iris& iris = irises[e];
+    iris.centre = {Number(v[0], where, "irises"), Number(v[1], where, "irises")};
+    iris.radius = Number(v[2], where, "irises");
+    iris.confidence = Number(v[3], where, "irises");
+    if (!(iris.radius >= 0) || !(iris.confidence >= 0 && iris.confidence <= 1))
+      throw RunError(where + ": an iris's radius is 0 or more, its confidence in 0..1");
+  }
+  return irises;
+}
+
 }  // namespace
 
 TrackedFace ParseTrackLine(const std::string& line, const std::string& where) {
@@ -320,6 +341,7 @@ TrackedFace ParseTrackLine(const std::string& line, const std::string& where) {
   }
   if (j.contains("confidence")) face.confidence = Number(j["confidence"], where, "confidence");
   face.trust = ParseTrust(j, face.points.size(), where);
+  face.irises = ParseIrises(j, where);
   if (j.contains("yaw") && j.contains("pitch") && j.contains("roll"))
     face.angles = HeadAngles{Number(j["yaw"], where, "yaw"), Number(j["pitch"], where, "pitch"),
                              Number(j["roll"], where, "roll")};
@@ -340,6 +362,14 @@ std::string FormatTrackLine(const TrackedFace& face) {
     }
     line["point_confidence"] = confidence;
     line["hidden"] = hidden;
+  }
+  if (face.irises[0].found() || face.irises[1].found()) {
+    Json irises = Json::array();
+    for (const Iris& iris : face.irises)
+      irises.push_back(iris.found() ? Json{Rounded(iris.centre.x, 2), Rounded(iris.centre.y, 2),
+                                           Rounded(iris.radius, 2), Rounded(iris.confidence, 2)}
+                                    : Json(nullptr));
+    line["irises"] = irises;
   }
   if (face.angles) {
     line["yaw"] = Rounded(face.angles->yaw_deg, 2);

@@ -4,13 +4,15 @@
 // - JSON lines: {"frame": 0, "points": [[x, y], ...], "confidence": 0.9, "yaw": ..., ...};
 //   0-based frames in increasing order; a missing frame has no face; [-1, -1] or null is an
 //   unknown point. Optional, per point: "point_confidence": [0..1, ...] and "hidden": [the
-//   indices of points behind the face's outline].
+//   indices of points behind the face's outline], and "irises": [[x, y, radius, confidence]
+//   or null, one an eye (the image-left eye first)].
 // - OpenFace 2.0 FeatureExtraction CSV: columns frame (1-based), success, confidence,
 //   x_0..x_67, y_0..y_67 (OpenFace pads names with spaces).
 // - A folder of per-frame .pts files (300-VW: 000001.pts is frame 0), 1-based coordinates
 //   unless points_origin is 0.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <fstream>
 #include <map>
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "face/head_pose.h"
+#include "face/iris.h"
 #include "stages/rig/pts_io.h"
 
 namespace retarget {
@@ -30,6 +33,7 @@ struct TrackedFace {
   double confidence = 1.0;
   std::optional<HeadAngles> angles;
   PointTrust trust;  // per point: "point_confidence" and "hidden" (empty: all trusted)
+  std::array<Iris, 2> irises;  // "irises" (not found: none given)
 };
 
 class TrackReader {

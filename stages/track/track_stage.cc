@@ -119,6 +119,7 @@ TrackResult TrackStage::Imported(const Frame& frame) {
   track.points = std::move(face->points);
   track.confidence = face->confidence;
   track.trust = std::move(face->trust);
+  track.irises = face->irises;
   return track;
 }
 

@@ -8,7 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <tuple>
 
 #include "stages/rig/triangulation.h"
 #include "stages/track/track_io.h"
@@ -27,7 +29,25 @@ struct Metrics {
   double jaw_rms = 0;  // of the ibug68 jaw line alone (0..16), the outline of a turned head
   int worst_points_frame = -1, worst_psnr_frame = -1;  // named when a bound fails
   double worst_points = 0, worst_psnr = 1e9;
+  // The report's gaze along the eyes against the truth's (the generator's irises moved in mm,
+  // over the performer's eye width): correlation and amplitude, NaN where the truth holds
+  // no gaze.
+  double gaze_corr = NAN, gaze_amp = NAN;
 };
+
+// The correlation of `a` and `b`, and the standard deviation of `a` over that of `b`.
+std::pair<double, double> CorrelationAndRatio(const std::vector<double>& a,
+                                              const std::vector<double>& b) {
+  const double n = double(a.size());
+  double ma = 0, mb = 0;
+  for (size_t i = 0; i < a.size(); ++i) ma += a[i] / n, mb += b[i] / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma),
+        sbb += (b[i] - mb) * (b[i] - mb);
+  if (saa <= 0 || sbb <= 0) return {NAN, NAN};
+  return {sab / std::sqrt(saa * sbb), std::sqrt(saa / sbb)};
+}
 
 std::vector<std::string> Lines(const std::string& path) {
   std::ifstream in(path);
@@ -93,6 +113,10 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
   double sq = 0, jaw_sq = 0, pose = 0, psnr = 0, ssim = 0, jitter = 0;
   int points = 0, jaw_points = 0, jitter_n = 0;
   Points previous_error;
+  std::vector<double> gaze_got, gaze_want;
+  const auto eyes_mm = FaceGenerator(spec.performer_seed).Landmarks({});
+  const double eye_mm =
+      0.5 * (cv::norm(eyes_mm[39] - eyes_mm[36]) + cv::norm(eyes_mm[45] - eyes_mm[42]));
   for (size_t i = 0; i < truth.size(); ++i) {
     const size_t at = report[i].find("\"status\": \"") + 11;
     const std::string status = report[i].substr(at, report[i].find('"', at) - at);
@@ -121,6 +145,12 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
       }
     }
     previous_error = error;
+    const size_t gaze_at = report[i].find("\"gaze\": [");
+    if (const double want_mm = Number(truth[i], "gaze_x");
+        std::isfinite(want_mm) && gaze_at != std::string::npos) {
+      gaze_got.push_back(std::stod(report[i].substr(gaze_at + 9)));
+      gaze_want.push_back(want_mm / eye_mm);
+    }
     pose += (std::abs(Number(report[i], "yaw") - want.angles->yaw_deg) +
              std::abs(Number(report[i], "pitch") - want.angles->pitch_deg) +
              std::abs(Number(report[i], "roll") - want.angles->roll_deg)) /
@@ -149,6 +179,7 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
   m.psnr = psnr / m.compared;
   m.ssim = ssim / m.compared;
   m.jitter = std::sqrt(jitter / std::max(1, jitter_n));
+  if (gaze_got.size() > 10) std::tie(m.gaze_corr, m.gaze_amp) = CorrelationAndRatio(gaze_got, gaze_want);
   return m;
 }
 
@@ -168,6 +199,13 @@ void Check(const std::string& name, const Metrics& m) {
   CHECK(m.psnr > b["face_psnr_db"].as<double>());
   CHECK(m.ssim > b["face_ssim"].as<double>());
   CHECK(m.jitter < b["jitter_px"].as<double>());
+  if (b["gaze_corr"]) {
+    fmt::print("{:<18} gaze along the eyes: correlation {:.3f}, amplitude {:.3f}\n", name,
+               m.gaze_corr, m.gaze_amp);
+    CHECK(m.gaze_corr > b["gaze_corr"].as<double>());
+    CHECK(m.gaze_amp > b["gaze_amp_min"].as<double>());
+    CHECK(m.gaze_amp < b["gaze_amp_max"].as<double>());
+  }
 }
 
 }  // namespace
@@ -192,6 +230,18 @@ TEST_CASE("Frame-accuracy regression: another performer through the tracker",
   spec.rate = "30000/1001";
   spec.path_seed = 3;  // a random smooth path
   Check("cross_tracker", Run("cross_tracker", spec, {}, false));
+}
+
+TEST_CASE("Frame-accuracy regression: blinks, brows and gaze", "[regression][heavy]") {
+  // The performer blinks fully, raises the brows and looks about, through the built-in
+  // tracker: the subject's irises follow (drawn where the gaze puts them, under the lids).
+  ClipSpec spec;
+  spec.path_kind = ExpressionPath::kBlinking;
+  spec.size = {480, 360};
+  spec.scale = 1.5;
+  spec.frames = 90;
+  spec.yaw_amplitude = 15;
+  Check("blinks_gaze", Run("blinks_gaze", spec, {}, false));
 }
 
 TEST_CASE("Frame-accuracy regression: a head turning to 45 degrees", "[regression][heavy]") {

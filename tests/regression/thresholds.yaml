@@ -27,3 +27,10 @@ turned_head:       {point_rms_px: 9.5, pose_deg: 6.5, face_psnr_db: 17.0, face_s
 # person would put the points some 200 px off].
 turned_50:         {point_rms_px: 9.5, pose_deg: 7.5, face_psnr_db: 17.0, face_ssim: 0.67, jitter_px: 2.0}
 two_faces:         {point_rms_px: 9.0, pose_deg: 6.0, face_psnr_db: 17.0, face_ssim: 0.68, jitter_px: 1.0}
+# The performer blinks, raises the brows and looks about (ExpressionPath::kBlinking), the
+# built-in tracker [9.7 px (dlib does not read the generated lids closing: the upper lid's
+# points stay up), 3.2 deg, 19.1 dB, 0.78, 0.64 px]. The gaze in the report against the
+# truth's along the eyes [correlation 0.74, amplitude 1.53]: the truth is the irises' move in
+# the head frame, the report's reading the iris between the eye's corners in the image, which
+# the head's turn (+-15 degrees) moves too, as it moves the subject's drawn at the same pose.
+blinks_gaze:       {point_rms_px: 11.0, pose_deg: 5.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.2, gaze_corr: 0.6, gaze_amp_min: 1.0, gaze_amp_max: 2.0}

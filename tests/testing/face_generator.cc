@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -80,7 +81,34 @@ struct Model {
   std::vector<bool> valid;                        // inside the ellipse
   std::vector<cv::Mat> textures;                  // per expression, BGR float
   cv::Mat mask;                                   // texels on the head
+  cv::Mat eyes;                                   // 8-bit: 1, 2 inside an eye's opening
+  std::array<cv::Point2d, 2> eye_centres;         // (u, v) mm: where the irises look ahead
+  cv::Vec3f iris;                                 // BGR
 };
+
+// The iris and pupil radii (mm), and the soft edge they are drawn with.
+constexpr double kIrisMm = 5.2, kPupilMm = 2.2, kIrisEdgeMm = 0.35;
+
+// The eye's texel with the iris drawn `offset` mm (u, v) from where it looks ahead: drawn at
+// render time, so that a gaze moves it under the lids instead of moving the lids.
+cv::Vec3f WithIris(const cv::Vec3f& white, cv::Point2d uv, cv::Point2d centre, const Model& m) {
+  const double d = cv::norm(uv - centre);
+  auto cover = [&](double radius) {
+    return float(std::clamp((radius + 0.5 * kIrisEdgeMm - d) / kIrisEdgeMm, 0.0, 1.0));
+  };
+  const float iris = cover(kIrisMm), pupil = cover(kPupilMm);
+  const cv::Vec3f dark(0.03f, 0.03f, 0.03f);
+  return (1 - iris) * white + iris * ((1 - pupil) * m.iris + pupil * dark);
+}
+
+bool IsGaze(const std::string& name) { return name == "gaze_x" || name == "gaze_y"; }
+
+cv::Point2d GazeOf(const FaceGenerator::Weights& expression) {
+  cv::Point2d gaze(0, 0);
+  if (auto it = expression.find("gaze_x"); it != expression.end()) gaze.x = it->second;
+  if (auto it = expression.find("gaze_y"); it != expression.end()) gaze.y = it->second;
+  return gaze;
+}
 
 double Dist(cv::Point2d p, cv::Point2d a, cv::Point2d b) {
   const cv::Point2d ab = b - a;
@@ -117,7 +145,7 @@ std::vector<cv::Point3d> FaceGenerator::Landmarks(const Weights& expression) con
   for (int k = 0; k <= 16; ++k) out[k].z = EllipsoidZ(out[k].x, out[k].y);
   const auto neutral = ExpressionFace("neutral");
   for (const auto& [name, w] : expression) {
-    if (name == "neutral" || w == 0) continue;
+    if (name == "neutral" || IsGaze(name) || w == 0) continue;
     const auto shifted = ExpressionFace(name);
     for (int k = 0; k < 68; ++k) out[k] += w * (shifted[k] - neutral[k]);
   }
@@ -260,39 +288,31 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
       cv::polylines(t, std::vector<std::vector<cv::Point>>{inner_lip}, true,
                     cv::Scalar(0.12, 0.12, 0.30), 6, cv::LINE_AA);
     }
-    // Eyes: white, iris, pupil, lids; closed (blink), lid skin with the lashes' line.
+    // Eyes: white and the lids' lines (the iris is drawn at render time). A blink is the
+    // geometry's: the upper lid's skin comes down over the opening, which closes to a line.
     for (const auto& eye : {eye_l, eye_r}) {
-      if (e == 4) {
-        cv::Mat lid = cv::Mat::zeros(tsize, CV_8U);
-        cv::fillPoly(lid, std::vector<std::vector<cv::Point>>{eye}, 255);
-        cv::Mat skin_tone(tsize, CV_32FC3, cv::Scalar(skin[0] * 0.9, skin[1] * 0.9, skin[2] * 0.9));
-        skin_tone.copyTo(t, lid);
-        const std::vector<cv::Point> lower(eye.begin() + 3, eye.end());
-        std::vector<cv::Point> lash{eye[0]};
-        lash.insert(lash.end(), lower.begin(), lower.end());
-        lash.push_back(eye[0]);
-        cv::polylines(t, std::vector<std::vector<cv::Point>>{lash}, false,
-                      cv::Scalar(0.1, 0.1, 0.12), 6, cv::LINE_AA);
-        continue;
-      }
+
       cv::fillPoly(t, std::vector<std::vector<cv::Point>>{eye}, cv::Scalar(0.85, 0.88, 0.9),
                    cv::LINE_AA);
-      cv::Point2d centre(0, 0);
-      for (const auto& p : eye) centre += cv::Point2d(p);
-      centre *= 1.0 / static_cast<double>(eye.size());
-      const cv::Scalar iris(0.25 + 0.2 * iris_hue, 0.3, 0.22 - 0.1 * iris_hue);
-      cv::Mat eye_mask = cv::Mat::zeros(tsize, CV_8U);
-      cv::fillPoly(eye_mask, std::vector<std::vector<cv::Point>>{eye}, 255);
-      cv::Mat disk = t.clone();
-      cv::circle(disk, centre, int(5.2 / kTexel), iris, -1, cv::LINE_AA);
-      cv::circle(disk, centre, int(2.2 / kTexel), cv::Scalar(0.03, 0.03, 0.03), -1, cv::LINE_AA);
-      disk.copyTo(t, eye_mask);
       cv::polylines(t, std::vector<std::vector<cv::Point>>{eye}, true, cv::Scalar(0.1, 0.1, 0.12),
                     5, cv::LINE_AA);
     }
     cv::GaussianBlur(t, t, {0, 0}, 1.0);
     m.textures.push_back(t);
   }
+  // The irises, drawn at render time inside the openings (the lids' lines kept over them).
+  m.eyes = cv::Mat::zeros(tsize, CV_8U);
+  for (int e = 0; e < 2; ++e) {
+    const auto& eye = e == 0 ? eye_l : eye_r;
+    cv::Mat inside = cv::Mat::zeros(tsize, CV_8U);
+    cv::fillPoly(inside, std::vector<std::vector<cv::Point>>{eye}, 255);
+    cv::erode(inside, inside, cv::Mat::ones(5, 5, CV_8U));  // under the lids' lines
+    m.eyes.setTo(e + 1, inside);
+    cv::Point2d centre(0, 0);
+    for (int k = 0; k < 6; ++k) centre += landmark(36 + 6 * e + k) * (1.0 / 6);
+    m.eye_centres[e] = centre;
+  }
+  m.iris = cv::Vec3f(float(0.25 + 0.2 * iris_hue), 0.3f, float(0.22 - 0.1 * iris_hue));
   return cache.emplace(seed, std::move(m)).first->second;
 }
 
@@ -325,6 +345,7 @@ Points FaceGenerator::RenderAt(cv::Mat& image, const HeadAngles& pose, const Wei
     rest -= w[e];
   }
   w[0] = rest;
+  const cv::Point2d gaze = GazeOf(expression);
   const cv::Matx33d r = RotationFromAngles(pose);
   auto project = [&](const cv::Point3d& p, double* depth) {
     const cv::Vec3d c = r * cv::Vec3d(p.x, p.y, p.z);
@@ -387,8 +408,14 @@ Points FaceGenerator::RenderAt(cv::Mat& image, const HeadAngles& pose, const Wei
         const int ix = std::clamp(int(tx), 0, m.textures[0].cols - 1),
                   iy = std::clamp(int(ty), 0, m.textures[0].rows - 1);
         cv::Vec3f colour(0, 0, 0);
-        for (int e = 0; e < kCount; ++e)
-          if (w[e] != 0) colour += float(w[e]) * m.textures[e].at<cv::Vec3f>(iy, ix);
+        const int eye = m.eyes.at<uchar>(iy, ix);
+        for (int e = 0; e < kCount; ++e) {
+          if (w[e] == 0) continue;
+          const cv::Vec3f& texel = m.textures[e].at<cv::Vec3f>(iy, ix);
+          colour += float(w[e]) * (eye ? WithIris(texel, {uv.x, uv.y},
+                                                            m.eye_centres[eye - 1] + gaze, m)
+                                                 : texel);
+        }
         const float s = float(l0 * shade[a] + l1 * shade[b] + l2 * shade[c]);
         image.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * s * colour[0]),
                                               cv::saturate_cast<uchar>(255 * s * colour[1]),

@@ -33,7 +33,8 @@ class FaceGenerator {
   explicit FaceGenerator(unsigned seed = 1);
 
   // Expression weights by name: neutral, smile, open, brows, blink (missing ones 0, neutral
-  // takes the rest).
+  // takes the rest); and the gaze, "gaze_x" and "gaze_y": the irises moved this many mm from
+  // looking ahead (x toward the image's right for a frontal head, y down).
   using Weights = std::map<std::string, double>;
 
   // Renders over `background` (its size is the frame's) and returns the 68 true points.

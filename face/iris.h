@@ -1,0 +1,48 @@
+// The iris inside an eye's contour, and where it sits in that eye (the gaze).
+//
+// Located by the gradient method of Timm and Barth (2011): the iris is a dark disc whose edge
+// (the limbus) has gradients that point away from its centre, so the centre is the point whose
+// directions to the strong gradients best align with them, weighed by darkness. Run on a crop
+// of the eye turned level and scaled to a fixed width, so that pose, roll and face size fall
+// out; the candidates and the gradients are kept inside the lids' contour (the lashes and the
+// lids' edges are not the iris). The radius is where the gradient along the horizontal rays
+// from the centre peaks (the lids cover the disc's top and bottom).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <optional>
+
+#include "face/face_layout.h"
+#include "face/points.h"
+
+namespace retarget {
+
+struct Iris {
+  cv::Point2d centre{NAN, NAN};  // image px
+  double radius = 0;             // image px
+  double confidence = 0;         // 0..1: 0 where the lids cover it or nothing stands out
+  bool found() const { return confidence > 0 && IsKnown(centre); }
+};
+
+// An eye's contour: the 6 points corner, upper lid (2), corner, lower lid (2), as ibug68's
+// 36-41 and 42-47. `gray`: 8-bit, one channel.
+Iris LocateIris(const cv::Mat& gray, const Points& contour);
+
+// How open an eye is: the lids' mean distance over the corners' distance (~0.3 open, 0 shut).
+double EyeOpenness(const Points& contour);
+
+// Where a point sits in its eye: x along the corners' line (the contour's first corner 0, the
+// other 1), y across it from that line (over the corners' distance, down the image positive).
+// The inverse places such a position in another eye.
+cv::Point2d GazeInEye(const cv::Point2d& point, const Points& contour);
+cv::Point2d PointInEye(const cv::Point2d& gaze, const Points& contour);
+
+// A face's gaze: where its found irises sit in their eyes (GazeInEye), weighed by their
+// confidence; none when no iris is found or the layout has no eyes. Its confidence, the
+// irises' largest, in `confidence` when given.
+std::optional<cv::Point2d> FaceGaze(const std::array<Iris, 2>& irises, const Points& points,
+                                    const FaceLayout& layout, double* confidence = nullptr);
+
+}  // namespace retarget

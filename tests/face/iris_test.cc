@@ -1,0 +1,113 @@
+#include "face/iris.h"
+
+#include <catch2/catch.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "face/face_layout.h"
+#include "tests/testing/face_generator.h"
+#include "tests/testing/test_photos.h"
+
+namespace retarget::testing {
+namespace {
+
+// How far the iris may be read from the truth, as a share of the eye's width.
+constexpr double kGazeTolerance = 0.04;
+
+struct Frame {
+  cv::Mat gray;
+  Points points;
+};
+
+Frame Generated(double gaze_x_mm, double gaze_y_mm, double blink = 0, double yaw = 0) {
+  const FaceGenerator face(1);
+  cv::Mat image(360, 480, CV_8UC3, cv::Scalar(90, 110, 120));
+  Camera camera;
+  camera.scale = 2.0;
+  camera.centre = {240, 180};
+  Frame f;
+  f.points = face.Render(image, {yaw, 0, 0},
+                         {{"gaze_x", gaze_x_mm}, {"gaze_y", gaze_y_mm}, {"blink", blink}}, camera);
+  cv::cvtColor(image, f.gray, cv::COLOR_BGR2GRAY);
+  return f;
+}
+
+Points Eye(const Points& p, int e) { return PickPoints(p, Ibug68Layout().eyes[e]); }
+
+TEST_CASE("The iris is found where the generated head looks") {
+  const Frame ahead = Generated(0, 0);
+  for (int e = 0; e < 2; ++e) {
+    const Points eye = Eye(ahead.points, e);
+    const Iris iris = LocateIris(ahead.gray, eye);
+    REQUIRE(iris.found());
+    CHECK(iris.confidence > 0.5);
+    // Looking ahead, the iris sits in the opening's middle.
+    const cv::Point2d g = GazeInEye(iris.centre, eye);
+    cv::Point2d middle(0, 0);
+    for (const auto& p : eye) middle += GazeInEye(p, eye) * (1.0 / 6);
+    CHECK(std::abs(g.x - middle.x) < kGazeTolerance);
+    CHECK(std::abs(g.y - middle.y) < kGazeTolerance);
+    // Its radius: 5.2 mm at 2 px per mm.
+    CHECK(iris.radius == Approx(10.4).margin(2.5));
+  }
+  // Looking aside and down moves the reading by as much (the eye's width in mm from the
+  // truth: 2 px a mm, frontal).
+  for (const auto& [dx, dy] : {std::pair{3.0, 0.0}, {-3.0, 0.0}, {0.0, 1.5}, {2.5, -1.0}}) {
+    const Frame looking = Generated(dx, dy);
+    for (int e = 0; e < 2; ++e) {
+      const Points eye = Eye(looking.points, e);
+      const double width_mm = cv::norm(eye[3] - eye[0]) / 2.0;
+      const Iris iris = LocateIris(looking.gray, eye), still = LocateIris(ahead.gray, eye);
+      REQUIRE(iris.found());
+      const cv::Point2d moved = GazeInEye(iris.centre, eye) - GazeInEye(still.centre, eye);
+      INFO("gaze " << dx << ", " << dy << " mm, eye " << e);
+      CHECK(moved.x == Approx(dx / width_mm).margin(kGazeTolerance));
+      CHECK(moved.y == Approx(dy / width_mm).margin(kGazeTolerance));
+    }
+  }
+}
+
+TEST_CASE("A shut eye has no iris; a turned head's still does") {
+  const Frame shut = Generated(0, 0, 1.0);
+  for (int e = 0; e < 2; ++e) CHECK_FALSE(LocateIris(shut.gray, Eye(shut.points, e)).found());
+  const Frame turned = Generated(2, 0, 0, 25);
+  for (int e = 0; e < 2; ++e) CHECK(LocateIris(turned.gray, Eye(turned.points, e)).found());
+}
+
+TEST_CASE("The gaze in an eye goes there and back") {
+  const Points eye = {{10, 20}, {14, 17}, {20, 17}, {24, 21}, {20, 23}, {14, 23}};
+  const cv::Point2d g = GazeInEye({18, 19.5}, eye);
+  const cv::Point2d back = PointInEye(g, eye);
+  CHECK(back.x == Approx(18).margin(1e-9));
+  CHECK(back.y == Approx(19.5).margin(1e-9));
+  CHECK(GazeInEye(eye[0], eye).x == Approx(0).margin(1e-9));
+  CHECK(GazeInEye(eye[3], eye).x == Approx(1).margin(1e-9));
+}
+
+TEST_CASE("Irises are found in real photos' open eyes") {
+  for (const auto& name : RealPhotos()) {
+    const TestPhoto photo = LoadTestPhoto(name);
+    cv::Mat gray;
+    cv::cvtColor(photo.image, gray, cv::COLOR_BGR2GRAY);
+    for (int e = 0; e < 2; ++e) {
+      const Points eye = Eye(photo.points, e);
+      const Iris iris = LocateIris(gray, eye);
+      INFO(name << " eye " << e);
+      REQUIRE(iris.found());
+      // Inside the opening, between the corners.
+      const cv::Point2d g = GazeInEye(iris.centre, eye);
+      CHECK(g.x > 0.25);
+      CHECK(g.x < 0.75);
+      const double upper = 0.5 * (GazeInEye(eye[1], eye).y + GazeInEye(eye[2], eye).y);
+      const double lower = 0.5 * (GazeInEye(eye[4], eye).y + GazeInEye(eye[5], eye).y);
+      CHECK(g.y > upper - 0.05);  // a squint's lids can sit over the centre
+      CHECK(g.y < lower);
+      // About 12 mm across in a 30 mm eye.
+      const double width = cv::norm(eye[3] - eye[0]);
+      CHECK(iris.radius / width >= 0.149);
+      CHECK(iris.radius / width < 0.28);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace retarget::testing
