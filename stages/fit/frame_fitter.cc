@@ -374,8 +374,7 @@ void FrameFitter::Smooth(Solution* solution) const {
   auto pull = [&ke](std::vector<std::vector<double>>& w,
                     const std::vector<std::vector<double>>& w0) {
     for (size_t r = 0; r < w.size(); ++r)
-      for (size_t e = 0; e < w[r].size(); ++e)
-        w[r][e] = w0[r][e] + ke[r] * (w[r][e] - w0[r][e]);
+      for (size_t e = 0; e < w[r].size(); ++e) w[r][e] = w0[r][e] + ke[r] * (w[r][e] - w0[r][e]);
   };
   pull(now.region_weights, before.region_weights);
   pull(now.geometry_weights, before.geometry_weights);

@@ -81,8 +81,8 @@ std::vector<Triangle> ForeheadTriangles(const FaceLayout& l, int first, const Po
 }  // namespace
 
 FaceShape UniformShape(const Points& points, const std::vector<double>& expression_weights) {
-  return {points, std::vector<std::vector<double>>(points.size(), expression_weights), {}, {},
-          {0, 0}};
+  return {
+      points, std::vector<std::vector<double>>(points.size(), expression_weights), {}, {}, {0, 0}};
 }
 
 FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, SynthesizeOptions options)

@@ -73,8 +73,10 @@ void FillWhite(cv::Mat& image, const Points& contour, const Iris& iris) {
     for (int x = 0; x < box.width; ++x)
       if (opening.at<uchar>(y, x) > 200 && !in_disc(x, y))
         white += cv::Vec3d(image.at<cv::Vec3b>(y + box.y, x + box.x)), ++n;
-  if (n > 0) white *= 1.0 / n;
-  else white = {200, 200, 200};
+  if (n > 0)
+    white *= 1.0 / n;
+  else
+    white = {200, 200, 200};
   for (int y = 0; y < box.height; ++y) {
     cv::Vec3b* row = image.ptr<cv::Vec3b>(y + box.y) + box.x;
     for (int x = 0; x < box.width; ++x) {
@@ -127,17 +129,18 @@ cv::Mat Sprite(const cv::Mat& image, const Points& contour, const Iris& iris, do
       if (a <= 0) continue;
       const int my = 2 * half - y;
       cv::Vec3d c;
-      if (seen.at<uchar>(y, x) > 200) c = patch.at<cv::Vec3b>(y, x);
-      else if (seen.at<uchar>(my, x) > 200) c = patch.at<cv::Vec3b>(my, x);
+      if (seen.at<uchar>(y, x) > 200)
+        c = patch.at<cv::Vec3b>(y, x);
+      else if (seen.at<uchar>(my, x) > 200)
+        c = patch.at<cv::Vec3b>(my, x);
       else {
         int r = std::min(int(std::lround(d)), half);
         while (r > 0 && count[r] == 0) --r;
         c = count[r] ? ring[r] * (1.0 / count[r]) : cv::Vec3d(60, 60, 60);
       }
-      sprite.at<cv::Vec4b>(y, x) = cv::Vec4b(cv::saturate_cast<uchar>(c[0]),
-                                              cv::saturate_cast<uchar>(c[1]),
-                                              cv::saturate_cast<uchar>(c[2]),
-                                              cv::saturate_cast<uchar>(255 * a));
+      sprite.at<cv::Vec4b>(y, x) =
+          cv::Vec4b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
+                    cv::saturate_cast<uchar>(c[2]), cv::saturate_cast<uchar>(255 * a));
     }
   *radius = iris.radius;
   return sprite;
@@ -238,15 +241,16 @@ void IrisPainter::Paint(SynthesizedFace* face, const Points& lids, const Points&
         sample_y.at<float>(y, x) = float((y + box.y - centre.y) * scale + sprite_centre.y);
       }
     cv::Mat drawn_iris;
-    cv::remap(iris->sprite, drawn_iris, sample_x, sample_y, cv::INTER_LINEAR,
-              cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0, 0));
+    cv::remap(iris->sprite, drawn_iris, sample_x, sample_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+              cv::Scalar(0, 0, 0, 0));
     for (int y = 0; y < box.height; ++y) {
       cv::Vec3b* out = face->bgr.ptr<cv::Vec3b>(y + box.y) + box.x;
       for (int x = 0; x < box.width; ++x) {
         const cv::Vec4b& s = drawn_iris.at<cv::Vec4b>(y, x);
         const float a = s[3] / 255.f * opening.at<uchar>(y, x) / 255.f;
         if (a <= 0) continue;
-        for (int c = 0; c < 3; ++c) out[x][c] = cv::saturate_cast<uchar>(a * s[c] + (1 - a) * out[x][c]);
+        for (int c = 0; c < 3; ++c)
+          out[x][c] = cv::saturate_cast<uchar>(a * s[c] + (1 - a) * out[x][c]);
       }
     }
   }

@@ -28,15 +28,15 @@ class IrisPainter {
   // place in the eye moved by `shift` (GazeInEye units), placed in the eye of `placement`
   // (frame px, the rig's points: the eye as open as the rig's shape has it) and clipped to the
   // lids of `lids` (as drawn); the iris of the source of most weight that shows it.
-  void Paint(SynthesizedFace* face, const Points& lids, const Points& placement,
-             cv::Point2d shift, const std::vector<BlendSource>& sources) const;
+  void Paint(SynthesizedFace* face, const Points& lids, const Points& placement, cv::Point2d shift,
+             const std::vector<BlendSource>& sources) const;
 
  private:
   struct PhotoIris {
     bool found = false;
-    double radius_share = 0;  // radius over the eye's width
-    cv::Mat sprite;           // BGRA, the iris and pupil, centred, lids' cover filled
-    double sprite_radius = 0; // px in the sprite
+    double radius_share = 0;   // radius over the eye's width
+    cv::Mat sprite;            // BGRA, the iris and pupil, centred, lids' cover filled
+    double sprite_radius = 0;  // px in the sprite
   };
   FaceLayout layout_;
   std::vector<std::array<PhotoIris, 2>> photos_;  // per photo, per eye

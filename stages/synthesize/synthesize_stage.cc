@@ -32,10 +32,10 @@ void SynthesizeStage::process(Frame& frame, StageContext&) {
     return;
   }
   const TrackResult* track = frame.Find<TrackResult>();
-  SynthesizedFace face = synthesizer_.Render({fit.points, fit.point_weights, fit.rest_points,
-                                              track && track->found ? track->points : Points{},
-                                              fit.gaze_shift},
-                                             frame.image.size(), orientation);
+  SynthesizedFace face =
+      synthesizer_.Render({fit.points, fit.point_weights, fit.rest_points,
+                           track && track->found ? track->points : Points{}, fit.gaze_shift},
+                          frame.image.size(), orientation);
   // A face outside the picture shows nothing, rightly; one turned away is a failure. (A held
   // face is shared, not copied: the composite stage only reads it.)
   const std::string nothing = face.roi.empty() ? "" : NothingDrawn(face);

@@ -32,7 +32,7 @@ struct TrackedFace {
   Points points;  // NaN = unknown
   double confidence = 1.0;
   std::optional<HeadAngles> angles;
-  PointTrust trust;  // per point: "point_confidence" and "hidden" (empty: all trusted)
+  PointTrust trust;            // per point: "point_confidence" and "hidden" (empty: all trusted)
   std::array<Iris, 2> irises;  // "irises" (not found: none given)
 };
 

@@ -50,7 +50,8 @@ double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
   const double ma = testing::Mean(a), mb = testing::Mean(b);
   double s = 0, sa = 0, sb = 0;
   for (size_t i = 0; i < a.size(); ++i)
-    s += (a[i] - ma) * (b[i] - mb), sa += (a[i] - ma) * (a[i] - ma), sb += (b[i] - mb) * (b[i] - mb);
+    s += (a[i] - ma) * (b[i] - mb), sa += (a[i] - ma) * (a[i] - ma),
+        sb += (b[i] - mb) * (b[i] - mb);
   return sa > 0 && sb > 0 ? s / std::sqrt(sa * sb) : 0;
 }
 
@@ -112,7 +113,8 @@ TEST_CASE("upper face bench") {
   const FaceLayout layout = Ibug68Layout();
   // The true gaze over the eye's width: the generator's irises move in mm.
   const auto neutral = performer.Landmarks({});
-  const double eye_mm = 0.5 * (cv::norm(neutral[39] - neutral[36]) + cv::norm(neutral[45] - neutral[42]));
+  const double eye_mm =
+      0.5 * (cv::norm(neutral[39] - neutral[36]) + cv::norm(neutral[45] - neutral[42]));
   Series eye, brow, gaze_x, gaze_y;
   int lost = 0, no_iris = 0, open_frames = 0;
   for (int t = 0; t < spec.frames; ++t) {

@@ -179,7 +179,8 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
   m.psnr = psnr / m.compared;
   m.ssim = ssim / m.compared;
   m.jitter = std::sqrt(jitter / std::max(1, jitter_n));
-  if (gaze_got.size() > 10) std::tie(m.gaze_corr, m.gaze_amp) = CorrelationAndRatio(gaze_got, gaze_want);
+  if (gaze_got.size() > 10)
+    std::tie(m.gaze_corr, m.gaze_amp) = CorrelationAndRatio(gaze_got, gaze_want);
   return m;
 }
 

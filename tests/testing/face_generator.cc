@@ -291,7 +291,6 @@ const Model& BuildModel(unsigned seed, const std::vector<cv::Point3d>& identity,
     // Eyes: white and the lids' lines (the iris is drawn at render time). A blink is the
     // geometry's: the upper lid's skin comes down over the opening, which closes to a line.
     for (const auto& eye : {eye_l, eye_r}) {
-
       cv::fillPoly(t, std::vector<std::vector<cv::Point>>{eye}, cv::Scalar(0.85, 0.88, 0.9),
                    cv::LINE_AA);
       cv::polylines(t, std::vector<std::vector<cv::Point>>{eye}, true, cv::Scalar(0.1, 0.1, 0.12),
@@ -412,9 +411,8 @@ Points FaceGenerator::RenderAt(cv::Mat& image, const HeadAngles& pose, const Wei
         for (int e = 0; e < kCount; ++e) {
           if (w[e] == 0) continue;
           const cv::Vec3f& texel = m.textures[e].at<cv::Vec3f>(iy, ix);
-          colour += float(w[e]) * (eye ? WithIris(texel, {uv.x, uv.y},
-                                                            m.eye_centres[eye - 1] + gaze, m)
-                                                 : texel);
+          colour += float(w[e]) *
+                    (eye ? WithIris(texel, {uv.x, uv.y}, m.eye_centres[eye - 1] + gaze, m) : texel);
         }
         const float s = float(l0 * shade[a] + l1 * shade[b] + l2 * shade[c]);
         image.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * s * colour[0]),
