@@ -1,8 +1,10 @@
 #include "app/cli.h"
 
 #include <fmt/format.h>
+
 #include <unistd.h>
 #include <CLI/CLI.hpp>
+#include <limits>
 
 #include <cstdio>
 #include <functional>
@@ -119,10 +121,10 @@ class RetargetCommand : public Command {
     return &app;
   }
   bool Chosen(const CLI::App&) const override {
-    return !job_.input.empty() || !job_.rig_folder.empty() || !plan_.empty() || segment_ >= 0;
+    return !job_.input.empty() || !job_.rig_folder.empty() || !plan_.empty() || !segment_.empty();
   }
   int Run(const GlobalArgs& global) override {
-    if (!plan_.empty() || segment_ >= 0) return RunPlanSegment(global);
+    if (!plan_.empty() || !segment_.empty()) return RunPlanSegment(global);
     if (job_.input.empty()) throw ConfigError("--input is required (the reference video)");
     if (job_.rig_folder.empty()) throw ConfigError("--rig is required (the subject's rig folder)");
     job_.config = LoadConfig(global.config_file, global.sets);
@@ -138,22 +140,40 @@ class RetargetCommand : public Command {
  private:
   // --plan plan.json --segment K: everything else comes from the plan.
   int RunPlanSegment(const GlobalArgs& global) {
-    if (plan_.empty() || segment_ < 0)
+    if (plan_.empty() || segment_.empty())
       throw ConfigError("--plan and --segment go together (retarget --plan plan.json --segment K)");
+    const int segment = SegmentIndex(segment_);
     if (!job_.input.empty() || !job_.rig_folder.empty() || !range_.empty() ||
         !global.config_file.empty() || !global.sets.empty())
       throw ConfigError(
           "--plan takes the input, rig, range and options from the plan; give "
           "only --segment (and -q/-v)");
-    const std::string line = RunSegment(ReadPlan(plan_), segment_, global.quiet);
+    const std::string line = RunSegment(ReadPlan(plan_), segment, global.quiet);
     if (!global.quiet) fmt::print(stderr, "retarget: {}\n", line);
     return 0;
   }
 
   RetargetRequest job_;
   int64_t neutral_frame_ = -1;
-  std::string range_, plan_;
-  int segment_ = -1;
+  // A segment's index as given: a whole number from 0, or ConfigError naming it.
+  static int SegmentIndex(const std::string& text) {
+    size_t used = 0;
+    long long index = -1;
+    try {
+      index = std::stoll(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != text.size() || text.empty())
+      throw ConfigError(fmt::format("--segment {}: a segment is a whole number from 0", text));
+    if (index < 0)
+      throw ConfigError(fmt::format("--segment {}: segments are numbered from 0", text));
+    if (index > std::numeric_limits<int>::max())
+      throw ConfigError(fmt::format("--segment {}: no plan has that many segments", text));
+    return static_cast<int>(index);
+  }
+
+  std::string range_, plan_, segment_;
 };
 
 // retarget plan: the clip cut into segments for a job engine (app/segments.h).

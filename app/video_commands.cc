@@ -16,6 +16,7 @@
 #include "base/text.h"
 #include "framework/logging.h"
 #include "framework/progress.h"
+#include "media/video_reader.h"
 #include "stages/composite/composite_stage.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/fit/fit_stage.h"
@@ -84,6 +85,31 @@ PerformerNeutral NeutralOf(const Rig& rig, const RigModel& model,
   return neutral;
 }
 
+// A range of frames checked against the clip before any slow work: one that starts at or past
+// its end is refused (nothing would be written), one that ends past it is clipped to it, and
+// said. The count is the container's; where it states none, its duration at its rate, which
+// may be a frame off (then only a start clearly past the end is refused).
+void CheckRangeInClip(const std::string& input, FrameRange* range) {
+  if (range->unit != FrameRange::Unit::kFrames || range->whole()) return;
+  const StreamInfo stream = VideoReader(input, {}).info();
+  const bool stated = stream.frames_expected > 0;
+  const double rate = stream.frame_rate.value();
+  const int64_t frames = stated ? stream.frames_expected
+                         : stream.duration_s > 0 && rate > 0
+                             ? std::llround(stream.duration_s * rate)
+                             : 0;
+  if (frames <= 0) return;
+  const std::string given = "--range " + range->ToString();
+  if (range->begin >= double(frames) + (stated ? 0.0 : 1.0 + 0.01 * double(frames)))
+    throw ConfigError(fmt::format("{}: the clip has {}{} frames (0-{})", given,
+                                  stated ? "" : "about ", frames, frames - 1));
+  if (stated && range->end > double(frames)) {
+    range->end = double(frames);
+    StageLogger("range")->info("{} ends past the clip's {} frames: frames {}-{} are written", given,
+                               frames, int64_t(range->begin), frames - 1);
+  }
+}
+
 }  // namespace
 
 RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
@@ -115,6 +141,7 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   job.config = request.config;
   job.config.encode.tags = request.tags;
   job.range = request.range;
+  CheckRangeInClip(request.input, &job.range);
   if (!job.range.whole()) {
     job.range.warm_up_frames = request.warm_up_frames;
     job.config.encode.audio = AudioMode::kNone;  // a segment: the join muxes the input's audio

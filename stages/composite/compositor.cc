@@ -149,6 +149,10 @@ Points WithForehead(const Points& p, const FaceLayout& l, double unit) {
   return out;
 }
 
+// The eyes' surround that is never skin nor cover, across the eye over its width (along it,
+// 1.7 widths: past each corner by a third of the width).
+constexpr double kSurround = 0.9;
+
 // Skin: inside the outline (and `also`, when given), without the eyes, brows, lips and
 // nostrils of `p` (their colours are not the skin's), and a little in from the edge.
 cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLayout& l,
@@ -165,6 +169,16 @@ cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLay
     cv::fillPoly(skin, std::vector<std::vector<cv::Point>>{poly}, 0);
     // Wide: lashes and eyeliner reach well past the lids' points, and are never cover.
     cv::polylines(skin, std::vector<std::vector<cv::Point>>{poly}, true, 0, thick(0.3));
+    // Nor where they reach with the eye shut (the lids' points then a line, the lashes hanging
+    // below it) or past the outer corner (an eyeliner's wing): the eye's surround, sized by
+    // its width, which a blink does not change.
+    const cv::Point2d a = p[eye[0]] - at, b = p[eye[3]] - at;
+    const double width = cv::norm(b - a);
+    if (width > 0)
+      cv::ellipse(skin,
+                  cv::RotatedRect(0.5 * (a + b), cv::Size2d(1.7 * width, kSurround * width),
+                                  float(std::atan2(b.y - a.y, b.x - a.x) * 180 / M_PI)),
+                  0, -1);
   }
   for (const auto& brow : BrowsOf(l))
     cv::polylines(skin, std::vector<std::vector<cv::Point>>{Polygon(p, brow, at)}, false, 0,

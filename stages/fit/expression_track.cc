@@ -41,9 +41,11 @@ std::pair<int64_t, std::vector<std::vector<double>>> ReadKey(
   std::vector<std::vector<double>> weights;
   for (const auto& own : by_region) {
     std::vector<std::pair<std::string, double>> region = own;
-    for (const auto& [name, w] : named)
-      if (std::none_of(own.begin(), own.end(), [&](const auto& o) { return o.first == name; }))
-        region.emplace_back(name, w);
+    // (An element, not a structured binding: clang 14 cannot capture one in a lambda.)
+    for (const auto& expression : named)
+      if (std::none_of(own.begin(), own.end(),
+                       [&](const auto& o) { return o.first == expression.first; }))
+        region.push_back(expression);
     try {
       weights.push_back(CompleteWeights(region, expressions));
     } catch (const RunError& e) {

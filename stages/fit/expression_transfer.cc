@@ -13,6 +13,11 @@ namespace {
 
 // Point motion (in eye distances) that a steady tracker's noise reaches.
 constexpr double kMotionNoise = 0.025;
+// How open a shut eye reads, a share of its opening at rest (dlib's points on the real clips'
+// blinks: 0.3-0.35; d10's closed frames 0.053 of the eyes' distance against 0.16 at rest).
+constexpr double kShutReading = 0.3;
+// Where among a clip's eye openings the lids' rest lies (see RestFrames).
+constexpr double kLidRestQuantile = 0.7;
 
 double Median(std::vector<double> v) {
   if (v.empty()) return NAN;
@@ -305,7 +310,11 @@ std::vector<std::vector<size_t>> RestFrames(const std::vector<Points>& shapes,
     const int mouth = layout.region("mouth"), eye = layout.region("eyes"),
               brow = layout.region("brows");
     for (size_t f = 0; f < shapes.size(); ++f) activity[mouth][f] = o[f] + w[f] + c[f];
-    activity[eye] = Deviation(eyes, unit);
+    // The lids rest open: what moves them from rest is mostly closing (blinks, squints, a
+    // smile's cheeks, a frown), seldom widening, so their rest is an upper quantile of the
+    // clip's openings, not its median (a performer who frowns through half the clip rests
+    // with the eyes wider than the median frame).
+    activity[eye] = Deviation(eyes, unit, Quantile(Known(eyes), kLidRestQuantile));
     activity[brow] = Deviation(brows, unit);
     share[mouth] = rest_share;
     share[eye] = share[brow] = 0.4;
@@ -405,10 +414,10 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
   size_ = layout_.has_features() ? EyeDistance(subject_neutral_, layout_)
                                  : 2.0 * ShapeSize(subject_neutral_);
   const double size = size_;
-  // The lids and brows are read more steadily than the mouth and move less: their motion is
-  // taken from half the noise on (a lid's flutter of 0.02 of the eyes' distance passes at
-  // 60%, not 40%). A blink moves the upper lid by the whole opening (0.1-0.2 of the eyes'
-  // distance, more on wide eyes), and brows rise by up to a quarter of it.
+  // The lids and brows are read more steadily than the mouth and move less: their dead zone
+  // is narrower (a lid's flutter of 0.02 of the eyes' distance passes at 62%). A blink moves the
+  // upper lid by the whole opening (0.1-0.2 of the eyes' distance, more on wide eyes), and brows
+  // rise by up to a quarter of it.
   std::vector<double> region_limit(layout_.regions.size(), 0.3);
   std::vector<double> region_noise(layout_.regions.size(), kMotionNoise);
   if (layout_.has_features()) {
@@ -416,7 +425,7 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
     region_limit[layout_.region("eyes")] = 0.25;
     region_limit[layout_.region("brows")] = 0.3;
     region_noise[layout_.region("eyes")] = region_noise[layout_.region("brows")] =
-        0.5 * kMotionNoise;
+        0.7 * kMotionNoise;
   }
   limit_.assign(n, 0.0);
   noise_.assign(n, 0.0);
@@ -455,14 +464,17 @@ void ExpressionTransfer::SetPerformerNeutral(const Points& neutral, bool scale_r
     }
   }
   // Up and down, the lids move by the eyes' openings' ratio: a blink closes the subject's
-  // eye, whatever its height against the performer's.
+  // eye, whatever its height against the performer's. Closing, by more: the tracker's lid
+  // points sit on the lashes, and a shut eye reads about a third as open as at rest
+  // (kShutReading), so that reading is taken for shut.
   std::vector<double> region_scale_y = region_scale;
   if (scale_regions && layout_.has_features()) {
     const double s = EyeOpening(subject_neutral_, layout_),
                  p = EyeOpening(performer_neutral_, layout_);
     const double r = s / p;
-    if (std::isfinite(r) && r > 0) region_scale_y[layout_.region("eyes")] = std::clamp(r, 0.6, 1.6);
+    if (std::isfinite(r) && r > 0) region_scale_y[layout_.region("eyes")] = std::clamp(r, 0.7, 1.4);
   }
+  shut_gain_ = scale_regions && layout_.has_features() ? 1 / (1 - kShutReading) : 1.0;
   for (size_t k = 0; k < n; ++k) {
     double sx = 0, sy = 0;
     for (size_t r = 0; r < region_scale.size(); ++r) {
@@ -564,6 +576,10 @@ TransferResult ExpressionTransfer::Transfer(const Points& performer,
       const cv::Point2d d = performer[k] - performer_neutral_[k];
       target[k] = {scale_[k].x * d.x, scale_[k].y * d.y};
     }
+  if (shut_gain_ != 1)
+    for (const auto& [upper, lower] : LidPairs(layout_))
+      for (const auto& [k, closing] : {std::pair{upper, 1.0}, std::pair{lower, -1.0}})
+        if (IsKnown(target[k]) && target[k].y * closing > 0) target[k].y *= shut_gain_;
   // The weights choose the texture: pulled toward neutral where the rig's expressions move
   // a region less than noise does. The geometry takes the plain fit, so that what the rig
   // can show it shows exactly; the rest is motion.
@@ -580,15 +596,17 @@ TransferResult ExpressionTransfer::Transfer(const Points& performer,
   out.motion.assign(n, cv::Point2d(0, 0));
   for (size_t k = 0; k < n; ++k) {
     if (!IsKnown(target[k])) continue;
-    // Motion near a tracker's noise is damped and larger motion passes nearly whole (a dead
-    // zone that starts smoothly: length^3 / (length^2 + noise^2), which takes a blink's lids
-    // at 0.1 of the eyes' distance to 94% where subtracting the noise left 75%); the jaw
-    // line, a silhouette that slides as the head turns, moves by its weight (and where it is
-    // hidden behind the outline, hardly).
+    // Motion near a tracker's noise is left out and larger motion passes nearly whole (a
+    // dead zone that starts smoothly: length * q / (1 + q), q = (length / noise)^4, which
+    // takes a blink's lids at 0.1 of the eyes' distance whole where subtracting the noise
+    // left 75%, and keeps a face at rest as still as subtracting did); the jaw line, a
+    // silhouette that slides as the head turns, moves by its weight (and where it is hidden
+    // behind the outline, hardly).
     cv::Point2d m = target[k] - shown[k];
     const double length = cv::norm(m);
     if (length <= 0) continue;
-    const double passed = length * length * length / (length * length + noise_[k] * noise_[k]);
+    const double q = std::pow(length / noise_[k], 4);
+    const double passed = length * q / (1 + q);
     m *= options_.motion_gain * weights[k] * std::min(passed, limit_[k]) / length;
     out.motion[k] = m;
   }
@@ -611,14 +629,9 @@ std::vector<double> ExpressionTransfer::RegionChange(const TransferResult& now,
                                                      const TransferResult& before) const {
   const Points a = Displacement(now), b = Displacement(before);
   std::vector<double> change(layout_.regions.size(), 0.0);
-  for (size_t r = 0; r < change.size(); ++r) {
-    double sum = 0, mass = 0;
-    for (size_t k = 0; k < a.size(); ++k) {
-      const double m = layout_.membership[k][r];
-      sum += m * (a[k] - b[k]).dot(a[k] - b[k]), mass += m;
-    }
-    change[r] = mass > 0 ? std::sqrt(sum / mass) / size_ : 0.0;
-  }
+  for (size_t r = 0; r < change.size(); ++r)
+    for (size_t k = 0; k < a.size(); ++k)
+      change[r] = std::max(change[r], layout_.membership[k][r] * cv::norm(a[k] - b[k]) / size_);
   return change;
 }
 

@@ -109,8 +109,8 @@ class ExpressionTransfer {
   // Each point's canonical displacement from the subject's neutral: the weights' shapes and
   // the motion beyond them.
   Points Displacement(const TransferResult& result) const;
-  // Per region, how far the displacement moved from `before` to `now` (RMS over its points,
-  // in the subject's eye distances).
+  // Per region, how far the displacement moved from `before` to `now`: its fastest point's
+  // move, by its membership, in the subject's eye distances (a blink moves a few points far).
   std::vector<double> RegionChange(const TransferResult& now, const TransferResult& before) const;
 
   const FaceLayout& layout() const { return layout_; }
@@ -130,6 +130,7 @@ class ExpressionTransfer {
   TransferOptions options_;
   Points performer_neutral_;
   std::vector<cv::Point2d> scale_;  // per point
+  double shut_gain_ = 1;            // the lids' closing motion, more (the tracker's shut eye)
   double size_ = 1;                 // the subject's eye distance (or shape size), canonical
   std::vector<double> noise_;       // per point: motion below this is the tracker's noise
   std::vector<double> limit_;       // per point: largest motion beyond the rig, canonical

@@ -362,14 +362,15 @@ void FrameFitter::Smooth(Solution* solution) const {
   }
   // Expression the same way, region by region: a blink closes in 2-3 frames and a filter of
   // a frame's delay halves it, so a region that moves faster than a tracker's noise is
-  // followed at once while a still one stays put.
+  // followed at once (the pull falls with the fourth power of the speed: a blink's first
+  // frame is taken 98% of the way) while a still one stays put.
   TransferResult& now = solution->expression;
   const TransferResult& before = last_good_.expression;
   const std::vector<double> change = transfer_.RegionChange(now, before);
   std::vector<double> ke(change.size());
   for (size_t r = 0; r < change.size(); ++r) {
     const double speed = change[r] / kExpressionNoise;
-    ke[r] = 1.0 / (1.0 + options_.expression_smoothing / (1.0 + speed * speed));
+    ke[r] = 1.0 / (1.0 + options_.expression_smoothing / (1.0 + std::pow(speed, 4)));
   }
   auto pull = [&ke](std::vector<std::vector<double>>& w,
                     const std::vector<std::vector<double>>& w0) {

@@ -17,7 +17,7 @@ constexpr double kSureIris = 0.4;
 constexpr double kMaxAlong = 0.3, kMaxAcross = 0.2;
 // The white filled in out to this share past the iris's radius (its dark rim, its shadow).
 constexpr double kFillBeyond = 1.25;
-constexpr int kShift = 3;  // sub-pixel bits of the lids' polygon
+constexpr int kLidShift = 3;  // sub-pixel bits of the lids' polygon
 // The iris's radius over the eye's width, as people have it.
 constexpr double kMinShare = 0.19, kMaxShare = 0.24;
 
@@ -44,10 +44,10 @@ std::vector<cv::Point2d> LidCurve(const Points& c) {
 cv::Mat OpeningMask(const Points& contour, cv::Size size, cv::Point2d origin) {
   std::vector<cv::Point> poly;
   for (const auto& p : LidCurve(contour))
-    poly.emplace_back(int(std::lround((p.x - origin.x) * (1 << kShift))),
-                      int(std::lround((p.y - origin.y) * (1 << kShift))));
+    poly.emplace_back(int(std::lround((p.x - origin.x) * (1 << kLidShift))),
+                      int(std::lround((p.y - origin.y) * (1 << kLidShift))));
   cv::Mat mask = cv::Mat::zeros(size, CV_8U);
-  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, 255, cv::LINE_AA, kShift);
+  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, 255, cv::LINE_AA, kLidShift);
   return mask;
 }
 

@@ -524,3 +524,48 @@ TEST_CASE("A broken rig fails before decoding, naming the file and key",
 }
 
 }  // namespace retarget
+
+namespace retarget {
+
+TEST_CASE("A range or a segment that names no frames is refused before any work",
+          "[cli][bad_input][row18]") {
+  TempDir dir;
+  const std::string clip = dir / "ref.mp4";
+  WriteMovingFaceClip(clip, Small(), 20, false);  // 20 frames
+  const fs::path rig = WriteMirrorRig(dir.path() / "rig", kGeneratedPhoto);
+  auto run = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args{"--input", clip, "--rig", rig.string(), "-o", dir / "out.mp4"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return RunRetarget(args);
+  };
+  SECTION("a range past the clip's end") {
+    const CommandResult r = run({"--range", "5000:6000"});
+    INFO(r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("--range 5000:6000: the clip has 20 frames (0-19)") != std::string::npos);
+    CHECK(r.err.find("rig: info") == std::string::npos);  // before the rig loads
+    CHECK_FALSE(fs::exists(dir / "out.mp4"));
+    CHECK(run({"--range", "20:"}).exit_code == 2);  // starting at the end: no frame either
+  }
+  SECTION("a range that ends past the clip's end is clipped, and said") {
+    const CommandResult r = run({"--range", "15:6000"});
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.err.find("ends past the clip's 20 frames: frames 15-19 are written") !=
+          std::string::npos);
+    CHECK(Probe(dir / "out.mp4").frame_times.size() == 5);
+  }
+  SECTION("a segment that is not a whole number from 0") {
+    for (const auto& [given, message] :
+         {std::pair<std::string, std::string>{"-1", "--segment -1: segments are numbered from 0"},
+          {"abc", "--segment abc: a segment is a whole number from 0"},
+          {"1.5", "--segment 1.5: a segment is a whole number from 0"}}) {
+      const CommandResult r = RunRetarget({"--plan", dir / "plan.json", "--segment", given});
+      INFO(given << ": " << r.err);
+      CHECK(r.exit_code == 2);
+      CHECK(r.err.find(message) != std::string::npos);
+    }
+  }
+}
+
+}  // namespace retarget

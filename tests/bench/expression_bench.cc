@@ -6,6 +6,8 @@
 //   eyes' distance, with the head's roll taken out;
 // - corr: their correlation over the clip; amp: the output's standard deviation over the
 //   performer's (features the performer hardly moves are left out, "-");
+// - gaze: the iris along each eye (corner to corner, face/iris.h), the output's against the
+//   performer's, where both are seen surely (eyes that hardly look about: "-");
 // - id: identity, the output's inner face (brows, eyes, nose, mouth) affine-aligned to the
 //   performer's same frame, over the same aligned to the subject's neutral (its rig's neutral
 //   photos tracked the same way), all with the pose taken out, medians over the quarter of
@@ -18,7 +20,8 @@
 // with its mirror image as a second pose.
 //   expression_bench [WORD...]   only the cases whose "clip rig" name contains every WORD
 //   RETARGET_BENCH_ARGS="--set fit.motion_gain=0"   more arguments for every retarget run
-// Targets: corr >= 0.85 and amp 0.6-1.5 for every feature the performer moves, id >= 2.
+// Targets: corr >= 0.85 and amp 0.6-1.5 for every feature the performer moves (gaze: amp
+// 0.7-1.3), id >= 2.
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <opencv2/calib3d.hpp>
@@ -97,7 +100,8 @@ const Feature kFeatures[] = {
               Mean(n, {17, 18, 19, 20, 21, 22, 23, 24, 25, 26}, true);
      }},
 };
-constexpr double kMoves = 0.01;  // a performer's feature std below this: not moved
+constexpr double kMoves = 0.01;      // a performer's feature std below this: not moved
+constexpr double kGazeMoves = 0.03;  // of the eye's width: eyes that look about
 
 double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
   const double n = double(a.size());
@@ -174,6 +178,12 @@ void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, 
   const std::string out = dir / (clip.name + "." + rig.name + ".mkv");
   RetargetLossless(clip.video, rig.folder, out);
   const Track output = TrackVideo(out, dir, clip.name + "." + rig.name);
+  const auto performer_gaze = TrackedGaze(dir, clip.name),
+             output_gaze = TrackedGaze(dir, clip.name + "." + rig.name);
+  std::vector<double> gaze_in, gaze_out;
+  for (const auto& [frame, g] : performer_gaze)
+    if (const auto it = output_gaze.find(frame); it != output_gaze.end())
+      gaze_in.push_back(g), gaze_out.push_back(it->second);
   std::vector<std::vector<double>> perf(std::size(kFeatures)), outv(std::size(kFeatures));
   std::vector<double> to_performer, to_subject;
   std::vector<Points> performer_shapes;
@@ -188,16 +198,36 @@ void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, 
     performer_shapes.push_back(np);
   }
   // Identity where the performer rests: the quarter of frames with their mouth least open and
-  // least wide (there the output should be the subject's neutral, not the performer's).
+  // least wide (there the output should be the subject's neutral, not the performer's), and,
+  // now that the upper face follows, of those the half whose lids and brows are nearest their
+  // usual place (a performer who frowns or shuts the eyes with a calm mouth is not at rest,
+  // and the output rightly frowns or shuts them too). `id` is the whole face's; `id mouth`,
+  // the mouth's alone, as the measure was before.
   std::vector<std::pair<double, size_t>> calm;
   for (size_t i = 0; i < performer_shapes.size(); ++i)
     calm.emplace_back(kFeatures[1].of(performer_shapes[i]) + kFeatures[0].of(performer_shapes[i]),
                       i);
   std::sort(calm.begin(), calm.end());
   calm.resize(std::max<size_t>(1, calm.size() / 4));
-  std::vector<double> rest_performer, rest_subject;
+  std::vector<double> eyes_all, brows_all;
+  for (const auto& shape : performer_shapes)
+    eyes_all.push_back(kFeatures[3].of(shape)), brows_all.push_back(kFeatures[4].of(shape));
+  const double eye_usual = Median(eyes_all), brow_usual = Median(brows_all);
+  const double eye_spread = std::max(Std(eyes_all), 1e-6),
+               brow_spread = std::max(Std(brows_all), 1e-6);
+  std::vector<std::pair<double, size_t>> still;
   for (const auto& [d, i] : calm)
+    still.emplace_back(
+        std::abs(kFeatures[3].of(performer_shapes[i]) - eye_usual) / eye_spread +
+            std::abs(kFeatures[4].of(performer_shapes[i]) - brow_usual) / brow_spread,
+        i);
+  std::sort(still.begin(), still.end());
+  still.resize(std::max<size_t>(1, still.size() / 2));
+  std::vector<double> rest_performer, rest_subject, mouth_performer, mouth_subject;
+  for (const auto& [d, i] : still)
     rest_performer.push_back(to_performer[i]), rest_subject.push_back(to_subject[i]);
+  for (const auto& [d, i] : calm)
+    mouth_performer.push_back(to_performer[i]), mouth_subject.push_back(to_subject[i]);
   std::string row = fmt::format("{:<18} {:<10} {:>5}", clip.name, rig.name, perf[0].size());
   bool pass = perf[0].size() > 10;
   for (size_t f = 0; f < std::size(kFeatures); ++f) {
@@ -209,9 +239,17 @@ void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, 
     pass &= c >= 0.85 && a >= 0.6 && a <= 1.5;
     row += fmt::format(" {:>5.2f}/{:<5.2f}", c, a);
   }
+  if (gaze_in.size() < 10 || Std(gaze_in) < kGazeMoves) {
+    row += fmt::format(" {:>11}", "-");
+  } else {
+    const double c = Correlation(gaze_in, gaze_out), a = Std(gaze_out) / Std(gaze_in);
+    pass &= c >= 0.85 && a >= 0.7 && a <= 1.3;
+    row += fmt::format(" {:>5.2f}/{:<5.2f}", c, a);
+  }
   const double id = Median(rest_performer) / Median(rest_subject);
+  const double id_mouth = Median(mouth_performer) / Median(mouth_subject);
   pass &= id >= 2;
-  row += fmt::format(" {:>6.2f}  {}", id, pass ? "ok" : "MISSED");
+  row += fmt::format(" {:>6.2f} {:>8.2f}  {}", id, id_mouth, pass ? "ok" : "MISSED");
   fmt::print("{}\n", row);
   std::fflush(stdout);
   ++verdict->cases;
@@ -231,8 +269,8 @@ TEST_CASE("expression bench") {
   fmt::print(
       "corr/amp per feature (output video tracked again, against the performer); id: "
       "times closer to the subject than to the performer\n");
-  fmt::print("{:<18} {:<10} {:>5} {:>11} {:>11} {:>11} {:>11} {:>11} {:>6}\n", "clip", "rig",
-             "frames", "width", "open", "lift", "eye", "brow", "id");
+  fmt::print("{:<18} {:<10} {:>5} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>6} {:>8}\n", "clip",
+             "rig", "frames", "width", "open", "lift", "eye", "brow", "gaze", "id", "id mouth");
   Verdict verdict;
   for (const auto& clip : clips) {
     const Track performer = TrackVideo(clip.video, dir, clip.name);

@@ -11,6 +11,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "face/iris.h"
+#include "stages/fit/gaze_follower.h"
 #include "stages/track/track_io.h"
 #include "tests/testing/expression_photo.h"
 #include "tests/testing/ground_truth.h"
@@ -28,6 +30,18 @@ Track TrackVideo(const std::string& video, const TempDir& dir, const std::string
   auto reader = OpenTrack(out, 0);
   while (auto face = reader->Next()) track[face->frame] = face->points;
   return track;
+}
+
+std::map<int64_t, double> TrackedGaze(const TempDir& dir, const std::string& name) {
+  std::map<int64_t, double> gaze;
+  auto reader = OpenTrack(dir / (name + ".track.jsonl"), 0);
+  static const FaceLayout layout = Ibug68Layout();
+  while (auto face = reader->Next()) {
+    double confidence = 0;
+    const auto g = FaceGaze(face->irises, face->points, layout, &confidence);
+    if (g && confidence >= kSureGaze) gaze[face->frame] = g->x;
+  }
+  return gaze;
 }
 
 std::vector<BenchClip> RealClips() {

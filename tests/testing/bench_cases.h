@@ -16,6 +16,9 @@ using Track = std::map<int64_t, Points>;  // frame -> 68 tracked points
 
 // The built-in tracker's points of every frame of `video` (`retarget track`, kept in `dir`).
 Track TrackVideo(const std::string& video, const TempDir& dir, const std::string& name);
+// The gaze along the eyes (FaceGaze's x, the sure readings) of the frames of the track that
+// TrackVideo kept under `name`.
+std::map<int64_t, double> TrackedGaze(const TempDir& dir, const std::string& name);
 
 struct BenchClip {
   std::string name, video;

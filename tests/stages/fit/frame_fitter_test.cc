@@ -228,3 +228,62 @@ TEST_CASE("An expression track imposes interpolated weights over the fitted pose
 }
 
 }  // namespace retarget
+
+namespace retarget {
+namespace {
+
+// The lids' mean distance (ibug68: 37-41, 38-40, 43-47, 44-46).
+double LidsApart(const Points& p) {
+  return (p[41].y - p[37].y + p[40].y - p[38].y + p[47].y - p[43].y + p[46].y - p[44].y) / 4;
+}
+
+}  // namespace
+
+TEST_CASE("A blink as the tracker reads it shuts the subject's eyes, in its first frame", "[fit]") {
+  Fixture f;
+  FitOptions options = Unsmoothed(FitMode::kRelative);
+  options.expression_smoothing = FitOptions{}.expression_smoothing;  // as a run has it
+  FrameFitter fitter(f.rig, f.model, options);
+  const Points neutral = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {640, 360});
+  fitter.SetPerformerNeutral(PerformerRest(f.rig, f.model, {0}, {neutral}, 0));
+  double open = 0;
+  for (int i = 0; i < 3; ++i) open = LidsApart(fitter.Fit(neutral).points);
+  REQUIRE(open > 5);
+  // dlib's points on a shut eye: still about a third open.
+  const Points shut = ProjectFace(Mix("neutral", "blink", 0.7), {0, 0, 0}, 2.0, {640, 360});
+  CHECK(LidsApart(fitter.Fit(shut).points) < 0.15 * open);
+  // Half closed (looking down) comes out about half closed, the lids never crossing.
+  for (int i = 0; i < 3; ++i) fitter.Fit(neutral);
+  const Points half = ProjectFace(Mix("neutral", "blink", 0.35), {0, 0, 0}, 2.0, {640, 360});
+  double halfway = 0;
+  for (int i = 0; i < 3; ++i) halfway = LidsApart(fitter.Fit(half).points);
+  CHECK(halfway > 0.3 * open);
+  CHECK(halfway < 0.7 * open);
+  // Wider than rest: wider.
+  const Points wide = ProjectFace(Mix("neutral", "blink", -0.3), {0, 0, 0}, 2.0, {640, 360});
+  double wider = 0;
+  for (int i = 0; i < 3; ++i) wider = LidsApart(fitter.Fit(wide).points);
+  CHECK(wider > 1.15 * open);
+}
+
+TEST_CASE("Expression smoothing holds still lids steady and passes a blink", "[fit]") {
+  Fixture f;
+  FitOptions options = Unsmoothed(FitMode::kAbsolute);
+  options.expression_smoothing = 2.0;
+  FrameFitter fitter(f.rig, f.model, options);
+  const Points neutral = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {640, 360});
+  double open = 0;
+  for (int i = 0; i < 3; ++i) open = LidsApart(fitter.Fit(neutral).points);
+  // A tracker's flutter of the lids (a few hundredths of their opening) is damped...
+  const Points flutter = ProjectFace(Mix("neutral", "blink", 0.04), {0, 0, 0}, 2.0, {640, 360});
+  const double small = open - LidsApart(fitter.Fit(flutter).points);
+  const double small_whole = open - LidsApart(flutter);
+  CHECK(small < 0.6 * small_whole);
+  // ... a blink passes in its first frame.
+  for (int i = 0; i < 3; ++i) fitter.Fit(neutral);
+  const Points blink = ProjectFace(Mix("neutral", "blink", 0.8), {0, 0, 0}, 2.0, {640, 360});
+  const double closed = open - LidsApart(fitter.Fit(blink).points);
+  CHECK(closed > 0.85 * (open - LidsApart(blink)));
+}
+
+}  // namespace retarget
