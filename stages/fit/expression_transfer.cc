@@ -429,11 +429,16 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
   }
   limit_.assign(n, 0.0);
   noise_.assign(n, 0.0);
-  for (size_t k = 0; k < n; ++k)
+  upper_.assign(n, 0.0);
+  for (size_t k = 0; k < n; ++k) {
     for (size_t r = 0; r < region_limit.size(); ++r) {
       limit_[k] += layout_.membership[k][r] * region_limit[r] * size;
       noise_[k] += layout_.membership[k][r] * region_noise[r] * size;
     }
+    if (layout_.has_features())
+      upper_[k] = layout_.membership[k][layout_.region("eyes")] +
+                  layout_.membership[k][layout_.region("brows")];
+  }
   scale_.assign(n, cv::Point2d(1, 1));
   closing_pairs_ = LipPairs(layout_);
   for (const auto& pair : LidPairs(layout_)) closing_pairs_.push_back(pair);
@@ -596,17 +601,20 @@ TransferResult ExpressionTransfer::Transfer(const Points& performer,
   out.motion.assign(n, cv::Point2d(0, 0));
   for (size_t k = 0; k < n; ++k) {
     if (!IsKnown(target[k])) continue;
-    // Motion near a tracker's noise is left out and larger motion passes nearly whole (a
-    // dead zone that starts smoothly: length * q / (1 + q), q = (length / noise)^4, which
-    // takes a blink's lids at 0.1 of the eyes' distance whole where subtracting the noise
-    // left 75%, and keeps a face at rest as still as subtracting did); the jaw line, a
-    // silhouette that slides as the head turns, moves by its weight (and where it is hidden
-    // behind the outline, hardly).
+    // Motion near a tracker's noise is left out. The lids and brows pass larger motion
+    // nearly whole (a dead zone that starts smoothly: length * q / (1 + q), q = (length /
+    // noise)^4, which takes a blink's lids at 0.1 of the eyes' distance whole where
+    // subtracting the noise left 75%); the mouth, whose small motion at rest (lips
+    // settling, a breath) would carry the performer's shape into the subject's, keeps the
+    // noise subtracted, and points between share by membership. The jaw line, a silhouette
+    // that slides as the head turns, moves by its weight (and where it is hidden behind the
+    // outline, hardly).
     cv::Point2d m = target[k] - shown[k];
     const double length = cv::norm(m);
     if (length <= 0) continue;
     const double q = std::pow(length / noise_[k], 4);
-    const double passed = length * q / (1 + q);
+    const double passed =
+        upper_[k] * length * q / (1 + q) + (1 - upper_[k]) * std::max(0.0, length - noise_[k]);
     m *= options_.motion_gain * weights[k] * std::min(passed, limit_[k]) / length;
     out.motion[k] = m;
   }

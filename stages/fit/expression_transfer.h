@@ -133,6 +133,7 @@ class ExpressionTransfer {
   double shut_gain_ = 1;            // the lids' closing motion, more (the tracker's shut eye)
   double size_ = 1;                 // the subject's eye distance (or shape size), canonical
   std::vector<double> noise_;       // per point: motion below this is the tracker's noise
+  std::vector<double> upper_;       // per point: its share of the lids and brows
   std::vector<double> limit_;       // per point: largest motion beyond the rig, canonical
   std::vector<std::vector<double>> activity_;       // [region][expression]: how much it moves there
   std::vector<std::pair<int, int>> closing_pairs_;  // upper and lower lip or lid points

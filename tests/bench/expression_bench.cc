@@ -212,7 +212,13 @@ void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, 
   std::vector<double> eyes_all, brows_all;
   for (const auto& shape : performer_shapes)
     eyes_all.push_back(kFeatures[3].of(shape)), brows_all.push_back(kFeatures[4].of(shape));
-  const double eye_usual = Median(eyes_all), brow_usual = Median(brows_all);
+  // The lids rest open, at an upper quantile of the clip's openings, as the fit takes their
+  // rest (stages/fit/expression_transfer.cc): a performer who squints through half the clip
+  // has a squint for the median.
+  std::vector<double> eyes_sorted = eyes_all;
+  std::sort(eyes_sorted.begin(), eyes_sorted.end());
+  const double eye_usual = eyes_sorted[size_t(0.7 * double(eyes_sorted.size() - 1))],
+               brow_usual = Median(brows_all);
   const double eye_spread = std::max(Std(eyes_all), 1e-6),
                brow_spread = std::max(Std(brows_all), 1e-6);
   std::vector<std::pair<double, size_t>> still;
