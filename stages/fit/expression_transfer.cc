@@ -16,6 +16,8 @@ constexpr double kMotionNoise = 0.025;
 // How open a shut eye reads, a share of its opening at rest (dlib's points on the real clips'
 // blinks: 0.3-0.35; d10's closed frames 0.053 of the eyes' distance against 0.16 at rest).
 constexpr double kShutReading = 0.3;
+// The lids' and brows' dead zone, a share of the mouth's noise (theirs is a sharper zone).
+constexpr double kUpperFaceNoise = 0.85;
 // Where among a clip's eye openings the lids' rest lies (see RestFrames).
 constexpr double kLidRestQuantile = 0.7;
 
@@ -414,8 +416,8 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
   size_ = layout_.has_features() ? EyeDistance(subject_neutral_, layout_)
                                  : 2.0 * ShapeSize(subject_neutral_);
   const double size = size_;
-  // The lids and brows are read more steadily than the mouth and move less: their dead zone
-  // is narrower (a lid's flutter of 0.02 of the eyes' distance passes at 62%). A blink moves the
+  // The lids and brows move less than the mouth: their dead zone is a little narrower, and
+  // sharper (below). A blink moves the
   // upper lid by the whole opening (0.1-0.2 of the eyes' distance, more on wide eyes), and brows
   // rise by up to a quarter of it.
   std::vector<double> region_limit(layout_.regions.size(), 0.3);
@@ -425,7 +427,7 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
     region_limit[layout_.region("eyes")] = 0.25;
     region_limit[layout_.region("brows")] = 0.3;
     region_noise[layout_.region("eyes")] = region_noise[layout_.region("brows")] =
-        0.7 * kMotionNoise;
+        kUpperFaceNoise * kMotionNoise;
   }
   limit_.assign(n, 0.0);
   noise_.assign(n, 0.0);
@@ -439,6 +441,12 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
       upper_[k] = layout_.membership[k][layout_.region("eyes")] +
                   layout_.membership[k][layout_.region("brows")];
   }
+  // The jaw's outline shares the eyes' region near the ears, but it is a silhouette that
+  // slides as the head turns: the mouth's dead zone, and its noise, there.
+  for (int k : layout_.jaw) upper_[k] = 0, noise_[k] = kMotionNoise * size;
+  fast_.assign(layout_.regions.size(), false);
+  for (size_t r = 0; r < fast_.size(); ++r)
+    fast_[r] = layout_.regions[r] == "eyes" || layout_.regions[r] == "brows";
   scale_.assign(n, cv::Point2d(1, 1));
   closing_pairs_ = LipPairs(layout_);
   for (const auto& pair : LidPairs(layout_)) closing_pairs_.push_back(pair);
@@ -637,9 +645,15 @@ std::vector<double> ExpressionTransfer::RegionChange(const TransferResult& now,
                                                      const TransferResult& before) const {
   const Points a = Displacement(now), b = Displacement(before);
   std::vector<double> change(layout_.regions.size(), 0.0);
-  for (size_t r = 0; r < change.size(); ++r)
-    for (size_t k = 0; k < a.size(); ++k)
-      change[r] = std::max(change[r], layout_.membership[k][r] * cv::norm(a[k] - b[k]) / size_);
+  for (size_t r = 0; r < change.size(); ++r) {
+    double sum = 0, mass = 0, fastest = 0;
+    for (size_t k = 0; k < a.size(); ++k) {
+      const double m = layout_.membership[k][r], d = cv::norm(a[k] - b[k]);
+      sum += m * d * d, mass += m;
+      fastest = std::max(fastest, m * d);
+    }
+    change[r] = (fast_[r] ? fastest : mass > 0 ? std::sqrt(sum / mass) : 0.0) / size_;
+  }
   return change;
 }
 

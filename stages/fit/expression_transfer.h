@@ -109,9 +109,12 @@ class ExpressionTransfer {
   // Each point's canonical displacement from the subject's neutral: the weights' shapes and
   // the motion beyond them.
   Points Displacement(const TransferResult& result) const;
-  // Per region, how far the displacement moved from `before` to `now`: its fastest point's
-  // move, by its membership, in the subject's eye distances (a blink moves a few points far).
+  // Per region, how far the displacement moved from `before` to `now`, in the subject's eye
+  // distances: RMS over its points, or in a fast region its fastest point's move, by its
+  // membership (a blink moves a few points far).
   std::vector<double> RegionChange(const TransferResult& now, const TransferResult& before) const;
+  // The lids and brows: features that move in a few frames, smoothed by their own rule.
+  bool fast_region(size_t region) const { return fast_[region]; }
 
   const FaceLayout& layout() const { return layout_; }
   // Per point (x, y): how performer motion is scaled onto the subject.
@@ -134,6 +137,7 @@ class ExpressionTransfer {
   double size_ = 1;                 // the subject's eye distance (or shape size), canonical
   std::vector<double> noise_;       // per point: motion below this is the tracker's noise
   std::vector<double> upper_;       // per point: its share of the lids and brows
+  std::vector<bool> fast_;          // per region: fast_region
   std::vector<double> limit_;       // per point: largest motion beyond the rig, canonical
   std::vector<std::vector<double>> activity_;       // [region][expression]: how much it moves there
   std::vector<std::pair<int, int>> closing_pairs_;  // upper and lower lip or lid points

@@ -360,17 +360,20 @@ void FrameFitter::Smooth(Solution* solution) const {
     c.tx = p.tx + kp * (c.tx - p.tx);
     c.ty = p.ty + kp * (c.ty - p.ty);
   }
-  // Expression the same way, region by region: a blink closes in 2-3 frames and a filter of
-  // a frame's delay halves it, so a region that moves faster than a tracker's noise is
-  // followed at once (the pull falls with the fourth power of the speed: a blink's first
-  // frame is taken 98% of the way) while a still one stays put.
+  // Expression the same way, region by region: a region that moves faster than a tracker's
+  // noise is followed at once while a still one stays put. The lids and brows, which a blink
+  // moves in 2-3 frames (a filter of a frame's delay halves it), more sharply: their pull
+  // falls with the fourth power of the speed (a blink's first frame is taken 98% of the
+  // way), the mouth's with the square.
   TransferResult& now = solution->expression;
   const TransferResult& before = last_good_.expression;
   const std::vector<double> change = transfer_.RegionChange(now, before);
+  const FaceLayout& regions = transfer_.layout();
   std::vector<double> ke(change.size());
   for (size_t r = 0; r < change.size(); ++r) {
     const double speed = change[r] / kExpressionNoise;
-    ke[r] = 1.0 / (1.0 + options_.expression_smoothing / (1.0 + std::pow(speed, 4)));
+    ke[r] = 1.0 / (1.0 + options_.expression_smoothing /
+                             (1.0 + std::pow(speed, transfer_.fast_region(r) ? 4 : 2)));
   }
   auto pull = [&ke](std::vector<std::vector<double>>& w,
                     const std::vector<std::vector<double>>& w0) {
@@ -379,10 +382,9 @@ void FrameFitter::Smooth(Solution* solution) const {
   };
   pull(now.region_weights, before.region_weights);
   pull(now.geometry_weights, before.geometry_weights);
-  const FaceLayout& layout = transfer_.layout();
   for (size_t k = 0; k < now.motion.size(); ++k) {
     double kk = 0;
-    for (size_t r = 0; r < ke.size(); ++r) kk += layout.membership[k][r] * ke[r];
+    for (size_t r = 0; r < ke.size(); ++r) kk += regions.membership[k][r] * ke[r];
     now.motion[k] = before.motion[k] + kk * (now.motion[k] - before.motion[k]);
   }
 }
