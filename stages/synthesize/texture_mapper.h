@@ -16,6 +16,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <utility>
 #include <vector>
 
 #include "face/face_results.h"
@@ -30,6 +31,16 @@ struct TexturePhoto {
 };
 
 struct FaceRequest {
+  FaceRequest() = default;
+  // What every request names; the rest as below unless set.
+  FaceRequest(Points target, std::vector<double> target_depth, std::vector<BlendSource> blend,
+              cv::Size size, bool cull_reverse = true)
+      : points(std::move(target)),
+        depth(std::move(target_depth)),
+        sources(std::move(blend)),
+        canvas(size),
+        cull(cull_reverse) {}
+
   Points points;                     // the target's N points, canvas pixels
   std::vector<double> depth;         // per point, camera-space z (larger = farther)
   std::vector<BlendSource> sources;  // photos and weights (sum 1)

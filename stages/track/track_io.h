@@ -19,6 +19,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "face/head_pose.h"
@@ -28,6 +29,15 @@
 namespace retarget {
 
 struct TrackedFace {
+  TrackedFace() = default;
+  TrackedFace(int64_t at, Points face_points, double face_confidence = 1.0,
+              std::optional<HeadAngles> head = std::nullopt, PointTrust point_trust = {})
+      : frame(at),
+        points(std::move(face_points)),
+        confidence(face_confidence),
+        angles(head),
+        trust(std::move(point_trust)) {}
+
   int64_t frame = 0;
   Points points;  // NaN = unknown
   double confidence = 1.0;

@@ -101,14 +101,14 @@ void WriteGroundTruthClip(const std::filesystem::path& folder, const ClipSpec& s
     cv::Mat expected = reference.clone();
     const Points subject_points = subject.Render(expected, pose, expression, camera);
     const bool visible = !(t >= spec.gap_from && t < spec.gap_to);
-    if (visible) track << FormatTrackLine({t, performer_points, 1.0, pose, {}, {}}) << "\n";
+    if (visible) track << FormatTrackLine({t, performer_points, 1.0, pose, {}}) << "\n";
     std::string weights;
     for (const char* name : {"smile", "open", "brows", "blink", "gaze_x", "gaze_y"}) {
       const auto it = expression.find(name);
       weights += fmt::format("{}\"{}\": {:.4f}", weights.empty() ? "" : ", ", name,
                              it == expression.end() ? 0.0 : it->second);
     }
-    TrackedFace line{t, visible ? subject_points : Points(), 1.0, pose, {}, {}};
+    TrackedFace line{t, visible ? subject_points : Points(), 1.0, pose, {}};
     std::string text = FormatTrackLine(line);
     text.insert(text.size() - 1, fmt::format(", \"visible\": {}, \"expression\": {{{}}}",
                                              visible ? "true" : "false", weights));

@@ -196,7 +196,7 @@ TEST_CASE("Without a forward point, the face is taken to bulge toward the camera
     const Factorization f = Factorize(photos, options);  // head frame = the first photo's
     double mz = 0, mt = 0;
     for (size_t k = 0; k < dome.size(); ++k) mz += f.shape[k].z, mt += dome[k].z;
-    mz /= dome.size(), mt /= dome.size();
+    mz /= double(dome.size()), mt /= double(dome.size());
     double cov = 0;
     for (size_t k = 0; k < dome.size(); ++k) cov += (f.shape[k].z - mz) * (dome[k].z - mt);
     CHECK(cov > 0);  // not the depth mirror
