@@ -26,6 +26,11 @@ pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET
 
 set(RETARGET_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversion
   -Wno-sign-conversion -Werror=return-type)
+# CI builds with every warning an error (scripts/test), so that none comes back.
+option(RETARGET_WERROR "treat the project's warnings as errors" OFF)
+if(RETARGET_WERROR)
+  list(APPEND RETARGET_WARNINGS -Werror)
+endif()
 if(RETARGET_SANITIZE)
   set(RETARGET_SAN_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
     -fno-sanitize-recover=undefined)

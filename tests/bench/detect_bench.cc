@@ -106,10 +106,10 @@ void Measure(const LandmarkDetector68& landmarks, std::vector<ProfileCascade>& c
   const cv::Mat gray = GrayImage(frame);
   for (size_t c = 0; c < cascades.size(); ++c) {
     t0 = std::chrono::steady_clock::now();
-    const auto boxes = cascades[c].Detect(gray);
+    const auto found = cascades[c].Detect(gray);
     row->profile_ms[c] += Ms(t0);
     bool hit = false;
-    for (const auto& b : boxes) {
+    for (const auto& b : found) {
       if (Covers(b, truth))
         hit = true;
       else

@@ -104,7 +104,11 @@ TEST_CASE("Photos are read through FFmpeg as upright 8-bit BGR", "[image_file]")
     };
     for (int orientation = 1; orientation <= 8; ++orientation) {
       INFO("orientation " << orientation);
-      const std::string path = dir / ("o" + std::to_string(orientation) + ".jpg");
+      // (Appended, not "o" + ... + ".jpg": GCC 12 warns wrongly of an overflow there.)
+      std::string name = "o";
+      name += std::to_string(orientation);
+      name += ".jpg";
+      const std::string path = dir / name;
       WriteBytes(path, WithExifOrientation(jpeg, orientation));
       const cv::Mat turned = ReadImageFile(path);
       const cv::Mat want = expected(orientation);
