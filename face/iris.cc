@@ -100,19 +100,30 @@ cv::Mat CentreObjective(const cv::Mat& gray, const cv::Mat& mask) {
   if (edges.empty()) return objective;
   cv::Mat dark;
   cv::GaussianBlur(gray, dark, {0, 0}, 2.0);
-  for (int y = 0; y < gray.rows; ++y)
-    for (int x = 0; x < gray.cols; ++x) {
-      if (!mask.at<uchar>(y, x)) continue;
-      float sum = 0;
-      for (const Edge& e : edges) {
-        const float dx = e.x - float(x), dy = e.y - float(y);
-        const float d = std::sqrt(dx * dx + dy * dy);
-        if (d <= 0) continue;
-        const float dot = (dx * e.dx + dy * e.dy) / d;
-        if (dot > 0) sum += dot * dot;
-      }
-      objective.at<float>(y, x) = sum / float(edges.size()) * float(255 - dark.at<uchar>(y, x));
+  auto at = [&](int x, int y) {
+    float sum = 0;
+    for (const Edge& e : edges) {
+      const float dx = e.x - float(x), dy = e.y - float(y);
+      const float along = dx * e.dx + dy * e.dy, d2 = dx * dx + dy * dy;
+      if (along > 0) sum += along * along / d2;  // the squared cosine
     }
+    return sum / float(edges.size()) * float(255 - dark.at<uchar>(y, x));
+  };
+  // Every other pixel first, then every pixel around the best (the objective is smooth at
+  // this scale: a quarter of the cost).
+  constexpr int kCoarse = 2, kAround = 2;
+  cv::Point best(-1, -1);
+  float top = -1;
+  for (int y = 0; y < gray.rows; y += kCoarse)
+    for (int x = 0; x < gray.cols; x += kCoarse)
+      if (mask.at<uchar>(y, x)) {
+        const float v = objective.at<float>(y, x) = at(x, y);
+        if (v > top) top = v, best = {x, y};
+      }
+  if (best.x < 0) return objective;
+  for (int y = std::max(0, best.y - kAround); y <= std::min(gray.rows - 1, best.y + kAround); ++y)
+    for (int x = std::max(0, best.x - kAround); x <= std::min(gray.cols - 1, best.x + kAround); ++x)
+      if (mask.at<uchar>(y, x)) objective.at<float>(y, x) = at(x, y);
   return objective;
 }
 

@@ -6,7 +6,8 @@
 // over the eyes' distance; gaze, the iris along each eye (corner to corner) against the true
 // gaze; and the jitter of the eye opening while the eyes are still (RMS frame-to-frame change
 // where the truth changes by less than a tenth of its own spread), over the eyes' distance.
-// The later links (the fit, the output) are expression_bench's.
+// The later links (the fit, the output) are expression_bench's. Also what locating the
+// irises costs a frame.
 //   upper_face_bench [FRAMES=150] [KEY=VALUE of the track section...]
 //   RETARGET_BENCH_PICTURES=DIR: each frame's eyes, enlarged, with the true points (green),
 //   the tracked ones (red) and the irises found (blue), as DIR/eyes_NNN.png.
@@ -15,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -117,6 +119,7 @@ TEST_CASE("upper face bench") {
       0.5 * (cv::norm(neutral[39] - neutral[36]) + cv::norm(neutral[45] - neutral[42]));
   Series eye, brow, gaze_x, gaze_y;
   int lost = 0, no_iris = 0, open_frames = 0;
+  double iris_ms = 0;  // locating both irises again, as the tracker does each frame
   for (int t = 0; t < spec.frames; ++t) {
     cv::Mat frame(spec.size, CV_8UC3, cv::Scalar(120, 130, 140));
     testing::Camera camera;
@@ -130,6 +133,14 @@ TEST_CASE("upper face bench") {
     if (!r.found) {
       ++lost;
       continue;
+    }
+    {
+      cv::Mat gray;
+      cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+      const auto start = std::chrono::steady_clock::now();
+      for (int e = 0; e < 2; ++e) LocateIris(gray, PickPoints(r.points, layout.eyes[e]));
+      iris_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count();
     }
     const double iod = testing::EyeDistance68(truth);
     eye.Add(EyeOpening(r.points) / iod, EyeOpening(truth) / iod);
@@ -158,6 +169,7 @@ TEST_CASE("upper face bench") {
   fmt::print("{:<14} {:>15}\n", "gaze across", gaze_x.Row());
   fmt::print("{:<14} {:>15}\n", "gaze up-down", gaze_y.Row());
   fmt::print("lost {} frames; no iris in {} of {} open-eyed frames\n", lost, no_iris, open_frames);
+  fmt::print("the irises cost {:.2f} ms a frame\n", iris_ms / std::max(1, spec.frames - lost));
 }
 
 int main(int argc, char** argv) {
