@@ -1,6 +1,8 @@
 // The per-frame fit on synthetic frames with known pose and expression.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <iterator>
 #include <random>
 
 #include "stages/fit/frame_fitter.h"
@@ -284,6 +286,44 @@ TEST_CASE("Expression smoothing holds still lids steady and passes a blink", "[f
   const Points blink = ProjectFace(Mix("neutral", "blink", 0.8), {0, 0, 0}, 2.0, {640, 360});
   const double closed = open - LidsApart(fitter.Fit(blink).points);
   CHECK(closed > 0.85 * (open - LidsApart(blink)));
+}
+
+}  // namespace retarget
+
+namespace retarget {
+
+TEST_CASE("A rig's shut-eyed photo gives the eyes their shape and texture when they shut",
+          "[fit]") {
+  TempDir dir;
+  auto photos = TwoPoseRig();
+  photos.push_back({"closed_left.png", "closed", {-20, 0, 0}});
+  photos.push_back({"closed_right.png", "closed", {20, 0, 0}});
+  // "closed" is ExpressionFace's blink under the rig's own name for it.
+  for (auto& p : photos)
+    if (p.expression == "closed") p.expression = "blink";
+  WriteSyntheticRig(dir.path() / "r", photos);
+  {  // the rig names the expression "closed"
+    std::ifstream in(dir.path() / "r" / "rig.yaml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (size_t at; (at = text.find("blink")) != std::string::npos;) text.replace(at, 5, "closed");
+    std::ofstream(dir.path() / "r" / "rig.yaml") << text;
+  }
+  const Rig rig = LoadRig((dir.path() / "r").string());
+  const RigModel model = PrepareRig(rig);
+  const int closed = int(std::find(rig.expressions.begin(), rig.expressions.end(), "closed") -
+                         rig.expressions.begin());
+  REQUIRE(closed < int(rig.expressions.size()));
+  const int eyes = LayoutOf(rig).region("eyes"), mouth = LayoutOf(rig).region("mouth");
+  FrameFitter fitter(rig, model, Unsmoothed(FitMode::kRelative));
+  const Points neutral = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {640, 360});
+  fitter.SetPerformerNeutral(PerformerRest(rig, model, {0}, {neutral}, 0));
+  fitter.Fit(neutral);
+  const FitResult r =
+      fitter.Fit(ProjectFace(Mix("neutral", "blink", 0.7), {0, 0, 0}, 2.0, {640, 360}));
+  INFO("eyes' weight of the shut photo " << r.region_weights[eyes][closed]);
+  CHECK(r.region_weights[eyes][closed] > 0.6);             // the eyes take it...
+  CHECK(std::abs(r.region_weights[mouth][closed]) < 0.1);  // ... the mouth does not
+  CHECK(LidsApart(r.points) < 0.2 * LidsApart(fitter.Fit(neutral).points));
 }
 
 }  // namespace retarget
