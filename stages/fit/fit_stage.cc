@@ -111,6 +111,9 @@ void FitStage::process(Frame& frame, StageContext&) {
   const auto reading = FaceGaze(track.irises, track.points, fitter_.layout(), &confidence);
   r.gaze = gaze_.Follow(reading, confidence);
   if (r.gaze && std::isfinite(gaze_.rest().x)) r.gaze_shift = *r.gaze - gaze_.rest();
+  if (const auto keyed = expressions_ ? expressions_->GazeAt(frame.index) : std::nullopt) {
+    r.gaze_shift = *keyed;  // keyed: the subject's irises go there, not the performer's way
+  }
   fell_back_ += r.fell_back;
   not_fitted_ += !r.ok;
   extrapolated_ += r.extrapolating;

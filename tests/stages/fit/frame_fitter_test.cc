@@ -229,6 +229,25 @@ TEST_CASE("An expression track imposes interpolated weights over the fitted pose
                     Catch::Contains("keys must be in increasing frame order"));
 }
 
+TEST_CASE("An expression track keys the gaze between the keys that give one", "[fit]") {
+  TempDir dir;
+  std::ofstream(dir / "gaze.yaml") << "keys: [{frame: 0, smile: 0}, {frame: 10, gaze: [0.2, 0]},"
+                                      " {frame: 20, smile: 1}, {frame: 30, gaze: [-0.1, 0.05]}]\n";
+  const ExpressionTrack track(dir / "gaze.yaml", {"neutral", "smile"});
+  CHECK(track.GazeAt(0)->x == Approx(0.2));  // before the first: held
+  CHECK(track.GazeAt(20)->x == Approx(0.05));
+  CHECK(track.GazeAt(20)->y == Approx(0.025));
+  CHECK(track.GazeAt(99)->x == Approx(-0.1));
+  std::ofstream(dir / "none.yaml") << "keys: [{frame: 0, smile: 0}]\n";
+  CHECK_FALSE(ExpressionTrack(dir / "none.yaml", {"neutral", "smile"}).GazeAt(5));
+  std::ofstream(dir / "bad.yaml") << "keys: [{frame: 0, gaze: [0.9, 0]}]\n";
+  CHECK_THROWS_WITH(ExpressionTrack(dir / "bad.yaml", {"neutral", "smile"}),
+                    Catch::Contains("keys[0].gaze[0]"));
+  std::ofstream(dir / "form.yaml") << "keys: [{frame: 0, gaze: 0.1}]\n";
+  CHECK_THROWS_WITH(ExpressionTrack(dir / "form.yaml", {"neutral", "smile"}),
+                    Catch::Contains("expected [along, across]"));
+}
+
 }  // namespace retarget
 
 namespace retarget {
