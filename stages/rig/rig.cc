@@ -200,12 +200,23 @@ void ReadPhotos(const YamlReader& y, const YAML::Node& root, const RigLoadOption
     rig.photos.push_back(ReadPhoto(y, images[i], fmt::format("images[{}]", i), options, rig));
 }
 
+// ibug68 photos may give their irises' centres as two points after the 68.
+void TakeIrisPoints(Rig& rig) {
+  if (rig.scheme != PointScheme::kIbug68) return;
+  for (RigPhoto& p : rig.photos)
+    if (p.points.size() == 70) {
+      p.irises = {p.points[68], p.points[69]};
+      p.points.resize(68);
+    }
+}
+
 // Every photo has the scheme's points, all known and inside the image.
 void CheckPoints(const YamlReader& y, Rig& rig) {
+  TakeIrisPoints(rig);
   rig.n_points = static_cast<int>(rig.photos[0].points.size());
   if (rig.scheme == PointScheme::kIbug68 && rig.n_points != 68)
-    y.Fail("images[0]", fmt::format("{} has {} points; scheme ibug68 has 68 (use scheme: custom "
-                                    "for other markups)",
+    y.Fail("images[0]", fmt::format("{} has {} points; scheme ibug68 has 68, or 70 with the "
+                                    "irises' centres (use scheme: custom for other markups)",
                                     rig.photos[0].points_file, rig.n_points));
   if (rig.n_points < 8)
     y.Fail("images[0]", fmt::format("{} has {} points; a rig needs at least 8",

@@ -8,6 +8,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <string>
@@ -29,6 +30,9 @@ struct RigPhoto {
   cv::Size size;                 // of the image
   Points points;                 // N points, pixel centres at integers, NaN = unknown
   bool points_detected = false;  // from the detector, not a file
+  // ibug68: the irises' centres where the .pts gives them (its points 69 and 70, the
+  // image-left eye first); NaN: found in the image.
+  std::array<cv::Point2d, 2> irises{cv::Point2d(NAN, NAN), cv::Point2d(NAN, NAN)};
 };
 
 struct ControlPoints {

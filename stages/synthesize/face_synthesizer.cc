@@ -105,7 +105,9 @@ FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, Synthesi
     triangles_.insert(triangles_.end(), band.begin(), band.end());
   }
   if (options_.gaze == GazeMode::kFollow && layout_.has_features()) {
-    irises_ = std::make_unique<IrisPainter>(&photos, layout_);
+    std::vector<std::array<cv::Point2d, 2>> given;
+    for (const auto& p : rig.photos) given.push_back(p.irises);
+    irises_ = std::make_unique<IrisPainter>(&photos, layout_, given);
     if (!irises_->active()) irises_.reset();
   }
   std::vector<int> layers = Layers(triangles_, layout_);

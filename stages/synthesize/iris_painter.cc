@@ -19,7 +19,7 @@ constexpr double kMaxAlong = 0.3, kMaxAcross = 0.2;
 constexpr double kFillBeyond = 1.25;
 constexpr int kLidShift = 3;  // sub-pixel bits of the lids' polygon
 // The iris's radius over the eye's width, as people have it.
-constexpr double kMinShare = 0.19, kMaxShare = 0.24;
+constexpr double kMinShare = 0.19, kMaxShare = 0.24, kTypicalShare = 0.21;
 
 // The eye's outline as the lids curve: Catmull-Rom through corner, lid, lid, corner, above
 // and below (the six points alone cut the corners of a round iris).
@@ -148,7 +148,8 @@ cv::Mat Sprite(const cv::Mat& image, const Points& contour, const Iris& iris, do
 
 }  // namespace
 
-IrisPainter::IrisPainter(std::vector<TexturePhoto>* photos, const FaceLayout& layout)
+IrisPainter::IrisPainter(std::vector<TexturePhoto>* photos, const FaceLayout& layout,
+                         const std::vector<std::array<cv::Point2d, 2>>& given)
     : layout_(layout), photos_(photos->size()) {
   if (!layout_.has_features()) return;
   std::array<cv::Point2d, 2> sum{};
@@ -164,6 +165,12 @@ IrisPainter::IrisPainter(std::vector<TexturePhoto>* photos, const FaceLayout& la
     for (int e = 0; e < 2; ++e) {
       const Points eye = PickPoints((*photos)[i].points, layout_.eyes[e]);
       found[i][e] = LocateIris(gray, eye);
+      if (i < given.size() && IsKnown(given[i][e])) {  // the rig's word over the finding
+        found[i][e].centre = given[i][e];
+        found[i][e].confidence = 1;
+        if (!(found[i][e].radius > 0))
+          found[i][e].radius = kTypicalShare * cv::norm(eye[3] - eye[0]);
+      }
       if (found[i][e].found() && found[i][e].confidence >= kSureIris)
         shares.push_back(found[i][e].radius / cv::norm(eye[3] - eye[0]));
     }

@@ -19,8 +19,10 @@ namespace retarget {
 class IrisPainter {
  public:
   // Finds the irises of `photos` (the layout's eyes) and takes them out of the images (which
-  // are copied first: the rig's own stay as they are).
-  IrisPainter(std::vector<TexturePhoto>* photos, const FaceLayout& layout);
+  // are copied first: the rig's own stay as they are). `given`: per photo, iris centres the
+  // rig gives (NaN: found; empty: none given).
+  IrisPainter(std::vector<TexturePhoto>* photos, const FaceLayout& layout,
+              const std::vector<std::array<cv::Point2d, 2>>& given = {});
   // Whether any photo showed an iris: without one nothing is taken out or drawn.
   bool active() const { return active_; }
 

@@ -64,6 +64,21 @@ TEST_CASE("A valid rig loads with its points, mesh and defaults", "[rig][load]")
   CHECK(rig.PhotosOf(0) == std::vector<int>{0, 1});
 }
 
+TEST_CASE("A photo's .pts may give the irises' centres after the 68 points", "[rig][load]") {
+  TempDir dir;
+  const auto written = WriteSyntheticRig(dir.path() / "subject", TwoPoseRig());
+  Points with_irises = written[0];
+  with_irises.push_back({100.5, 120.25});
+  with_irises.push_back({180, 121});
+  WritePts((dir.path() / "subject" / "neutral_left.pts").string(), with_irises, 0);
+  const Rig rig = LoadRig((dir.path() / "subject").string());
+  CHECK(rig.n_points == 68);
+  REQUIRE(rig.photos[0].points.size() == 68);
+  CHECK(rig.photos[0].irises[0] == cv::Point2d(100.5, 120.25));
+  CHECK(rig.photos[0].irises[1] == cv::Point2d(180, 121));
+  CHECK_FALSE(IsKnown(rig.photos[1].irises[0]));  // not given: found in the image
+}
+
 TEST_CASE("Rig problems are refused naming the file, key and reason", "[rig][load][row17]") {
   TempDir dir;
   const fs::path rig = dir.path() / "subject";
