@@ -99,6 +99,23 @@ std::vector<Points> FlatShapes(const RigModel& model) {
   return out;
 }
 
+// The triangles inside an opening that closes (an eye between its lids, the mouth between
+// its inner lips): shut, they have no area, which is a closing, not a fold (and they are
+// drawn beneath the lids and lips).
+std::vector<Triangle> WithoutOpenings(const std::vector<Triangle>& mesh, const FaceLayout& l) {
+  if (!l.has_features()) return mesh;
+  auto inside = [](const Triangle& t, const std::vector<int>& polygon) {
+    for (int i = 0; i < 3; ++i)
+      if (std::find(polygon.begin(), polygon.end(), t[i]) == polygon.end()) return false;
+    return true;
+  };
+  std::vector<Triangle> out;
+  for (const auto& t : mesh)
+    if (!inside(t, l.eyes[0]) && !inside(t, l.eyes[1]) && !inside(t, l.inner_lips))
+      out.push_back(t);
+  return out;
+}
+
 // Whether `motion` turns a triangle over that `rest` has facing the camera.
 bool Folds(const Points& rest, const Points& moved, const std::vector<Triangle>& mesh) {
   for (const auto& t : mesh) {
@@ -119,6 +136,7 @@ FrameFitter::FrameFitter(const Rig& rig, const RigModel& model, FitOptions optio
       transfer_(LayoutOf(rig), Flat(model.shapes[NeutralExpression(rig)]), FlatShapes(model),
                 NeutralExpression(rig), point_weights_,
                 {options.max_extrapolation, options.motion_gain}) {
+  foldable_ = WithoutOpenings(rig.triangles, LayoutOf(rig));
   if (!rig.photos.empty() && !rig.triangles.empty()) {
     const double c = MeshCoverage(rig.photos[0].points, rig.triangles);
     mesh_sign_ = c > 0 ? 1 : c < 0 ? -1 : 0;
@@ -315,7 +333,7 @@ void FrameFitter::Place(Solution* solution) const {
   for (double share = 1.0; share > 0.05; share *= 0.5) {
     Points moved = r.rest_points;
     for (int k = 0; k < n; ++k) moved[k] += share * motion[k];
-    if (!Folds(r.rest_points, moved, rig_.triangles)) {
+    if (!Folds(r.rest_points, moved, foldable_)) {
       r.points = moved;
       double sum = 0;
       for (int k = 0; k < n; ++k) sum += share * share * motion[k].dot(motion[k]);

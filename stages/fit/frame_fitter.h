@@ -100,7 +100,8 @@ class FrameFitter {
   ExpressionTransfer transfer_;
   std::vector<cv::Point3d> performer_shape_;  // 3-D, head frame: takes the pose out
   Solution last_good_;
-  double mesh_sign_ = 0;  // the sign of MeshCoverage on the rig's photos (0: no mesh)
+  double mesh_sign_ = 0;            // the sign of MeshCoverage on the rig's photos (0: no mesh)
+  std::vector<Triangle> foldable_;  // the mesh but inside the openings that close (Folds)
 };
 
 }  // namespace retarget

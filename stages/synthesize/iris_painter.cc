@@ -209,16 +209,18 @@ void IrisPainter::Paint(SynthesizedFace* face, const Points& lids, const Points&
                         cv::Point2d shift, const std::vector<BlendSource>& sources) const {
   if (!active_ || face->roi.empty()) return;
   for (int e = 0; e < 2; ++e) {
-    // The iris of the source of most weight that shows one.
-    const PhotoIris* iris = nullptr;
-    double best = -1;
+    // The sources' irises by their weights (each the eye's own, else the other's), so that
+    // the iris changes with the blend as smoothly as the rest of the face.
+    std::vector<std::pair<const PhotoIris*, double>> irises;
+    double total = 0;
     for (const auto& s : sources)
       for (int from : {e, 1 - e})
-        if (photos_[s.photo][from].found && s.weight > best) {
-          best = s.weight, iris = &photos_[s.photo][from];
+        if (photos_[s.photo][from].found) {
+          if (s.weight > 0) irises.emplace_back(&photos_[s.photo][from], s.weight);
+          total += std::max(0.0, s.weight);
           break;
         }
-    if (!iris) continue;
+    if (irises.empty() || total <= 0) continue;
     const Points eye = PickPoints(placement, layout_.eyes[e]);
     const Points drawn = PickPoints(lids, layout_.eyes[e]);
     if (CountKnown(eye) != 6 || CountKnown(drawn) != 6) continue;
@@ -228,36 +230,50 @@ void IrisPainter::Paint(SynthesizedFace* face, const Points& lids, const Points&
     g.x = std::clamp(g.x, middle.x - kMaxAlong, middle.x + kMaxAlong);
     g.y = std::clamp(g.y, middle.y - kMaxAcross, middle.y + kMaxAcross);
     const cv::Point2d centre = PointInEye(g, eye) - cv::Point2d(face->roi.tl());
-    const double radius = iris->radius_share * cv::norm(eye[3] - eye[0]);
+    const double radius = irises.front().first->radius_share * cv::norm(eye[3] - eye[0]);
     if (radius < 1) continue;
-    const double scale = iris->sprite_radius / radius;  // face px -> sprite px
-    const cv::Point2d sprite_centre((iris->sprite.cols - 1) / 2.0, (iris->sprite.rows - 1) / 2.0);
     const cv::Rect box = cv::Rect(cv::Point(int(std::floor(centre.x - radius)) - 1,
                                             int(std::floor(centre.y - radius)) - 1),
                                   cv::Point(int(std::ceil(centre.x + radius)) + 2,
                                             int(std::ceil(centre.y + radius)) + 2)) &
                          cv::Rect(0, 0, face->bgr.cols, face->bgr.rows);
     if (box.empty()) continue;
+    // The weighed irises over the box: colour times cover, and cover.
+    cv::Mat colour = cv::Mat::zeros(box.size(), CV_32FC3),
+            cover = cv::Mat::zeros(box.size(), CV_32F);
+    for (const auto& [iris, weight] : irises) {
+      const double scale = iris->sprite_radius / radius;  // face px -> sprite px
+      const cv::Point2d middle_px((iris->sprite.cols - 1) / 2.0, (iris->sprite.rows - 1) / 2.0);
+      cv::Mat sample_x(box.size(), CV_32F), sample_y(box.size(), CV_32F);
+      for (int y = 0; y < box.height; ++y)
+        for (int x = 0; x < box.width; ++x) {
+          sample_x.at<float>(y, x) = float((x + box.x - centre.x) * scale + middle_px.x);
+          sample_y.at<float>(y, x) = float((y + box.y - centre.y) * scale + middle_px.y);
+        }
+      cv::Mat sprite;
+      cv::remap(iris->sprite, sprite, sample_x, sample_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                cv::Scalar(0, 0, 0, 0));
+      const float w = float(weight / total);
+      for (int y = 0; y < box.height; ++y)
+        for (int x = 0; x < box.width; ++x) {
+          const cv::Vec4b& v = sprite.at<cv::Vec4b>(y, x);
+          const float a = w * v[3] / 255.f;
+          colour.at<cv::Vec3f>(y, x) += a * cv::Vec3f(v[0], v[1], v[2]);
+          cover.at<float>(y, x) += a;
+        }
+    }
     Points local = drawn;
     for (auto& p : local) p -= cv::Point2d(face->roi.tl());
     const cv::Mat opening = OpeningMask(local, box.size(), cv::Point2d(box.tl()));
-    cv::Mat sample_x(box.size(), CV_32F), sample_y(box.size(), CV_32F);
-    for (int y = 0; y < box.height; ++y)
-      for (int x = 0; x < box.width; ++x) {
-        sample_x.at<float>(y, x) = float((x + box.x - centre.x) * scale + sprite_centre.x);
-        sample_y.at<float>(y, x) = float((y + box.y - centre.y) * scale + sprite_centre.y);
-      }
-    cv::Mat drawn_iris;
-    cv::remap(iris->sprite, drawn_iris, sample_x, sample_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-              cv::Scalar(0, 0, 0, 0));
     for (int y = 0; y < box.height; ++y) {
       cv::Vec3b* out = face->bgr.ptr<cv::Vec3b>(y + box.y) + box.x;
       for (int x = 0; x < box.width; ++x) {
-        const cv::Vec4b& s = drawn_iris.at<cv::Vec4b>(y, x);
-        const float a = s[3] / 255.f * opening.at<uchar>(y, x) / 255.f;
+        const float c = cover.at<float>(y, x);
+        const float a = std::min(1.f, c) * opening.at<uchar>(y, x) / 255.f;
         if (a <= 0) continue;
-        for (int c = 0; c < 3; ++c)
-          out[x][c] = cv::saturate_cast<uchar>(a * s[c] + (1 - a) * out[x][c]);
+        const cv::Vec3f v = colour.at<cv::Vec3f>(y, x) * (1.f / c);
+        for (int ch = 0; ch < 3; ++ch)
+          out[x][ch] = cv::saturate_cast<uchar>(a * v[ch] + (1 - a) * out[x][ch]);
       }
     }
   }

@@ -1,8 +1,9 @@
 // The subject's irises follow the performer's gaze. Each rig photo's irises are found
 // (face/iris.h) and taken out of the texture, the white filled in across where they were;
-// each frame the iris of the photo that gives the face most of its texture is drawn again
-// where the gaze puts it, as much under the lids as the drawn lids cover it (a blink covers it
-// whole), so the photos' own irises leave no ghost.
+// each frame the irises of the photos the face is textured from, mixed by their weights (so
+// that the iris changes with the blend as smoothly as the rest of the face), are drawn again
+// where the gaze puts them, as much under the lids as the drawn lids cover them (a blink
+// covers them whole), so the photos' own irises leave no ghost.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -29,7 +30,7 @@ class IrisPainter {
   // Draws the irises into `face` (its bgr over its roi): each eye's at the subject's own
   // place in the eye moved by `shift` (GazeInEye units), placed in the eye of `placement`
   // (frame px, the rig's points: the eye as open as the rig's shape has it) and clipped to the
-  // lids of `lids` (as drawn); the iris of the source of most weight that shows it.
+  // lids of `lids` (as drawn); the sources' irises mixed by their weights.
   void Paint(SynthesizedFace* face, const Points& lids, const Points& placement, cv::Point2d shift,
              const std::vector<BlendSource>& sources) const;
 
