@@ -231,7 +231,12 @@ void IrisPainter::Paint(SynthesizedFace* face, const Points& lids, const Points&
     g.y = std::clamp(g.y, middle.y - kMaxAcross, middle.y + kMaxAcross);
     const cv::Point2d centre = PointInEye(g, eye) - cv::Point2d(face->roi.tl());
     const double radius = irises.front().first->radius_share * cv::norm(eye[3] - eye[0]);
-    if (radius < 1) continue;
+    // Nothing to draw for an eye of no width, or one that lies off the face (damaged points).
+    const cv::Size size = face->bgr.size();
+    if (!IsKnown(centre) || !(radius >= 1) || radius > size.width + size.height ||
+        centre.x < -radius || centre.y < -radius || centre.x > size.width + radius ||
+        centre.y > size.height + radius)
+      continue;
     const cv::Rect box = cv::Rect(cv::Point(int(std::floor(centre.x - radius)) - 1,
                                             int(std::floor(centre.y - radius)) - 1),
                                   cv::Point(int(std::ceil(centre.x + radius)) + 2,

@@ -233,9 +233,12 @@ TEST_CASE("Frame-accuracy regression: another performer through the tracker",
   Check("cross_tracker", Run("cross_tracker", spec, {}, false));
 }
 
-// Hidden from CTest for now ([.]): alone it measures as thresholds.yaml says, every time; in
-// one run of the whole suite beside other cases it measured a gaze correlation of 0.05 and a
-// jitter of 1.9 px, and the cause is not found yet. Run it by name.
+// Hidden from CTest for now ([.]): its figures are not yet understood. With the generated
+// blink shut fully (the fold check no longer halving it) it measures 8.0 px, 19.6 dB, 0.81,
+// a jitter of 2.1 px and a gaze correlation of 0.01 against the head-frame truth; before,
+// 9.7 px, 0.62 px and 0.74 on most runs and the former figures on one. dlib does not follow
+// the generated lids, and the iris readings inside such lids jump now and then (up to 0.4 of
+// the eye's width across). Run it by name.
 TEST_CASE("Frame-accuracy regression: blinks, brows and gaze", "[.][regression][heavy]") {
   // The performer blinks fully, raises the brows and looks about, through the built-in
   // tracker: the subject's irises follow (drawn where the gaze puts them, under the lids).
