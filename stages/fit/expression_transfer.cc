@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "base/error.h"
+#include "base/statistics.h"
 
 namespace retarget {
 namespace {
@@ -20,13 +21,6 @@ constexpr double kShutReading = 0.3;
 constexpr double kUpperFaceNoise = 0.85;
 // Where among a clip's eye openings the lids' rest lies (see RestFrames).
 constexpr double kLidRestQuantile = 0.7;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
 
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;

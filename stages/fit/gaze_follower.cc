@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/statistics.h"
+
 namespace retarget {
 namespace {
 
@@ -17,18 +19,13 @@ constexpr double kMinConfidence = 0.3;
 constexpr double kRestFrames = 90;
 constexpr size_t kMinRestReadings = 5;
 
-double MedianOf(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 }  // namespace
 
 cv::Point2d RestGaze(const std::vector<cv::Point2d>& readings) {
   if (readings.size() < kMinRestReadings) return {NAN, NAN};
   std::vector<double> x, y;
   for (const auto& r : readings) x.push_back(r.x), y.push_back(r.y);
-  return {MedianOf(x), MedianOf(y)};
+  return {Median(x), Median(y)};
 }
 
 std::optional<cv::Point2d> GazeFollower::Follow(const std::optional<cv::Point2d>& reading,
