@@ -150,7 +150,7 @@ class OpenFaceReader : public SequentialReader {
       throw RunError(fmt::format("{}: line {}: {} '{}' is not a number", path_, line_no_, name, s));
     return v;
   }
-  bool ReadNext() {
+  bool ReadNext() override {
     std::string line;
     while (NextLine(&line)) {
       const auto f = SplitCsv(line);
