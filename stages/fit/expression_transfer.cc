@@ -410,10 +410,9 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
   size_ = layout_.has_features() ? EyeDistance(subject_neutral_, layout_)
                                  : 2.0 * ShapeSize(subject_neutral_);
   const double size = size_;
-  // The lids and brows move less than the mouth: their dead zone is a little narrower, and
-  // sharper (below). A blink moves the
-  // upper lid by the whole opening (0.1-0.2 of the eyes' distance, more on wide eyes), and brows
-  // rise by up to a quarter of it.
+  // The lids and brows (the fast regions) move less than the mouth: their dead zone is a
+  // little narrower, and sharper (Transfer). A blink moves the upper lid by the whole opening
+  // (0.1-0.2 of the eyes' distance, more on wide eyes), and brows rise by up to a quarter of it.
   std::vector<double> region_limit(layout_.regions.size(), 0.3);
   std::vector<double> region_noise(layout_.regions.size(), kMotionNoise);
   if (layout_.has_features()) {
@@ -423,27 +422,25 @@ ExpressionTransfer::ExpressionTransfer(FaceLayout layout, Points subject_neutral
     region_noise[layout_.region("eyes")] = region_noise[layout_.region("brows")] =
         kUpperFaceNoise * kMotionNoise;
   }
-  limit_.assign(n, 0.0);
-  noise_.assign(n, 0.0);
-  upper_.assign(n, 0.0);
-  for (size_t k = 0; k < n; ++k) {
-    for (size_t r = 0; r < region_limit.size(); ++r) {
-      limit_[k] += layout_.membership[k][r] * region_limit[r] * size;
-      noise_[k] += layout_.membership[k][r] * region_noise[r] * size;
-    }
-    if (layout_.has_features())
-      upper_[k] = layout_.membership[k][layout_.region("eyes")] +
-                  layout_.membership[k][layout_.region("brows")];
-  }
-  // The jaw's outline shares the eyes' region near the ears, but it is a silhouette that
-  // slides as the head turns: the mouth's dead zone, and its noise, there.
-  for (int k : layout_.jaw) upper_[k] = 0, noise_[k] = kMotionNoise * size;
   fast_.assign(layout_.regions.size(), false);
   for (size_t r = 0; r < fast_.size(); ++r)
     fast_[r] = layout_.regions[r] == "eyes" || layout_.regions[r] == "brows";
+  limit_.assign(n, 0.0);
+  noise_.assign(n, 0.0);
+  upper_.assign(n, 0.0);
+  for (size_t k = 0; k < n; ++k)
+    for (size_t r = 0; r < region_limit.size(); ++r) {
+      limit_[k] += layout_.membership[k][r] * region_limit[r] * size;
+      noise_[k] += layout_.membership[k][r] * region_noise[r] * size;
+      if (fast_[r]) upper_[k] += layout_.membership[k][r];
+    }
+  // The jaw's outline shares the eyes' region near the ears, but it is a silhouette that
+  // slides as the head turns: the mouth's dead zone, and its noise, there.
+  for (int k : layout_.jaw) upper_[k] = 0, noise_[k] = kMotionNoise * size;
   scale_.assign(n, cv::Point2d(1, 1));
+  lid_pairs_ = LidPairs(layout_);
   closing_pairs_ = LipPairs(layout_);
-  for (const auto& pair : LidPairs(layout_)) closing_pairs_.push_back(pair);
+  closing_pairs_.insert(closing_pairs_.end(), lid_pairs_.begin(), lid_pairs_.end());
   activity_.assign(layout_.regions.size(), std::vector<double>(offsets_.size(), 0.0));
   for (size_t r = 0; r < layout_.regions.size(); ++r)
     for (size_t e = 0; e < offsets_.size(); ++e)
@@ -584,7 +581,7 @@ TransferResult ExpressionTransfer::Transfer(const Points& performer,
       target[k] = {scale_[k].x * d.x, scale_[k].y * d.y};
     }
   if (shut_gain_ != 1)
-    for (const auto& [upper, lower] : LidPairs(layout_))
+    for (const auto& [upper, lower] : lid_pairs_)
       for (const auto& [k, closing] : {std::pair{upper, 1.0}, std::pair{lower, -1.0}})
         if (IsKnown(target[k]) && target[k].y * closing > 0) target[k].y *= shut_gain_;
   // The weights choose the texture: pulled toward neutral where the rig's expressions move

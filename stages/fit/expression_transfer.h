@@ -140,7 +140,8 @@ class ExpressionTransfer {
   std::vector<bool> fast_;          // per region: fast_region
   std::vector<double> limit_;       // per point: largest motion beyond the rig, canonical
   std::vector<std::vector<double>> activity_;       // [region][expression]: how much it moves there
-  std::vector<std::pair<int, int>> closing_pairs_;  // upper and lower lip or lid points
+  std::vector<std::pair<int, int>> lid_pairs_;      // upper and lower lid points
+  std::vector<std::pair<int, int>> closing_pairs_;  // upper and lower lip points, then the lids
 };
 
 }  // namespace retarget

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/statistics.h"
 #include "face/iris.h"
 
 namespace retarget {
@@ -105,7 +106,7 @@ void FillWhite(cv::Mat& image, const Points& contour, const Iris& iris) {
 
 // The iris cut out as a round sprite (BGRA): where the lids cover it, the disc mirrored top
 // to bottom (an iris is round and much the same across), else its ring's mean colour.
-cv::Mat Sprite(const cv::Mat& image, const Points& contour, const Iris& iris, double* radius) {
+cv::Mat Sprite(const cv::Mat& image, const Points& contour, const Iris& iris) {
   const int half = int(std::ceil(iris.radius)) + 2;
   const cv::Size size(2 * half + 1, 2 * half + 1);
   const cv::Point2d origin = iris.centre - cv::Point2d(half, half);
@@ -142,7 +143,6 @@ cv::Mat Sprite(const cv::Mat& image, const Points& contour, const Iris& iris, do
           cv::Vec4b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
                     cv::saturate_cast<uchar>(c[2]), cv::saturate_cast<uchar>(255 * a));
     }
-  *radius = iris.radius;
   return sprite;
 }
 
@@ -176,8 +176,7 @@ IrisPainter::IrisPainter(std::vector<TexturePhoto>* photos, const FaceLayout& la
     }
   }
   if (shares.empty()) return;
-  std::nth_element(shares.begin(), shares.begin() + shares.size() / 2, shares.end());
-  const double share = std::clamp(shares[shares.size() / 2], kMinShare, kMaxShare);
+  radius_share_ = std::clamp(Median(shares), kMinShare, kMaxShare);
   for (size_t i = 0; i < photos->size(); ++i) {
     TexturePhoto& photo = (*photos)[i];
     cv::Mat cleaned;
@@ -185,11 +184,11 @@ IrisPainter::IrisPainter(std::vector<TexturePhoto>* photos, const FaceLayout& la
       const Points eye = PickPoints(photo.points, layout_.eyes[e]);
       Iris iris = found[i][e];
       if (!iris.found() || iris.confidence < kSureIris) continue;
-      iris.radius = share * cv::norm(eye[3] - eye[0]);
+      iris.radius = radius_share_ * cv::norm(eye[3] - eye[0]);
       PhotoIris& p = photos_[i][e];
       p.found = true;
-      p.radius_share = share;
-      p.sprite = Sprite(photo.image, eye, iris, &p.sprite_radius);
+      p.sprite = Sprite(photo.image, eye, iris);
+      p.sprite_radius = iris.radius;
       if (cleaned.empty()) cleaned = photo.image.clone();
       FillWhite(cleaned, eye, iris);
       sum[e] += iris.confidence * GazeInEye(iris.centre, eye);
@@ -230,7 +229,7 @@ void IrisPainter::Paint(SynthesizedFace* face, const Points& lids, const Points&
     g.x = std::clamp(g.x, middle.x - kMaxAlong, middle.x + kMaxAlong);
     g.y = std::clamp(g.y, middle.y - kMaxAcross, middle.y + kMaxAcross);
     const cv::Point2d centre = PointInEye(g, eye) - cv::Point2d(face->roi.tl());
-    const double radius = irises.front().first->radius_share * cv::norm(eye[3] - eye[0]);
+    const double radius = radius_share_ * cv::norm(eye[3] - eye[0]);
     // Nothing to draw for an eye of no width, or one that lies off the face (damaged points).
     const cv::Size size = face->bgr.size();
     if (!IsKnown(centre) || !(radius >= 1) || radius > size.width + size.height ||

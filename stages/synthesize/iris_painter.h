@@ -37,13 +37,13 @@ class IrisPainter {
  private:
   struct PhotoIris {
     bool found = false;
-    double radius_share = 0;   // radius over the eye's width
     cv::Mat sprite;            // BGRA, the iris and pupil, centred, lids' cover filled
     double sprite_radius = 0;  // px in the sprite
   };
   FaceLayout layout_;
   std::vector<std::array<PhotoIris, 2>> photos_;  // per photo, per eye
   std::array<cv::Point2d, 2> rest_;               // per eye: where the subject looks ahead
+  double radius_share_ = 0;  // the irises' radius over the eye's width, one for every photo
   bool active_ = false;
 };
 
