@@ -18,7 +18,7 @@ constexpr double kShut = 0.1, kOpen = 0.18;
 // The iris's radius lies in this range of the eye's width, most often near the middle: the
 // iris is about 12 mm across in every adult, the eye's opening about 28-32 mm wide.
 constexpr double kMinRadius = 0.15, kMaxRadius = 0.28, kTypicalRadius = 0.21;
-// The darkness of the iris against the rest of the opening (0..1): below the first, nothing
+// The darkness of the iris against the white beside it (0..1): below the first, nothing
 // stands out (skin of a shut lid, a track off the eye); from the second on, plain.
 constexpr double kFaintContrast = 0.04, kPlainContrast = 0.12;
 
@@ -183,19 +183,30 @@ double RadiusAt(const cv::Mat& gray, const cv::Mat& mask, cv::Point2d centre) {
   return best_r;
 }
 
-// How much darker the disc is than the rest of the opening, 0..1.
+// How much darker the disc is than the white beside it, 0..1: the brighter of the opening's
+// two sides level with the disc (looking far aside, one side is a sliver). An iris is a dark
+// disc in a light band; a shut lid's lashes or a brow inside a track that missed the blink
+// are a dark band, as dark beside the disc as in it.
 double Contrast(const cv::Mat& gray, const cv::Mat& mask, cv::Point2d centre, double radius) {
-  double in = 0, out = 0;
-  int n_in = 0, n_out = 0;
+  double in = 0, side[2] = {0, 0};
+  int n_in = 0, n_side[2] = {0, 0};
   for (int y = 0; y < gray.rows; ++y)
     for (int x = 0; x < gray.cols; ++x) {
       if (!mask.at<uchar>(y, x)) continue;
-      const double d = cv::norm(cv::Point2d(x, y) - centre);
-      if (d < 0.8 * radius) in += gray.at<uchar>(y, x), ++n_in;
-      if (d > 1.25 * radius) out += gray.at<uchar>(y, x), ++n_out;
+      const cv::Point2d d = cv::Point2d(x, y) - centre;
+      const double v = gray.at<uchar>(y, x);
+      if (cv::norm(d) < 0.8 * radius) in += v, ++n_in;
+      if (std::abs(d.y) < 0.6 * radius && std::abs(d.x) > 1.25 * radius) {
+        const int s = d.x > 0;
+        side[s] += v, ++n_side[s];
+      }
     }
-  if (n_in < 3 || n_out < 3) return 0;
-  return std::max(0.0, (out / n_out - in / n_in) / 255.0);
+  if (n_in < 3) return 0;
+  double brightest = -1;
+  for (int s : {0, 1})
+    if (n_side[s] >= 3) brightest = std::max(brightest, side[s] / n_side[s]);
+  if (brightest < 0) return 0;
+  return std::max(0.0, (brightest - in / n_in) / 255.0);
 }
 
 double Ramp(double v, double lo, double hi) { return std::clamp((v - lo) / (hi - lo), 0.0, 1.0); }

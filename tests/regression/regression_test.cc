@@ -23,6 +23,9 @@ using namespace testing;
 
 namespace {
 
+// The truth's blink weight past which its eyes count as shut.
+constexpr double kShutBlink = 0.8;
+
 struct Metrics {
   int frames = 0, compared = 0;
   double point_rms = 0, pose = 0, psnr = 0, ssim = 0, jitter = 0;
@@ -33,7 +36,25 @@ struct Metrics {
   // over the performer's eye width): correlation and amplitude, NaN where the truth holds
   // no gaze.
   double gaze_corr = NAN, gaze_amp = NAN;
+  // SSIM over the eyes (a box around each true eye, half its width tall) in the frames where
+  // the truth's eyes are nearly shut: an iris or white showing through a drawn blink lowers
+  // it (SSIM rather than PSNR: the structure, less the skin's tone). NaN without such frames.
+  double shut_eyes_ssim = NAN;
 };
+
+// The boxes around the two eyes of ibug68 points, each half the eye's width tall.
+cv::Mat EyeBoxes(const Points& points, cv::Size size) {
+  cv::Mat mask = cv::Mat::zeros(size, CV_8U);
+  for (int first : {36, 42}) {
+    const cv::Point2d a = points[first], b = points[first + 3];
+    const double width = cv::norm(b - a);
+    const cv::Point2d centre = 0.5 * (a + b);
+    cv::rectangle(mask, cv::Rect(cv::Point(centre - cv::Point2d(0.6 * width, 0.25 * width)),
+                                 cv::Point(centre + cv::Point2d(0.6 * width, 0.25 * width))),
+                  255, cv::FILLED);
+  }
+  return mask;
+}
 
 // The correlation of `a` and `b`, and the standard deviation of `a` over that of `b`.
 std::pair<double, double> CorrelationAndRatio(const std::vector<double>& a,
@@ -114,6 +135,8 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
   int points = 0, jaw_points = 0, jitter_n = 0;
   Points previous_error;
   std::vector<double> gaze_got, gaze_want;
+  double shut_ssim = 0;
+  int shut_frames = 0;
   const auto eyes_mm = FaceGenerator(spec.performer_seed).Landmarks({});
   const double eye_mm =
       0.5 * (cv::norm(eyes_mm[39] - eyes_mm[36]) + cv::norm(eyes_mm[45] - eyes_mm[42]));
@@ -164,6 +187,9 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
     const cv::Rect box = cv::boundingRect(mask) & cv::Rect(0, 0, mask.cols, mask.rows);
     if (box.area() < 100) continue;
     const double frame_psnr = Psnr(got_frames[i], want_frames[i], mask);
+    if (Number(truth[i], "blink") > kShutBlink)
+      shut_ssim += Ssim(got_frames[i], want_frames[i], EyeBoxes(want.points, mask.size())),
+          ++shut_frames;
     psnr += frame_psnr;
     if (frame_psnr < m.worst_psnr) m.worst_psnr = frame_psnr, m.worst_psnr_frame = int(i);
     cv::Mat g1, g2;
@@ -179,6 +205,7 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
   m.psnr = psnr / m.compared;
   m.ssim = ssim / m.compared;
   m.jitter = std::sqrt(jitter / std::max(1, jitter_n));
+  if (shut_frames > 0) m.shut_eyes_ssim = shut_ssim / shut_frames;
   if (gaze_got.size() > 10)
     std::tie(m.gaze_corr, m.gaze_amp) = CorrelationAndRatio(gaze_got, gaze_want);
   return m;
@@ -200,6 +227,11 @@ void Check(const std::string& name, const Metrics& m) {
   CHECK(m.psnr > b["face_psnr_db"].as<double>());
   CHECK(m.ssim > b["face_ssim"].as<double>());
   CHECK(m.jitter < b["jitter_px"].as<double>());
+  if (b["shut_eyes_ssim"]) {
+    fmt::print("{:<18} the eyes where the truth's are shut: SSIM {:.3f}\n", name,
+               m.shut_eyes_ssim);
+    CHECK(m.shut_eyes_ssim > b["shut_eyes_ssim"].as<double>());
+  }
   if (b["gaze_corr"]) {
     fmt::print("{:<18} gaze along the eyes: correlation {:.3f}, amplitude {:.3f}\n", name,
                m.gaze_corr, m.gaze_amp);
@@ -233,22 +265,36 @@ TEST_CASE("Frame-accuracy regression: another performer through the tracker",
   Check("cross_tracker", Run("cross_tracker", spec, {}, false));
 }
 
-// Hidden from CTest for now ([.]): its figures are not yet understood. With the generated
-// blink shut fully (the fold check no longer halving it) it measures 8.0 px, 19.6 dB, 0.81,
-// a jitter of 2.1 px and a gaze correlation of 0.01 against the head-frame truth; before,
-// 9.7 px, 0.62 px and 0.74 on most runs and the former figures on one. dlib does not follow
-// the generated lids, and the iris readings inside such lids jump now and then (up to 0.4 of
-// the eye's width across). Run it by name.
-TEST_CASE("Frame-accuracy regression: blinks, brows and gaze", "[.][regression][heavy]") {
-  // The performer blinks fully, raises the brows and looks about, through the built-in
-  // tracker: the subject's irises follow (drawn where the gaze puts them, under the lids).
+TEST_CASE("Frame-accuracy regression: blinks and brows, and the gaze through the tracker",
+          "[regression][heavy]") {
+  // The performer blinks fully and raises the brows, given as exact points (dlib reads the
+  // generated shut eye as open and slides its upper lid onto the brow): the subject's eyes
+  // shut and its brows rise as the truth's. Then the performer looks about (no blinks)
+  // through the built-in tracker: the subject's irises follow, drawn where the gaze puts
+  // them, under the lids.
   ClipSpec spec;
   spec.path_kind = ExpressionPath::kBlinking;
   spec.size = {480, 360};
   spec.scale = 1.5;
   spec.frames = 90;
   spec.yaw_amplitude = 15;
-  Check("blinks_gaze", Run("blinks_gaze", spec, {}, false));
+  Check("blinks_exact", Run("blinks_exact", spec, {"--track-file", "TRACK"}, false));
+  {
+    // The measure sees a blink: the same run with the subject's eyes held open (a neutral
+    // expression track) falls below its bound.
+    TempDir keys;
+    std::ofstream(keys / "open.yaml") << "keys: [{frame: 0, neutral: 1.0}]\n";
+    const Metrics open = Run("blinks_exact", spec,
+                             {"--track-file", "TRACK", "--expression-track", keys / "open.yaml"},
+                             false);
+    static const YAML::Node bounds =
+        YAML::LoadFile(SourceDir() + "/tests/regression/thresholds.yaml");
+    fmt::print("{:<18} the same, the eyes held open: SSIM {:.3f}\n", "blinks_exact",
+               open.shut_eyes_ssim);
+    CHECK(open.shut_eyes_ssim < bounds["blinks_exact"]["shut_eyes_ssim"].as<double>());
+  }
+  spec.path_kind = ExpressionPath::kLookingAbout;
+  Check("gaze_tracker", Run("gaze_tracker", spec, {}, false));
 }
 
 TEST_CASE("Frame-accuracy regression: a head turning to 45 degrees", "[regression][heavy]") {

@@ -27,10 +27,15 @@ turned_head:       {point_rms_px: 9.5, pose_deg: 6.5, face_psnr_db: 17.0, face_s
 # person would put the points some 200 px off].
 turned_50:         {point_rms_px: 9.5, pose_deg: 7.5, face_psnr_db: 17.0, face_ssim: 0.67, jitter_px: 2.0}
 two_faces:         {point_rms_px: 9.0, pose_deg: 6.0, face_psnr_db: 17.0, face_ssim: 0.68, jitter_px: 1.0}
-# The performer blinks, raises the brows and looks about (ExpressionPath::kBlinking), the
-# built-in tracker [9.7 px (dlib does not read the generated lids closing: the upper lid's
-# points stay up), 3.2 deg, 19.1 dB, 0.78, 0.64 px]. The gaze in the report against the
-# truth's along the eyes [correlation 0.74, amplitude 1.53]: the truth is the irises' move in
-# the head frame, the report's reading the iris between the eye's corners in the image, which
-# the head's turn (+-15 degrees) moves too, as it moves the subject's drawn at the same pose.
-blinks_gaze:       {point_rms_px: 11.0, pose_deg: 5.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.2, gaze_corr: 0.6, gaze_amp_min: 1.0, gaze_amp_max: 2.0}
+# The performer blinks fully and raises the brows (ExpressionPath::kBlinking), given as exact
+# points: dlib reads the generated shut eye as open, its upper lid sliding onto the brow
+# [8.3 px, 0.4 deg, 19.4 dB, 0.78, 0.31 px]. shut_eyes_ssim: the eyes' boxes where the
+# truth's are shut [0.364; the same run with the eyes held open: 0.254, which must fail].
+blinks_exact:      {point_rms_px: 11.0, pose_deg: 2.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 0.8, shut_eyes_ssim: 0.31}
+# The performer looks about and raises the brows without blinking (kLookingAbout), the
+# built-in tracker [8.6 px, 3.2 deg, 19.3 dB, 0.81, 0.85 px]. The gaze in the report against
+# the truth's along the eyes [correlation 0.913, amplitude 1.16]: the truth is the irises'
+# move in the head frame, the report's reading the iris between the eye's corners in the
+# image, which the head's turn (+-15 degrees) moves too, as it moves the subject's drawn at
+# the same pose.
+gaze_tracker:      {point_rms_px: 11.0, pose_deg: 5.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.2, gaze_corr: 0.75, gaze_amp_min: 0.8, gaze_amp_max: 1.6}

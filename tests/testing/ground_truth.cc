@@ -67,9 +67,12 @@ FaceGenerator::Weights ExpressionAt(const ClipSpec& spec, int t) {
       return {{"open", 0.7 * syllable * phrase},
               {"smile", 0.25 * std::max(0.0, std::sin(0.7 * s + 1))}};
     }
-    case ExpressionPath::kBlinking: {  // 5-frame-ish blinks, brows up for about a second
+    case ExpressionPath::kBlinking:  // 5-frame-ish blinks, brows up for about a second
+    case ExpressionPath::kLookingAbout: {
       const double phase = std::fmod(s, 1.3);
-      const double blink = phase < 0.17 ? std::sin(M_PI * phase / 0.17) : 0.0;
+      const double blink = spec.path_kind == ExpressionPath::kLookingAbout ? 0.0
+                           : phase < 0.17                                ? std::sin(M_PI * phase / 0.17)
+                                                                         : 0.0;
       // The eyes look aside (up to 3 mm, about a third of the way to a corner) and a little
       // up and down, slowly, with a quick glance now and then.
       const double glance = std::fmod(s, 2.9) < 0.4 ? 1.5 : 0.0;
