@@ -23,6 +23,24 @@
 namespace retarget {
 namespace fs = std::filesystem;
 
+std::string SegmentIdentityProblem(const SegmentPlan& plan, const PlanSegment& segment,
+                                   const std::string& tag_text) {
+  const Json tag = Json::parse(tag_text, nullptr, false);
+  if (!tag.is_object()) return "was not made by a plan's segment run";
+  // Read by hand, not with Json::value, which throws on a key of another type.
+  const auto text = [&](const char* key) {
+    const auto it = tag.find(key);
+    return it != tag.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  const auto index = tag.find("index");
+  if (text("input") != plan.input_fingerprint) return "was made from another input";
+  if (text("rig") != plan.rig_fingerprint) return "was made from another rig";
+  if (text("plan") != plan.id || index == tag.end() || !index->is_number_integer() ||
+      index->get<int64_t>() != segment.index)
+    return "was made from another plan";
+  return "";
+}
+
 namespace {
 
 constexpr const char* kSegmentTag = "retarget_segment";
@@ -131,12 +149,8 @@ std::string SegmentProblem(const SegmentPlan& plan, const PlanSegment& segment) 
   } catch (const RunError& e) {
     return std::string("cannot be read: ") + e.what();
   }
-  const Json tag = Json::parse(part.tag, nullptr, false);
-  if (!tag.is_object()) return "was not made by a plan's segment run";
-  if (tag.value("input", "") != plan.input_fingerprint) return "was made from another input";
-  if (tag.value("rig", "") != plan.rig_fingerprint) return "was made from another rig";
-  if (tag.value("plan", "") != plan.id || tag.value("index", -1) != segment.index)
-    return "was made from another plan";
+  if (const std::string problem = SegmentIdentityProblem(plan, segment, part.tag); !problem.empty())
+    return problem;
   const int64_t frames = segment.end - segment.begin;
   if (part.packets != frames)
     return fmt::format("is short: {} of its {} frames", part.packets, frames);

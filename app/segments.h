@@ -80,6 +80,11 @@ bool SegmentDone(const SegmentPlan& plan, int index);
 // Runs segment `index` (skipped when done); returns its summary line.
 std::string RunSegment(const SegmentPlan& plan, int index, bool quiet);
 
+// Why the identity a segment's container holds (its tag's JSON text) is not segment
+// `segment` of `plan`, or "" when it is.
+std::string SegmentIdentityProblem(const SegmentPlan& plan, const PlanSegment& segment,
+                                   const std::string& tag_text);
+
 // Checks every segment (missing, short, from another input, rig or plan: RunError naming
 // it) and joins them with the input's audio into `output`.
 void JoinPlan(const SegmentPlan& plan, const std::string& output, bool overwrite);

@@ -2,7 +2,7 @@
 # of user files. With RETARGET_FUZZ (clang) they link with libFuzzer and scripts/fuzz runs
 # them; otherwise each links replay_main.cc and CTest replays its checked-in corpus
 # (corpus/<name>/), under the sanitizers in the sanitized build.
-set(RETARGET_FUZZ_TARGETS pts rig_yaml config track_jsonl openface_csv expression_track video)
+set(RETARGET_FUZZ_TARGETS pts rig_yaml config track_jsonl openface_csv expression_track video plan batch_list segment_identity)
 set(fuzz_libs_pts retarget_rig)
 set(fuzz_libs_rig_yaml retarget_rig opencv_imgcodecs)
 set(fuzz_libs_config retarget_app)
@@ -10,6 +10,9 @@ set(fuzz_libs_track_jsonl retarget_track)
 set(fuzz_libs_openface_csv retarget_track)
 set(fuzz_libs_expression_track retarget_fit)
 set(fuzz_libs_video retarget_media)
+set(fuzz_libs_plan retarget_app)
+set(fuzz_libs_batch_list retarget_app)
+set(fuzz_libs_segment_identity retarget_app)
 
 foreach(name ${RETARGET_FUZZ_TARGETS})
   if(RETARGET_FUZZ)

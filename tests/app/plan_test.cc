@@ -37,6 +37,33 @@ TEST_CASE("A segment warms up further back where the face was lost", "[unit][pla
   CHECK(WarmUpFrames({}, 50, 10) == 10);  // no face anywhere: nothing to hold
 }
 
+TEST_CASE("A segment's identity is checked against its plan, whatever its tag holds",
+          "[unit][plan]") {
+  SegmentPlan plan;
+  plan.id = "plan-id";
+  plan.input_fingerprint = "input";
+  plan.rig_fingerprint = "rig";
+  plan.segments.push_back({1, 10, 20, "part.mp4", 10, 19});
+  const PlanSegment& segment = plan.segments[0];
+  const auto problem = [&](const std::string& tag) {
+    return SegmentIdentityProblem(plan, segment, tag);
+  };
+  CHECK(problem(R"({"plan": "plan-id", "index": 1, "input": "input", "rig": "rig"})").empty());
+  CHECK(problem("") == "was not made by a plan's segment run");
+  CHECK(problem("[1, 2]") == "was not made by a plan's segment run");
+  CHECK(problem(R"({"plan": "plan-id", "index": 1, "input": "other", "rig": "rig"})") ==
+        "was made from another input");
+  CHECK(problem(R"({"plan": "plan-id", "index": 1, "input": "input", "rig": 7})") ==
+        "was made from another rig");
+  CHECK(problem(R"({"plan": "plan-id", "index": 2, "input": "input", "rig": "rig"})") ==
+        "was made from another plan");
+  // Keys of another type are a mismatch, not an exception out of join.
+  CHECK(problem(R"({"plan": "plan-id", "index": "1", "input": "input", "rig": "rig"})") ==
+        "was made from another plan");
+  CHECK(problem(R"({"plan": null, "index": 1.5, "input": ["input"], "rig": "rig"})") ==
+        "was made from another input");
+}
+
 TEST_CASE("The engine manifests are valid YAML and scripts, and run a segment by index",
           "[unit][plan][engines]") {
   const std::string engines = testing::SourceDir() + "/engines";
