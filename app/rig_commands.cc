@@ -61,6 +61,7 @@ std::vector<double> ParseExpressionWeights(const std::string& spec,
 }
 
 void LogRigWarnings(const Rig& rig, const RigModel& model, spdlog::logger& log) {
+  for (const auto& n : rig.notes) log.info("{}: {}", rig.folder, n);
   for (const auto& w : rig.warnings) log.warn("{}: {}", rig.folder, w);
   for (const auto& w : model.warnings) log.warn("{}: {}", rig.folder, w);
 }
@@ -217,6 +218,7 @@ void RunRigCheck(const std::string& folder, const std::string& preview, bool ove
   }
   fmt::print("poses span yaw {:.0f} to {:.0f}, pitch {:.0f} to {:.0f} degrees\n", yaw_min, yaw_max,
              pitch_min, pitch_max);
+  for (const auto& n : rig.notes) fmt::print("note: {}\n", n);
   for (const auto& w : rig.warnings) fmt::print("warning: {}\n", w);
   for (const auto& w : model.warnings) fmt::print("warning: {}\n", w);
   if (preview.empty()) return;

@@ -193,8 +193,14 @@ RigPhoto ReadPhoto(const YamlReader& y, const YAML::Node& entry, const std::stri
 void ReadPhotos(const YamlReader& y, const YAML::Node& root, const RigLoadOptions& options,
                 Rig& rig) {
   const YAML::Node images = root["images"];
-  if (!images || !images.IsSequence() || images.size() < 2)
-    y.Fail("images", "expected a list of two or more photos: {file: ..., expression: ...}");
+  if (!images || !images.IsSequence() || images.size() < 1)
+    y.Fail("images", "expected a list of photos: {file: ..., expression: ...}");
+  // One photo fixes no 3-D shape; ibug68 takes the mean face's depth, a custom scheme has
+  // none to take.
+  if (images.size() < 2 && rig.scheme != PointScheme::kIbug68)
+    y.Fail("images", "scheme custom needs two or more photos in distinct poses: one photo "
+                     "fixes no 3-D shape, and a custom markup has no mean face to take it from "
+                     "(scheme ibug68 starts from one photo)");
   if (images.size() > 1000) y.Fail("images", "more than 1000 photos");
   for (size_t i = 0; i < images.size(); ++i)
     rig.photos.push_back(ReadPhoto(y, images[i], fmt::format("images[{}]", i), options, rig));
@@ -248,6 +254,14 @@ void CheckExpressionPoses(const YamlReader& y, Rig& rig) {
     const auto photos = rig.PhotosOf(static_cast<int>(e));
     const std::string& name = rig.expressions[e];
     if (photos.empty()) y.Fail("expressions", "'" + name + "' has no photo in images");
+    if (rig.photos.size() == 1) {
+      rig.notes.push_back(
+          "one photo: the head turns by a mean face's depth, which holds to about 30 degrees "
+          "(further, the far side shows skin the photo never saw: a photo at yaw +-30 helps), "
+          "and every expression comes from the performer's motion, the mouth's inside drawn "
+          "and the lids closed over the photo's eyes (a smiling photo, an open mouth help)");
+      continue;
+    }
     if (photos.size() == 1) {
       rig.warnings.push_back("expression '" + name +
                              "' has one photo: its other poses are derived from the rig's 3-D "

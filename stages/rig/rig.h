@@ -52,6 +52,9 @@ struct Rig {
   std::vector<int> rigid_points;
   std::optional<ControlPoints> control_points;
   std::vector<std::string> warnings;  // accepted, but worth saying ("'smile' has one pose")
+  // What the rig can and cannot do that is its design, not a fault: `rig check` shows them,
+  // the job logs them as information ("one photo: ...").
+  std::vector<std::string> notes;
 
   std::string yaml_path() const { return folder + "/rig.yaml"; }
   std::vector<int> PhotosOf(int expression) const;

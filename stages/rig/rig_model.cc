@@ -113,6 +113,15 @@ std::vector<OrthoCamera> MeanFaceFrameCameras(const Factorization& f, const Rig&
   return CamerasFromFactorization(g, flipped);
 }
 
+// Every photo's camera fitting the mean face to its rigid points.
+std::vector<OrthoCamera> MeanFaceCameras(const Rig& rig) {
+  const auto prior = Pick(Ibug68MeanFace(), rig.rigid_points);
+  std::vector<OrthoCamera> cameras;
+  for (const auto& photo : rig.photos)
+    cameras.push_back(FitOrthoCamera(prior, PickPoints(photo.points, rig.rigid_points)));
+  return cameras;
+}
+
 // Step 1: every photo's camera, and where the angles come from.
 void PrepareCameras(const Rig& rig, RigModel* model) {
   const bool ibug = rig.scheme == PointScheme::kIbug68;
@@ -126,6 +135,12 @@ void PrepareCameras(const Rig& rig, RigModel* model) {
         throw ConfigError(rig.yaml_path() + ": control_points: " + e.what());
       }
     }
+    return;
+  }
+  if (ibug && rig.photos.size() == 1) {
+    // One photo: its camera from the mean face, which gives the shape its depth.
+    model->orientation_source = OrientationSource::kMeanFace;
+    model->cameras = MeanFaceCameras(rig);
     return;
   }
   std::vector<Points> rigid;
@@ -144,9 +159,7 @@ void PrepareCameras(const Rig& rig, RigModel* model) {
         ibug ? MeanFaceFrameCameras(f, rig) : CamerasFromFactorization(f, MiddlePhotoFrame(f));
   } else if (ibug) {
     model->orientation_source = OrientationSource::kMeanFace;
-    const auto prior = Pick(Ibug68MeanFace(), rig.rigid_points);
-    for (const auto& photo : rig.photos)
-      model->cameras.push_back(FitOrthoCamera(prior, PickPoints(photo.points, rig.rigid_points)));
+    model->cameras = MeanFaceCameras(rig);
     model->warnings.push_back(
         "the rig's photos show only two distinct poses, which do not fix the 3-D shape: head "
         "angles come from a mean face and are approximate (a photo in a third pose, or "
@@ -208,24 +221,35 @@ double ReprojectionPx(const Rig& rig, const RigModel& model) {
   return std::sqrt(sum / std::max(1, count));
 }
 
+// A one-photo expression's second view: the camera most unlike its photo's; when every
+// photo is in nearly its pose (one photo, or all frontal), its own camera turned aside, as
+// far as a usual rig's side photos.
+OrthoCamera VirtualViewCamera(const RigModel& model, int photo) {
+  constexpr double kDistinctDeg = 10, kTurnDeg = 20;
+  const OrthoCamera& own = model.cameras[photo];
+  size_t other = 0;
+  double farthest = -1;
+  for (size_t i = 0; i < model.cameras.size(); ++i) {
+    const double a = AngleBetween(model.cameras[i].rotation, own.rotation);
+    if (a > farthest) farthest = a, other = i;
+  }
+  if (farthest >= kDistinctDeg) return model.cameras[other];
+  OrthoCamera turned = own;
+  turned.rotation = own.rotation * RotationFromAngles({kTurnDeg, 0, 0});
+  return turned;
+}
+
 // Step 3: per expression, the pose basis of its photos; a one-photo expression gets a
-// virtual view from the camera most unlike its own.
+// virtual view (VirtualViewCamera).
 void PrepareBases(const Rig& rig, RigModel* model) {
   for (int e = 0; e < static_cast<int>(rig.expressions.size()); ++e) {
     const auto photos = rig.PhotosOf(e);
     std::vector<Points> views;
     for (int i : photos) views.push_back(rig.photos[i].points);
     if (photos.size() == 1) {
-      size_t other = 0;
-      double farthest = -1;
-      for (size_t i = 0; i < rig.photos.size(); ++i) {
-        const double a =
-            AngleBetween(model->cameras[i].rotation, model->cameras[photos[0]].rotation);
-        if (a > farthest) farthest = a, other = i;
-      }
       Points virtual_view;
-      for (const auto& x : model->shapes[e])
-        virtual_view.push_back(model->cameras[other].Project(x));
+      const OrthoCamera other = VirtualViewCamera(*model, photos[0]);
+      for (const auto& x : model->shapes[e]) virtual_view.push_back(other.Project(x));
       views.push_back(virtual_view);
     }
     model->bases.emplace_back(views);

@@ -84,10 +84,10 @@ double Number(const std::string& line, const std::string& key) {
 
 // Runs retarget on a generated clip and compares with its truth.
 Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::string> extra,
-            bool third_pose, std::vector<std::string>* statuses = nullptr) {
+            RigPhotos photos, std::vector<std::string>* statuses = nullptr) {
   TempDir dir;
   WriteGroundTruthClip(dir.path(), spec);
-  WriteGeneratedRig(dir.path() / "rig", spec.subject_seed, spec.scale, third_pose);
+  WriteGeneratedRig(dir.path() / "rig", spec.subject_seed, spec.scale, photos);
   std::vector<std::string> args{"-q",
                                 "--input",
                                 dir / "ref.mp4",
@@ -252,7 +252,7 @@ TEST_CASE("Frame-accuracy regression: self-reenactment, exact points", "[regress
   Check("self_exact", Run("self_exact", spec,
                           {"--track-file", "TRACK", "--set", "fit.mode=absolute", "--set",
                            "fit.pose_smoothing=0", "--set", "fit.expression_smoothing=0"},
-                          true));
+                          RigPhotos::kThreePoses));
 }
 
 TEST_CASE("Frame-accuracy regression: another performer through the tracker",
@@ -262,7 +262,7 @@ TEST_CASE("Frame-accuracy regression: another performer through the tracker",
   spec.focal_mm = 600;
   spec.rate = "30000/1001";
   spec.path_seed = 3;  // a random smooth path
-  Check("cross_tracker", Run("cross_tracker", spec, {}, false));
+  Check("cross_tracker", Run("cross_tracker", spec, {}, RigPhotos::kTwoPoses));
 }
 
 TEST_CASE("Frame-accuracy regression: blinks and brows, and the gaze through the tracker",
@@ -278,7 +278,7 @@ TEST_CASE("Frame-accuracy regression: blinks and brows, and the gaze through the
   spec.scale = 1.5;
   spec.frames = 90;
   spec.yaw_amplitude = 15;
-  Check("blinks_exact", Run("blinks_exact", spec, {"--track-file", "TRACK"}, false));
+  Check("blinks_exact", Run("blinks_exact", spec, {"--track-file", "TRACK"}, RigPhotos::kTwoPoses));
   {
     // The measure sees a blink: the same run with the subject's eyes held open (a neutral
     // expression track) falls below its bound.
@@ -286,7 +286,7 @@ TEST_CASE("Frame-accuracy regression: blinks and brows, and the gaze through the
     std::ofstream(keys / "open.yaml") << "keys: [{frame: 0, neutral: 1.0}]\n";
     const Metrics open = Run("blinks_exact", spec,
                              {"--track-file", "TRACK", "--expression-track", keys / "open.yaml"},
-                             false);
+                             RigPhotos::kTwoPoses);
     static const YAML::Node bounds =
         YAML::LoadFile(SourceDir() + "/tests/regression/thresholds.yaml");
     fmt::print("{:<18} the same, the eyes held open: SSIM {:.3f}\n", "blinks_exact",
@@ -294,7 +294,7 @@ TEST_CASE("Frame-accuracy regression: blinks and brows, and the gaze through the
     CHECK(open.shut_eyes_ssim < bounds["blinks_exact"]["shut_eyes_ssim"].as<double>());
   }
   spec.path_kind = ExpressionPath::kLookingAbout;
-  Check("gaze_tracker", Run("gaze_tracker", spec, {}, false));
+  Check("gaze_tracker", Run("gaze_tracker", spec, {}, RigPhotos::kTwoPoses));
 }
 
 TEST_CASE("Frame-accuracy regression: a head turning to 45 degrees", "[regression][heavy]") {
@@ -302,7 +302,7 @@ TEST_CASE("Frame-accuracy regression: a head turning to 45 degrees", "[regressio
   // instead: those points are flagged hidden and weigh little in the fit.
   ClipSpec spec;
   spec.yaw_amplitude = 45;
-  Check("turned_head", Run("turned_head", spec, {}, false));
+  Check("turned_head", Run("turned_head", spec, {}, RigPhotos::kTwoPoses));
 }
 
 TEST_CASE(
@@ -313,12 +313,12 @@ TEST_CASE(
   // the track must never slide onto (the frame is wider so that both fit).
   ClipSpec spec;
   spec.yaw_amplitude = 50;
-  Check("turned_50", Run("turned_50", spec, {}, false));
+  Check("turned_50", Run("turned_50", spec, {}, RigPhotos::kTwoPoses));
   spec.yaw_amplitude = 40;
   spec.size = {480, 270};
   spec.second_person = true;
   std::vector<std::string> statuses;
-  Check("two_faces", Run("two_faces", spec, {"--set", "track.face=centre"}, false, &statuses));
+  Check("two_faces", Run("two_faces", spec, {"--set", "track.face=centre"}, RigPhotos::kTwoPoses, &statuses));
   CHECK(std::count(statuses.begin(), statuses.end(), "ok") == spec.frames);
 }
 
@@ -329,7 +329,7 @@ TEST_CASE("Frame-accuracy regression: expression from keyframes", "[regression][
   ClipSpec spec;
   spec.expressions = false;
   Check("expression_track",
-        Run("expression_track", spec, {"--expression-track", keys / "expr.yaml"}, false));
+        Run("expression_track", spec, {"--expression-track", keys / "expr.yaml"}, RigPhotos::kTwoPoses));
 }
 
 TEST_CASE("Frame-accuracy regression: no neutral first frame", "[regression][heavy]") {
@@ -338,9 +338,9 @@ TEST_CASE("Frame-accuracy regression: no neutral first frame", "[regression][hea
   ClipSpec spec;
   spec.path_kind = ExpressionPath::kStartsSmiling;
   spec.frames = 90;
-  Check("starts_smiling", Run("starts_smiling", spec, {}, true));
+  Check("starts_smiling", Run("starts_smiling", spec, {}, RigPhotos::kThreePoses));
   spec.path_kind = ExpressionPath::kTalking;
-  Check("talking", Run("talking", spec, {}, true));
+  Check("talking", Run("talking", spec, {}, RigPhotos::kThreePoses));
 }
 
 TEST_CASE("Frame-accuracy regression: the face leaves for a third of a second",
@@ -349,10 +349,26 @@ TEST_CASE("Frame-accuracy regression: the face leaves for a third of a second",
   ClipSpec spec;
   spec.gap_from = 25, spec.gap_to = 35;
   std::vector<std::string> statuses;
-  Check("face_leaves", Run("face_leaves", spec, {}, false, &statuses));
+  Check("face_leaves", Run("face_leaves", spec, {}, RigPhotos::kTwoPoses, &statuses));
   CHECK(statuses[20] == "ok");
   CHECK(statuses[30] == "held");
   CHECK(statuses[50] == "ok");
+}
+
+TEST_CASE("Frame-accuracy regression: a subject from one portrait, against the paper's two photos",
+          "[regression][heavy]") {
+  // One frontal neutral photo: the head turns by the mean face's depth and every expression
+  // comes from the performer's motion. The same clip through two neutral photos at yaw -20
+  // and +20 (the expressions from motion too): the portrait loses little to them.
+  ClipSpec spec;
+  spec.frames = 60;
+  spec.yaw_amplitude = 20;
+  const Metrics one = Run("one_portrait", spec, {}, RigPhotos::kOnePortrait);
+  Check("one_portrait", one);
+  const Metrics two = Run("one_portrait", spec, {}, RigPhotos::kTwoNeutral);
+  fmt::print("{:<18} face PSNR {:.2f} dB from one portrait, {:.2f} dB from two photos\n",
+             "one_portrait", one.psnr, two.psnr);
+  CHECK(one.psnr > two.psnr - 2.0);
 }
 
 }  // namespace retarget

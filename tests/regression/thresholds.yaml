@@ -39,3 +39,7 @@ blinks_exact:      {point_rms_px: 11.0, pose_deg: 2.0, face_psnr_db: 17.0, face_
 # image, which the head's turn (+-15 degrees) moves too, as it moves the subject's drawn at
 # the same pose.
 gaze_tracker:      {point_rms_px: 11.0, pose_deg: 5.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.2, gaze_corr: 0.75, gaze_amp_min: 0.8, gaze_amp_max: 1.6}
+# A subject from one frontal neutral photo, the built-in tracker, turning to +-20 degrees
+# [6.4 px (jaw line 10.1), 3.7 deg, 19.7 dB, 0.80, 0.91 px]; the same clip from two neutral
+# photos at yaw -20 and +20 measures 19.8 dB, and the portrait must stay within 2 dB of it.
+one_portrait:      {point_rms_px: 8.5, pose_deg: 5.5, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.3}

@@ -93,7 +93,7 @@ std::string BenchRig(const TempDir& dir, const std::string& name) {
   const std::string folder = dir / name;
   if (fs::exists(folder)) return folder;
   if (name == "gen-ns" || name == "gen-nso") {
-    WriteGeneratedRig(folder, 1, 1.5, true);
+    WriteGeneratedRig(folder, 1, 1.5, RigPhotos::kThreePoses);
     if (name == "gen-ns") DropExpression(folder, "open");
   } else if (name == "photo-ns" || name == "photo-nso") {
     WritePhotoExpressionRig(folder, "image_0010.png",

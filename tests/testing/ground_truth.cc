@@ -1,6 +1,7 @@
 #include "tests/testing/ground_truth.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -130,22 +131,26 @@ void WriteGroundTruthClip(const std::filesystem::path& folder, const ClipSpec& s
 }
 
 void WriteGeneratedRig(const std::filesystem::path& folder, unsigned seed, double scale,
-                       bool third_pose) {
+                       RigPhotos photos) {
   std::filesystem::create_directories(folder);
   const FaceGenerator person(seed);
-  std::ofstream yaml(folder / "rig.yaml");
-  yaml << "version: 1\nscheme: ibug68\npoints_origin: 0\ntriangles: auto\n"
-          "expressions: [neutral, smile, open]\nimages:\n";
   std::vector<std::pair<std::string, HeadAngles>> poses = {{"left", {-20, 0, 0}},
                                                            {"right", {20, 0, 0}}};
-  if (third_pose) poses.push_back({"up", {0, 12, 0}});
-  for (const char* expression : {"neutral", "smile", "open"})
+  if (photos == RigPhotos::kThreePoses) poses.push_back({"up", {0, 12, 0}});
+  if (photos == RigPhotos::kOnePortrait) poses = {{"front", {0, 0, 0}}};
+  std::vector<std::string> expressions = {"neutral", "smile", "open"};
+  if (photos == RigPhotos::kTwoNeutral || photos == RigPhotos::kOnePortrait)
+    expressions = {"neutral"};
+  std::ofstream yaml(folder / "rig.yaml");
+  yaml << "version: 1\nscheme: ibug68\npoints_origin: 0\ntriangles: auto\n"
+       << "expressions: [" << fmt::format("{}", fmt::join(expressions, ", ")) << "]\nimages:\n";
+  for (const std::string& expression : expressions)
     for (const auto& [side, pose] : poses) {
-      const std::string name = std::string(expression) + "_" + side;
+      const std::string name = expression + "_" + side;
       const cv::Size size(int(150 * scale * 1.2), int(240 * scale * 1.1));
       cv::Mat image = Backdrop(size);
       FaceGenerator::Weights w;
-      if (std::string(expression) != "neutral") w[expression] = 1.0;
+      if (expression != "neutral") w[expression] = 1.0;
       const Points points =
           person.Render(image, pose, w, {scale, {size.width / 2.0, size.height / 2.0}, 0});
       cv::imwrite((folder / (name + ".png")).string(), image);

@@ -53,9 +53,16 @@ FaceGenerator::Weights ExpressionAt(const ClipSpec& spec, int t);
 
 void WriteGroundTruthClip(const std::filesystem::path& folder, const ClipSpec& spec);
 
-// A generated rig of identity `seed`: neutral, smile and open, each at yaw -20 and +20 (and
-// with `third_pose`, also at yaw 0 pitch 12, which fixes the factorization).
+// The photos of a generated rig.
+enum class RigPhotos {
+  kTwoPoses,    // neutral, smile and open, each at yaw -20 and +20
+  kThreePoses,  // the same, and each at yaw 0 pitch 12 (which fixes the factorization)
+  kTwoNeutral,  // neutral at yaw -20 and +20: the paper's two photos
+  kOnePortrait  // one frontal neutral photo
+};
+
+// A generated rig of identity `seed`.
 void WriteGeneratedRig(const std::filesystem::path& folder, unsigned seed, double scale,
-                       bool third_pose);
+                       RigPhotos photos);
 
 }  // namespace retarget::testing
