@@ -35,8 +35,8 @@ std::string SegmentIdentityProblem(const SegmentPlan& plan, const PlanSegment& s
   const auto index = tag.find("index");
   if (text("input") != plan.input_fingerprint) return "was made from another input";
   if (text("rig") != plan.rig_fingerprint) return "was made from another rig";
-  if (text("plan") != plan.id || index == tag.end() || !index->is_number_integer() ||
-      index->get<int64_t>() != segment.index)
+  if (text("plan") != plan.id || index == tag.end() ||
+      WholeNumber(*index, INT64_MIN, INT64_MAX) != std::optional<int64_t>(segment.index))
     return "was made from another plan";
   return "";
 }
@@ -302,6 +302,13 @@ SegmentPlan ReadPlan(const std::string& path) {
     return ConfigError(fmt::format("{}: not a retarget plan ({})", path, what));
   };
   if (!json.is_object() || json.value("version", 0) != 1) throw bad("no version 1");
+  // Whole numbers read checked: a plan is a user's file, edited or damaged.
+  constexpr int64_t kMaxFrame = int64_t{1} << 40;
+  const auto whole = [&](const Json& value, const std::string& key, int64_t lo, int64_t hi) {
+    const auto v = WholeNumber(value, lo, hi);
+    if (!v) throw bad(fmt::format("{}: expected a whole number in [{}, {}]", key, lo, hi));
+    return *v;
+  };
   const fs::path dir = PlanDir(path);
   SegmentPlan plan;
   plan.path = path;
@@ -313,27 +320,28 @@ SegmentPlan ReadPlan(const std::string& path) {
     plan.rig_fingerprint = json.at("rig_fingerprint").get<std::string>();
     const Json& options = json.at("options");
     plan.track_file = FromPlan(dir, options.at("track_file").get<std::string>());
-    plan.points_origin = options.at("points_origin").get<int>();
+    plan.points_origin = static_cast<int>(whole(options.at("points_origin"), "points_origin", 0, 1));
     plan.expression_track = FromPlan(dir, options.at("expression_track").get<std::string>());
     if (!options.at("neutral_frame").is_null())
-      plan.neutral_frame = options.at("neutral_frame").get<int64_t>();
-    plan.warm_up_frames = options.at("warm_up_frames").get<int64_t>();
+      plan.neutral_frame = whole(options.at("neutral_frame"), "neutral_frame", 0, kMaxFrame);
+    plan.warm_up_frames = whole(options.at("warm_up_frames"), "warm_up_frames", 0, kMaxFrame);
     plan.config = options.at("config");
-    plan.frames = json.at("frames").get<int64_t>();
+    plan.frames = whole(json.at("frames"), "frames", 0, kMaxFrame);
     const std::string tb = json.at("time_base").get<std::string>();
     if (std::sscanf(tb.c_str(), "%d/%d", &plan.time_base.num, &plan.time_base.den) != 2)
       throw bad("time_base");
     for (const Json& key : json.at("key_frames"))
-      plan.key_frames.push_back({key.at(0).get<int64_t>(), key.at(1).get<int64_t>()});
+      plan.key_frames.push_back({whole(key.at(0), "key_frames", 0, kMaxFrame),
+                                 whole(key.at(1), "key_frames", INT64_MIN, INT64_MAX)});
     for (const Json& s : json.at("segments")) {
       PlanSegment segment;
-      segment.index = s.at("index").get<int>();
+      segment.index = static_cast<int>(whole(s.at("index"), "segments' index", 0, INT32_MAX));
       const FrameRange range = ParseFrameRange(s.at("range").get<std::string>(), "range");
       segment.begin = static_cast<int64_t>(range.begin);
       segment.end = static_cast<int64_t>(range.end);
       segment.output = FromPlan(dir, s.at("output").get<std::string>());
-      segment.first_pts = s.at("first_pts").get<int64_t>();
-      segment.last_pts = s.at("last_pts").get<int64_t>();
+      segment.first_pts = whole(s.at("first_pts"), "first_pts", INT64_MIN, INT64_MAX);
+      segment.last_pts = whole(s.at("last_pts"), "last_pts", INT64_MIN, INT64_MAX);
       plan.segments.push_back(segment);
     }
   } catch (const Json::exception& e) {

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <string>
 
 namespace retarget {
@@ -18,6 +20,20 @@ inline Json Rounded(double value, int digits) {
   if (!std::isfinite(value)) return nullptr;
   const double scale = std::pow(10.0, digits);
   return std::round(value * scale) / scale;
+}
+
+// `value` as a whole number in [lo, hi]; none when it is another type or out of the range.
+// (nlohmann's get<int> converts a float unchecked: 2e115 into an int is undefined.)
+inline std::optional<int64_t> WholeNumber(const Json& value, int64_t lo, int64_t hi) {
+  if (value.is_number_unsigned()) {
+    const uint64_t v = value.get<uint64_t>();
+    if (v > static_cast<uint64_t>(INT64_MAX)) return std::nullopt;
+    const auto s = static_cast<int64_t>(v);
+    return s >= lo && s <= hi ? std::optional<int64_t>(s) : std::nullopt;
+  }
+  if (!value.is_number_integer()) return std::nullopt;
+  const int64_t v = value.get<int64_t>();
+  return v >= lo && v <= hi ? std::optional<int64_t>(v) : std::nullopt;
 }
 
 // One line, spaced as people write JSON: {"frame": 3, "points": [[1.5, 2]]}. Strings are

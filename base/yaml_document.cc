@@ -88,6 +88,7 @@ YAML::Node LoadYamlFile(const std::string& path, YamlLimits limits) {
 namespace yaml_scalar {
 
 std::string Where(const YAML::Node& node) {
+  if (!node.IsDefined()) return "";  // a missing key's node has no place (Mark would throw)
   const YAML::Mark mark = node.Mark();
   if (mark.is_null() || mark.line < 0) return "";
   return fmt::format("line {}, column {}: ", mark.line + 1, mark.column + 1);
