@@ -301,7 +301,9 @@ SegmentPlan ReadPlan(const std::string& path) {
   const auto bad = [&](const std::string& what) {
     return ConfigError(fmt::format("{}: not a retarget plan ({})", path, what));
   };
-  if (!json.is_object() || json.value("version", 0) != 1) throw bad("no version 1");
+  if (!json.is_object() || !json.contains("version") ||
+      WholeNumber(json.at("version"), 1, 1) != std::optional<int64_t>(1))
+    throw bad("no version 1");
   // Whole numbers read checked: a plan is a user's file, edited or damaged.
   constexpr int64_t kMaxFrame = int64_t{1} << 40;
   const auto whole = [&](const Json& value, const std::string& key, int64_t lo, int64_t hi) {

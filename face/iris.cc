@@ -274,4 +274,24 @@ std::optional<cv::Point2d> FaceGaze(const std::array<Iris, 2>& irises, const Poi
   return sum * (1.0 / weight);
 }
 
+Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irises,
+                          const FaceLayout& layout, const std::array<double, 2>& rest_openness) {
+  Points out = points;
+  if (!layout.has_features()) return out;
+  for (int e = 0; e < 2; ++e) {
+    const Points eye = PickPoints(points, layout.eyes[e]);
+    if (CountKnown(eye) != 6 || !(rest_openness[e] > 0)) continue;
+    const double share = EyeOpenness(eye) / rest_openness[e];
+    const double closing = Ramp(kClosingFrom - share, 0, kClosingFrom - kClosingAt);
+    const double hidden = 1 - Ramp(irises[e].found() ? irises[e].confidence : 0, 0, kSeenIris);
+    const double shut = closing * hidden;
+    if (shut <= 0) continue;
+    for (int i = 0; i < 2; ++i) {
+      const int upper = layout.upper_lids[e][i], lower = layout.lower_lids[e][i];
+      out[upper] += shut * (points[lower] - points[upper]);
+    }
+  }
+  return out;
+}
+
 }  // namespace retarget

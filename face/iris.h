@@ -45,4 +45,14 @@ cv::Point2d PointInEye(const cv::Point2d& gaze, const Points& contour);
 std::optional<cv::Point2d> FaceGaze(const std::array<Iris, 2>& irises, const Points& points,
                                     const FaceLayout& layout, double* confidence = nullptr);
 
+// An eye whose lids read closing and that shows no iris is shut. A landmark tracker's lid
+// points on a shut eye stay apart, on the lashes (half the opening at rest and more on real
+// blinks), which alone would draw the subject's eye half open, the iris showing. The points
+// with each such eye's upper lid moved onto its lower lid, as far as both readings are sure:
+// closing from kClosingFrom to kClosingAt of the eye's `rest_openness` (EyeOpenness; NaN:
+// unknown, the eye left), no iris from kSeenIris confidence down to none.
+inline constexpr double kClosingFrom = 0.85, kClosingAt = 0.65, kSeenIris = 0.3;
+Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irises,
+                          const FaceLayout& layout, const std::array<double, 2>& rest_openness);
+
 }  // namespace retarget

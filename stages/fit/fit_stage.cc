@@ -57,6 +57,9 @@ std::string DescribeNeutral(const PerformerNeutral& neutral, const FaceLayout& l
                      Join(regions, ", "));
 }
 
+// Frames showing an iris before the irises' absence is taken to mean shut eyes.
+constexpr int64_t kIrisFramesToTrust = 5;
+
 FitStage::FitStage(const Rig& rig, const RigModel& model, FitOptions options, LostPolicy on_lost,
                    PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions)
     : options_(options),
@@ -66,6 +69,11 @@ FitStage::FitStage(const Rig& rig, const RigModel& model, FitOptions options, Lo
       fitter_(rig, model, options),
       gaze_(neutral_.gaze) {
   fitter_.SetPerformerNeutral(neutral_);
+  const FaceLayout& layout = fitter_.layout();
+  if (layout.has_features() && !neutral_.empty())
+    for (int e = 0; e < 2; ++e)
+      if (const Points eye = PickPoints(neutral_.shape, layout.eyes[e]); CountKnown(eye) == 6)
+        rest_openness_[e] = EyeOpenness(eye);
 }
 
 void FitStage::open(const StreamInfo&, StageContext& ctx) {
@@ -95,10 +103,14 @@ void FitStage::process(Frame& frame, StageContext&) {
         return;
     }
   }
-  FitResult& r =
-      frame.Put(expressions_ ? fitter_.FitWithWeights(track.points, expressions_->At(frame.index),
-                                                      track.trust)
-                             : fitter_.Fit(track.points, track.trust));
+  iris_frames_ += track.irises[0].found() || track.irises[1].found();
+  const Points tracked =
+      iris_frames_ >= kIrisFramesToTrust
+          ? WithShutEyesClosed(track.points, track.irises, fitter_.layout(), rest_openness_)
+          : track.points;
+  FitResult& r = frame.Put(
+      expressions_ ? fitter_.FitWithWeights(tracked, expressions_->At(frame.index), track.trust)
+                   : fitter_.Fit(tracked, track.trust));
   // Beyond the photos is where the fit presses on its bound (max_extrapolation): what the
   // performer does and the rig does not show. A little past 0 or 1 is how a mix of
   // another person's expressions fits.

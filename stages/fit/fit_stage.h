@@ -1,6 +1,8 @@
 // The fit stage: FrameFitter per frame, the lost-face policy, expression tracks.
 #pragma once
 
+#include <array>
+
 #include <memory>
 
 #include "framework/options.h"
@@ -35,6 +37,11 @@ class FitStage : public FrameStage {
   std::unique_ptr<ExpressionTrack> expressions_;
   FrameFitter fitter_;
   GazeFollower gaze_;
+  // The performer's eyes' openness at rest (NaN: unknown), and how many frames showed an
+  // iris: a track that never carries irises (a track file without them) says nothing of
+  // shut eyes.
+  std::array<double, 2> rest_openness_{NAN, NAN};
+  int64_t iris_frames_ = 0;
   FitResult last_;
   int64_t held_ = 0, fell_back_ = 0, extrapolated_ = 0, not_fitted_ = 0;
 };

@@ -264,7 +264,7 @@ void Measure(const BenchClip& clip, const Track& performer, const RigCase& rig, 
 
 TEST_CASE("expression bench") {
   TempDir dir;
-  const std::vector<std::string> rig_names{"gen-ns", "gen-nso", "photo-ns", "photo-nso"};
+  const std::vector<std::string> rig_names{"gen-ns", "gen-nso", "photo-ns", "photo-nso", "photo-1"};
   const std::vector<BenchClip> clips = ClipsFor(dir, rig_names, g_words);
   std::vector<RigCase> rigs;
   for (const auto& name : rig_names)

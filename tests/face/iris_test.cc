@@ -110,4 +110,34 @@ TEST_CASE("Irises are found in real photos' open eyes") {
 }
 
 }  // namespace
+
+TEST_CASE("An eye closing with no iris in sight is taken for shut; one showing its iris is not") {
+  const FaceLayout layout = Ibug68Layout();
+  const Points rest = Generated(0, 0).points;
+  const std::array<double, 2> rest_openness{EyeOpenness(Eye(rest, 0)), EyeOpenness(Eye(rest, 1))};
+  // The lids half closed, as a landmark tracker reads a shut eye.
+  Points half = rest;
+  for (int e = 0; e < 2; ++e)
+    for (int i = 0; i < 2; ++i) {
+      const int upper = layout.upper_lids[e][i], lower = layout.lower_lids[e][i];
+      half[upper] += 0.5 * (rest[lower] - rest[upper]);
+    }
+  Iris seen;
+  seen.centre = Centroid(Eye(half, 1), {0, 1, 2, 3, 4, 5});
+  seen.radius = 3;
+  seen.confidence = 0.9;
+  const std::array<Iris, 2> none{}, right_seen{Iris{}, seen};
+  const Points closed = WithShutEyesClosed(half, right_seen, layout, rest_openness);
+  for (int i = 0; i < 2; ++i) {
+    // The left eye shows none: its upper lid lies on its lower.
+    CHECK(cv::norm(closed[layout.upper_lids[0][i]] - half[layout.lower_lids[0][i]]) < 1e-9);
+    // The right eye's iris shows: a half-closed eye, looking down, left as it reads.
+    CHECK(closed[layout.upper_lids[1][i]] == half[layout.upper_lids[1][i]]);
+  }
+  // Open eyes are never closed, iris or none; and without a rest nothing is known.
+  CHECK(WithShutEyesClosed(rest, none, layout, rest_openness) == rest);
+  const std::array<double, 2> unknown{NAN, NAN};
+  CHECK(WithShutEyesClosed(half, none, layout, unknown) == half);
+}
+
 }  // namespace retarget::testing

@@ -100,6 +100,8 @@ std::string BenchRig(const TempDir& dir, const std::string& name) {
                             name == "photo-nso"
                                 ? std::vector<std::string>{"neutral", "smile", "open"}
                                 : std::vector<std::string>{"neutral", "smile"});
+  } else if (name == "photo-1") {  // the one portrait most users start from
+    WritePhotoExpressionRig(folder, "image_0010.png", {"neutral"}, false);
   } else if (name == "glasses-n") {
     WritePhotoExpressionRig(folder, "breakingbad.jpg", {"neutral"});
   } else {

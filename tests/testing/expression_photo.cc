@@ -67,7 +67,8 @@ TestPhoto WithExpression(const TestPhoto& photo, const std::string& expression) 
 }
 
 std::string WritePhotoExpressionRig(const std::string& folder, const std::string& photo,
-                                    const std::vector<std::string>& expressions) {
+                                    const std::vector<std::string>& expressions,
+                                    bool with_mirrors) {
   namespace fs = std::filesystem;
   fs::create_directories(folder);
   const TestPhoto base = LoadTestPhoto(photo);
@@ -82,6 +83,7 @@ std::string WritePhotoExpressionRig(const std::string& folder, const std::string
     for (const auto& [name, image, points] :
          {std::tuple{expression + "_a", p.image, p.points},
           std::tuple{expression + "_b", mirrored, MirrorIbug68(p.points, p.image.cols)}}) {
+      if (!with_mirrors && name != expression + "_a") continue;
       WriteImageFile((fs::path(folder) / (name + ".png")).string(), image);
       WritePts((fs::path(folder) / (name + ".pts")).string(), points, 0);
       yaml << "  - {file: " << name << ".png, expression: " << expression << "}\n";

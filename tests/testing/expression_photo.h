@@ -16,8 +16,10 @@ namespace retarget::testing {
 TestPhoto WithExpression(const TestPhoto& photo, const std::string& expression);
 
 // A rig folder of one real photo: each of `expressions` ("neutral", "smile", "open") as the
-// photo warped to it and that image's mirror (two poses each). Returns the folder.
+// photo warped to it and, `with_mirrors`, that image's mirror (two poses each). Returns the
+// folder.
 std::string WritePhotoExpressionRig(const std::string& folder, const std::string& photo,
-                                    const std::vector<std::string>& expressions);
+                                    const std::vector<std::string>& expressions,
+                                    bool with_mirrors = true);
 
 }  // namespace retarget::testing

@@ -121,6 +121,45 @@ TEST_CASE("Any pose and expression mix synthesizes to within 0.05 px", "[rig][mo
   }
 }
 
+TEST_CASE("One portrait is a rig: its camera and depth from the mean face, any pose from it",
+          "[rig][model][one-photo]") {
+  TempDir dir;
+  WriteSyntheticRig(dir.path() / "r", {{"front.png", "neutral", {0, 0, 0}}});
+  const Rig rig = LoadRig((dir.path() / "r").string());
+  REQUIRE(rig.notes.size() == 1);
+  CHECK(rig.notes[0].rfind("one photo:", 0) == 0);
+  CHECK(rig.warnings.empty());  // a note of what it is, not a fault
+  const RigModel model = PrepareRig(rig);
+  CHECK(model.orientation_source == OrientationSource::kMeanFace);
+  CheckAngles(model.angles[0], {0, 0, 0}, kAngleTolDeg);
+  // The subject is the mean face, whose depth the portrait takes: every pose is exact.
+  for (const HeadAngles& a : {HeadAngles{25, 0, 0}, HeadAngles{-30, 10, 5}, HeadAngles{0, -15, 0}}) {
+    INFO("yaw " << a.yaw_deg << " pitch " << a.pitch_deg);
+    const Points control = ControlPointsAt(model, 68, a, 1.6, {160, 160});
+    const Points drawn = model.bases[0].Synthesize(model.bases[0].Fit(control));
+    CHECK(MaxError(drawn, ProjectFace(ExpressionFace("neutral"), a, 1.6, {160, 160})) <
+          kExactPx);
+  }
+}
+
+TEST_CASE("Photos all in one pose get their other views turned from the shape",
+          "[rig][model][one-photo]") {
+  // The paper's smallest rig taken from the front: a neutral and a smiling photo, both
+  // frontal. Neither expression has a second pose among the photos.
+  TempDir dir;
+  WriteSyntheticRig(dir.path() / "r",
+                    {{"n.png", "neutral", {0, 0, 0}}, {"s.png", "smile", {0, 0, 0}}});
+  const RigModel model = PrepareRig(LoadRig((dir.path() / "r").string()));
+  const Points control = ControlPointsAt(model, 68, {25, 0, 0}, 1.6, {160, 160});
+  const Points neutral = model.bases[0].Synthesize(model.bases[0].Fit(control));
+  CHECK(MaxError(neutral, ProjectFace(ExpressionFace("neutral"), {25, 0, 0}, 1.6, {160, 160})) <
+        kExactPx);
+  // The smile's depth change (mouth corners 2 mm forward) is what one pose cannot show.
+  const Points smile = model.bases[1].Synthesize(model.bases[1].Fit(control));
+  CHECK(MaxError(smile, ProjectFace(ExpressionFace("smile"), {25, 0, 0}, 1.6, {160, 160})) <
+        1.6 * 2.0 * std::sin(25 * M_PI / 180) + kExactPx);
+}
+
 TEST_CASE("A one-photo expression is carried to other poses through the 3-D shape",
           "[rig][model]") {
   TempDir dir;

@@ -106,6 +106,11 @@ TEST_CASE("Rig problems are refused naming the file, key and reason", "[rig][loa
     CHECK(LoadError(rig).rfind(prefix + "images[2].fiel: unknown key (did you mean 'file'?)", 0) ==
           0);
   }
+  SECTION("one photo in a custom scheme, which has no mean face to take a depth from") {
+    WriteSyntheticRig(rig, {{"front.png", "neutral", {0, 0, 0}}});
+    MakeCustomScheme(rig);
+    CHECK(LoadError(rig).rfind(prefix + "images: scheme custom needs two or more photos", 0) == 0);
+  }
   SECTION("missing image") {
     fs::remove(rig / "smile_left.png");
     CHECK(LoadError(rig) == prefix + "images[2].file: smile_left.png: no such file");
