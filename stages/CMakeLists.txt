@@ -19,7 +19,8 @@ target_link_libraries(retarget_rig PUBLIC retarget_face retarget_base opencv_cor
 
 # Synthesis: blending weights and the blended triangle-wise texture mapping.
 add_library(retarget_synthesize synthesize/blend_weights.cc synthesize/texture_mapper.cc
-  synthesize/face_synthesizer.cc synthesize/iris_painter.cc synthesize/synthesize_stage.cc)
+  synthesize/face_synthesizer.cc synthesize/iris_painter.cc synthesize/lid_painter.cc
+  synthesize/synthesize_stage.cc)
 retarget_target(retarget_synthesize)
 target_link_libraries(retarget_synthesize PUBLIC retarget_rig opencv_core PRIVATE opencv_imgproc)
 

@@ -110,6 +110,7 @@ FaceSynthesizer::FaceSynthesizer(const Rig& rig, const RigModel& model, Synthesi
     irises_ = std::make_unique<IrisPainter>(&photos, layout_, given);
     if (!irises_->active()) irises_.reset();
   }
+  if (layout_.has_features()) lids_ = std::make_unique<LidPainter>(photos, layout_);
   std::vector<int> layers = Layers(triangles_, layout_);
   mapper_ = std::make_unique<TextureMapper>(std::move(photos), triangles_, layers);
   for (const auto& t : triangles_)
@@ -226,6 +227,7 @@ SynthesizedFace FaceSynthesizer::Render(const FaceShape& shape, cv::Size canvas,
   face.sources = blend.sources;
   if (opening > kOpenMouth) PaintCavity(&face, shape.points);
   if (irises_) irises_->Paint(&face, drawn, placement, shape.gaze_shift, blend.sources);
+  if (lids_) lids_->Paint(&face, drawn, shape.rest, blend.sources, canvas);
   // The outline: the jaw, then the forehead's top back (or the rig's outline, if any).
   face.outline = layout_.has_features() ? layout_.jaw : FaceOutline(rig_);
   if (layout_.has_features())

@@ -12,6 +12,7 @@
 #include "stages/rig/rig_model.h"
 #include "stages/synthesize/blend_weights.h"
 #include "stages/synthesize/iris_painter.h"
+#include "stages/synthesize/lid_painter.h"
 #include "stages/synthesize/texture_mapper.h"
 
 namespace retarget {
@@ -78,6 +79,7 @@ class FaceSynthesizer {
   SynthesizeOptions options_;
   std::unique_ptr<TextureMapper> mapper_;
   std::unique_ptr<IrisPainter> irises_;  // GazeMode::kFollow, a layout with eyes
+  std::unique_ptr<LidPainter> lids_;     // a layout with eyes
   // The inside of the mouth where no photo has it: shaded dark toward the middle.
   void PaintCavity(SynthesizedFace* face, const Points& points) const;
   // The forehead's points above the brows for a head turned `rotation` at `scale` px per
