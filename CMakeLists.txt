@@ -11,7 +11,7 @@ option(RETARGET_TESTS "Build the tests" ON)
 option(RETARGET_FUZZ "Link the fuzz targets with libFuzzer (clang; scripts/fuzz)" OFF)
 
 # Every dependency comes from Debian's packages (scripts/common.sh lists them).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d photo)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d photo dnn)
 find_package(Ceres 2 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)

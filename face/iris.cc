@@ -275,7 +275,8 @@ std::optional<cv::Point2d> FaceGaze(const std::array<Iris, 2>& irises, const Poi
 }
 
 Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irises,
-                          const FaceLayout& layout, const std::array<double, 2>& rest_openness) {
+                          const FaceLayout& layout, const std::array<double, 2>& rest_openness,
+                          const std::array<double, 2>& reliability) {
   Points out = points;
   if (!layout.has_features()) return out;
   for (int e = 0; e < 2; ++e) {
@@ -284,13 +285,33 @@ Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irise
     const double share = EyeOpenness(eye) / rest_openness[e];
     const double closing = Ramp(kClosingFrom - share, 0, kClosingFrom - kClosingAt);
     const double hidden = 1 - Ramp(irises[e].found() ? irises[e].confidence : 0, 0, kSeenIris);
-    const double shut = closing * hidden;
+    const double shut = closing * hidden * std::clamp(reliability[e], 0.0, 1.0);
     if (shut <= 0) continue;
     for (int i = 0; i < 2; ++i) {
       const int upper = layout.upper_lids[e][i], lower = layout.lower_lids[e][i];
       out[upper] += shut * (points[lower] - points[upper]);
     }
   }
+  return out;
+}
+
+void IrisReliability::Add(const Points& points, const std::array<Iris, 2>& irises,
+                          const FaceLayout& layout, const std::array<double, 2>& rest_openness) {
+  if (!layout.has_features()) return;
+  for (int e = 0; e < 2; ++e) {
+    const Points eye = PickPoints(points, layout.eyes[e]);
+    if (CountKnown(eye) != 6 || !(rest_openness[e] > 0)) continue;
+    if (EyeOpenness(eye) < kOpenShare * rest_openness[e]) continue;
+    ++open_[e];
+    seen_[e] += irises[e].found() && irises[e].confidence >= kSeenIris;
+  }
+}
+
+std::array<double, 2> IrisReliability::Of() const {
+  std::array<double, 2> out{0, 0};
+  for (int e = 0; e < 2; ++e)
+    if (open_[e] >= kOpenFramesToJudge)
+      out[e] = Ramp(double(seen_[e]) / open_[e], kUnreliableShare, kReliableShare);
   return out;
 }
 

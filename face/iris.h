@@ -48,11 +48,29 @@ std::optional<cv::Point2d> FaceGaze(const std::array<Iris, 2>& irises, const Poi
 // An eye whose lids read closing and that shows no iris is shut. A landmark tracker's lid
 // points on a shut eye stay apart, on the lashes (half the opening at rest and more on real
 // blinks), which alone would draw the subject's eye half open, the iris showing. The points
-// with each such eye's upper lid moved onto its lower lid, as far as both readings are sure:
+// with each such eye's upper lid moved onto its lower lid, as far as the readings are sure:
 // closing from kClosingFrom to kClosingAt of the eye's `rest_openness` (EyeOpenness; NaN:
-// unknown, the eye left), no iris from kSeenIris confidence down to none.
-inline constexpr double kClosingFrom = 0.85, kClosingAt = 0.65, kSeenIris = 0.3;
+// unknown, the eye left), no iris from kSeenIris confidence down to none, and the eye's
+// `reliability` (0..1: how surely its iris is found while it is open; behind glasses' glare
+// an iris may be missed in an open eye, and its absence says little).
+inline constexpr double kClosingFrom = 0.8, kClosingAt = 0.6, kSeenIris = 0.3;
 Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irises,
-                          const FaceLayout& layout, const std::array<double, 2>& rest_openness);
+                          const FaceLayout& layout, const std::array<double, 2>& rest_openness,
+                          const std::array<double, 2>& reliability);
+
+// Learns, eye by eye, how surely the iris is found while the eye is open (its openness at
+// least kOpenShare of its rest): the share of such frames with an iris at kSeenIris or more,
+// as 0..1 from kUnreliableShare to kReliableShare; 0 until kOpenFramesToJudge open frames.
+class IrisReliability {
+ public:
+  static constexpr double kOpenShare = 0.9, kUnreliableShare = 0.5, kReliableShare = 0.9;
+  static constexpr int kOpenFramesToJudge = 10;
+  void Add(const Points& points, const std::array<Iris, 2>& irises, const FaceLayout& layout,
+           const std::array<double, 2>& rest_openness);
+  std::array<double, 2> Of() const;
+
+ private:
+  std::array<int, 2> open_{0, 0}, seen_{0, 0};
+};
 
 }  // namespace retarget

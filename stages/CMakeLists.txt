@@ -44,17 +44,21 @@ add_custom_command(OUTPUT ${face_detector_data}
   DEPENDS retarget_embed_face_detector
   COMMENT "Serializing dlib's frontal face detector" VERBATIM)
 add_library(retarget_track track/landmark_detector.cc track/shape_model.cc track/track_io.cc
-  track/face_tracker.cc track/track_backfill.cc track/track_stage.cc ${face_detector_data})
+  track/cnn_face_detector.cc track/face_tracker.cc track/track_backfill.cc
+  track/track_stage.cc ${face_detector_data})
 retarget_target(retarget_track)
 retarget_unsanitized(track/landmark_detector.cc)
-target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core
+target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core opencv_dnn
   PRIVATE dlib::dlib opencv_imgproc opencv_video opencv_calib3d nlohmann_json::nlohmann_json)
 # The landmark model compiled for mapping (track/shape_model.h), beside the build's binaries;
 # the library looks for it there and falls back to reading the model file.
 set(RETARGET_LANDMARK_MODEL_FILE /usr/share/dlib/shape_predictor_68_face_landmarks.dat)
 set(compiled_shape_model ${PROJECT_BINARY_DIR}/generated/shape_predictor_68_face_landmarks.rtsm)
+# YuNet, the CNN face detector, shipped with the project (models/yunet/README.md).
+set(RETARGET_FACE_CNN_MODEL_FILE ${PROJECT_SOURCE_DIR}/models/yunet/yunet_n_640_640.onnx)
 target_compile_definitions(retarget_track
   PUBLIC RETARGET_LANDMARK_MODEL_FILE="${RETARGET_LANDMARK_MODEL_FILE}"
+  PUBLIC RETARGET_FACE_CNN_MODEL_FILE="${RETARGET_FACE_CNN_MODEL_FILE}"
   PRIVATE RETARGET_COMPILED_SHAPE_MODEL="${compiled_shape_model}")
 add_executable(retarget_compile_shape_model track/tools/compile_shape_model.cc)
 retarget_target(retarget_compile_shape_model)

@@ -57,9 +57,6 @@ std::string DescribeNeutral(const PerformerNeutral& neutral, const FaceLayout& l
                      Join(regions, ", "));
 }
 
-// Frames showing an iris before the irises' absence is taken to mean shut eyes.
-constexpr int64_t kIrisFramesToTrust = 5;
-
 FitStage::FitStage(const Rig& rig, const RigModel& model, FitOptions options, LostPolicy on_lost,
                    PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions)
     : options_(options),
@@ -103,11 +100,9 @@ void FitStage::process(Frame& frame, StageContext&) {
         return;
     }
   }
-  iris_frames_ += track.irises[0].found() || track.irises[1].found();
-  const Points tracked =
-      iris_frames_ >= kIrisFramesToTrust
-          ? WithShutEyesClosed(track.points, track.irises, fitter_.layout(), rest_openness_)
-          : track.points;
+  iris_reliability_.Add(track.points, track.irises, fitter_.layout(), rest_openness_);
+  const Points tracked = WithShutEyesClosed(track.points, track.irises, fitter_.layout(),
+                                            rest_openness_, iris_reliability_.Of());
   FitResult& r = frame.Put(
       expressions_ ? fitter_.FitWithWeights(tracked, expressions_->At(frame.index), track.trust)
                    : fitter_.Fit(tracked, track.trust));

@@ -9,6 +9,7 @@
 #include "framework/stage.h"
 #include "stages/fit/expression_track.h"
 #include "stages/fit/frame_fitter.h"
+#include "face/iris.h"
 #include "stages/fit/gaze_follower.h"
 
 namespace retarget {
@@ -37,11 +38,11 @@ class FitStage : public FrameStage {
   std::unique_ptr<ExpressionTrack> expressions_;
   FrameFitter fitter_;
   GazeFollower gaze_;
-  // The performer's eyes' openness at rest (NaN: unknown), and how many frames showed an
-  // iris: a track that never carries irises (a track file without them) says nothing of
-  // shut eyes.
+  // The performer's eyes' openness at rest (NaN: unknown), and how surely their irises show
+  // while open: a track without irises (a track file without them), or eyes behind glare,
+  // say nothing of shut eyes by an iris's absence.
   std::array<double, 2> rest_openness_{NAN, NAN};
-  int64_t iris_frames_ = 0;
+  IrisReliability iris_reliability_;
   FitResult last_;
   int64_t held_ = 0, fell_back_ = 0, extrapolated_ = 0, not_fitted_ = 0;
 };

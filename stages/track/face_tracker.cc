@@ -52,6 +52,10 @@ constexpr int kSearchEvery = 5;
 constexpr double kReliableYawDeg = 30, kUnreliableYawDeg = 45;
 constexpr double kReliablePitchDeg = 20, kUnreliablePitchDeg = 30;
 constexpr double kUnreliablePull = 0.5;
+// A track started from the CNN detector's five points keeps its 68 points only when their
+// features lie this near the five (over the eyes' distance; the marks themselves are within
+// 0.4 on small real faces, cnn_face_detector_test.cc).
+constexpr double kMarksAgreement = 0.5;
 // The face frame's size in the mean face's millimetres (about the eyes' outer corners apart).
 constexpr double kFaceFrameMm = 100;
 
@@ -186,7 +190,8 @@ bool FaceTracker::Initialise(const cv::Mat& gray, TrackResult* out) {
   }
   out->detected = true;
   since_detection_ = 0;
-  if (boxes.empty()) return previous_.empty() && StartInMirror(gray, out);
+  if (boxes.empty())
+    return previous_.empty() && (StartInMirror(gray, out) || StartAtAnyPose(gray, out));
   out->points = detector_.Landmarks(gray, boxes.front());
   // Where the detector's box sits relative to the face's frame: the predictor was trained on
   // such boxes, so later seeds from points are made the same way. Learnt when a track starts,
@@ -244,6 +249,64 @@ bool FaceTracker::StartInMirror(const cv::Mat& gray, TrackResult* out) const {
   // The predictor reads the face where the detector found it, as on any detection; the
   // box-to-face relation is not learnt from it (the seeds are made in the image itself).
   out->points = MirrorIbug68(detector_.Landmarks(mirrored, mirror(boxes.front())), gray.cols);
+  return true;
+}
+
+namespace {
+
+// The mean face posed by the five points a face detector gives (the eyes' centres, the nose's
+// tip, the mouth's corners): its 68 points; none when no camera fits them.
+std::optional<Points> PosedMeanFace(const std::array<cv::Point2d, 5>& marks) {
+  const auto& mean = Ibug68MeanFace();
+  const auto centre = [&](int first) {
+    cv::Point3d sum(0, 0, 0);
+    for (int k = first; k < first + 6; ++k) sum += mean[k];
+    return sum * (1.0 / 6);
+  };
+  const std::vector<cv::Point3d> world = {centre(36), centre(42), mean[30], mean[48], mean[54]};
+  try {
+    const OrthoCamera camera = FitOrthoCamera(world, Points(marks.begin(), marks.end()));
+    Points posed;
+    for (const auto& x : mean) posed.push_back(camera.Project(x));
+    return posed;
+  } catch (const RunError&) {
+    return std::nullopt;
+  }
+}
+
+// The largest distance of the 68 points' five features from the detector's five points, over
+// the marks' eyes' distance.
+double MarksDisagreement(const Points& points, const std::array<cv::Point2d, 5>& marks) {
+  const auto centre = [&](int first) {
+    cv::Point2d sum(0, 0);
+    for (int k = first; k < first + 6; ++k) sum += points[k];
+    return sum * (1.0 / 6);
+  };
+  const std::array<cv::Point2d, 5> features = {centre(36), centre(42), points[30], points[48],
+                                               points[54]};
+  const double eyes = std::max(1e-9, cv::norm(marks[1] - marks[0]));
+  double worst = 0;
+  for (int m = 0; m < 5; ++m) worst = std::max(worst, cv::norm(features[m] - marks[m]) / eyes);
+  return worst;
+}
+
+}  // namespace
+
+bool FaceTracker::StartAtAnyPose(const cv::Mat& gray, TrackResult* out) const {
+  const std::vector<CnnFace> faces = detector_.DetectAnyPose(gray);
+  if (faces.empty()) return false;
+  std::vector<cv::Rect> boxes;
+  for (const CnnFace& f : faces) boxes.push_back(cv::Rect(f.box));
+  SortByChoice(&boxes, gray.size());
+  const auto chosen = std::find_if(faces.begin(), faces.end(),
+                                   [&](const CnnFace& f) { return cv::Rect(f.box) == boxes[0]; });
+  // The predictor started from the mean face posed by the five points: a turned face's box
+  // alone would start it frontal. A shape whose features leave the five points is refused.
+  const std::optional<Points> posed = PosedMeanFace(chosen->marks);
+  if (!posed) return false;
+  const Points points = detector_.Landmarks(gray, SeedBox(*posed), *posed);
+  if (MarksDisagreement(points, chosen->marks) > kMarksAgreement) return false;
+  out->points = points;
   return true;
 }
 

@@ -68,6 +68,7 @@ class FaceTracker {
   Points DetectNearTrack(const cv::Mat& gray, TrackResult* out);
   void SortByChoice(std::vector<cv::Rect>* boxes, cv::Size frame) const;  // first: to start on
   bool StartInMirror(const cv::Mat& gray, TrackResult* out) const;
+  bool StartAtAnyPose(const cv::Mat& gray, TrackResult* out) const;
   bool SearchDue() const;  // whether a frame without a face is searched for one
   double ShapeError(const Points& points) const;
   cv::Rect SeedBox(const Points& points) const;  // the predictor's box for these points

@@ -25,6 +25,7 @@ struct LandmarkDetector68::Impl {
   mutable std::mutex mutex;
   mutable dlib::frontal_face_detector detector;
   ShapeModel predictor;
+  std::unique_ptr<CnnFaceDetector> any_pose;
 };
 
 cv::Mat GrayImage(const cv::Mat& image) {
@@ -81,6 +82,7 @@ LandmarkDetector68::LandmarkDetector68(const std::string& model_path) : impl_(ne
   if (impl_->predictor.NumParts() != 68)
     throw RunError(model_path + ": the landmark model has " +
                    std::to_string(impl_->predictor.NumParts()) + " points, not 68");
+  impl_->any_pose = std::make_unique<CnnFaceDetector>();
 }
 
 LandmarkDetector68::~LandmarkDetector68() = default;
@@ -123,8 +125,17 @@ std::vector<cv::Rect> LandmarkDetector68::DetectFaces(const cv::Mat& bgr, int ma
   return {};
 }
 
+std::vector<CnnFace> LandmarkDetector68::DetectAnyPose(const cv::Mat& image) const {
+  return impl_->any_pose->Detect(image);
+}
+
 Points LandmarkDetector68::Landmarks(const cv::Mat& bgr, const cv::Rect& box) const {
   return impl_->predictor.Predict(GrayImage(bgr), box);
+}
+
+Points LandmarkDetector68::Landmarks(const cv::Mat& bgr, const cv::Rect& box,
+                                     const Points& start) const {
+  return impl_->predictor.Predict(GrayImage(bgr), box, start);
 }
 
 Points LandmarkDetector68::DetectLargest(const cv::Mat& bgr) const {

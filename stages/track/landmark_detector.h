@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "stages/rig/pts_io.h"
+#include "stages/track/cnn_face_detector.h"
 
 namespace retarget {
 
@@ -52,6 +53,11 @@ class LandmarkDetector68 {
                                     Effort effort = Effort::kOnce) const;
   // The 68 points of the face in `box`, at sub-pixel precision (pixel centres at integers).
   Points Landmarks(const cv::Mat& bgr, const cv::Rect& box) const;
+  // The same, the cascade started from `start` (image px) instead of its frontal mean shape.
+  Points Landmarks(const cv::Mat& bgr, const cv::Rect& box, const Points& start) const;
+  // Faces at any pose (YuNet, cnn_face_detector.h), best first, with their five points: where
+  // the frontal detector finds none. About 50 ms a frame on two cores: for starting a track.
+  std::vector<CnnFace> DetectAnyPose(const cv::Mat& image) const;
   // The 68 points of the largest face, trying harder; RunError "no face found" when there is
   // none.
   Points DetectLargest(const cv::Mat& bgr) const;

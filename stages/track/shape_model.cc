@@ -406,6 +406,23 @@ ShapeModel ShapeModel::Load(const std::string& path, const std::string& compiled
 }
 
 Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
+  return PredictFrom(gray, box, initial_shape_);
+}
+
+Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box, const Points& start) const {
+  if (start.size() != initial_shape_.size() / 2 || CountKnown(start) != int(start.size()))
+    return Predict(gray, box);
+  const double width = std::max(1, box.width - 1), height = std::max(1, box.height - 1);
+  std::vector<float> shape;
+  for (const auto& p : start) {
+    shape.push_back(float((p.x - box.x) / width));
+    shape.push_back(float((p.y - box.y) / height));
+  }
+  return PredictFrom(gray, box, std::move(shape));
+}
+
+Points ShapeModel::PredictFrom(const cv::Mat& gray, const cv::Rect& box,
+                               std::vector<float> shape) const {
   CV_Assert(gray.type() == CV_8UC1);
   // dlib maps the unit square onto the box's corner pixels: (0,0) to (left, top) and (1,1)
   // to (right, bottom), right = x + width - 1.
@@ -413,7 +430,6 @@ Points ShapeModel::Predict(const cv::Mat& gray, const cv::Rect& box) const {
   const double width = box.width - 1, height = box.height - 1;
   const size_t n = initial_shape_.size() / 2;
 
-  std::vector<float> shape = initial_shape_;
   std::vector<float> features;
   std::vector<const float*> leaves;
   for (const Cascade& cascade : cascades_) {

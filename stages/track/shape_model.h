@@ -48,6 +48,10 @@ class ShapeModel {
   // The points of the face in `box` of an 8-bit grey image, pixel centres at integers:
   // dlib's rectangle(box.x, box.y, box.x + width - 1, box.y + height - 1).
   Points Predict(const cv::Mat& gray, const cv::Rect& box) const;
+  // The same started from `start` (image px, every point known) instead of the mean shape:
+  // a face turned far, whose posed mean face the cascade refines better than the frontal
+  // mean shape it was trained from.
+  Points Predict(const cv::Mat& gray, const cv::Rect& box, const Points& start) const;
 
  private:
   struct Split {
@@ -63,6 +67,8 @@ class ShapeModel {
     size_t first_tree, n_trees;
     size_t first_pixel, n_pixels;  // its feature pixels in anchors_, dx_ and dy_
   };
+
+  Points PredictFrom(const cv::Mat& gray, const cv::Rect& box, std::vector<float> shape) const;
 
   // Checks that every index is in range (so Predict needs no checks) and computes centred_
   // and spread_; std::runtime_error otherwise.

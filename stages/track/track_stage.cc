@@ -130,8 +130,8 @@ StageSummary TrackStage::close(StageContext&) {
     s.counts.push_back({"faces followed back from where first found", backfill_->backfilled()});
   if (found_ == 0)
     s.warnings.push_back(
-        "no face was found in any frame (the detector needs a face seen from the front, at "
-        "least about 40 px wide)");
+        "no face was found in any frame (the detectors need a face at least about 20 px wide, "
+        "turned less than about 75 degrees, and not mostly covered)");
   if (outside_ > 0)
     s.warnings.push_back(fmt::format(
         "the track file puts the face outside the picture in {}: taken as without a face",

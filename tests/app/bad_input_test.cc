@@ -191,9 +191,8 @@ TEST_CASE("Faces at the border, tiny or filling the frame: no crash, every frame
     REQUIRE(run.result.exit_code == 0);
     CHECK(run.statuses.size() == 20);
     CHECK(run.output.frame_times.size() == 20);
-    if (c.name == "tiny")  // not detected: passed through, and the warning says why
-      CHECK(run.result.err.find("at least about 40 px wide") != std::string::npos);
-    if (c.name == "small")  // found, but warned of
+    // Found (a 24 px face by the CNN detector, which dlib's misses), but warned of.
+    if (c.name == "tiny" || c.name == "small")
       CHECK(run.result.err.find("a face under 64 px wide in 20 frames: too small") !=
             std::string::npos);
   }

@@ -164,12 +164,13 @@ TEST_CASE("retarget track writes a track that drives the job like the tracker", 
 
 TEST_CASE("retarget track follows a head that starts turned away back to the clip's first frame",
           "[cli][retarget][track]") {
-  // Turned 60 degrees at first, the head is found only some frames in, as it turns to the
-  // camera; the track is followed back from there (track_backfill.h).
+  // Turned 85 degrees at first, past even the CNN detector's reach (about 75), the head is
+  // found only some frames in, as it turns to the camera; the track is followed back from
+  // there (track_backfill.h).
   TempDir dir;
   const std::string clip = dir / "turned.mp4";
   const int frames = 24;
-  const testing::TurningHead head("yaw=60", 4 * frames, false, true);
+  const testing::TurningHead head("yaw=85", 4 * frames, false, true);
   WriteClip(clip, frames, 25, [&](int t) {
     Points truth;
     return head.Frame(t, &truth);
@@ -190,8 +191,15 @@ TEST_CASE("retarget track follows a head that starts turned away back to the cli
       if (trust.hidden[k]) out.push_back(int(k));
     return out;
   };
-  const std::vector<int> turned = hidden(0);
-  INFO("hidden at frame 0: " << turned.size());
+  // Where the track reads the head turned 40-70 degrees (at 85 the far side is all hidden).
+  int at = -1;
+  for (int f = 0; f < frames && at < 0; ++f)
+    if (const auto a = ParseTrackLine(lines[f], "track").angles;
+        a && std::abs(a->yaw_deg) >= 40 && std::abs(a->yaw_deg) <= 70)
+      at = f;
+  REQUIRE(at >= 0);
+  const std::vector<int> turned = hidden(at);
+  INFO("hidden at frame " << at << ": " << turned.size());
   REQUIRE_FALSE(turned.empty());
   const bool left = turned.front() <= 7;
   for (int k : turned) CHECK((left ? k <= 7 : k >= 9 && k <= 16));

@@ -127,7 +127,8 @@ TEST_CASE("An eye closing with no iris in sight is taken for shut; one showing i
   seen.radius = 3;
   seen.confidence = 0.9;
   const std::array<Iris, 2> none{}, right_seen{Iris{}, seen};
-  const Points closed = WithShutEyesClosed(half, right_seen, layout, rest_openness);
+  const std::array<double, 2> reliable{1, 1};
+  const Points closed = WithShutEyesClosed(half, right_seen, layout, rest_openness, reliable);
   for (int i = 0; i < 2; ++i) {
     // The left eye shows none: its upper lid lies on its lower.
     CHECK(cv::norm(closed[layout.upper_lids[0][i]] - half[layout.lower_lids[0][i]]) < 1e-9);
@@ -135,9 +136,20 @@ TEST_CASE("An eye closing with no iris in sight is taken for shut; one showing i
     CHECK(closed[layout.upper_lids[1][i]] == half[layout.upper_lids[1][i]]);
   }
   // Open eyes are never closed, iris or none; and without a rest nothing is known.
-  CHECK(WithShutEyesClosed(rest, none, layout, rest_openness) == rest);
+  CHECK(WithShutEyesClosed(rest, none, layout, rest_openness, reliable) == rest);
   const std::array<double, 2> unknown{NAN, NAN};
-  CHECK(WithShutEyesClosed(half, none, layout, unknown) == half);
+  CHECK(WithShutEyesClosed(half, none, layout, unknown, reliable) == half);
+  // An eye whose iris is seldom found while open (glare on glasses) is not shut by its
+  // absence; the reliability is learnt from the open frames.
+  const std::array<double, 2> unreliable{0, 0};
+  CHECK(WithShutEyesClosed(half, none, layout, rest_openness, unreliable) == half);
+  IrisReliability reliability;
+  for (int t = 0; t < IrisReliability::kOpenFramesToJudge; ++t)
+    reliability.Add(rest, right_seen, layout, rest_openness);
+  CHECK(reliability.Of()[0] == 0);  // never seen open
+  CHECK(reliability.Of()[1] == 1);  // seen in every open frame
+  reliability.Add(half, none, layout, rest_openness);  // a closing frame does not count
+  CHECK(reliability.Of()[1] == 1);
 }
 
 }  // namespace retarget::testing

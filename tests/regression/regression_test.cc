@@ -322,6 +322,18 @@ TEST_CASE(
   CHECK(std::count(statuses.begin(), statuses.end(), "ok") == spec.frames);
 }
 
+TEST_CASE("Frame-accuracy regression: a head held at 60 degrees from its first frame",
+          "[regression][heavy]") {
+  // dlib's frontal detector never finds it (nor in the mirror): the track starts from the CNN
+  // detector's box and five points, the mean face posed by them.
+  ClipSpec spec;
+  spec.yaw_offset = 60;
+  spec.yaw_amplitude = 5;
+  std::vector<std::string> statuses;
+  Check("held_60", Run("held_60", spec, {}, RigPhotos::kTwoPoses, &statuses));
+  CHECK(std::count(statuses.begin(), statuses.end(), "ok") == spec.frames);
+}
+
 TEST_CASE("Frame-accuracy regression: expression from keyframes", "[regression][heavy]") {
   // Expression from keyframes over the tracked pose.
   TempDir keys;

@@ -43,3 +43,9 @@ gaze_tracker:      {point_rms_px: 11.0, pose_deg: 5.0, face_psnr_db: 17.0, face_
 # [6.4 px (jaw line 10.1), 3.7 deg, 19.7 dB, 0.80, 0.91 px]; the same clip from two neutral
 # photos at yaw -20 and +20 measures 19.8 dB, and the portrait must stay within 2 dB of it.
 one_portrait:      {point_rms_px: 8.5, pose_deg: 5.5, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 1.3}
+# A head held at 60 degrees (+-5) from its first frame, the rig's photos at +-20: dlib's
+# detector never finds it; the track starts from the CNN detector (YuNet) and its five points,
+# the cascade started from the mean face posed by them [11.2 px (jaw line 12.5), 10.5 deg,
+# 18.3 dB, 0.73, 0.50 px; started from dlib's frontal mean shape instead: 26.7 px, 26.3 deg,
+# 18.5 dB, 0.65, 0.95 px].
+held_60:           {point_rms_px: 14.0, pose_deg: 13.0, face_psnr_db: 17.0, face_ssim: 0.68, jitter_px: 0.9}

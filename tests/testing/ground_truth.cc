@@ -48,7 +48,7 @@ Camera CameraAt(const ClipSpec& spec, int t) {
 
 HeadAngles PoseAt(const ClipSpec& spec, int t) {
   const double s = Seconds(spec, t);
-  return {spec.yaw_amplitude * std::sin(1.1 * s), 8 * std::sin(0.8 * s + 0.7),
+  return {spec.yaw_offset + spec.yaw_amplitude * std::sin(1.1 * s), 8 * std::sin(0.8 * s + 0.7),
           5 * std::sin(0.6 * s + 0.3)};
 }
 

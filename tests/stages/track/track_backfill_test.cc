@@ -19,6 +19,9 @@ namespace {
 // 0.1 and more). The jaw is left out: the generated head's truth there is the hidden 3-D
 // jaw, where dlib marks the visible outline.
 constexpr double kOnFaceInnerError = 0.05;
+// Followed back to a head turned 75-85 degrees (past the detectors' reach): the predictor
+// there is off by up to 0.1 (measured 0.07-0.098 at frames 0-4).
+constexpr double kFarTurnedInnerError = 0.11;
 constexpr int kFrames = 60;  // 60 degrees to the front in 15 frames, and back
 
 double InnerError(const Points& got, const Points& truth) {
@@ -71,15 +74,15 @@ Run TrackWithBackfill(const testing::TurningHead& clip, size_t kept_bytes, int b
 
 TEST_CASE("A head that starts turned away is followed back from where it is first found",
           "[track][backfill]") {
-  const testing::TurningHead clip("yaw=60", kFrames, false, true);
+  const testing::TurningHead clip("yaw=85", kFrames, false, true);
   const Run run = TrackWithBackfill(clip, TrackBackfill::kDefaultKeptBytes);
-  REQUIRE(run.first_found > 0);  // the detector misses the turned head at first
+  REQUIRE(run.first_found > 0);  // the detectors miss the head turned past 75 degrees at first
   CHECK(run.FollowedBackAtStart() == run.first_found);
   CHECK(run.in_order);
   for (int frame = 0; frame < run.first_found; ++frame) {
     INFO("frame " << frame);
     REQUIRE(run.faces.at(frame).found);
-    CHECK(InnerError(run.faces.at(frame).points, run.truths.at(frame)) < kOnFaceInnerError);
+    CHECK(InnerError(run.faces.at(frame).points, run.truths.at(frame)) < kFarTurnedInnerError);
   }
 }
 
@@ -87,7 +90,7 @@ TEST_CASE(
     "The backfill reaches back only as far as the frames it keeps, and not across a "
     "frame without a picture",
     "[track][backfill]") {
-  const testing::TurningHead clip("yaw=60", kFrames, false, true);
+  const testing::TurningHead clip("yaw=85", kFrames, false, true);
   const size_t frame_bytes = 1280 * 720;  // one grey frame
   SECTION("kept: the two frames before the face") {
     const Run run = TrackWithBackfill(clip, 2 * frame_bytes);
