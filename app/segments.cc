@@ -322,7 +322,8 @@ SegmentPlan ReadPlan(const std::string& path) {
     plan.rig_fingerprint = json.at("rig_fingerprint").get<std::string>();
     const Json& options = json.at("options");
     plan.track_file = FromPlan(dir, options.at("track_file").get<std::string>());
-    plan.points_origin = static_cast<int>(whole(options.at("points_origin"), "points_origin", 0, 1));
+    plan.points_origin =
+        static_cast<int>(whole(options.at("points_origin"), "points_origin", 0, 1));
     plan.expression_track = FromPlan(dir, options.at("expression_track").get<std::string>());
     if (!options.at("neutral_frame").is_null())
       plan.neutral_frame = whole(options.at("neutral_frame"), "neutral_frame", 0, kMaxFrame);

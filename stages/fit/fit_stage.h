@@ -5,11 +5,11 @@
 
 #include <memory>
 
+#include "face/iris.h"
 #include "framework/options.h"
 #include "framework/stage.h"
 #include "stages/fit/expression_track.h"
 #include "stages/fit/frame_fitter.h"
-#include "face/iris.h"
 #include "stages/fit/gaze_follower.h"
 
 namespace retarget {

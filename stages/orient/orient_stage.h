@@ -23,7 +23,7 @@ class OrientStage : public FrameStage {
   const Rig& rig_;
   const RigModel& model_;
   double rig_yaw_min_ = 1e9, rig_yaw_max_ = -1e9;  // what the rig's photos span
-  double margin_deg_ = 0;  // how far past that span a turn is still covered
+  double margin_deg_ = 0;                          // how far past that span a turn is still covered
   double yaw_min_ = 1e9, yaw_max_ = -1e9;          // what the video reaches
   int64_t beyond_ = 0;
 };

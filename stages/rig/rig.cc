@@ -198,9 +198,10 @@ void ReadPhotos(const YamlReader& y, const YAML::Node& root, const RigLoadOption
   // One photo fixes no 3-D shape; ibug68 takes the mean face's depth, a custom scheme has
   // none to take.
   if (images.size() < 2 && rig.scheme != PointScheme::kIbug68)
-    y.Fail("images", "scheme custom needs two or more photos in distinct poses: one photo "
-                     "fixes no 3-D shape, and a custom markup has no mean face to take it from "
-                     "(scheme ibug68 starts from one photo)");
+    y.Fail("images",
+           "scheme custom needs two or more photos in distinct poses: one photo "
+           "fixes no 3-D shape, and a custom markup has no mean face to take it from "
+           "(scheme ibug68 starts from one photo)");
   if (images.size() > 1000) y.Fail("images", "more than 1000 photos");
   for (size_t i = 0; i < images.size(); ++i)
     rig.photos.push_back(ReadPhoto(y, images[i], fmt::format("images[{}]", i), options, rig));

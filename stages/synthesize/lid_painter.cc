@@ -50,8 +50,10 @@ float GreyAt(const cv::Mat& gray, cv::Point2d p) {
 double LashAbove(const cv::Mat& gray, cv::Point2d lid, cv::Point2d up, double width) {
   constexpr int kSteps = 35;
   std::vector<float> g;
-  for (int s = 0; s <= kSteps; ++s) g.push_back(GreyAt(gray, lid + up * (kLashSearch * width * s / kSteps)));
-  const int darkest = static_cast<int>(std::min_element(g.begin(), g.begin() + kSteps / 2) - g.begin());
+  for (int s = 0; s <= kSteps; ++s)
+    g.push_back(GreyAt(gray, lid + up * (kLashSearch * width * s / kSteps)));
+  const int darkest =
+      static_cast<int>(std::min_element(g.begin(), g.begin() + kSteps / 2) - g.begin());
   const float skin = *std::max_element(g.begin() + darkest, g.end());
   if (skin - g[darkest] < 15) return NAN;  // nothing stands out
   const float level = g[darkest] + float(kLashRise) * (skin - g[darkest]);
@@ -80,7 +82,9 @@ Points BrowOf(const Points& face, const FaceLayout& l, int e) {
   return Points(face.begin() + l.brows[5 * e], face.begin() + l.brows[5 * e] + 5);
 }
 
-double Opening(const Points& eye) { return 0.5 * (cv::norm(eye[5] - eye[1]) + cv::norm(eye[4] - eye[2])); }
+double Opening(const Points& eye) {
+  return 0.5 * (cv::norm(eye[5] - eye[1]) + cv::norm(eye[4] - eye[2]));
+}
 
 // Per eye 5 rows of 6 points (beyond the corner, corner, lid, lid, corner, beyond): the lid,
 // the lashes' top, the skin's start (drawn at the lashes' top), the skin drawn whole, the
@@ -94,7 +98,9 @@ Points Widened(const Points& four, const Points& eye) {
   const cv::Point2d out = (eye[0] - eye[3]) * kBeyondCorner;
   return {four[0] + out, four[0], four[1], four[2], four[3], four[3] - out};
 }
-double ColumnHeight(int i) { return i == 0 || i == kColumns - 1 ? 0.2 : i == 1 || i == 4 ? 0.5 : 1.0; }
+double ColumnHeight(int i) {
+  return i == 0 || i == kColumns - 1 ? 0.2 : i == 1 || i == 4 ? 0.5 : 1.0;
+}
 
 std::vector<Triangle> StripTriangles() {
   std::vector<Triangle> out;
@@ -109,13 +115,26 @@ std::vector<Triangle> StripTriangles() {
   return out;
 }
 
-// The lid's row and the lashes' top above it.
-void LidRows(const Points& eye, cv::Point2d up, double lash_share, Points* lid, Points* lashes) {
-  const double width = cv::norm(eye[3] - eye[0]);
-  *lid = Widened({eye[0], eye[1], eye[2], eye[3]}, eye);
-  lashes->clear();
+// An eye as the strips see it: its points, its brow's, its "up", its width, and its lid's row
+// with the lashes' top above it.
+struct EyeRows {
+  Points eye, brow;
+  cv::Point2d up;
+  double width = 0;
+  Points lid, lashes;
+};
+
+EyeRows EyeRowsOf(const Points& face, const FaceLayout& layout, int e, double lash_share) {
+  EyeRows r;
+  r.eye = EyeOf(face, layout, e);
+  r.brow = BrowOf(face, layout, e);
+  r.up = Up(r.eye, r.brow);
+  r.width = cv::norm(r.eye[3] - r.eye[0]);
+  r.lid = Widened({r.eye[0], r.eye[1], r.eye[2], r.eye[3]}, r.eye);
   // Thinner toward the corners, where the lid's edge runs into them.
-  for (int i = 0; i < kColumns; ++i) lashes->push_back((*lid)[i] + lash_share * width * ColumnHeight(i) * up);
+  for (int i = 0; i < kColumns; ++i)
+    r.lashes.push_back(r.lid[i] + lash_share * r.width * ColumnHeight(i) * r.up);
+  return r;
 }
 
 void Append(Points* out, const std::vector<Points>& rows) {
@@ -127,40 +146,35 @@ void Append(Points* out, const std::vector<Points>& rows) {
 Points LidPainter::StripPoints(const Points& face, const std::array<double, 2>& lash_share) const {
   Points out;
   for (int e = 0; e < 2; ++e) {
-    const Points eye = EyeOf(face, layout_, e), brow = BrowOf(face, layout_, e);
-    const cv::Point2d up = Up(eye, brow);
-    const double width = cv::norm(eye[3] - eye[0]);
-    Points lid, lashes, whole, top;
-    LidRows(eye, up, lash_share[e], &lid, &lashes);
+    const EyeRows r = EyeRowsOf(face, layout_, e, lash_share[e]);
+    Points whole, top;
     for (int i = 0; i < kColumns; ++i) {
-      const cv::Point2d b = Along(brow, 4.0 * i / (kColumns - 1));
+      const cv::Point2d b = Along(r.brow, 4.0 * i / (kColumns - 1));
       // The skin's top above the lashes' whatever the brow does (a frown lowers it).
-      const double rise = std::max((b - lashes[i]).dot(up) * kSkinTop, 0.05 * width);
-      whole.push_back(lashes[i] + kSkinWhole * rise * up);
-      top.push_back(lashes[i] + rise * up);
+      const double rise = std::max((b - r.lashes[i]).dot(r.up) * kSkinTop, 0.05 * r.width);
+      whole.push_back(r.lashes[i] + kSkinWhole * rise * r.up);
+      top.push_back(r.lashes[i] + rise * r.up);
     }
     // The skin strip starts at the lashes' top (a row of its own: its source lies elsewhere).
-    Append(&out, {lid, lashes, lashes, whole, top});
+    Append(&out, {r.lid, r.lashes, r.lashes, whole, top});
   }
   return out;
 }
 
-Points LidPainter::SourcePoints(const Points& photo, const std::array<double, 2>& lash_share) const {
+Points LidPainter::SourcePoints(const Points& photo,
+                                const std::array<double, 2>& lash_share) const {
   Points out;
   for (int e = 0; e < 2; ++e) {
-    const Points eye = EyeOf(photo, layout_, e), brow = BrowOf(photo, layout_, e);
-    const cv::Point2d up = Up(eye, brow);
-    const double width = cv::norm(eye[3] - eye[0]);
-    Points lid, lashes;
-    LidRows(eye, up, lash_share[e], &lid, &lashes);
+    const EyeRows r = EyeRowsOf(photo, layout_, e, lash_share[e]);
     // The skin under the lower lid, past its lashes, mirrored: the open eye's own lid skin
     // lies folded under the brow, often too thin to stretch (a low brow meets the lashes).
-    const Points lower = Widened({eye[0], eye[5], eye[4], eye[3]}, eye);
+    const Points lower = Widened({r.eye[0], r.eye[5], r.eye[4], r.eye[3]}, r.eye);
     std::vector<Points> below(3);
-    for (int r = 0; r < 3; ++r)
+    for (int row = 0; row < 3; ++row)
       for (int i = 0; i < kColumns; ++i)
-        below[r].push_back(lower[i] - up * (width * kUnderEye[r] * std::max(0.5, ColumnHeight(i))));
-    Append(&out, {lid, lashes, below[0], below[1], below[2]});
+        below[row].push_back(lower[i] -
+                             r.up * (r.width * kUnderEye[row] * std::max(0.5, ColumnHeight(i))));
+    Append(&out, {r.lid, r.lashes, below[0], below[1], below[2]});
   }
   return out;
 }
@@ -186,9 +200,9 @@ void LidPainter::Paint(SynthesizedFace* face, const Points& drawn, const Points&
   std::array<double, 2> closed{}, share{};
   for (int e = 0; e < 2; ++e) {
     const double at_rest = Opening(EyeOf(rest, layout_, e));
-    closed[e] = at_rest > 0 ? Ramp(1 - Opening(EyeOf(drawn, layout_, e)) / at_rest, kLidsFrom,
-                                   kLidsWhole)
-                            : 0.0;
+    closed[e] = at_rest > 0
+                    ? Ramp(1 - Opening(EyeOf(drawn, layout_, e)) / at_rest, kLidsFrom, kLidsWhole)
+                    : 0.0;
     for (const BlendSource& s : sources) share[e] += s.weight * lash_share_[s.photo][e];
   }
   if (closed[0] <= 0 && closed[1] <= 0) return;

@@ -8,8 +8,9 @@
 // drawn eye is more closed than at rest, the band is drawn again in two strips: the lashes at
 // their own height along the drawn lid, and above them skin, fading out toward the brow. The
 // skin comes from under the lower lid: an open eye's lid skin lies folded under the brow,
-// often too thin to stretch (a low brow meets the lashes). Texture and blend as the face's (a TextureMapper over the
-// photos the face is drawn from, by their weights), by how closed the eye is.
+// often too thin to stretch (a low brow meets the lashes). Texture and blend as the face's (a
+// TextureMapper over the photos the face is drawn from, by their weights), by how closed the eye
+// is.
 #pragma once
 
 #include <opencv2/core.hpp>

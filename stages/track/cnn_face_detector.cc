@@ -47,8 +47,8 @@ CnnFaceDetector::CnnFaceDetector(const std::string& model_path) {
     for (const char* what : {"cls", "obj", "bbox", "kps"})
       if (std::find(outputs_.begin(), outputs_.end(), fmt::format("{}_{}", what, stride)) ==
           outputs_.end())
-        throw RunError(fmt::format("{}: not a YuNet model (no output {}_{})", model_path, what,
-                                   stride));
+        throw RunError(
+            fmt::format("{}: not a YuNet model (no output {}_{})", model_path, what, stride));
 }
 
 std::vector<CnnFace> CnnFaceDetector::Detect(const cv::Mat& image, double min_score) const {
@@ -59,8 +59,8 @@ std::vector<CnnFace> CnnFaceDetector::Detect(const cv::Mat& image, double min_sc
   const double scale = double(kInputSide) / std::max(bgr.cols, bgr.rows);
   cv::Mat canvas(kInputSide, kInputSide, CV_8UC3, cv::Scalar(0, 0, 0)), resized;
   cv::resize(bgr, resized, {}, scale, scale, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
-  resized.copyTo(canvas(cv::Rect(0, 0, std::min(resized.cols, kInputSide),
-                                 std::min(resized.rows, kInputSide))));
+  resized.copyTo(canvas(
+      cv::Rect(0, 0, std::min(resized.cols, kInputSide), std::min(resized.rows, kInputSide))));
   std::vector<cv::Mat> outs;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -83,7 +83,8 @@ std::vector<CnnFace> CnnFaceDetector::Detect(const cv::Mat& image, double min_sc
       if (score < min_score) continue;
       const double col = i % cols, row = i / cols;
       const double cx = (col + b[4 * i]) * stride, cy = (row + b[4 * i + 1]) * stride;
-      const double w = std::exp(double(b[4 * i + 2])) * stride, h = std::exp(double(b[4 * i + 3])) * stride;
+      const double w = std::exp(double(b[4 * i + 2])) * stride,
+                   h = std::exp(double(b[4 * i + 3])) * stride;
       CnnFace f;
       f.score = score;
       f.box = {(cx - w / 2) / scale, (cy - h / 2) / scale, w / scale, h / scale};

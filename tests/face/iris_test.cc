@@ -146,8 +146,8 @@ TEST_CASE("An eye closing with no iris in sight is taken for shut; one showing i
   IrisReliability reliability;
   for (int t = 0; t < IrisReliability::kOpenFramesToJudge; ++t)
     reliability.Add(rest, right_seen, layout, rest_openness);
-  CHECK(reliability.Of()[0] == 0);  // never seen open
-  CHECK(reliability.Of()[1] == 1);  // seen in every open frame
+  CHECK(reliability.Of()[0] == 0);                     // never seen open
+  CHECK(reliability.Of()[1] == 1);                     // seen in every open frame
   reliability.Add(half, none, layout, rest_openness);  // a closing frame does not count
   CHECK(reliability.Of()[1] == 1);
 }

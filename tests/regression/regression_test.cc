@@ -49,8 +49,9 @@ cv::Mat EyeBoxes(const Points& points, cv::Size size) {
     const cv::Point2d a = points[first], b = points[first + 3];
     const double width = cv::norm(b - a);
     const cv::Point2d centre = 0.5 * (a + b);
-    cv::rectangle(mask, cv::Rect(cv::Point(centre - cv::Point2d(0.6 * width, 0.25 * width)),
-                                 cv::Point(centre + cv::Point2d(0.6 * width, 0.25 * width))),
+    cv::rectangle(mask,
+                  cv::Rect(cv::Point(centre - cv::Point2d(0.6 * width, 0.25 * width)),
+                           cv::Point(centre + cv::Point2d(0.6 * width, 0.25 * width))),
                   255, cv::FILLED);
   }
   return mask;
@@ -228,8 +229,7 @@ void Check(const std::string& name, const Metrics& m) {
   CHECK(m.ssim > b["face_ssim"].as<double>());
   CHECK(m.jitter < b["jitter_px"].as<double>());
   if (b["shut_eyes_ssim"]) {
-    fmt::print("{:<18} the eyes where the truth's are shut: SSIM {:.3f}\n", name,
-               m.shut_eyes_ssim);
+    fmt::print("{:<18} the eyes where the truth's are shut: SSIM {:.3f}\n", name, m.shut_eyes_ssim);
     CHECK(m.shut_eyes_ssim > b["shut_eyes_ssim"].as<double>());
   }
   if (b["gaze_corr"]) {
@@ -318,7 +318,8 @@ TEST_CASE(
   spec.size = {480, 270};
   spec.second_person = true;
   std::vector<std::string> statuses;
-  Check("two_faces", Run("two_faces", spec, {"--set", "track.face=centre"}, RigPhotos::kTwoPoses, &statuses));
+  Check("two_faces",
+        Run("two_faces", spec, {"--set", "track.face=centre"}, RigPhotos::kTwoPoses, &statuses));
   CHECK(std::count(statuses.begin(), statuses.end(), "ok") == spec.frames);
 }
 
@@ -340,8 +341,8 @@ TEST_CASE("Frame-accuracy regression: expression from keyframes", "[regression][
   std::ofstream(keys / "expr.yaml") << "keys: [{frame: 0, smile: 0.0}, {frame: 59, smile: 1.0}]\n";
   ClipSpec spec;
   spec.expressions = false;
-  Check("expression_track",
-        Run("expression_track", spec, {"--expression-track", keys / "expr.yaml"}, RigPhotos::kTwoPoses));
+  Check("expression_track", Run("expression_track", spec,
+                                {"--expression-track", keys / "expr.yaml"}, RigPhotos::kTwoPoses));
 }
 
 TEST_CASE("Frame-accuracy regression: no neutral first frame", "[regression][heavy]") {

@@ -72,8 +72,8 @@ FaceGenerator::Weights ExpressionAt(const ClipSpec& spec, int t) {
     case ExpressionPath::kLookingAbout: {
       const double phase = std::fmod(s, 1.3);
       const double blink = spec.path_kind == ExpressionPath::kLookingAbout ? 0.0
-                           : phase < 0.17                                ? std::sin(M_PI * phase / 0.17)
-                                                                         : 0.0;
+                           : phase < 0.17 ? std::sin(M_PI * phase / 0.17)
+                                          : 0.0;
       // The eyes look aside (up to 3 mm, about a third of the way to a corner) and a little
       // up and down, slowly, with a quick glance now and then.
       const double glance = std::fmod(s, 2.9) < 0.4 ? 1.5 : 0.0;

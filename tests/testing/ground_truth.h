@@ -39,7 +39,7 @@ struct ClipSpec {
   double focal_mm = 0;  // 0: orthographic
   int gap_from = -1, gap_to = -1;
   double yaw_amplitude = 25;
-  double yaw_offset = 0;  // the turn is about this yaw (degrees): a head held turned
+  double yaw_offset = 0;    // the turn is about this yaw (degrees): a head held turned
   bool expressions = true;  // false: a neutral face throughout
   ExpressionPath path_kind = ExpressionPath::kStandard;
   unsigned path_seed = 0;  // 0: the standard path; else a random smooth path of this seed

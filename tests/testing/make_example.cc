@@ -84,7 +84,8 @@ TEST_CASE("make a ground-truth clip") {
       FAIL("unknown key " + k);
   }
   WriteGroundTruthClip(g_out, spec);
-  WriteGeneratedRig(fs::path(g_out) / "rig", spec.subject_seed, spec.scale, third_pose ? RigPhotos::kThreePoses : RigPhotos::kTwoPoses);
+  WriteGeneratedRig(fs::path(g_out) / "rig", spec.subject_seed, spec.scale,
+                    third_pose ? RigPhotos::kThreePoses : RigPhotos::kTwoPoses);
 }
 
 TEST_CASE("make the example") {

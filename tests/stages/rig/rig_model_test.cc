@@ -133,12 +133,12 @@ TEST_CASE("One portrait is a rig: its camera and depth from the mean face, any p
   CHECK(model.orientation_source == OrientationSource::kMeanFace);
   CheckAngles(model.angles[0], {0, 0, 0}, kAngleTolDeg);
   // The subject is the mean face, whose depth the portrait takes: every pose is exact.
-  for (const HeadAngles& a : {HeadAngles{25, 0, 0}, HeadAngles{-30, 10, 5}, HeadAngles{0, -15, 0}}) {
+  for (const HeadAngles& a :
+       {HeadAngles{25, 0, 0}, HeadAngles{-30, 10, 5}, HeadAngles{0, -15, 0}}) {
     INFO("yaw " << a.yaw_deg << " pitch " << a.pitch_deg);
     const Points control = ControlPointsAt(model, 68, a, 1.6, {160, 160});
     const Points drawn = model.bases[0].Synthesize(model.bases[0].Fit(control));
-    CHECK(MaxError(drawn, ProjectFace(ExpressionFace("neutral"), a, 1.6, {160, 160})) <
-          kExactPx);
+    CHECK(MaxError(drawn, ProjectFace(ExpressionFace("neutral"), a, 1.6, {160, 160})) < kExactPx);
   }
 }
 

@@ -20,8 +20,8 @@ constexpr double kMarkTolerance = 0.4;
 
 cv::Rect2d BoundsOf(const Points& p) {
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-  for (const auto& q : p) x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x),
-                          y1 = std::max(y1, q.y);
+  for (const auto& q : p)
+    x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
@@ -34,9 +34,10 @@ double Overlap(const cv::Rect2d& a, const cv::Rect2d& b) {
 // theirs, its marks on the eyes' centres, the nose's tip and the mouth's corners.
 void CheckOnFace(const std::vector<CnnFace>& faces, const Points& truth) {
   REQUIRE_FALSE(faces.empty());
-  const CnnFace& f = *std::max_element(faces.begin(), faces.end(), [&](const auto& a, const auto& b) {
-    return Overlap(a.box, BoundsOf(truth)) < Overlap(b.box, BoundsOf(truth));
-  });
+  const CnnFace& f =
+      *std::max_element(faces.begin(), faces.end(), [&](const auto& a, const auto& b) {
+        return Overlap(a.box, BoundsOf(truth)) < Overlap(b.box, BoundsOf(truth));
+      });
   CHECK(Overlap(f.box, BoundsOf(truth)) > 0.4);
   const FaceLayout l = Ibug68Layout();
   const double eyes = EyeDistance(truth, l);
