@@ -40,6 +40,10 @@ struct Metrics {
   // the truth's eyes are nearly shut: an iris or white showing through a drawn blink lowers
   // it (SSIM rather than PSNR: the structure, less the skin's tone). NaN without such frames.
   double shut_eyes_ssim = NAN;
+  // The brows' inner ends' distance (ibug68 21-22, over the eyes' distance), output against
+  // truth: correlation and amplitude over the clip (a frown draws them together); NaN when
+  // the truth's does not move.
+  double knit_corr = NAN, knit_amp = NAN;
 };
 
 // The boxes around the two eyes of ibug68 points, each half the eye's width tall.
@@ -138,6 +142,10 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
   std::vector<double> gaze_got, gaze_want;
   double shut_ssim = 0;
   int shut_frames = 0;
+  std::vector<double> knit_got, knit_want;
+  const auto inner_brows = [](const Points& p) {
+    return cv::norm(p[22] - p[21]) / cv::norm(0.5 * (p[36] + p[39]) - 0.5 * (p[42] + p[45]));
+  };
   const auto eyes_mm = FaceGenerator(spec.performer_seed).Landmarks({});
   const double eye_mm =
       0.5 * (cv::norm(eyes_mm[39] - eyes_mm[36]) + cv::norm(eyes_mm[45] - eyes_mm[42]));
@@ -161,6 +169,8 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
       if (k <= 16) jaw_sq += error.back().dot(error.back()), ++jaw_points;
     }
     const double frame_rms = std::sqrt(frame_sq / double(want.points.size()));
+    knit_got.push_back(inner_brows(got.points));
+    knit_want.push_back(inner_brows(want.points));
     if (frame_rms > m.worst_points) m.worst_points = frame_rms, m.worst_points_frame = int(i);
     if (!previous_error.empty()) {
       for (size_t k = 0; k < error.size(); ++k) {
@@ -207,6 +217,8 @@ Metrics Run(const std::string& name, const ClipSpec& spec, std::vector<std::stri
   m.ssim = ssim / m.compared;
   m.jitter = std::sqrt(jitter / std::max(1, jitter_n));
   if (shut_frames > 0) m.shut_eyes_ssim = shut_ssim / shut_frames;
+  if (Number(truth.front(), "knit") >= 0)
+    std::tie(m.knit_corr, m.knit_amp) = CorrelationAndRatio(knit_got, knit_want);
   if (gaze_got.size() > 10)
     std::tie(m.gaze_corr, m.gaze_amp) = CorrelationAndRatio(gaze_got, gaze_want);
   return m;
@@ -231,6 +243,13 @@ void Check(const std::string& name, const Metrics& m) {
   if (b["shut_eyes_ssim"]) {
     fmt::print("{:<18} the eyes where the truth's are shut: SSIM {:.3f}\n", name, m.shut_eyes_ssim);
     CHECK(m.shut_eyes_ssim > b["shut_eyes_ssim"].as<double>());
+  }
+  if (b["knit_corr"]) {
+    fmt::print("{:<18} the brows' inner ends: correlation {:.3f}, amplitude {:.3f}\n", name,
+               m.knit_corr, m.knit_amp);
+    CHECK(m.knit_corr > b["knit_corr"].as<double>());
+    CHECK(m.knit_amp > b["knit_amp_min"].as<double>());
+    CHECK(m.knit_amp < b["knit_amp_max"].as<double>());
   }
   if (b["gaze_corr"]) {
     fmt::print("{:<18} gaze along the eyes: correlation {:.3f}, amplitude {:.3f}\n", name,

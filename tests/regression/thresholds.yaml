@@ -27,14 +27,17 @@ turned_head:       {point_rms_px: 9.5, pose_deg: 6.5, face_psnr_db: 17.0, face_s
 # person would put the points some 200 px off].
 turned_50:         {point_rms_px: 9.5, pose_deg: 7.5, face_psnr_db: 17.0, face_ssim: 0.67, jitter_px: 2.0}
 two_faces:         {point_rms_px: 9.0, pose_deg: 6.0, face_psnr_db: 17.0, face_ssim: 0.68, jitter_px: 1.0}
-# The performer blinks fully and raises the brows (ExpressionPath::kBlinking), given as exact
-# points: dlib reads the generated shut eye as open, its upper lid sliding onto the brow
-# [8.3 px, 0.4 deg, 19.4 dB, 0.78, 0.31 px]. shut_eyes_ssim: the eyes' boxes where the
-# truth's are shut [0.364; the same run with the eyes held open: 0.254, which must fail].
-blinks_exact:      {point_rms_px: 11.0, pose_deg: 2.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 0.8, shut_eyes_ssim: 0.31}
+# The performer blinks fully, raises and knits the brows (ExpressionPath::kBlinking), given as
+# exact points: dlib reads the generated shut eye as open, its upper lid sliding onto the brow
+# [8.3 px, 0.4 deg, 19.4 dB, 0.77, 0.31 px]. shut_eyes_ssim: the eyes' boxes where the
+# truth's are shut [0.366; the same run with the eyes held open: 0.254, which must fail].
+# knit: the brows' inner ends' distance against the truth's [correlation 0.992, amplitude
+# 0.905]. Through the tracker dlib reads the generated knit against the truth (-0.63): not
+# bounded there.
+blinks_exact:      {point_rms_px: 11.0, pose_deg: 2.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 0.8, shut_eyes_ssim: 0.31, knit_corr: 0.85, knit_amp_min: 0.7, knit_amp_max: 1.3}
 # The performer looks about and raises the brows without blinking (kLookingAbout), the
-# built-in tracker [8.6 px, 3.2 deg, 19.3 dB, 0.81, 0.85 px]. The gaze in the report against
-# the truth's along the eyes [correlation 0.913, amplitude 1.16]: the truth is the irises'
+# built-in tracker [8.3 px, 3.3 deg, 19.4 dB, 0.81, 0.38 px]. The gaze in the report against
+# the truth's along the eyes [correlation 0.964, amplitude 1.12]: the truth is the irises'
 # move in the head frame, the report's reading the iris between the eye's corners in the
 # image, which the head's turn (+-15 degrees) moves too, as it moves the subject's drawn at
 # the same pose.

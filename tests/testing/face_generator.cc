@@ -22,8 +22,8 @@ constexpr double kStep = 2.0;         // mm between grid vertices
 constexpr double kTexel = 0.25;       // mm per texel
 constexpr double kLipCreaseMm = 2.5;  // the lips' fine creases, apart
 constexpr double kU0 = -90, kV0 = -130, kUSize = 180, kVSize = 250;
-const char* kExpressions[] = {"neutral", "smile", "open", "brows", "blink"};
-constexpr int kCount = 5;
+const char* kExpressions[] = {"neutral", "smile", "open", "brows", "knit", "blink"};
+constexpr int kCount = 6;
 
 double EllipsoidZ(double x, double y) {
   const double q = 1 - std::pow((x - kCx) / kRx, 2) - std::pow((y - kCy) / kRy, 2);
@@ -336,7 +336,7 @@ Points FaceGenerator::Render(cv::Mat& image, const HeadAngles& pose, const Weigh
 Points FaceGenerator::RenderAt(cv::Mat& image, const HeadAngles& pose, const Weights& expression,
                                const Camera& camera) const {
   const Model& m = BuildModel(seed_, identity_, skin_, iris_hue_, noise_);
-  double w[kCount] = {1, 0, 0, 0, 0};
+  double w[kCount] = {1, 0, 0, 0, 0, 0};
   double rest = 1;
   for (int e = 1; e < kCount; ++e) {
     const auto it = expression.find(kExpressions[e]);

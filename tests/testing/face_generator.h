@@ -32,7 +32,7 @@ class FaceGenerator {
  public:
   explicit FaceGenerator(unsigned seed = 1);
 
-  // Expression weights by name: neutral, smile, open, brows, blink (missing ones 0, neutral
+  // Expression weights by name: neutral, smile, open, brows, knit, blink (missing ones 0, neutral
   // takes the rest); and the gaze, "gaze_x" and "gaze_y": the irises moved this many mm from
   // looking ahead (x toward the image's right for a frontal head, y down).
   using Weights = std::map<std::string, double>;

@@ -77,8 +77,10 @@ FaceGenerator::Weights ExpressionAt(const ClipSpec& spec, int t) {
       // The eyes look aside (up to 3 mm, about a third of the way to a corner) and a little
       // up and down, slowly, with a quick glance now and then.
       const double glance = std::fmod(s, 2.9) < 0.4 ? 1.5 : 0.0;
+      // The brows raised for about a second, and between raises knitted in a frown.
       return {{"blink", blink},
               {"brows", std::pow(std::max(0.0, std::sin(1.3 * s - 1)), 3)},
+              {"knit", std::pow(std::max(0.0, -std::sin(1.3 * s - 1)), 3)},
               {"gaze_x", 3.0 * std::sin(0.8 * s) - glance},
               {"gaze_y", 1.2 * std::sin(1.9 * s + 0.5)}};
     }
@@ -107,7 +109,7 @@ void WriteGroundTruthClip(const std::filesystem::path& folder, const ClipSpec& s
     const bool visible = !(t >= spec.gap_from && t < spec.gap_to);
     if (visible) track << FormatTrackLine({t, performer_points, 1.0, pose, {}}) << "\n";
     std::string weights;
-    for (const char* name : {"smile", "open", "brows", "blink", "gaze_x", "gaze_y"}) {
+    for (const char* name : {"smile", "open", "brows", "knit", "blink", "gaze_x", "gaze_y"}) {
       const auto it = expression.find(name);
       weights += fmt::format("{}\"{}\": {:.4f}", weights.empty() ? "" : ", ", name,
                              it == expression.end() ? 0.0 : it->second);

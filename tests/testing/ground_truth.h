@@ -25,7 +25,8 @@ enum class ExpressionPath {
   kStandard,       // smile and open mouth come and go, in turn
   kStartsSmiling,  // a broad smile at frame 0 fading over a second, later small smiles
   kTalking,        // the mouth opening and closing about three times a second
-  kBlinking,  // a blink about every 1.3 s, the brows raised now and then, the eyes looking about
+  kBlinking,  // a blink about every 1.3 s, the brows raised and knitted in turn, the eyes looking
+              // about
   kLookingAbout,  // as kBlinking without the blinks: dlib reads a generated shut eye as open
 };
 

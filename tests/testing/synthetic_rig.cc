@@ -23,6 +23,9 @@ std::vector<cv::Point3d> ExpressionFace(const std::string& expression) {
     for (int k = 5; k <= 11; ++k) f[k] += cv::Point3d(0, 10, 0);
   } else if (expression == "brows") {
     for (int k = 17; k <= 26; ++k) f[k] += cv::Point3d(0, -6, 0);
+  } else if (expression == "knit") {  // a frown: the brows' inner ends together and down
+    f[21] += cv::Point3d(4, 3, 0), f[22] += cv::Point3d(-4, 3, 0);
+    f[20] += cv::Point3d(2, 1.5, 0), f[23] += cv::Point3d(-2, 1.5, 0);
   } else if (expression == "blink") {  // the upper lids down onto the lower ones
     for (const auto& [upper, lower] : {std::pair<int, int>{37, 41}, {38, 40}, {43, 47}, {44, 46}})
       f[upper] += cv::Point3d(0, f[lower].y - f[upper].y - 0.3, 0);

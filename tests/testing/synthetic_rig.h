@@ -19,7 +19,8 @@
 namespace retarget::testing {
 
 // The mean face with an expression applied: "neutral", "smile" (mouth corners out and up),
-// "open" (jaw and lower lip down), "brows" (brows up), "blink" (upper lids down to the lower).
+// "open" (jaw and lower lip down), "brows" (brows up), "knit" (the brows' inner ends together
+// and down, a frown), "blink" (upper lids down to the lower).
 std::vector<cv::Point3d> ExpressionFace(const std::string& expression);
 
 // Scaled orthographic projection: scale px per mm, the head centre at `centre`.
