@@ -44,6 +44,7 @@ void AddFace(const Frame& frame, const FitResult& fit, const Rig& rig, const Fac
     line["regions"] = regions;
   }
   if (fit.gaze) line["gaze"] = {Rounded(fit.gaze->x, 3), Rounded(fit.gaze->y, 3)};
+  if (!fit.cut_motion.empty()) line["cut_motion"] = fit.cut_motion;
   line["motion_px"] = Rounded(fit.motion_px, 2);
   line["residual_px"] = Rounded(fit.residual_px, 2);
   const SynthesizedFace* face = frame.Find<SynthesizedFace>();

@@ -57,6 +57,9 @@ struct FitResult {
   // before the performer's irises are first seen.
   std::optional<cv::Point2d> gaze;
   cv::Point2d gaze_shift{0, 0};
+  // Where the performer moves further than the rig's photos and the bound on motion beyond
+  // them allow, so the output shows less: "the mouth opens wider", ... (CutMotion).
+  std::vector<std::string> cut_motion;
 };
 
 // The subject's head orientation in a frame, for blending, culling and depth order.

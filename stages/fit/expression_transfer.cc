@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <numeric>
 
@@ -616,8 +617,19 @@ TransferResult ExpressionTransfer::Transfer(const Points& performer,
         upper_[k] * length * q / (1 + q) + (1 - upper_[k]) * std::max(0.0, length - noise_[k]);
     m *= options_.motion_gain * weights[k] * std::min(passed, limit_[k]) / length;
     out.motion[k] = m;
+    if (passed > limit_[k] && weights[k] > 0) {
+      out.cut.resize(n, false);
+      out.cut[k] = true;
+    }
   }
   KeepClosedPairsApart(shown, &out.motion);
+  // Lids or lips that close whole lose nothing to the bound.
+  if (!out.cut.empty())
+    for (const auto& [upper, lower] : closing_pairs_) {
+      const double up = subject_neutral_[upper].y + shown[upper].y + out.motion[upper].y;
+      const double low = subject_neutral_[lower].y + shown[lower].y + out.motion[lower].y;
+      if (low - up <= 1e-6 * size_) out.cut[upper] = out.cut[lower] = false;
+    }
   return out;
 }
 
@@ -659,6 +671,45 @@ void ExpressionTransfer::KeepClosedPairsApart(const Points& shown, Points* motio
     (*motion)[upper].y += meet - up.y;
     (*motion)[lower].y += meet - low.y;
   }
+}
+
+namespace {
+
+// The mean motion of a region's points that were cut, weighed by membership; none uncut.
+std::optional<cv::Point2d> CutMean(const FaceLayout& l, const TransferResult& r, int region) {
+  if (region < 0) return std::nullopt;
+  cv::Point2d sum(0, 0);
+  double mass = 0;
+  for (size_t k = 0; k < r.cut.size(); ++k)
+    if (r.cut[k]) sum += l.membership[k][region] * r.motion[k], mass += l.membership[k][region];
+  if (mass < 0.5) return std::nullopt;
+  return sum * (1.0 / mass);
+}
+
+}  // namespace
+
+std::vector<std::string> CutMotion(const FaceLayout& l, const TransferResult& r) {
+  if (r.cut.empty() || !l.has_features()) return {};
+  std::vector<std::string> out;
+  if (CutMean(l, r, l.region("mouth"))) {
+    const double opening = r.motion[l.lip_centres[1]].y - r.motion[l.lip_centres[0]].y;
+    out.push_back(opening > 0 ? "the mouth opens wider" : "the mouth stretches further");
+  }
+  if (const auto m = CutMean(l, r, l.region("eyes")))
+    out.push_back(m->y < 0 ? "the eyes open wider" : "the lids close further");
+  if (const auto m = CutMean(l, r, l.region("brows")))
+    out.push_back(m->y < 0 ? "the brows rise higher" : "the brows lower further");
+  return out;
+}
+
+std::string PhotoThatHelps(const std::string& cut) {
+  if (cut == "the mouth opens wider") return "a photo with the mouth open wide";
+  if (cut == "the mouth stretches further") return "a photo with a broad smile";
+  if (cut == "the eyes open wider") return "a photo with the eyes wide open";
+  if (cut == "the lids close further") return "a photo with the eyes shut";
+  if (cut == "the brows rise higher") return "a photo with the brows raised";
+  if (cut == "the brows lower further") return "a photo frowning";
+  return "a photo of that expression";
 }
 
 }  // namespace retarget

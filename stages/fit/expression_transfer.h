@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <utility>
+#include <string>
 #include <vector>
 
 #include "face/face_layout.h"
@@ -79,7 +80,16 @@ struct TransferResult {
   std::vector<std::vector<double>> region_weights;
   std::vector<std::vector<double>> geometry_weights;
   Points motion;  // per point: canonical motion beyond the rig's expressions (0 where unknown)
+  // Per point: its motion was cut at the bound on motion beyond the rig (limits), where the
+  // output shows less than the performer does. Empty: none.
+  std::vector<bool> cut;
 };
+
+// What the cut motion of a frame shows, region by region, as a user reads it: "the mouth
+// opens wider", "the brows rise higher", ... (ibug68 features; none without them).
+std::vector<std::string> CutMotion(const FaceLayout& layout, const TransferResult& result);
+// What photo would show it: "a photo with the mouth open wider", ...
+std::string PhotoThatHelps(const std::string& cut_motion);
 
 class ExpressionTransfer {
  public:

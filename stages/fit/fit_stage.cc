@@ -2,12 +2,25 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
 
 #include "base/error.h"
 #include "base/text.h"
 
 namespace retarget {
+namespace {
+
+// Motion cut at its bound in at least this many frames and this share (%) of the fitted ones
+// is warned of.
+constexpr int64_t kCutFramesToWarn = 5, kCutShareToWarn = 2;
+
+std::string Capitalized(std::string s) {
+  if (!s.empty()) s[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
+}  // namespace
 
 const OptionTable<FitOptions>& TableOf(const FitOptions&) {
   static const auto table =
@@ -124,6 +137,8 @@ void FitStage::process(Frame& frame, StageContext&) {
   fell_back_ += r.fell_back;
   not_fitted_ += !r.ok;
   extrapolated_ += r.extrapolating;
+  fitted_ += r.ok;
+  for (const std::string& cut : r.cut_motion) ++cut_[cut];
   // A frame that could not be fitted shows the last good one: held, as for a lost face.
   frame.status = !r.ok         ? FrameStatus::kPassthrough
                  : r.fell_back ? FrameStatus::kHeld
@@ -142,11 +157,22 @@ StageSummary FitStage::close(StageContext&) {
         "{} frames could not be fitted before a first good one (fewer than four of the rig's "
         "rigid points known, or a shape no face makes) and are shown unchanged",
         not_fitted_));
-  if (extrapolated_)
-    s.warnings.push_back(
-        fmt::format("{} frames needed expression weights beyond the rig's photos "
-                    "(a photo of that expression would help)",
-                    extrapolated_));
+  // Expression weights beyond the rig's photos are how another person's face is fitted: a
+  // figure, not a fault. A warning where the output shows visibly less than the performer
+  // does: motion cut at its bound, said by region and direction.
+  // A moment is not worth a warning: it is a count.
+  const int64_t worth = std::max<int64_t>(kCutFramesToWarn, fitted_ * kCutShareToWarn / 100);
+  for (const auto& [cut, frames] : cut_) {
+    if (frames < worth) {
+      s.counts.push_back({cut + " (cut at the bound)", frames});
+      continue;
+    }
+    s.warnings.push_back(fmt::format(
+        "{} than the rig's photos and the bound on motion beyond them allow in {:.0f}% of the "
+        "frames ({}): the output shows less there; {} would help",
+        Capitalized(cut), 100.0 * double(frames) / double(std::max<int64_t>(1, fitted_)), frames,
+        PhotoThatHelps(cut)));
+  }
   return s;
 }
 

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <array>
+#include <map>
+#include <string>
 
 #include <memory>
 
@@ -44,7 +46,8 @@ class FitStage : public FrameStage {
   std::array<double, 2> rest_openness_{NAN, NAN};
   IrisReliability iris_reliability_;
   FitResult last_;
-  int64_t held_ = 0, fell_back_ = 0, extrapolated_ = 0, not_fitted_ = 0;
+  int64_t held_ = 0, fell_back_ = 0, extrapolated_ = 0, not_fitted_ = 0, fitted_ = 0;
+  std::map<std::string, int64_t> cut_;  // frames per CutMotion phrase
 };
 
 // What the performer's rest was taken from, for the log: "412 frames (mouth at rest as in

@@ -308,6 +308,7 @@ void FrameFitter::Place(Solution* solution) const {
   for (size_t e = 0; e < model_.bases.size(); ++e)
     views.push_back(model_.bases[e].Synthesize(solution->poses[e]));
   r.region_weights = solution->expression.region_weights;
+  r.cut_motion = CutMotion(transfer_.layout(), solution->expression);
   r.point_weights = transfer_.PointMix(r.region_weights);
   r.weights = transfer_.OverallMix(r.region_weights);
   const auto shape_mix = transfer_.PointMix(solution->expression.geometry_weights);

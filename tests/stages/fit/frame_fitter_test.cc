@@ -346,3 +346,33 @@ TEST_CASE("A rig's shut-eyed photo gives the eyes their shape and texture when t
 }
 
 }  // namespace retarget
+
+namespace retarget {
+using namespace testing;
+
+TEST_CASE("Motion cut at its bound is said by region and direction; a full close is not cut",
+          "[fit][warnings]") {
+  Fixture f;
+  FrameFitter fitter(f.rig, f.model, Unsmoothed(FitMode::kRelative));
+  const Points neutral = ProjectFace(ExpressionFace("neutral"), {0, 0, 0}, 2.0, {640, 360});
+  fitter.SetPerformerNeutral(PerformerRest(f.rig, f.model, {0}, {neutral}, 0));
+  CHECK(fitter.Fit(neutral).cut_motion.empty());
+  // The rig has no open mouth: a jaw dropped far past the bound on motion beyond the photos
+  // (half the eyes' distance for the mouth).
+  const Points gaping = ProjectFace(Mix("neutral", "open", 4.0), {0, 0, 0}, 2.0, {640, 360});
+  const auto cut = fitter.Fit(gaping).cut_motion;
+  for (const auto& c : cut) UNSCOPED_INFO("cut: " << c);
+  CHECK(std::find(cut.begin(), cut.end(), "the mouth opens wider") != cut.end());
+  CHECK(PhotoThatHelps("the mouth opens wider") == "a photo with the mouth open wide");
+  // Brows raised far: the brows' direction.
+  auto raised = ExpressionFace("neutral");
+  for (int k = 17; k <= 26; ++k) raised[k].y -= 30;
+  const auto brows = fitter.Fit(ProjectFace(raised, {0, 0, 0}, 2.0, {640, 360})).cut_motion;
+  CHECK(std::find(brows.begin(), brows.end(), "the brows rise higher") != brows.end());
+  // A blink shuts the eyes whole: nothing is lost to the bound, nothing said.
+  const Points shut = ProjectFace(Mix("neutral", "blink", 1.0), {0, 0, 0}, 2.0, {640, 360});
+  const auto blink = fitter.Fit(shut).cut_motion;
+  CHECK(std::find(blink.begin(), blink.end(), "the lids close further") == blink.end());
+}
+
+}  // namespace retarget
