@@ -3,9 +3,9 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
-#include <optional>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 #include "base/error.h"
 #include "base/statistics.h"

@@ -17,8 +17,8 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "face/face_layout.h"
