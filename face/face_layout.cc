@@ -41,6 +41,13 @@ double EyeDistance(const Points& points, const FaceLayout& layout) {
   return cv::norm(Centroid(points, layout.eyes[0]) - Centroid(points, layout.eyes[1]));
 }
 
+double EyeOpening(const Points& points, const FaceLayout& layout, int eye) {
+  double sum = 0;
+  for (int i = 0; i < 2; ++i)
+    sum += cv::norm(points[layout.lower_lids[eye][i]] - points[layout.upper_lids[eye][i]]);
+  return sum / 2;
+}
+
 Points MirrorIbug68(const Points& points, int width) {
   static const int partner[68] = {
       16, 15, 14, 13, 12, 11, 10, 9,  8,  7,  6,  5,  4,  3,  2,  1,  0,  26, 25, 24, 23, 22, 21,

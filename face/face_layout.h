@@ -61,6 +61,8 @@ P Centroid(const std::vector<P>& points, const std::vector<int>& idx) {
 
 // The distance between the eyes' centres, the face's unit (a layout with features).
 double EyeDistance(const Points& points, const FaceLayout& layout);
+// How far eye `eye`'s lids are apart: the mean distance of its lid pairs, in px.
+double EyeOpening(const Points& points, const FaceLayout& layout, int eye);
 
 FaceLayout Ibug68Layout();
 // The 68 points of the horizontally mirrored image (`width` px wide): left and right swap,

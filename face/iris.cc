@@ -274,15 +274,25 @@ std::optional<cv::Point2d> FaceGaze(const std::array<Iris, 2>& irises, const Poi
   return sum * (1.0 / weight);
 }
 
+namespace {
+
+// Eye `e`'s openness over its rest's; NaN where either is unknown.
+double OpennessShare(const Points& points, const FaceLayout& layout, int e, double rest) {
+  const Points eye = PickPoints(points, layout.eyes[e]);
+  if (CountKnown(eye) != 6 || !(rest > 0)) return NAN;
+  return EyeOpenness(eye) / rest;
+}
+
+}  // namespace
+
 Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irises,
                           const FaceLayout& layout, const std::array<double, 2>& rest_openness,
                           const std::array<double, 2>& reliability) {
   Points out = points;
   if (!layout.has_features()) return out;
   for (int e = 0; e < 2; ++e) {
-    const Points eye = PickPoints(points, layout.eyes[e]);
-    if (CountKnown(eye) != 6 || !(rest_openness[e] > 0)) continue;
-    const double share = EyeOpenness(eye) / rest_openness[e];
+    const double share = OpennessShare(points, layout, e, rest_openness[e]);
+    if (std::isnan(share)) continue;
     const double closing = Ramp(kClosingFrom - share, 0, kClosingFrom - kClosingAt);
     const double hidden = 1 - Ramp(irises[e].found() ? irises[e].confidence : 0, 0, kSeenIris);
     const double shut = closing * hidden * std::clamp(reliability[e], 0.0, 1.0);
@@ -299,9 +309,8 @@ void IrisReliability::Add(const Points& points, const std::array<Iris, 2>& irise
                           const FaceLayout& layout, const std::array<double, 2>& rest_openness) {
   if (!layout.has_features()) return;
   for (int e = 0; e < 2; ++e) {
-    const Points eye = PickPoints(points, layout.eyes[e]);
-    if (CountKnown(eye) != 6 || !(rest_openness[e] > 0)) continue;
-    if (EyeOpenness(eye) < kOpenShare * rest_openness[e]) continue;
+    // Open (NaN, unknown, is not).
+    if (!(OpennessShare(points, layout, e, rest_openness[e]) >= kOpenShare)) continue;
     ++open_[e];
     seen_[e] += irises[e].found() && irises[e].confidence >= kSeenIris;
   }

@@ -688,27 +688,42 @@ std::optional<cv::Point2d> CutMean(const FaceLayout& l, const TransferResult& r,
 
 }  // namespace
 
+// Each region's two directions, as said, with the photo that would show them: the first of
+// a pair where the region's points move up (or the mouth opens), the second otherwise.
+struct CutKind {
+  const char* region;
+  const char* said[2];
+  const char* photo[2];
+};
+constexpr CutKind kCutKinds[] = {
+    {"mouth",
+     {"the mouth opens wider", "the mouth stretches further"},
+     {"a photo with the mouth open wide", "a photo with a broad smile"}},
+    {"eyes",
+     {"the eyes open wider", "the lids close further"},
+     {"a photo with the eyes wide open", "a photo with the eyes shut"}},
+    {"brows",
+     {"the brows rise higher", "the brows lower further"},
+     {"a photo with the brows raised", "a photo frowning"}}};
+
 std::vector<std::string> CutMotion(const FaceLayout& l, const TransferResult& r) {
   if (r.cut.empty() || !l.has_features()) return {};
   std::vector<std::string> out;
-  if (CutMean(l, r, l.region("mouth"))) {
-    const double opening = r.motion[l.lip_centres[1]].y - r.motion[l.lip_centres[0]].y;
-    out.push_back(opening > 0 ? "the mouth opens wider" : "the mouth stretches further");
+  for (const CutKind& kind : kCutKinds) {
+    const auto m = CutMean(l, r, l.region(kind.region));
+    if (!m) continue;
+    const bool first = std::string(kind.region) == "mouth"
+                           ? r.motion[l.lip_centres[1]].y > r.motion[l.lip_centres[0]].y
+                           : m->y < 0;
+    out.push_back(kind.said[first ? 0 : 1]);
   }
-  if (const auto m = CutMean(l, r, l.region("eyes")))
-    out.push_back(m->y < 0 ? "the eyes open wider" : "the lids close further");
-  if (const auto m = CutMean(l, r, l.region("brows")))
-    out.push_back(m->y < 0 ? "the brows rise higher" : "the brows lower further");
   return out;
 }
 
 std::string PhotoThatHelps(const std::string& cut) {
-  if (cut == "the mouth opens wider") return "a photo with the mouth open wide";
-  if (cut == "the mouth stretches further") return "a photo with a broad smile";
-  if (cut == "the eyes open wider") return "a photo with the eyes wide open";
-  if (cut == "the lids close further") return "a photo with the eyes shut";
-  if (cut == "the brows rise higher") return "a photo with the brows raised";
-  if (cut == "the brows lower further") return "a photo frowning";
+  for (const CutKind& kind : kCutKinds)
+    for (int d = 0; d < 2; ++d)
+      if (cut == kind.said[d]) return kind.photo[d];
   return "a photo of that expression";
 }
 

@@ -159,8 +159,7 @@ StageSummary FitStage::close(StageContext&) {
         not_fitted_));
   // Expression weights beyond the rig's photos are how another person's face is fitted: a
   // figure, not a fault. A warning where the output shows visibly less than the performer
-  // does: motion cut at its bound, said by region and direction.
-  // A moment is not worth a warning: it is a count.
+  // does (motion cut at its bound, said by region and direction), but for a moment: a count.
   const int64_t worth = std::max<int64_t>(kCutFramesToWarn, fitted_ * kCutShareToWarn / 100);
   for (const auto& [cut, frames] : cut_) {
     if (frames < worth) {

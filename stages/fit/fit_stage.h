@@ -3,9 +3,8 @@
 
 #include <array>
 #include <map>
-#include <string>
-
 #include <memory>
+#include <string>
 
 #include "face/iris.h"
 #include "framework/options.h"

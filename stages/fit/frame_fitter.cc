@@ -103,16 +103,9 @@ std::vector<Points> FlatShapes(const RigModel& model) {
 // its inner lips): shut, they have no area, which is a closing, not a fold (and they are
 // drawn beneath the lids and lips).
 std::vector<Triangle> WithoutOpenings(const std::vector<Triangle>& mesh, const FaceLayout& l) {
-  if (!l.has_features()) return mesh;
-  auto inside = [](const Triangle& t, const std::vector<int>& polygon) {
-    for (int i = 0; i < 3; ++i)
-      if (std::find(polygon.begin(), polygon.end(), t[i]) == polygon.end()) return false;
-    return true;
-  };
   std::vector<Triangle> out;
   for (const auto& t : mesh)
-    if (!inside(t, l.eyes[0]) && !inside(t, l.eyes[1]) && !inside(t, l.inner_lips))
-      out.push_back(t);
+    if (!InOpening(t, l)) out.push_back(t);
   return out;
 }
 

@@ -12,6 +12,17 @@
 
 namespace retarget {
 
+bool AllIn(const Triangle& t, const std::vector<int>& polygon) {
+  for (int i = 0; i < 3; ++i)
+    if (std::find(polygon.begin(), polygon.end(), t[i]) == polygon.end()) return false;
+  return true;
+}
+
+bool InOpening(const Triangle& t, const FaceLayout& layout) {
+  return layout.has_features() &&
+         (AllIn(t, layout.eyes[0]) || AllIn(t, layout.eyes[1]) || AllIn(t, layout.inner_lips));
+}
+
 double SignedArea(const Points& p, const Triangle& t) {
   const cv::Point2d a = p[t[0]], b = p[t[1]], c = p[t[2]];
   return 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));

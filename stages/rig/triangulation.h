@@ -19,6 +19,12 @@ using Triangle = cv::Vec3i;  // point indices, counter-clockwise on screen (y do
 // clockwise in x-right/y-up terms).
 double SignedArea(const Points& points, const Triangle& t);
 
+// Whether every corner of `t` is one of `polygon`'s points.
+bool AllIn(const Triangle& t, const std::vector<int>& polygon);
+// Whether `t` lies inside an opening that closes: an eye between its lids or the mouth between
+// its inner lips (false without the features).
+bool InOpening(const Triangle& t, const FaceLayout& layout);
+
 // How much of its bounding box a face's mesh covers, signed: the sum of SignedArea over the
 // triangles whose points are all known, divided by the box of those points (0 when the box
 // or the known triangles are empty). A face keeps the sign of its rig photos and covers

@@ -25,12 +25,6 @@ std::vector<TexturePhoto> Photos(const Rig& rig) {
   return photos;
 }
 
-bool AllIn(const Triangle& t, const std::vector<int>& polygon) {
-  for (int i = 0; i < 3; ++i)
-    if (std::find(polygon.begin(), polygon.end(), t[i]) == polygon.end()) return false;
-  return true;
-}
-
 // The inner lips' opening over the eyes' distance; 0 without those features.
 double MouthOpening(const Points& p, const FaceLayout& l) {
   if (!l.has_features()) return 0;
@@ -38,19 +32,12 @@ double MouthOpening(const Points& p, const FaceLayout& l) {
   return eyes > 0 ? cv::norm(p[l.lip_centres[1]] - p[l.lip_centres[0]]) / eyes : 0;
 }
 
-double EyeOpening(const Points& p, const FaceLayout& l, int eye) {
-  double sum = 0;
-  for (int i = 0; i < 2; ++i) sum += cv::norm(p[l.lower_lids[eye][i]] - p[l.upper_lids[eye][i]]);
-  return sum / 2;
-}
-
 // Layer 0, drawn first: triangles inside the mouth opening or an eye.
 std::vector<int> Layers(const std::vector<Triangle>& mesh, const FaceLayout& l) {
   std::vector<int> layers(mesh.size(), 1);
   if (!l.has_features()) return layers;
   for (size_t t = 0; t < mesh.size(); ++t)
-    if (AllIn(mesh[t], l.inner_lips) || AllIn(mesh[t], l.eyes[0]) || AllIn(mesh[t], l.eyes[1]))
-      layers[t] = 0;
+    if (InOpening(mesh[t], l)) layers[t] = 0;
   return layers;
 }
 

@@ -82,10 +82,6 @@ Points BrowOf(const Points& face, const FaceLayout& l, int e) {
   return Points(face.begin() + l.brows[5 * e], face.begin() + l.brows[5 * e] + 5);
 }
 
-double Opening(const Points& eye) {
-  return 0.5 * (cv::norm(eye[5] - eye[1]) + cv::norm(eye[4] - eye[2]));
-}
-
 // Per eye 5 rows of 6 points (beyond the corner, corner, lid, lid, corner, beyond): the lid,
 // the lashes' top, the skin's start (drawn at the lashes' top), the skin drawn whole, the
 // skin's top (faded out). The columns beyond the corners, faded out, cover the mesh's
@@ -199,9 +195,9 @@ void LidPainter::Paint(SynthesizedFace* face, const Points& drawn, const Points&
   if (face->roi.empty() || sources.empty() || rest.empty()) return;
   std::array<double, 2> closed{}, share{};
   for (int e = 0; e < 2; ++e) {
-    const double at_rest = Opening(EyeOf(rest, layout_, e));
+    const double at_rest = EyeOpening(rest, layout_, e);
     closed[e] = at_rest > 0
-                    ? Ramp(1 - Opening(EyeOf(drawn, layout_, e)) / at_rest, kLidsFrom, kLidsWhole)
+                    ? Ramp(1 - EyeOpening(drawn, layout_, e) / at_rest, kLidsFrom, kLidsWhole)
                     : 0.0;
     for (const BlendSource& s : sources) share[e] += s.weight * lash_share_[s.photo][e];
   }

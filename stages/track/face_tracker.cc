@@ -256,14 +256,17 @@ namespace {
 
 // The mean face posed by the five points a face detector gives (the eyes' centres, the nose's
 // tip, the mouth's corners): its 68 points; none when no camera fits them.
+// The five features a face detector marks, of ibug68 points (2-D or 3-D), in CnnFace's order.
+template <class P>
+std::vector<P> FiveMarksOf(const std::vector<P>& points) {
+  constexpr int kNoseTip = 30;
+  return {Centroid(points, kLayout.eyes[0]), Centroid(points, kLayout.eyes[1]), points[kNoseTip],
+          points[kLayout.mouth_corners[0]], points[kLayout.mouth_corners[1]]};
+}
+
 std::optional<Points> PosedMeanFace(const std::array<cv::Point2d, 5>& marks) {
   const auto& mean = Ibug68MeanFace();
-  const auto centre = [&](int first) {
-    cv::Point3d sum(0, 0, 0);
-    for (int k = first; k < first + 6; ++k) sum += mean[k];
-    return sum * (1.0 / 6);
-  };
-  const std::vector<cv::Point3d> world = {centre(36), centre(42), mean[30], mean[48], mean[54]};
+  const std::vector<cv::Point3d> world = FiveMarksOf(mean);
   try {
     const OrthoCamera camera = FitOrthoCamera(world, Points(marks.begin(), marks.end()));
     Points posed;
@@ -277,13 +280,7 @@ std::optional<Points> PosedMeanFace(const std::array<cv::Point2d, 5>& marks) {
 // The largest distance of the 68 points' five features from the detector's five points, over
 // the marks' eyes' distance.
 double MarksDisagreement(const Points& points, const std::array<cv::Point2d, 5>& marks) {
-  const auto centre = [&](int first) {
-    cv::Point2d sum(0, 0);
-    for (int k = first; k < first + 6; ++k) sum += points[k];
-    return sum * (1.0 / 6);
-  };
-  const std::array<cv::Point2d, 5> features = {centre(36), centre(42), points[30], points[48],
-                                               points[54]};
+  const Points features = FiveMarksOf(points);
   const double eyes = std::max(1e-9, cv::norm(marks[1] - marks[0]));
   double worst = 0;
   for (int m = 0; m < 5; ++m) worst = std::max(worst, cv::norm(features[m] - marks[m]) / eyes);
