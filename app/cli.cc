@@ -98,13 +98,48 @@ void AddJobInputOptions(CLI::App* cmd, RetargetRequest& job, int64_t& neutral_fr
       ->check(CLI::Range(0, 100000));
 }
 
+// What the input and output are beyond their names, and live reading (docs/command-line.md,
+// "Live").
+void AddStreamOptions(CLI::App* cmd, StreamOptions& stream) {
+  cmd->add_option("--input-format", stream.input_format,
+                  "FFmpeg's input format or device for --input (v4l2, mpegts; default: guessed)");
+  cmd->add_option_function<std::vector<std::string>>(
+         "--input-option",
+         [&stream](const std::vector<std::string>& pairs) {
+           for (const std::string& pair : pairs) {
+             const size_t eq = pair.find('=');
+             if (eq == 0 || eq == std::string::npos)
+               throw ConfigError("--input-option " + pair +
+                                 ": give key=value (video_size=1280x720)");
+             stream.input_options[pair.substr(0, eq)] = pair.substr(eq + 1);
+           }
+         },
+         "an FFmpeg option of the input, key=value (video_size, framerate, input_format, listen); "
+         "repeatable")
+      ->take_all();
+  cmd->add_option("--output-format", stream.output_format,
+                  "FFmpeg's muxer or device for -o (mpegts, flv, nut, matroska, v4l2; default: by "
+                  "the file's extension)");
+  cmd->add_flag("--live", stream.live_file,
+                "read a file as a live input: at its own frame rate, once, the rest found online, "
+                "frames dropped rather than falling behind");
+  cmd->add_option("--input-timeout", stream.input_timeout_s,
+                  "seconds a live input may deliver nothing before the job ends (default 10)")
+      ->check(CLI::Range(0.1, 86400.0));
+}
+
 // The main job: retarget --input ref.mp4 --rig subject/ (options on the top level).
 class RetargetCommand : public Command {
  public:
   CLI::App* Define(CLI::App& app) override {
-    app.add_option("-i,--input", job_.input, "the reference video (the performer)");
+    app.add_option("-i,--input", job_.input,
+                   "the reference video (the performer): a file, a stream URL (udp://, tcp://, "
+                   "srt://, rtmp://, rtsp://), - for standard input, or a device");
     app.add_option("--rig", job_.rig_folder, "the subject's rig folder");
-    app.add_option("-o,--output", job_.output, "the output video (default <input>.retargeted.mp4)");
+    app.add_option("-o,--output", job_.output,
+                   "the output video (default <input>.retargeted.mp4): a file, a stream URL, - "
+                   "for standard output, or a device");
+    AddStreamOptions(&app, job_.stream);
     app.add_option("--report", job_.report, "write a JSON line per frame (docs/report.md)");
     app.add_option("--debug-video", job_.debug_video,
                    "also write a 2x2 video: tracked points, synthesized face and mesh, blending "

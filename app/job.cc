@@ -11,6 +11,7 @@
 #include "base/text.h"
 #include "framework/logging.h"
 #include "framework/progress.h"
+#include "media/media_url.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/encode/encode_stage.h"
 
@@ -34,23 +35,58 @@ std::string SummaryLine(const RunSummary& summary, const std::string& output) {
     stage_ms.push_back(fmt::format("{} {:.1f}", t.name, t.mean_ms()));
   const std::string warm_up =
       summary.warm_up_frames ? fmt::format(" after {} warm-up", summary.warm_up_frames) : "";
-  return fmt::format("{} frames ({}){} in {:.1f} s, {:.1f} fps; ms/frame: {} -> {}", summary.frames,
-                     Join(statuses, ", "), warm_up, summary.wall_s, fps, Join(stage_ms, ", "),
-                     output);
+  const LatencyFigures& latency = summary.latency;
+  const std::string live =
+      latency.frames
+          ? fmt::format(", {} dropped, latency median {:.3f} s, p95 {:.3f} s{}", summary.dropped,
+                        latency.median_s, latency.p95_s, summary.stopped ? ", stopped" : "")
+          : "";
+  return fmt::format("{} frames ({}){} in {:.1f} s, {:.1f} fps{}; ms/frame: {} -> {}",
+                     summary.frames, Join(statuses, ", "), warm_up, summary.wall_s, fps, live,
+                     Join(stage_ms, ", "), output);
+}
+
+void StreamOptions::Resolve(const std::string& input) {
+  live = live_file || IsLiveInput({input, input_format, input_options});
 }
 
 void CheckJobFiles(const std::string& input, const std::vector<std::string>& outputs,
-                   bool overwrite) {
+                   bool overwrite, const std::string& output_format) {
   std::error_code ec;
-  if (!fs::exists(input, ec)) throw RunError(input + ": no such file");
-  for (const std::string& output : outputs) {
-    if (fs::exists(output, ec) && fs::equivalent(input, output, ec))
+  const bool file = IsLocalFile({input, {}, {}});
+  if (file && !fs::exists(input, ec)) throw RunError(input + ": no such file");
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    const std::string& output = outputs[i];
+    if (!IsLocalOutput(output, i == 0 ? output_format : "")) continue;  // a stream or a device
+    if (file && fs::exists(output, ec) && fs::equivalent(input, output, ec))
       throw RunError(output + ": is the input; choose another output");
     CheckDestination(output, overwrite);
   }
 }
 
+namespace {
+
+// A live run's status line in place of the progress bar, and its latency figures.
+RunSummary RunLive(Runner& runner) {
+  runner.Open();
+  LiveStatus status;
+  RunSummary summary;
+  try {
+    summary = runner.Run(StopRequested(), [&](const Frame& frame) { status.Update(frame); });
+  } catch (...) {
+    status.Finish();
+    throw;
+  }
+  status.Finish();
+  runner.Commit();
+  summary.latency = status.latency();
+  return summary;
+}
+
+}  // namespace
+
 RunSummary RunWithProgress(Runner& runner) {
+  if (runner.live()) return RunLive(runner);
   const StreamInfo& stream = runner.Open();
   const FrameRange& range = runner.range();
   int64_t expected = stream.frames_expected;
@@ -72,19 +108,39 @@ RunSummary RunWithProgress(Runner& runner) {
   return summary;
 }
 
+DecodeOptions DecodeOptionsOf(const Config& config, const StreamOptions& stream) {
+  DecodeOptions decode = config.decode;
+  decode.format = stream.input_format;
+  decode.format_options = stream.input_options;
+  if (stream.live) {
+    // A stream's frame rate from its first frames, not 20 (FFmpeg's default): the frames read
+    // while probing come out at once, late.
+    if (!stream.live_file) decode.format_options.emplace("fpsprobesize", "3");
+    decode.cancel = &StopRequested();
+    decode.stall_timeout_s = stream.input_timeout_s;
+    decode.paced = stream.live_file;
+  }
+  return decode;
+}
+
 RunSummary RunJob(JobRequest request) {
-  CheckJobFiles(request.input, {request.output}, request.overwrite);
+  request.stream.Resolve(request.input);
+  CheckJobFiles(request.input, {request.output}, request.overwrite, request.stream.output_format);
   std::vector<std::unique_ptr<FrameStage>> stages = std::move(request.stages);
-  stages.push_back(
-      std::make_unique<EncodeStage>(request.output, request.overwrite, request.config.encode));
+  EncodeOptions encode = request.config.encode;
+  encode.format = request.stream.output_format;
+  encode.zero_latency =
+      request.stream.live || !IsLocalOutput(request.output, request.stream.output_format);
+  stages.push_back(std::make_unique<EncodeStage>(request.output, request.overwrite, encode));
   for (auto& side : request.side_outputs) stages.push_back(std::move(side));
   // Where every stage asks for the pixels it reads, the decoder converts no more of each
   // frame to BGR than they ask for.
-  DecodeOptions decode = request.config.decode;
+  DecodeOptions decode = DecodeOptionsOf(request.config, request.stream);
   decode.colour_on_demand = std::none_of(
       stages.begin(), stages.end(), [](const auto& stage) { return stage->reads_whole_image(); });
-  Runner runner(std::make_unique<DecodeSource>(request.input, decode), std::move(stages),
-                request.config.run);
+  RunOptions run = request.config.run;
+  run.live = request.stream.live;
+  Runner runner(std::make_unique<DecodeSource>(request.input, decode), std::move(stages), run);
   runner.Restrict(request.range);
   const RunSummary summary = RunWithProgress(runner);
   // What the stages have to say, once, at the end (their counts go to the summary line).

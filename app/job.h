@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,9 +14,24 @@
 
 namespace retarget {
 
+// What the input and the output are beyond their names (media_url.h), and whether the run is
+// live: read once as it comes, frames dropped rather than falling behind, a stop request
+// ending it cleanly.
+struct StreamOptions {
+  std::string input_format;                          // --input-format (v4l2, mpegts)
+  std::map<std::string, std::string> input_options;  // --input-option key=value
+  std::string output_format;                         // --output-format (mpegts, nut, v4l2)
+  bool live_file = false;       // --live: a file read as if live, at its own frame rate
+  double input_timeout_s = 10;  // --input-timeout: a live input silent this long has stalled
+  bool live = false;            // the run is live (Resolve)
+  // Decides `live` from the input: one FFmpeg cannot read twice, or --live.
+  void Resolve(const std::string& input);
+};
+
 struct JobRequest {
   std::string input;
   std::string output;
+  StreamOptions stream;
   bool overwrite = false;
   bool quiet = false;  // no progress line, no summary
   Config config;
@@ -30,8 +46,14 @@ std::string DefaultOutputPath(const std::string& input);
 
 // Before any slow work: the input exists and is not the output, and every output may be
 // written (RunError, ConfigError).
+// Streams and devices (not local files) are left to FFmpeg; `output_format` is the first
+// output's.
 void CheckJobFiles(const std::string& input, const std::vector<std::string>& outputs,
-                   bool overwrite);
+                   bool overwrite, const std::string& output_format = "");
+
+// The decoder's options for the input: its format and FFmpeg options, and when live the
+// stop request and stall timeout that break off its reads, and the pace of a --live file.
+DecodeOptions DecodeOptionsOf(const Config& config, const StreamOptions& stream);
 
 // Runs the job; RunError/ConfigError/Interrupted on failure (nothing is left behind then).
 RunSummary RunJob(JobRequest request);

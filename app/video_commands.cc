@@ -110,6 +110,34 @@ void CheckRangeInClip(const std::string& input, FrameRange* range) {
   }
 }
 
+// Where relative mode's rest comes from for this input: auto is clip for a file, online
+// for a live run; a live run has no whole clip to look at first (ConfigError).
+RestSource RestSourceOf(const RetargetRequest& request) {
+  const RestSource asked = request.config.fit.rest;
+  const bool live = request.stream.live;
+  if (asked == RestSource::kClip && live)
+    throw ConfigError(request.stream.live_file
+                          ? "fit.rest: clip looks at the whole clip first; --live reads it once "
+                            "(use fit.rest: online)"
+                          : request.input +
+                                ": a live input is read once; its rest is found online "
+                                "(fit.rest: online), not from the whole clip");
+  if (asked == RestSource::kAuto) return live ? RestSource::kOnline : RestSource::kClip;
+  return asked;
+}
+
+// What a live run cannot do, refused before anything slow.
+void CheckLiveRequest(const RetargetRequest& request) {
+  if (!request.stream.live) return;
+  auto refuse = [&](const std::string& what) {
+    throw ConfigError(fmt::format("{} needs a file read twice; {} is live", what, request.input));
+  };
+  if (!request.range.whole()) refuse("--range");
+  if (request.neutral_frame) refuse("--neutral-frame");
+  if (request.output.empty())
+    throw ConfigError(request.input + ": a live input needs -o (a file, a stream or a device)");
+}
+
 }  // namespace
 
 RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
@@ -131,17 +159,27 @@ RunSummary RunTrackPass(const std::string& input, const Config& config, int n_po
   return summary;
 }
 
-RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
+RunSummary RunRetargetJob(const RetargetRequest& given, std::string* output) {
+  RetargetRequest request = given;
+  request.stream.Resolve(request.input);
+  CheckLiveRequest(request);
   auto log = StageLogger("rig");
   JobRequest job;
   job.input = request.input;
   job.output = request.output.empty() ? DefaultOutputPath(request.input) : request.output;
+  job.stream = request.stream;
   job.overwrite = request.overwrite;
   job.quiet = request.quiet;
   job.config = request.config;
   job.config.encode.tags = request.tags;
+  // A live input cannot be opened a second time for its sound.
+  if (request.stream.live && !request.stream.live_file &&
+      job.config.encode.audio != AudioMode::kNone) {
+    StageLogger("encode")->info("{}: a live input's sound is not carried over", request.input);
+    job.config.encode.audio = AudioMode::kNone;
+  }
   job.range = request.range;
-  CheckRangeInClip(request.input, &job.range);
+  if (!request.stream.live) CheckRangeInClip(request.input, &job.range);
   if (!job.range.whole()) {
     job.range.warm_up_frames = request.warm_up_frames;
     job.config.encode.audio = AudioMode::kNone;  // a segment: the join muxes the input's audio
@@ -151,7 +189,7 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
   std::vector<std::string> outputs = {job.output};
   for (const std::string* extra : {&request.report, &request.debug_video, &request.plot})
     if (!extra->empty()) outputs.push_back(*extra);
-  CheckJobFiles(request.input, outputs, request.overwrite);
+  CheckJobFiles(request.input, outputs, request.overwrite, request.stream.output_format);
 
   // The landmark models load meanwhile, when the built-in tracker is used.
   std::unique_ptr<TrackReader> track = OpenImportedTrack(request);
@@ -173,9 +211,14 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
     expressions = std::make_unique<ExpressionTrack>(request.expression_track, rig->expressions,
                                                     layout.regions);
   // Relative mode measures the performer's motion from their own rest, found in the whole
-  // clip first.
+  // clip first, or online as the frames come.
   PerformerNeutral neutral;
-  if (request.config.fit.mode == FitMode::kRelative && !expressions) {
+  std::unique_ptr<OnlineRest> online;
+  const bool relative = request.config.fit.mode == FitMode::kRelative && !expressions;
+  const RestSource rest = RestSourceOf(request);
+  if (relative && rest == RestSource::kOnline && !request.neutral_frame) {
+    online = std::make_unique<OnlineRest>(OnlineRestFor(*rig, *model));
+  } else if (relative) {
     const bool imported = track != nullptr;
     std::vector<TrackedFace> faces = WholeTrack(request, rig->n_points, detector, track.get());
     neutral = NeutralOf(*rig, *model, faces, request.neutral_frame);
@@ -195,9 +238,13 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
         request.key_frames, static_cast<int64_t>(job.range.begin) - job.range.warm_up_frames);
   job.stages.push_back(std::make_unique<TrackStage>(request.config.track, rig->n_points,
                                                     std::move(track), detector));
+  // Live: every model is loaded before the input is opened, so the first frame waits for
+  // nothing.
+  if (request.stream.live && detector.valid()) detector.wait();
+  const bool rest_online = online != nullptr;
   job.stages.push_back(std::make_unique<FitStage>(*rig, *model, request.config.fit,
                                                   request.config.track.on_lost, neutral,
-                                                  std::move(expressions)));
+                                                  std::move(expressions), std::move(online)));
   job.stages.push_back(std::make_unique<OrientStage>(*rig, *model));
   job.stages.push_back(std::make_unique<SynthesizeStage>(*synthesizer));
   if (!request.debug_video.empty()) job.stages.push_back(std::make_unique<KeepOriginalStage>());
@@ -207,8 +254,9 @@ RunSummary RunRetargetJob(const RetargetRequest& request, std::string* output) {
     job.side_outputs.push_back(
         std::make_unique<DebugVideoStage>(request.debug_video, request.overwrite, *rig));
   if (!request.report.empty())
-    job.side_outputs.push_back(std::make_unique<ReportStage>(request.report, request.overwrite,
-                                                             *rig, NeutralJson(neutral, layout)));
+    job.side_outputs.push_back(std::make_unique<ReportStage>(
+        request.report, request.overwrite, *rig,
+        rest_online ? Json{{"online", true}} : NeutralJson(neutral, layout)));
   if (!request.plot.empty())
     job.side_outputs.push_back(
         std::make_unique<PlotStage>(request.plot, request.overwrite, rig->expressions));

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "app/config.h"
+#include "app/job.h"
 #include "app/side_outputs.h"
 #include "framework/runner.h"
 #include "media/output_container.h"
@@ -25,7 +26,8 @@ struct RetargetRequest {
   FrameRange range;
   int64_t warm_up_frames = 60;
   std::vector<FrameRange::KeyFrame> key_frames;  // where decoding may start (a plan's)
-  ContainerTags tags;  // written into the output's container (a segment's identity)
+  ContainerTags tags;    // written into the output's container (a segment's identity)
+  StreamOptions stream;  // the input's and output's formats, live or not
 };
 
 // decode -> track -> fit -> orient -> synthesize -> composite -> encode; returns the summary

@@ -25,6 +25,15 @@ class BoundedQueue {
     return true;
   }
 
+  // Pushes without waiting; false when the queue is full or aborted (the item is dropped).
+  bool try_push(T item) {
+    std::lock_guard lock(mutex_);
+    if (aborted_ || items_.size() >= capacity_) return false;
+    items_.push_back(std::move(item));
+    not_empty_.notify_one();
+    return true;
+  }
+
   // The next item; nullopt at the end of a closed queue or when aborted.
   std::optional<T> pop() {
     std::unique_lock lock(mutex_);

@@ -8,6 +8,7 @@
 // (MediaPipe's calculator contracts).
 #pragma once
 
+#include <chrono>
 #include <opencv2/core.hpp>
 
 #include <any>
@@ -54,6 +55,8 @@ struct Frame {
   // Before a range's first frame (frame_range.h): through the stages for their state only.
   bool warm_up = false;
   FrameStatus status = FrameStatus::kPassthrough;
+  // When the source delivered it: a live run's latency is measured from here.
+  std::chrono::steady_clock::time_point arrived{};
 
   // Milliseconds each stage spent on this frame, in pipeline order.
   std::vector<std::pair<std::string, double>> stage_ms;

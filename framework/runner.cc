@@ -1,5 +1,6 @@
 #include "framework/runner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <mutex>
@@ -24,6 +25,9 @@ const OptionTable<RunOptions>& TableOf(const RunOptions&) {
 }
 
 namespace {
+
+// Frames the first link of a live run holds before dropping: 0.2 s at 30 fps.
+constexpr int kLiveBurst = 6;
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -123,7 +127,11 @@ RunSummary Runner::Run(const std::atomic<bool>& cancel,
   // of the range.
   auto read = [&](Frame& frame) {
     for (;;) {
-      if (cancel.load()) throw Interrupted("interrupted");
+      if (cancel.load()) {
+        if (!options_.live) throw Interrupted("interrupted");
+        summary.stopped = true;
+        return false;
+      }
       const auto start = std::chrono::steady_clock::now();
       frame = Frame{};
       frame.index = next_index;
@@ -133,6 +141,7 @@ RunSummary Runner::Run(const std::atomic<bool>& cancel,
       if (place == FrameRange::Place::kAfter) return false;
       if (place == FrameRange::Place::kBefore) continue;
       frame.warm_up = place == FrameRange::Place::kWarmUp;
+      frame.arrived = start;
       const double ms = MillisecondsSince(start);
       frame.stage_ms.emplace_back(source_->name(), ms);
       timings_[0].total_ms += ms;
@@ -149,8 +158,9 @@ RunSummary Runner::Run(const std::atomic<bool>& cancel,
     ++summary.status_counts[static_cast<size_t>(frame.status)];
     if (observer) observer(frame);
   };
-  std::vector<StageSummary> closes =
-      options_.threaded ? RunThreaded(read, finish) : RunOnOneThread(read, finish);
+  std::vector<StageSummary> closes = options_.threaded ? RunThreaded(read, finish, &summary.dropped)
+                                                       : RunOnOneThread(read, finish);
+  summary.stopped = summary.stopped || cancel.load();
   summary.stages.emplace_back(source_->name(), source_->close(contexts_[0]));
   for (size_t i = 0; i < stages_.size(); ++i)
     summary.stages.emplace_back(stages_[i]->name(), std::move(closes[i]));
@@ -184,12 +194,17 @@ std::vector<std::pair<size_t, size_t>> Runner::ThreadGroups() const {
   return groups;
 }
 
-std::vector<StageSummary> Runner::RunThreaded(const ReadFrame& read, const FinishFrame& finish) {
+std::vector<StageSummary> Runner::RunThreaded(const ReadFrame& read, const FinishFrame& finish,
+                                              int64_t* dropped) {
   const std::vector<std::pair<size_t, size_t>> groups = ThreadGroups();
   // links[0]: source -> group 0, ..., links[n]: last group -> this thread.
   std::vector<std::unique_ptr<BoundedQueue<Frame>>> links;
   for (size_t i = 0; i <= groups.size(); ++i)
     links.push_back(std::make_unique<BoundedQueue<Frame>>(options_.queue_frames));
+  // Live, the first link takes a short burst (a stream's first frames come together, and the
+  // first frame's face search is slow) before frames are dropped.
+  if (options_.live)
+    links[0] = std::make_unique<BoundedQueue<Frame>>(std::max(options_.queue_frames, kLiveBurst));
   FirstError error;
   std::vector<StageSummary> closes(stages_.size());
   auto abort_all = [&] {
@@ -199,8 +214,14 @@ std::vector<StageSummary> Runner::RunThreaded(const ReadFrame& read, const Finis
   threads.emplace_back([&] {
     try {
       Frame frame;
-      while (read(frame))
-        if (!links[0]->push(std::move(frame))) return;
+      while (read(frame)) {
+        if (!options_.live) {
+          if (!links[0]->push(std::move(frame))) return;
+        } else if (!links[0]->try_push(std::move(frame))) {
+          if (error.Get()) return;
+          ++*dropped;  // the source reads on: a live input waits for no one
+        }
+      }
       links[0]->close();
     } catch (...) {
       error.Set(std::current_exception());

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -23,6 +24,11 @@ namespace retarget {
 struct RunOptions {
   bool threaded = true;  // one thread per stage; false runs every stage on one thread
   int queue_frames = 1;  // frames buffered between two stages
+  // A live run (not a configuration key: the input decides): a frame that finds the first
+  // stage still busy is dropped and counted rather than waited for, so the run never falls
+  // behind its input; a stop request ends the stream as its end would (the stages close,
+  // the outputs are finished) instead of failing the run.
+  bool live = false;
 };
 // The configuration's section for RunOptions.
 const OptionTable<RunOptions>& TableOf(const RunOptions&);
@@ -34,10 +40,19 @@ struct StageTiming {
   double mean_ms() const { return frames ? total_ms / static_cast<double>(frames) : 0.0; }
 };
 
+// A live run's delay from a frame's arrival to its leaving the last stage.
+struct LatencyFigures {
+  int64_t frames = 0;
+  double median_s = NAN, p95_s = NAN, max_s = NAN;
+};
+
 // What a run did: the summary that "does the talking" at the end.
 struct RunSummary {
   int64_t frames = 0;          // through every stage (a range's warm-up not counted)
   int64_t warm_up_frames = 0;  // before a range, through the stages that keep state
+  int64_t dropped = 0;         // live: frames the first stage was too busy to take
+  bool stopped = false;        // live: a stop request ended it
+  LatencyFigures latency;      // live
   std::array<int64_t, kFrameStatusCount> status_counts{};  // indexed by FrameStatus
   std::vector<StageTiming> timings;                        // source first, then stages in order
   std::vector<std::pair<std::string, StageSummary>> stages;
@@ -58,6 +73,7 @@ class Runner {
   // the range's end.
   void Restrict(const FrameRange& range);
   const FrameRange& range() const { return range_; }
+  bool live() const { return options_.live; }
 
   // Checks contracts, opens the source (so a bad input fails before anything else is
   // touched), then the stages in order. Returns the stream the source delivers.
@@ -78,7 +94,9 @@ class Runner {
   // The frames through every stage, then the stages' closes: on the calling thread, or a
   // thread per group of stages (ThreadGroups: [first, end) each) joined by bounded queues.
   std::vector<StageSummary> RunOnOneThread(const ReadFrame& read, const FinishFrame& finish);
-  std::vector<StageSummary> RunThreaded(const ReadFrame& read, const FinishFrame& finish);
+  // `dropped`: live frames the first thread was too busy to take.
+  std::vector<StageSummary> RunThreaded(const ReadFrame& read, const FinishFrame& finish,
+                                        int64_t* dropped);
   std::vector<std::pair<size_t, size_t>> ThreadGroups() const;
 
   std::unique_ptr<FrameSource> source_;

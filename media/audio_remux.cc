@@ -82,8 +82,16 @@ void AudioRemux::Track::SetUpAac(const AVFormatContext* output, int bitrate_kbps
 
 namespace {
 
+// Interleaved by time, or as it comes into a live output (OutputContainer::SetLive flushes
+// every packet); the packet's reference is taken either way.
 void WritePacket(AVFormatContext* output, AVPacket* packet) {
-  av::Check(av_interleaved_write_frame(output, packet), "writing audio");
+  if (!(output->flags & AVFMT_FLAG_FLUSH_PACKETS)) {
+    av::Check(av_interleaved_write_frame(output, packet), "writing audio");
+    return;
+  }
+  const int rc = av_write_frame(output, packet);
+  av_packet_unref(packet);
+  av::Check(rc, "writing audio");
 }
 
 }  // namespace

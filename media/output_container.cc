@@ -1,13 +1,23 @@
 #include "media/output_container.h"
 
 #include "base/error.h"
+#include "media/media_url.h"
 
 namespace retarget {
 
-OutputContainer::OutputContainer(const std::string& path, const std::string& name_for_format)
+OutputContainer::OutputContainer(const std::string& path, const std::string& name_for_format,
+                                 const std::string& format)
     : path_(path), name_(name_for_format) {
-  av::Check(avformat_alloc_output_context2(&context_, nullptr, nullptr, name_.c_str()),
-            name_ + ": no container for this file name (use .mp4, .mkv or .mov)");
+  if (!format.empty()) {
+    RegisterDevices();
+    av::Check(avformat_alloc_output_context2(&context_, nullptr, format.c_str(), name_.c_str()),
+              "--output-format " + format + ": FFmpeg has no such container or device");
+  } else {
+    av::Check(avformat_alloc_output_context2(&context_, nullptr, nullptr, name_.c_str()),
+              name_ +
+                  ": no container for this name (use .mp4, .mkv or .mov, or name one with "
+                  "--output-format: mpegts, flv, nut, matroska, v4l2)");
+  }
   // The muxer reopens its url for the faststart pass: it must be the file being written.
   av_freep(&context_->url);
   context_->url = av_strdup(path_.c_str());
@@ -26,12 +36,16 @@ bool OutputContainer::is_mp4() const {
 
 void OutputContainer::WriteHeader(bool faststart, const ContainerTags& tags) {
   if (!(context_->oformat->flags & AVFMT_NOFILE))
-    av::Check(avio_open(&context_->pb, path_.c_str(), AVIO_FLAG_WRITE), "opening " + path_);
+    av::Check(avio_open(&context_->pb, path_.c_str(), AVIO_FLAG_WRITE), "opening " + name_);
+  if (live_) {
+    context_->flags |= AVFMT_FLAG_FLUSH_PACKETS;
+    context_->max_interleave_delta = 1;  // never hold a packet back for another stream's
+  }
   for (const auto& [key, value] : tags)
     av_dict_set(&context_->metadata, key.c_str(), value.c_str(), 0);
   AVDictionary* options = nullptr;
   std::string movflags;
-  if (is_mp4() && faststart) movflags += "+faststart";
+  if (is_mp4() && faststart && !live_) movflags += "+faststart";
   if (is_mp4() && !tags.empty()) movflags += "+use_metadata_tags";  // keys of our own
   if (!movflags.empty()) av_dict_set(&options, "movflags", movflags.c_str(), 0);
   // The edit list that carries a first frame's time is in the movie's time scale (1/1000 by
@@ -53,6 +67,12 @@ void OutputContainer::Finish() {
     if (context_->pb->error < 0) av::Check(context_->pb->error, name_ + ": writing");
     av::Check(avio_closep(&context_->pb), name_ + ": closing");
   }
+}
+
+void OutputContainer::Write(AVPacket* packet, const std::string& what) {
+  av::Check(live_ ? av_write_frame(context_, packet) : av_interleaved_write_frame(context_, packet),
+            name_ + ": writing " + what);
+  if (live_ && context_->pb) avio_flush(context_->pb);
 }
 
 std::string ContainerTag(const AVFormatContext* input, const std::string& key) {

@@ -44,7 +44,10 @@ Rational ToRational(AVRational r) { return {r.num, r.den}; }
 
 VideoReader::VideoReader(const std::string& path, VideoReaderOptions options)
     : path_(path), options_(options) {
-  input_ = av::OpenInput(path);
+  const InputSpec spec{path, options_.format, options_.format_options};
+  local_file_ = IsLocalFile(spec);
+  interrupt_ = std::make_unique<MediaInterrupt>(options_.cancel, options_.stall_timeout_s);
+  input_ = av::OpenInput(spec, interrupt_.get());
   stream_index_ = av_find_best_stream(input_.get(), AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
   if (stream_index_ < 0) throw RunError(path + ": no video stream");
   AVStream* stream = input_->streams[stream_index_];
@@ -151,7 +154,7 @@ bool VideoReader::DecodeMore() {
       if (stats_.decode_errors > 0) RepeatLostBefore(INT64_MAX);
       finished_ = true;
       if (info_.frames_expected > 0 && stats_.frames < info_.frames_expected &&
-          !stats_.ended_early) {
+          !stats_.ended_early && !stats_.stopped) {
         stats_.ended_early = true;
         stats_.end_note = fmt::format("the container announced {} frames, {} were decodable",
                                       info_.frames_expected, stats_.frames);
@@ -172,12 +175,20 @@ bool VideoReader::DecodeMore() {
       return !pending_.empty();
     }
     const int read = av_read_frame(input_.get(), packet_.get());
+    if (read >= 0) interrupt_->Touch();
+    if (read < 0 && interrupt_->cancelled()) {
+      stats_.stopped = true;  // a clean end: what was read is delivered
+    } else if (read < 0 && interrupt_->stalled()) {
+      throw RunError(
+          fmt::format("{}: the input stalled: nothing arrived for {:g} s "
+                      "(--input-timeout)",
+                      path_, interrupt_->timeout_s()));
+    } else if (read < 0 && read != AVERROR_EOF) {
+      stats_.ended_early = true;
+      stats_.end_note = "reading stopped: " + av::ErrorText(read);
+    }
     if (read < 0) {
-      if (read != AVERROR_EOF) {
-        stats_.ended_early = true;
-        stats_.end_note = "reading stopped: " + av::ErrorText(read);
-      }
-      const av::Mp4Layout layout = av::ScanMp4(path_);
+      const av::Mp4Layout layout = local_file_ ? av::ScanMp4(path_) : av::Mp4Layout{};
       if (layout.truncated && !stats_.ended_early) {
         stats_.ended_early = true;
         stats_.end_note = "the file ends inside its '" + layout.cut_box + "' box";

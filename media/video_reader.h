@@ -17,9 +17,11 @@
 
 #include <opencv2/core.hpp>
 
+#include <atomic>
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <queue>
 #include <string>
@@ -27,6 +29,7 @@
 
 #include "base/stream_info.h"
 #include "media/av_util.h"
+#include "media/media_url.h"
 #include "media/picture_colour.h"
 
 namespace retarget {
@@ -45,6 +48,13 @@ struct VideoReaderOptions {
   // Frames (by index and pts) whose picture is wanted; the others come without one (empty
   // bgr). Empty: every frame's.
   std::function<bool(int64_t frame, int64_t pts)> picture_wanted;
+  // What the input is beyond its name (media_input.h): FFmpeg's format and options.
+  std::string format;
+  std::map<std::string, std::string> format_options;
+  // A live input's reads: broken off, as the stream's end, by a stop request; failed when
+  // nothing arrives for stall_timeout_s (0: never).
+  const std::atomic<bool>* cancel = nullptr;
+  double stall_timeout_s = 0;
 };
 
 struct DecodedFrame {
@@ -66,6 +76,7 @@ struct DecodeStats {
   int64_t pts_fixed = 0;      // timestamps synthesized or moved to keep them increasing
   int64_t resized = 0;        // frames of another size fitted to the first frame's size
   bool ended_early = false;
+  bool stopped = false;       // a stop request ended a live input
   std::string end_note;       // why the input is considered to have ended early
   std::string rotation_note;  // set when the display matrix could not be applied
 };
@@ -100,6 +111,8 @@ class VideoReader {
 
   std::string path_;
   VideoReaderOptions options_;
+  bool local_file_ = true;
+  std::unique_ptr<MediaInterrupt> interrupt_;  // before input_, which calls it
   av::InputPtr input_;
   av::CodecPtr decoder_;
   av::FramePtr frame_ = av::NewFrame();

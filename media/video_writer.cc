@@ -8,6 +8,7 @@ extern "C" {
 }
 
 #include "base/error.h"
+#include "media/media_url.h"
 
 namespace retarget {
 namespace {
@@ -30,9 +31,16 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
       input_(input),
       options_(options),
       warn_(std::move(warn)) {
+  container_ = std::make_unique<OutputContainer>(path_, name_, options_.format);
+  output_ = container_->get();
+  if (!IsLocalOutput(name_, options_.format)) container_->SetLive();
+  // A device that takes only raw pictures (v4l2) gets them.
+  if (output_->oformat->video_codec == AV_CODEC_ID_RAWVIDEO &&
+      avformat_query_codec(output_->oformat, AV_CODEC_ID_H264, FF_COMPLIANCE_NORMAL) != 1)
+    options_.codec = VideoCodec::kRaw;
   const bool lossless = options_.codec == VideoCodec::kFfv1;
   const AVPixelFormat pix_fmt = lossless ? AV_PIX_FMT_BGR0 : AV_PIX_FMT_YUV420P;
-  const AVCodec* codec = OpenContainer(pix_fmt);
+  const AVCodec* codec = FindEncoder(pix_fmt);
   width_ = lossless ? input.width : input.width & ~1;
   height_ = lossless ? input.height : input.height & ~1;
   if (width_ < 2 || height_ < 2)
@@ -52,13 +60,14 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
   WriteHeader();
 }
 
-const AVCodec* VideoWriter::OpenContainer(AVPixelFormat pix_fmt) {
-  container_ = std::make_unique<OutputContainer>(path_, name_);
-  output_ = container_->get();
-  const char* codec_name = options_.codec == VideoCodec::kFfv1 ? "ffv1" : "libx264";
+const AVCodec* VideoWriter::FindEncoder(AVPixelFormat pix_fmt) {
+  const char* codec_name = options_.codec == VideoCodec::kFfv1  ? "ffv1"
+                           : options_.codec == VideoCodec::kRaw ? "rawvideo"
+                                                                : "libx264";
   const AVCodec* codec = avcodec_find_encoder_by_name(codec_name);
   if (!codec) throw RunError(fmt::format("encoder {} is not available in this FFmpeg", codec_name));
-  if (avformat_query_codec(output_->oformat, codec->id, FF_COMPLIANCE_NORMAL) != 1)
+  // 0: refused; negative: the muxer does not say (mpegts, nut), and takes it.
+  if (avformat_query_codec(output_->oformat, codec->id, FF_COMPLIANCE_NORMAL) == 0)
     throw RunError(fmt::format("{}: the {} container cannot hold {} (use .mkv)", name_,
                                output_->oformat->name, codec_name));
   if (!Supports(codec, pix_fmt))
@@ -91,6 +100,12 @@ void VideoWriter::OpenEncoder(const AVCodec* codec, AVPixelFormat pix_fmt) {
     e->colorspace = static_cast<AVColorSpace>(input.color.matrix);
     e->color_primaries = static_cast<AVColorPrimaries>(input.color.primaries);
     e->color_trc = static_cast<AVColorTransferCharacteristic>(input.color.transfer);
+  }
+  if (options_.codec == VideoCodec::kH264) {
+    if (options_.zero_latency) {
+      av::Check(av_opt_set(e->priv_data, "tune", "zerolatency", 0), "libx264 tune");
+      e->max_b_frames = 0;
+    }
     av::Check(av_opt_set(e->priv_data, "preset", options_.preset.c_str(), 0),
               "libx264 preset '" + options_.preset + "'");
     av::Check(av_opt_set_double(e->priv_data, "crf", options_.crf, 0), "libx264 crf");
@@ -122,9 +137,11 @@ VideoWriter::~VideoWriter() = default;
 
 std::string VideoWriter::Describe() const {
   const std::string video =
-      options_.codec == VideoCodec::kFfv1
-          ? fmt::format("ffv1 {}x{} lossless", width_, height_)
-          : fmt::format("h264 {}x{} crf {} {}", width_, height_, options_.crf, options_.preset);
+      options_.codec == VideoCodec::kFfv1 ? fmt::format("ffv1 {}x{} lossless", width_, height_)
+      : options_.codec == VideoCodec::kRaw
+          ? fmt::format("raw yuv420p {}x{}", width_, height_)
+          : fmt::format("h264 {}x{} crf {} {}{}", width_, height_, options_.crf, options_.preset,
+                        options_.zero_latency ? " zerolatency" : "");
   return video + ", " + audio_->Describe();
 }
 
@@ -229,7 +246,7 @@ void VideoWriter::Drain(bool flushing) {
     }
     av_packet_rescale_ts(packet_.get(), encoder_->time_base, stream_->time_base);
     packet_->stream_index = stream_->index;
-    av::Check(av_interleaved_write_frame(output_, packet_.get()), name_ + ": writing video");
+    container_->Write(packet_.get(), "video");
   }
   if (rc == AVERROR_EOF && flushing) return;
   if (rc != AVERROR(EAGAIN)) av::Check(rc, "encoding video");

@@ -27,7 +27,9 @@
 
 namespace retarget {
 
-enum class VideoCodec { kH264, kFfv1 };
+// kRaw: uncompressed yuv420p, for a device that takes only that (a v4l2loopback camera);
+// chosen by the output, not by the configuration.
+enum class VideoCodec { kH264, kFfv1, kRaw };
 
 struct VideoWriterOptions {
   VideoCodec codec = VideoCodec::kH264;  // libx264, or ffv1 (lossless, .mkv)
@@ -38,6 +40,10 @@ struct VideoWriterOptions {
   int audio_bitrate_kbps = 192;          // when re-encoding to AAC
   bool faststart = true;                 // MP4/MOV: index at the front, plays while loading
   ContainerTags tags;                    // container metadata (a segment's identity)
+  std::string format;  // FFmpeg's muxer or device (mpegts, nut, v4l2); empty: by the name
+  // Live: x264 without look-ahead or B-frames (tune zerolatency), each frame out as soon as
+  // it is encoded.
+  bool zero_latency = false;
 };
 
 class VideoWriter {
@@ -68,9 +74,9 @@ class VideoWriter {
   std::string Describe() const;  // "h264 1280x720 crf 18 veryfast, 1 audio stream: aac copied"
 
  private:
-  // The constructor's steps: the muxer and the encoder it takes (checked against the
+  // The constructor's steps: the encoder the muxer takes (checked against the
   // container and the pixel format), the encoder opened, its stream, the header written.
-  const AVCodec* OpenContainer(AVPixelFormat pix_fmt);
+  const AVCodec* FindEncoder(AVPixelFormat pix_fmt);
   void OpenEncoder(const AVCodec* codec, AVPixelFormat pix_fmt);
   void AddVideoStream();
   void WriteHeader();

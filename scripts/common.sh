@@ -8,6 +8,7 @@ RETARGET_PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libopencv-dev libceres-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev catch2
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libswresample-dev
+  libavdevice-dev # capture devices (v4l2) as input, a v4l2loopback camera as output
   libdlib-dev libdlib-data nlohmann-json3-dev
   opencv-data # OpenCV's profile-face cascade: heads turned past dlib's frontal detector
   ffmpeg   # ffmpeg/ffprobe: test fixtures and the reference the tests compare against

@@ -74,7 +74,7 @@ add_custom_target(retarget_compiled_shape_model ALL DEPENDS ${compiled_shape_mod
 
 # The per-frame fit of pose coefficients and expression weights (Ceres).
 add_library(retarget_fit fit/expression_transfer.cc fit/frame_fitter.cc fit/expression_track.cc
-  fit/fit_stage.cc fit/gaze_follower.cc)
+  fit/fit_stage.cc fit/gaze_follower.cc fit/online_rest.cc)
 retarget_target(retarget_fit)
 target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_framework
   PRIVATE Ceres::ceres opencv_calib3d)

@@ -4,7 +4,7 @@ include(Catch)
 add_library(retarget_testing testing/helpers.cc testing/synthetic_rig.cc testing/mirror_rig.cc
   testing/moving_face.cc testing/paths.cc testing/face_generator.cc testing/ground_truth.cc
   testing/test_photos.cc testing/expression_photo.cc testing/bench_cases.cc
-  testing/image_measures.cc testing/turning_head.cc)
+  testing/image_measures.cc testing/turning_head.cc testing/live_harness.cc)
 retarget_target(retarget_testing)
 target_link_libraries(retarget_testing PUBLIC Catch2::Catch2 retarget_rig retarget_track
   retarget_media retarget_decode retarget_synthesize opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
@@ -114,11 +114,13 @@ if(NOT RETARGET_SANITIZE)
   target_link_libraries(expression_bench PRIVATE retarget_testing retarget_fit retarget_catch_runner)
   add_executable(composite_bench bench/composite_bench.cc)
   target_link_libraries(composite_bench PRIVATE retarget_testing retarget_catch_runner)
+  add_executable(live_bench bench/live_bench.cc)
+  target_link_libraries(live_bench PRIVATE retarget_testing retarget_catch_runner)
   add_executable(bench_fixtures bench/bench_fixtures.cc)
   target_link_libraries(bench_fixtures PRIVATE retarget_testing retarget_catch_runner)
   add_executable(make_example testing/make_example.cc)
   target_link_libraries(make_example PRIVATE retarget_testing retarget_catch_runner)
-  set(tools synthesize_bench track_bench upper_face_bench detect_bench expression_bench composite_bench bench_fixtures
+  set(tools synthesize_bench track_bench upper_face_bench detect_bench expression_bench composite_bench live_bench bench_fixtures
     make_example)
   foreach(tool ${tools} retarget_catch_runner)
     retarget_target(${tool})

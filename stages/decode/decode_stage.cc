@@ -1,5 +1,7 @@
 #include "stages/decode/decode_stage.h"
 
+#include <thread>
+
 namespace retarget {
 
 const OptionTable<DecodeOptions>& TableOf(const DecodeOptions&) {
@@ -49,11 +51,25 @@ StreamInfo DecodeSource::open(StageContext& ctx) {
   return s;
 }
 
+void DecodeSource::WaitForPts(int64_t pts) {
+  const auto now = std::chrono::steady_clock::now();
+  if (paced_from_pts_ == INT64_MIN) {
+    paced_from_pts_ = pts;
+    paced_from_ = now;
+    return;
+  }
+  const double due_s = double(pts - paced_from_pts_) * reader_->info().time_base.value();
+  std::this_thread::sleep_until(paced_from_ +
+                                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(due_s)));
+}
+
 bool DecodeSource::next(Frame& frame, StageContext&) {
   DecodedFrame decoded;
   do {
     if (!reader_->Read(&decoded)) return false;
   } while (read_++ < skip_until_);
+  if (options_.paced) WaitForPts(decoded.pts);
   frame.image = std::move(decoded.bgr);
   frame.Put(DecodedPicture{std::move(decoded.source), {}, decoded.colour_pending, {}});
   frame.pts = decoded.pts;

@@ -1,6 +1,7 @@
 // The decode source: VideoReader behind the FrameSource interface.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -11,7 +12,11 @@
 
 namespace retarget {
 
-struct DecodeOptions : VideoReaderOptions {};
+struct DecodeOptions : VideoReaderOptions {
+  // Frames handed out no faster than their timestamps say (--live on a file: as a camera
+  // would deliver them).
+  bool paced = false;
+};
 // The configuration's section for DecodeOptions.
 const OptionTable<DecodeOptions>& TableOf(const DecodeOptions&);
 
@@ -27,12 +32,17 @@ class DecodeSource : public FrameSource {
   StageSummary close(StageContext& ctx) override;
 
  private:
+  void WaitForPts(int64_t pts);  // paced: until the frame is due
+
   std::string path_;
   DecodeOptions options_;
   FrameRange range_;
   int64_t skip_until_ = 0;  // the reader's first frames dropped (a seek that failed)
   int64_t read_ = 0;        // frames read from the reader
   std::unique_ptr<VideoReader> reader_;
+  // Paced: the first frame's pts and when it was handed out.
+  int64_t paced_from_pts_ = INT64_MIN;
+  std::chrono::steady_clock::time_point paced_from_;
 };
 
 }  // namespace retarget

@@ -2,6 +2,7 @@
 
 #include "base/error.h"
 #include "media/decoded_picture.h"
+#include "media/media_url.h"
 
 namespace retarget {
 
@@ -38,12 +39,16 @@ const OptionTable<EncodeOptions>& TableOf(const EncodeOptions&) {
 
 void EncodeStage::open(const StreamInfo& stream, StageContext& ctx) {
   auto log = ctx.log;
-  output_ = std::make_unique<SafeOutput>(final_path_, overwrite_);
-  writer_ = std::make_unique<VideoWriter>(output_->temp_path(), final_path_, stream, options_,
-                                          [this, log](const std::string& w) {
-                                            log->warn("{}", w);
-                                            warnings_.push_back(w);
-                                          });
+  // A file is written beside its place and put there at the end; a stream, a pipe or a
+  // device as it goes.
+  const bool file = IsLocalOutput(final_path_, options_.format);
+  if (file) output_ = std::make_unique<SafeOutput>(final_path_, overwrite_);
+  writer_ = std::make_unique<VideoWriter>(
+      file ? output_->temp_path() : FfmpegOutputUrl(final_path_), final_path_, stream, options_,
+      [this, log](const std::string& w) {
+        log->warn("{}", w);
+        warnings_.push_back(w);
+      });
   ctx.log->info("{}: {}", final_path_, writer_->Describe());
 }
 
@@ -56,8 +61,8 @@ void EncodeStage::process(Frame& frame, StageContext&) {
 }
 
 void EncodeStage::commit() {
-  if (!output_) throw RunError(final_path_ + ": nothing was written");
-  output_->Commit();
+  if (!writer_) throw RunError(final_path_ + ": nothing was written");
+  if (output_) output_->Commit();
 }
 
 StageSummary EncodeStage::close(StageContext&) {

@@ -29,6 +29,13 @@ const OptionTable<FitOptions>& TableOf(const FitOptions&) {
                   {{"relative", FitMode::kRelative}, {"absolute", FitMode::kAbsolute}},
                   "expression as the performer's motion from their own rest face (the performer "
                   "is not the subject), or the points themselves (self-reenactment)")
+          .Choice("rest", &FitOptions::rest,
+                  {{"auto", RestSource::kAuto},
+                   {"clip", RestSource::kClip},
+                   {"online", RestSource::kOnline}},
+                  "relative mode: the performer's rest from the whole clip (a first pass), or "
+                  "online as the frames come (one pass); auto: clip for a file, online for a "
+                  "live input")
           .Choice("loss", &FitOptions::loss,
                   {{"huber", RobustLoss::kHuber},
                    {"cauchy", RobustLoss::kCauchy},
@@ -71,27 +78,35 @@ std::string DescribeNeutral(const PerformerNeutral& neutral, const FaceLayout& l
 }
 
 FitStage::FitStage(const Rig& rig, const RigModel& model, FitOptions options, LostPolicy on_lost,
-                   PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions)
+                   PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions,
+                   std::unique_ptr<OnlineRest> online)
     : options_(options),
       on_lost_(on_lost),
       neutral_(std::move(neutral)),
       expressions_(std::move(expressions)),
+      online_(std::move(online)),
       fitter_(rig, model, options),
       gaze_(neutral_.gaze) {
-  fitter_.SetPerformerNeutral(neutral_);
+  UseRest(neutral_);
+}
+
+void FitStage::UseRest(const PerformerNeutral& neutral) {
+  fitter_.SetPerformerNeutral(neutral);
   const FaceLayout& layout = fitter_.layout();
-  if (layout.has_features() && !neutral_.empty())
+  if (layout.has_features() && !neutral.empty())
     for (int e = 0; e < 2; ++e)
-      if (const Points eye = PickPoints(neutral_.shape, layout.eyes[e]); CountKnown(eye) == 6)
+      if (const Points eye = PickPoints(neutral.shape, layout.eyes[e]); CountKnown(eye) == 6)
         rest_openness_[e] = EyeOpenness(eye);
 }
 
-void FitStage::open(const StreamInfo&, StageContext& ctx) {
-  const std::string how = expressions_ ? "expression from keyframes"
-                          : options_.mode == FitMode::kAbsolute
-                              ? "absolute mode (self-reenactment)"
-                              : "relative mode, the performer's rest from " +
-                                    DescribeNeutral(neutral_, fitter_.layout());
+void FitStage::open(const StreamInfo& stream, StageContext& ctx) {
+  if (online_) online_->SetFrameRate(stream.frame_rate.valid() ? stream.frame_rate.value() : 0);
+  const std::string how = expressions_                          ? "expression from keyframes"
+                          : options_.mode == FitMode::kAbsolute ? "absolute mode (self-reenactment)"
+                          : online_ ? "relative mode, the performer's rest found online (from the "
+                                      "first second, refined as the frames come)"
+                                    : "relative mode, the performer's rest from " +
+                                          DescribeNeutral(neutral_, fitter_.layout());
   ctx.log->info("fit: {}; pose delay ~{:.1f} frames, expression delay ~{:.1f} frames", how,
                 options_.pose_smoothing, options_.expression_smoothing);
 }
@@ -113,6 +128,7 @@ void FitStage::process(Frame& frame, StageContext&) {
         return;
     }
   }
+  if (online_ && online_->Add(frame.index, track.points)) UseRest(online_->rest());
   iris_reliability_.Add(track.points, track.irises, fitter_.layout(), rest_openness_);
   const Points tracked = WithShutEyesClosed(track.points, track.irises, fitter_.layout(),
                                             rest_openness_, iris_reliability_.Of());
@@ -152,6 +168,7 @@ StageSummary FitStage::close(StageContext&) {
               {"fits fallen back", fell_back_},
               {"expression extrapolated", extrapolated_},
               {"not fitted", not_fitted_}};
+  if (online_) s.counts.push_back({"rest frames seen online", online_->frames_seen()});
   if (not_fitted_)
     s.warnings.push_back(fmt::format(
         "{} frames could not be fitted before a first good one (fewer than four of the rig's "

@@ -12,6 +12,7 @@
 #include "stages/fit/expression_track.h"
 #include "stages/fit/frame_fitter.h"
 #include "stages/fit/gaze_follower.h"
+#include "stages/fit/online_rest.h"
 
 namespace retarget {
 
@@ -21,9 +22,11 @@ const OptionTable<FitOptions>& TableOf(const FitOptions&);
 class FitStage : public FrameStage {
  public:
   // `neutral`: the performer's rest (relative mode), estimated from the whole clip before
-  // the run or taken from a named frame; empty: the first frame fitted.
+  // the run or taken from a named frame; or, with `online`, found as the frames come; empty
+  // and no `online`: the first frame fitted.
   FitStage(const Rig& rig, const RigModel& model, FitOptions options, LostPolicy on_lost,
-           PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions);
+           PerformerNeutral neutral, std::unique_ptr<ExpressionTrack> expressions,
+           std::unique_ptr<OnlineRest> online = nullptr);
   std::string_view name() const override { return "fit"; }
   bool light() const override { return true; }
   bool reads_whole_image() const override { return false; }
@@ -33,10 +36,14 @@ class FitStage : public FrameStage {
   StageSummary close(StageContext& ctx) override;
 
  private:
+  // The fit's rest and what is measured against it (the eyes' openness at rest).
+  void UseRest(const PerformerNeutral& neutral);
+
   FitOptions options_;
   LostPolicy on_lost_;
   PerformerNeutral neutral_;
   std::unique_ptr<ExpressionTrack> expressions_;
+  std::unique_ptr<OnlineRest> online_;
   FrameFitter fitter_;
   GazeFollower gaze_;
   // The performer's eyes' openness at rest (NaN: unknown), and how surely their irises show

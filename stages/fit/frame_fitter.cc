@@ -173,6 +173,10 @@ PerformerNeutral PerformerRest(const Rig& rig, const RigModel& model,
   return EstimatePerformerNeutral(frames, images, prior, rig.rigid_points, layout);
 }
 
+OnlineRest OnlineRestFor(const Rig& rig, const RigModel& model) {
+  return OnlineRest(model.shapes[NeutralExpression(rig)], rig.rigid_points, LayoutOf(rig));
+}
+
 bool FrameFitter::FitPosesRobustly(const Points& tracked, const PointTrust& trust,
                                    std::vector<PoseCoefficients>* poses, double* residual) {
   int known = 0;

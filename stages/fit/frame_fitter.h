@@ -23,6 +23,7 @@
 
 #include "face/face_results.h"
 #include "stages/fit/expression_transfer.h"
+#include "stages/fit/online_rest.h"
 #include "stages/rig/pose_basis.h"
 #include "stages/rig/rig.h"
 #include "stages/rig/rig_model.h"
@@ -32,8 +33,14 @@ namespace retarget {
 enum class FitMode { kRelative, kAbsolute };
 enum class RobustLoss { kHuber, kCauchy, kNone };
 
+// Where relative mode finds the performer's rest: the whole clip first (a pass before the
+// run), or online as the frames come (one pass; a live input's only way); auto: clip for a
+// file, online for a live input.
+enum class RestSource { kAuto, kClip, kOnline };
+
 struct FitOptions {
   FitMode mode = FitMode::kRelative;
+  RestSource rest = RestSource::kAuto;
   RobustLoss loss = RobustLoss::kHuber;
   double loss_px = 2.0;               // where the robust loss starts to discount a point
   double pose_smoothing = 1.5;        // temporal weight of a still pose; eased by motion
@@ -49,6 +56,9 @@ struct FitOptions {
 PerformerNeutral PerformerRest(const Rig& rig, const RigModel& model,
                                const std::vector<int64_t>& frames,
                                const std::vector<Points>& images, std::optional<int64_t> named);
+
+// The performer's rest found as the frames come (fit.rest: online), starting from the rig's.
+OnlineRest OnlineRestFor(const Rig& rig, const RigModel& model);
 
 class FrameFitter {
  public:
