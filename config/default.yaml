@@ -27,6 +27,7 @@ track:
 
 fit:
   mode: relative             # expression as the performer's motion from their own rest face (the performer is not the subject), or the points themselves (self-reenactment) (relative, absolute)
+  rest: auto                 # relative mode: the performer's rest from the whole clip (a first pass), or online as the frames come (one pass); auto: clip for a file, online for a live input (auto, clip, online)
   loss: huber                # robust loss against tracker outliers (huber, cauchy, none)
   loss_px: 2.0               # distance where the robust loss starts to discount a point
   pose_smoothing: 1.5        # pull of a still head's pose toward the previous frame's (a delay of about this many frames), eased as the head moves faster than a tracker's jitter

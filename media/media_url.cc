@@ -84,14 +84,16 @@ void RegisterDevices() {
   std::call_once(once, [] { avdevice_register_all(); });
 }
 
-bool MediaInterrupt::stalled() const {
+bool MediaInterrupt::Stalling() const {
   return armed_ && std::chrono::duration<double>(std::chrono::steady_clock::now() - last_).count() >
                        timeout_s_;
 }
 
 int MediaInterrupt::Poll(void* self) {
   const auto* interrupt = static_cast<const MediaInterrupt*>(self);
-  return interrupt->cancelled() || interrupt->stalled();
+  if (interrupt->cancelled()) return 1;
+  if (interrupt->Stalling()) interrupt->stalled_ = true;
+  return interrupt->stalled_;
 }
 
 namespace av {

@@ -54,15 +54,19 @@ class MediaInterrupt {
   }
   void Touch() { last_ = std::chrono::steady_clock::now(); }
   bool cancelled() const { return cancel_ && cancel_->load(); }
-  bool stalled() const;
+  // Once a read was broken off for a stall, it stays so (FFmpeg may still hand out what it
+  // had buffered before the next read fails).
+  bool stalled() const { return stalled_; }
   double timeout_s() const { return timeout_s_; }
   AVIOInterruptCB callback() { return {&MediaInterrupt::Poll, this}; }
 
  private:
   static int Poll(void* self);
+  bool Stalling() const;
   const std::atomic<bool>* cancel_;
   double timeout_s_;
   bool armed_ = false;
+  mutable bool stalled_ = false;
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 

@@ -154,7 +154,7 @@ bool VideoReader::DecodeMore() {
       if (stats_.decode_errors > 0) RepeatLostBefore(INT64_MAX);
       finished_ = true;
       if (info_.frames_expected > 0 && stats_.frames < info_.frames_expected &&
-          !stats_.ended_early && !stats_.stopped) {
+          !stats_.ended_early && !stats_.stopped && !stats_.stalled) {
         stats_.ended_early = true;
         stats_.end_note = fmt::format("the container announced {} frames, {} were decodable",
                                       info_.frames_expected, stats_.frames);
@@ -179,10 +179,7 @@ bool VideoReader::DecodeMore() {
     if (read < 0 && interrupt_->cancelled()) {
       stats_.stopped = true;  // a clean end: what was read is delivered
     } else if (read < 0 && interrupt_->stalled()) {
-      throw RunError(
-          fmt::format("{}: the input stalled: nothing arrived for {:g} s "
-                      "(--input-timeout)",
-                      path_, interrupt_->timeout_s()));
+      stats_.stalled = true;  // ended there: what was read is delivered
     } else if (read < 0 && read != AVERROR_EOF) {
       stats_.ended_early = true;
       stats_.end_note = "reading stopped: " + av::ErrorText(read);

@@ -51,8 +51,8 @@ struct VideoReaderOptions {
   // What the input is beyond its name (media_input.h): FFmpeg's format and options.
   std::string format;
   std::map<std::string, std::string> format_options;
-  // A live input's reads: broken off, as the stream's end, by a stop request; failed when
-  // nothing arrives for stall_timeout_s (0: never).
+  // A live input's reads: broken off, as the stream's end, by a stop request, or when
+  // nothing arrives for stall_timeout_s (0: never; DecodeStats::stalled).
   const std::atomic<bool>* cancel = nullptr;
   double stall_timeout_s = 0;
 };
@@ -77,6 +77,7 @@ struct DecodeStats {
   int64_t resized = 0;        // frames of another size fitted to the first frame's size
   bool ended_early = false;
   bool stopped = false;       // a stop request ended a live input
+  bool stalled = false;       // a live input delivered nothing for stall_timeout_s: ended there
   std::string end_note;       // why the input is considered to have ended early
   std::string rotation_note;  // set when the display matrix could not be applied
 };

@@ -82,9 +82,10 @@ retarget_test(composite_test unit stages/composite/compositor_test.cc
   stages/composite/composite_stage_test.cc)
 target_link_libraries(composite_test PRIVATE retarget_composite)
 retarget_test(fit_test unit stages/fit/frame_fitter_test.cc stages/fit/fit_stage_test.cc
-  stages/fit/gaze_follower_test.cc)
+  stages/fit/gaze_follower_test.cc stages/fit/online_rest_test.cc)
 target_link_libraries(fit_test PRIVATE retarget_fit)
 retarget_test(generator_test cli app/generator_test.cc)
+retarget_test(live_test cli app/live_test.cc)
 target_link_libraries(generator_test PRIVATE retarget_track nlohmann_json::nlohmann_json)
 retarget_test(regression_test regression regression/regression_test.cc)
 target_link_libraries(regression_test PRIVATE yaml-cpp)

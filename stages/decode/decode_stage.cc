@@ -92,6 +92,12 @@ StageSummary DecodeSource::close(StageContext&) {
     summary.warnings.push_back(
         fmt::format("{} damaged frames were concealed ({} repeated)", st.corrupt, st.repeated));
   if (st.ended_early) summary.warnings.push_back("input ended early: " + st.end_note);
+  if (st.stalled)
+    summary.warnings.push_back(fmt::format(
+        "the input stalled: nothing arrived for {:g} s (--input-timeout); the job ended there, "
+        "its outputs finished",
+        options_.stall_timeout_s));
+  if (st.stopped) summary.counts.push_back({"stopped by a signal", 1});
   if (st.pts_fixed)
     summary.warnings.push_back(
         fmt::format("{} missing or repeated timestamps were synthesized", st.pts_fixed));

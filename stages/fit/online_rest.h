@@ -42,6 +42,8 @@ class OnlineRest {
   const PerformerNeutral& rest() const { return rest_; }
   bool calibrated() const { return calibrated_; }
   int64_t frames_seen() const { return seen_; }
+  int sample_size() const { return static_cast<int>(frames_.size()); }
+  const std::vector<int64_t>& sample_frames() const { return frames_; }
 
  private:
   void Estimate();

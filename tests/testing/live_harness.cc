@@ -238,7 +238,8 @@ LatencyReport Compare(const SendLog& sent, const ReceiveLog& received, Clock::ti
   if (!latencies.empty()) {
     std::sort(latencies.begin(), latencies.end());
     report.median_s = latencies[latencies.size() / 2];
-    report.p95_s = latencies[std::min(latencies.size() - 1, size_t(0.95 * latencies.size()))];
+    report.p95_s =
+        latencies[std::min(latencies.size() - 1, size_t(0.95 * double(latencies.size())))];
   }
   if (!sent.sent.empty())
     report.end_after_sender_s = std::chrono::duration<double>(ended - sent.sent.back()).count();
