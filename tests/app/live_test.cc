@@ -138,7 +138,7 @@ TEST_CASE("A sender that stalls ends the job after --input-timeout, its output f
   CHECK(static_cast<int>(DecodeWithFfmpeg(dir / "out.mkv").size()) == SummaryFrames(log));
 }
 
-TEST_CASE("--live reads a file at its own frame rate, once, the rest found online", "[live]") {
+TEST_CASE("A file read with --live: at its own frame rate, once, the rest found online", "[live]") {
   TempDir dir;
   const auto start = Clock::now();
   const CommandResult r = RunRetarget({"--input", Example(), "--rig", Subject(), "-o",
