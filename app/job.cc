@@ -131,11 +131,16 @@ RunSummary RunJob(JobRequest request) {
   encode.format = request.stream.output_format;
   encode.zero_latency =
       request.stream.live || !IsLocalOutput(request.output, request.stream.output_format);
+  // A live input's sound comes through its one reader.
+  std::shared_ptr<LivePackets> live_audio;
+  if (request.stream.live && !request.stream.live_file && encode.audio != AudioMode::kNone)
+    live_audio = encode.live_audio = std::make_shared<LivePackets>();
   stages.push_back(std::make_unique<EncodeStage>(request.output, request.overwrite, encode));
   for (auto& side : request.side_outputs) stages.push_back(std::move(side));
   // Where every stage asks for the pixels it reads, the decoder converts no more of each
   // frame to BGR than they ask for.
   DecodeOptions decode = DecodeOptionsOf(request.config, request.stream);
+  decode.live_audio = live_audio;
   decode.colour_on_demand = std::none_of(
       stages.begin(), stages.end(), [](const auto& stage) { return stage->reads_whole_image(); });
   RunOptions run = request.config.run;

@@ -172,12 +172,6 @@ RunSummary RunRetargetJob(const RetargetRequest& given, std::string* output) {
   job.quiet = request.quiet;
   job.config = request.config;
   job.config.encode.tags = request.tags;
-  // A live input cannot be opened a second time for its sound.
-  if (request.stream.live && !request.stream.live_file &&
-      job.config.encode.audio != AudioMode::kNone) {
-    StageLogger("encode")->info("{}: a live input's sound is not carried over", request.input);
-    job.config.encode.audio = AudioMode::kNone;
-  }
   job.range = request.range;
   if (!request.stream.live) CheckRangeInClip(request.input, &job.range);
   if (!job.range.whole()) {

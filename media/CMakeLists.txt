@@ -1,6 +1,6 @@
 # Media I/O below the stages: FFmpeg's demuxing, decoding, encoding and muxing, audio copied
 # through, photos read through FFmpeg, images written through OpenCV's codecs.
-add_library(retarget_media av_util.cc media_url.cc output_container.cc video_reader.cc video_writer.cc picture_colour.cc audio_remux.cc video_concat.cc
+add_library(retarget_media av_util.cc media_url.cc live_packets.cc output_container.cc video_reader.cc video_writer.cc picture_colour.cc audio_remux.cc video_concat.cc
   image_file.cc image_io.cc)
 retarget_target(retarget_media)
 target_link_libraries(retarget_media PUBLIC retarget_base opencv_core PkgConfig::LIBAV

@@ -106,19 +106,32 @@ AudioRemux::AudioRemux(const std::string& input_path, AVFormatContext* output, A
     warn_(std::string("audio left out: ") + e.what());
     return;
   }
-  track_of_input_.assign(input_->nb_streams, -1);
-  for (unsigned i = 0; i < input_->nb_streams; ++i) {
-    AVStream* in = input_->streams[i];
-    if (in->codecpar->codec_type != AVMEDIA_TYPE_AUDIO) {
-      in->discard = AVDISCARD_ALL;
-      continue;
-    }
+  for (unsigned i = 0; i < input_->nb_streams; ++i)
+    if (input_->streams[i]->codecpar->codec_type != AVMEDIA_TYPE_AUDIO)
+      input_->streams[i]->discard = AVDISCARD_ALL;
+  AddTracks(input_.get(), mode, aac_bitrate_kbps);
+}
+
+AudioRemux::AudioRemux(std::shared_ptr<LivePackets> feed, AVFormatContext* output, AudioMode mode,
+                       int aac_bitrate_kbps, Warn warn)
+    : output_(output), warn_(std::move(warn)), feed_(std::move(feed)) {
+  if (mode == AudioMode::kNone || !feed_ || !feed_->input()) return;
+  AddTracks(feed_->input(), mode, aac_bitrate_kbps);
+}
+
+void AudioRemux::AddTracks(const AVFormatContext* input, AudioMode mode, int aac_bitrate_kbps) {
+  AVFormatContext* output = output_;
+  track_of_input_.assign(input->nb_streams, -1);
+  for (unsigned i = 0; i < input->nb_streams; ++i) {
+    AVStream* in = input->streams[i];
+    if (in->codecpar->codec_type != AVMEDIA_TYPE_AUDIO) continue;
     const char* name = avcodec_get_name(in->codecpar->codec_id);
     auto track = std::make_unique<Track>();
     track->in = in;
     try {
+      // 0: refused; negative: the muxer does not say (mpegts, nut), and takes it.
       const bool fits =
-          avformat_query_codec(output->oformat, in->codecpar->codec_id, FF_COMPLIANCE_NORMAL) == 1;
+          avformat_query_codec(output->oformat, in->codecpar->codec_id, FF_COMPLIANCE_NORMAL) != 0;
       track->transcode =
           mode == AudioMode::kAac ? in->codecpar->codec_id != AV_CODEC_ID_AAC : !fits;
       track->out = avformat_new_stream(output, nullptr);
@@ -224,14 +237,17 @@ void Resample(SwrContext* swr, AVFrame* decoded, AVCodecContext* encoder, AVAudi
 
 }  // namespace
 
+bool AudioRemux::ReadPacket() {
+  if (feed_) return feed_->Pop(packet_.get());  // none now; more may come
+  if (av_read_frame(input_.get(), packet_.get()) >= 0) return true;
+  ended_ = true;
+  return false;
+}
+
 void AudioRemux::Pump(double limit_s) {
   while (!ended_) {
     if (!holding_) {
-      const int rc = av_read_frame(input_.get(), packet_.get());
-      if (rc < 0) {
-        ended_ = true;
-        break;
-      }
+      if (!ReadPacket()) break;
       holding_ = true;
     }
     const int index = packet_->stream_index;

@@ -108,9 +108,12 @@ VideoReader::VideoReader(const std::string& path, VideoReaderOptions options)
   coded_h_ = par->height;
   if (rotation < 0)
     stats_.rotation_note = "its display rotation is not a multiple of 90 degrees and is ignored";
-  // Streams other than the video are not decoded here.
+  // Streams other than the video are not decoded here; a live input's audio is handed on.
   for (unsigned i = 0; i < input_->nb_streams; ++i)
-    if (static_cast<int>(i) != stream_index_) input_->streams[i]->discard = AVDISCARD_ALL;
+    if (static_cast<int>(i) != stream_index_ &&
+        !(options_.live_audio && input_->streams[i]->codecpar->codec_type == AVMEDIA_TYPE_AUDIO))
+      input_->streams[i]->discard = AVDISCARD_ALL;
+  if (options_.live_audio) options_.live_audio->SetInput(input_.get());
 }
 
 VideoReader::~VideoReader() = default;
@@ -195,6 +198,9 @@ bool VideoReader::DecodeMore() {
       continue;
     }
     if (packet_->stream_index != stream_index_) {
+      if (options_.live_audio &&
+          input_->streams[packet_->stream_index]->codecpar->codec_type == AVMEDIA_TYPE_AUDIO)
+        options_.live_audio->Push(packet_.get());
       av_packet_unref(packet_.get());
       continue;
     }

@@ -29,6 +29,7 @@
 
 #include "base/stream_info.h"
 #include "media/av_util.h"
+#include "media/live_packets.h"
 #include "media/media_url.h"
 #include "media/picture_colour.h"
 
@@ -55,6 +56,9 @@ struct VideoReaderOptions {
   // nothing arrives for stall_timeout_s (0: never; DecodeStats::stalled).
   const std::atomic<bool>* cancel = nullptr;
   double stall_timeout_s = 0;
+  // A live input's audio: its packets handed to a writer as they are read (set: the audio
+  // streams are read, not discarded).
+  std::shared_ptr<LivePackets> live_audio;
 };
 
 struct DecodedFrame {

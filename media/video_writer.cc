@@ -50,8 +50,11 @@ VideoWriter::VideoWriter(const std::string& path, const std::string& name_for_fo
                       input.width, input.height, width_, height_));
   OpenEncoder(codec, pix_fmt);
   AddVideoStream();
-  audio_ = std::make_unique<AudioRemux>(input.path, output_, options_.audio,
-                                        options_.audio_bitrate_kbps, warn_);
+  audio_ = options_.live_audio
+               ? std::make_unique<AudioRemux>(options_.live_audio, output_, options_.audio,
+                                              options_.audio_bitrate_kbps, warn_)
+               : std::make_unique<AudioRemux>(input.path, output_, options_.audio,
+                                              options_.audio_bitrate_kbps, warn_);
   sws_ = NewConverter(input.width, input.height);
   frame_->format = pix_fmt;
   frame_->width = input.width;  // converted at full size, then the encoder's size is used

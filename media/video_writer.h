@@ -44,6 +44,8 @@ struct VideoWriterOptions {
   // Live: x264 without look-ahead or B-frames (tune zerolatency), each frame out as soon as
   // it is encoded.
   bool zero_latency = false;
+  // A live input's audio, handed over by its reader; null: read from the input's file.
+  std::shared_ptr<LivePackets> live_audio;
 };
 
 class VideoWriter {

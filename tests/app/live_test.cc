@@ -83,6 +83,34 @@ TEST_CASE(
   CHECK(SummaryFrames(log) == static_cast<int>(got.frames));
 }
 
+TEST_CASE("A live stream's sound comes through, in time with the pictures", "[live]") {
+  TempDir dir;
+  const int in = FreePort();
+  Child job({RetargetBinary(), "--input", Listen(in), "--rig", Subject(), "-o", dir / "out.mp4"},
+            dir / "job.log");
+  // The job listens once its rig is loaded: the sender is started again until it connects.
+  int sent = -1;
+  for (int attempt = 0; attempt < 100 && sent != 0; ++attempt) {
+    if (attempt) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    Child sender({"ffmpeg", "-nostdin", "-v", "quiet", "-re", "-i", Example(), "-c:v", "libx264",
+                  "-tune", "zerolatency", "-c:a", "aac", "-f", "mpegts", Connect(in)});
+    sent = sender.Wait(30);
+  }
+  REQUIRE(sent == 0);
+  const int code = job.Wait(30);
+  const std::string log = ReadFile(dir / "job.log");
+  INFO(log);
+  REQUIRE(code == 0);
+  CHECK(log.find("1 audio stream: aac copied") != std::string::npos);
+  const VideoProbe out = Probe(dir / "out.mp4");
+  REQUIRE(out.audio_streams == 1);
+  REQUIRE(!out.frame_times.empty());
+  // Sound and pictures start together and last as long (a frame or two of audio packets).
+  CHECK(out.audio_starts[0] == Approx(out.video_start).margin(0.1));
+  CHECK(out.audio_durations[0] ==
+        Approx(out.frame_times.back() - out.frame_times.front()).margin(0.25));
+}
+
 TEST_CASE(
     "Ctrl-C ends a live run cleanly: the file plays to its last frame, the report is "
     "whole, exit 0",
