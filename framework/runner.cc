@@ -141,11 +141,15 @@ RunSummary Runner::Run(const std::atomic<bool>& cancel,
       if (place == FrameRange::Place::kAfter) return false;
       if (place == FrameRange::Place::kBefore) continue;
       frame.warm_up = place == FrameRange::Place::kWarmUp;
-      frame.arrived = start;
       const double ms = MillisecondsSince(start);
       frame.stage_ms.emplace_back(source_->name(), ms);
       timings_[0].total_ms += ms;
       ++timings_[0].frames;
+      frame.arrived = std::chrono::steady_clock::now();
+      if (const auto due = source_->due(frame); due && *due > frame.arrived) {
+        std::this_thread::sleep_until(*due);
+        frame.arrived = *due;
+      }
       return true;
     }
   };

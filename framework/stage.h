@@ -10,6 +10,8 @@
 #pragma once
 
 #include <spdlog/spdlog.h>
+#include <chrono>
+#include <optional>
 
 #include <atomic>
 #include <cstdint>
@@ -54,6 +56,10 @@ class FrameSource {
   virtual StreamInfo open(StageContext& ctx) = 0;
   // Fills the next frame; false at the end of the stream.
   virtual bool next(Frame& frame, StageContext& ctx) = 0;
+  // When the frame next() filled is due, for a source that hands frames out at their pace
+  // (a file read as live): the runner waits until then, outside the source's timing. None:
+  // at once.
+  virtual std::optional<std::chrono::steady_clock::time_point> due(const Frame&) { return {}; }
   // The run writes only `range`: frames before its warm-up may come without a picture, and
   // the source may start at range.start. Returns the index of the first frame next() will
   // deliver (0: the stream's first).

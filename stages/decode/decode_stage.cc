@@ -1,7 +1,5 @@
 #include "stages/decode/decode_stage.h"
 
-#include <thread>
-
 namespace retarget {
 
 const OptionTable<DecodeOptions>& TableOf(const DecodeOptions&) {
@@ -51,17 +49,15 @@ StreamInfo DecodeSource::open(StageContext& ctx) {
   return s;
 }
 
-void DecodeSource::WaitForPts(int64_t pts) {
-  const auto now = std::chrono::steady_clock::now();
+std::optional<std::chrono::steady_clock::time_point> DecodeSource::due(const Frame& frame) {
+  if (!options_.paced) return {};
   if (paced_from_pts_ == INT64_MIN) {
-    paced_from_pts_ = pts;
-    paced_from_ = now;
-    return;
+    paced_from_pts_ = frame.pts;
+    paced_from_ = std::chrono::steady_clock::now();
   }
-  const double due_s = double(pts - paced_from_pts_) * reader_->info().time_base.value();
-  std::this_thread::sleep_until(paced_from_ +
-                                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                    std::chrono::duration<double>(due_s)));
+  const double due_s = double(frame.pts - paced_from_pts_) * reader_->info().time_base.value();
+  return paced_from_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(due_s));
 }
 
 bool DecodeSource::next(Frame& frame, StageContext&) {
@@ -69,7 +65,6 @@ bool DecodeSource::next(Frame& frame, StageContext&) {
   do {
     if (!reader_->Read(&decoded)) return false;
   } while (read_++ < skip_until_);
-  if (options_.paced) WaitForPts(decoded.pts);
   frame.image = std::move(decoded.bgr);
   frame.Put(DecodedPicture{std::move(decoded.source), {}, decoded.colour_pending, {}});
   frame.pts = decoded.pts;

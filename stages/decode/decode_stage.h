@@ -28,12 +28,11 @@ class DecodeSource : public FrameSource {
   Contract contract() const override { return {{}, {ImageSlot(), SlotOf<DecodedPicture>()}}; }
   StreamInfo open(StageContext& ctx) override;
   bool next(Frame& frame, StageContext& ctx) override;
+  std::optional<std::chrono::steady_clock::time_point> due(const Frame& frame) override;
   int64_t restrict(const FrameRange& range) override;
   StageSummary close(StageContext& ctx) override;
 
  private:
-  void WaitForPts(int64_t pts);  // paced: until the frame is due
-
   std::string path_;
   DecodeOptions options_;
   FrameRange range_;

@@ -114,7 +114,7 @@ TEST_CASE("A live stream's sound comes through, in time with the pictures", "[li
 TEST_CASE(
     "Ctrl-C ends a live run cleanly: the file plays to its last frame, the report is "
     "whole, exit 0",
-    "[live]") {
+    "[live][row19]") {
   TempDir dir;
   const StampedClip clip = WriteStampedClip(Example(), dir / "stamped.ts", 60);
   const int in = FreePort();
@@ -148,7 +148,7 @@ TEST_CASE(
 }
 
 TEST_CASE("A sender that stalls ends the job after --input-timeout, its output finished",
-          "[live]") {
+          "[live][row19]") {
   TempDir dir;
   const StampedClip clip = WriteStampedClip(Example(), dir / "stamped.ts", 30);
   const int in = FreePort();
@@ -166,7 +166,8 @@ TEST_CASE("A sender that stalls ends the job after --input-timeout, its output f
   CHECK(static_cast<int>(DecodeWithFfmpeg(dir / "out.mkv").size()) == SummaryFrames(log));
 }
 
-TEST_CASE("A file read with --live: at its own frame rate, once, the rest found online", "[live]") {
+TEST_CASE("A file read with --live: at its own frame rate, once, the rest found online",
+          "[live][row19]") {
   TempDir dir;
   const auto start = Clock::now();
   const CommandResult r = RunRetarget({"--input", Example(), "--rig", Subject(), "-o",

@@ -20,17 +20,6 @@ constexpr double kNearClipRest = 0.01;
 // The most the rest may move between two frames after the first: no jump in the output.
 constexpr double kMaxStep = 0.004;
 
-struct Fixture {
-  TempDir dir;
-  Rig rig;
-  RigModel model;
-  Fixture() {
-    WriteSyntheticRig(dir.path() / "r", TwoPoseRig());
-    rig = LoadRig((dir.path() / "r").string());
-    model = PrepareRig(rig);
-  }
-};
-
 // A performer unlike the subject (wider, a longer nose) doing `expression`.
 std::vector<cv::Point3d> Performer(const std::string& expression) {
   auto face = ExpressionFace(expression);
@@ -66,7 +55,7 @@ double RestDistance(const PerformerNeutral& a, const PerformerNeutral& b, const 
 }  // namespace
 
 TEST_CASE("The online rest comes to the whole clip's, without jumps", "[fit][online]") {
-  Fixture f;
+  TwoPoseSubject f;
   const FaceLayout layout = LayoutOf(f.rig);
   const int frames = 600;
   std::vector<int64_t> numbers;
@@ -100,7 +89,7 @@ TEST_CASE("The online rest comes to the whole clip's, without jumps", "[fit][onl
 }
 
 TEST_CASE("The online rest keeps a bounded sample of the whole past", "[fit][online]") {
-  Fixture f;
+  TwoPoseSubject f;
   OnlineRestOptions options;
   options.sample_frames = 40;
   OnlineRest online(f.model.shapes[0], f.rig.rigid_points, LayoutOf(f.rig), options);
