@@ -50,6 +50,11 @@ void StreamOptions::Resolve(const std::string& input) {
   live = live_file || IsLiveInput({input, input_format, input_options});
 }
 
+void CheckVideoOutput(const std::string& output, const std::string& output_format) {
+  if (const std::string problem = OutputFormatProblem(output, output_format); !problem.empty())
+    throw RunError(problem);
+}
+
 void CheckJobFiles(const std::string& input, const std::vector<std::string>& outputs,
                    bool overwrite, const std::string& output_format) {
   std::error_code ec;
@@ -125,6 +130,7 @@ DecodeOptions DecodeOptionsOf(const Config& config, const StreamOptions& stream)
 
 RunSummary RunJob(JobRequest request) {
   request.stream.Resolve(request.input);
+  CheckVideoOutput(request.output, request.stream.output_format);
   CheckJobFiles(request.input, {request.output}, request.overwrite, request.stream.output_format);
   std::vector<std::unique_ptr<FrameStage>> stages = std::move(request.stages);
   EncodeOptions encode = request.config.encode;

@@ -46,6 +46,9 @@ std::string DefaultOutputPath(const std::string& input);
 
 // Before any slow work: the input exists and is not the output, and every output may be
 // written (RunError, ConfigError).
+// The video output has a muxer (by --output-format or its extension): RunError otherwise.
+void CheckVideoOutput(const std::string& output, const std::string& output_format);
+
 // Streams and devices (not local files) are left to FFmpeg; `output_format` is the first
 // output's.
 void CheckJobFiles(const std::string& input, const std::vector<std::string>& outputs,

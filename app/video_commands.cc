@@ -52,7 +52,8 @@ std::vector<TrackedFace> WholeTrack(const RetargetRequest& request, int n_points
   outputs.push_back(std::make_unique<TrackedFacesStage>([&](const TrackedFace& face) {
     faces.push_back(ParseTrackLine(FormatTrackLine(face), "the first pass"));
   }));
-  RunTrackPass(request.input, request.config, n_points, std::move(detector), std::move(outputs));
+  RunTrackPass(request.input, request.config, n_points, std::move(detector), std::move(outputs),
+               request.stream);
   return faces;
 }
 
@@ -141,13 +142,14 @@ void CheckLiveRequest(const RetargetRequest& request) {
 }  // namespace
 
 RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
-                        DetectorFuture detector, std::vector<std::unique_ptr<FrameStage>> outputs) {
+                        DetectorFuture detector, std::vector<std::unique_ptr<FrameStage>> outputs,
+                        const StreamOptions& stream) {
   std::vector<std::unique_ptr<FrameStage>> stages;
   stages.push_back(std::make_unique<TrackStage>(config.track, n_points, nullptr,
                                                 std::move(detector), Backfill::kFollowBack));
   for (auto& output : outputs) stages.push_back(std::move(output));
-  Runner runner(std::make_unique<DecodeSource>(input, config.decode), std::move(stages),
-                config.run);
+  Runner runner(std::make_unique<DecodeSource>(input, DecodeOptionsOf(config, stream)),
+                std::move(stages), config.run);
   const RunSummary summary = RunWithProgress(runner);
   // The counts (the main job's track stage warns, once, of what it finds in the track).
   for (const auto& [stage, stage_summary] : summary.stages) {
@@ -183,6 +185,7 @@ RunSummary RunRetargetJob(const RetargetRequest& given, std::string* output) {
   std::vector<std::string> outputs = {job.output};
   for (const std::string* extra : {&request.report, &request.debug_video, &request.plot})
     if (!extra->empty()) outputs.push_back(*extra);
+  CheckVideoOutput(job.output, request.stream.output_format);
   CheckJobFiles(request.input, outputs, request.overwrite, request.stream.output_format);
 
   // The landmark models load meanwhile, when the built-in tracker is used.

@@ -47,6 +47,7 @@ RunSummary RunTrackJob(const TrackRequest& request);
 // take the TrackResult, or only the frames), a face found after frames without one followed
 // back into them. `detector` may be empty (loaded here).
 RunSummary RunTrackPass(const std::string& input, const Config& config, int n_points,
-                        DetectorFuture detector, std::vector<std::unique_ptr<FrameStage>> outputs);
+                        DetectorFuture detector, std::vector<std::unique_ptr<FrameStage>> outputs,
+                        const StreamOptions& stream = {});
 
 }  // namespace retarget

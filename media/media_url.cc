@@ -79,6 +79,18 @@ bool IsLocalOutput(const std::string& url, const std::string& format) {
   return protocol.empty() || protocol == "file";
 }
 
+std::string OutputFormatProblem(const std::string& url, const std::string& format) {
+  RegisterDevices();
+  if (!format.empty())
+    return av_guess_format(format.c_str(), nullptr, nullptr)
+               ? ""
+               : "--output-format " + format + ": FFmpeg has no such container or device";
+  if (av_guess_format(nullptr, url.c_str(), nullptr)) return "";
+  return url +
+         ": no container for this name (use .mp4, .mkv or .mov, or name one with "
+         "--output-format: mpegts, flv, nut, matroska, v4l2)";
+}
+
 void RegisterDevices() {
   static std::once_flag once;
   std::call_once(once, [] { avdevice_register_all(); });

@@ -39,6 +39,10 @@ std::string FfmpegOutputUrl(const std::string& url);
 // (but file:), not "-", not a device format (v4l2).
 bool IsLocalOutput(const std::string& url, const std::string& format);
 
+// Whether FFmpeg has a muxer for `url` (by `format`, else by its name's extension): empty,
+// or what is wrong, for a check before any slow work.
+std::string OutputFormatProblem(const std::string& url, const std::string& format);
+
 // A formats' and devices' registry that FFmpeg needs once for capture devices (v4l2).
 void RegisterDevices();
 

@@ -375,6 +375,20 @@ TEST_CASE("Frame-accuracy regression: no neutral first frame", "[regression][hea
   Check("talking", Run("talking", spec, {}, RigPhotos::kThreePoses));
 }
 
+TEST_CASE("Frame-accuracy regression: the rest found online, as a live run finds it",
+          "[regression][heavy]") {
+  // The same two performers in one pass (fit.rest: online): the rest from the frames seen so
+  // far, the first ones smiling.
+  ClipSpec spec;
+  spec.path_kind = ExpressionPath::kStartsSmiling;
+  spec.frames = 90;
+  const std::vector<std::string> online{"--set", "fit.rest=online"};
+  Check("online_starts_smiling",
+        Run("online_starts_smiling", spec, online, RigPhotos::kThreePoses));
+  spec.path_kind = ExpressionPath::kTalking;
+  Check("online_talking", Run("online_talking", spec, online, RigPhotos::kThreePoses));
+}
+
 TEST_CASE("Frame-accuracy regression: the face leaves for a third of a second",
           "[regression][heavy]") {
   // Held, then found again.

@@ -18,6 +18,12 @@ face_leaves:       {point_rms_px: 8.0, pose_deg: 6.5, face_psnr_db: 17.0, face_s
 # does not) [8.4 px, 2.8 deg, 17.3 dB, 0.74, 1.02 px].
 starts_smiling:    {point_rms_px: 7.0, pose_deg: 4.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 0.8}
 talking:           {point_rms_px: 10.5, pose_deg: 4.5, face_psnr_db: 15.5, face_ssim: 0.66, jitter_px: 1.5}
+# The same two with the rest found online (fit.rest: online, one pass), held to the same
+# bounds [6.2 px, 2.7 deg, 19.3 dB, 0.79, 0.70 px against the clip's rest's 6.0 px, 2.7 deg,
+# 19.4 dB, 0.79, 0.70 px; talking 6.3 px, 2.7 deg, 19.3 dB, 0.79, 0.69 px against 6.4 px,
+# 2.7 deg, 19.3 dB, 0.78, 0.71 px].
+online_starts_smiling: {point_rms_px: 7.0, pose_deg: 4.0, face_psnr_db: 17.0, face_ssim: 0.70, jitter_px: 0.8}
+online_talking:        {point_rms_px: 10.5, pose_deg: 4.5, face_psnr_db: 15.5, face_ssim: 0.66, jitter_px: 1.5}
 # A head turning to 45 degrees, the built-in tracker: its far jaw hidden past about 30
 # [6.9 px (jaw line 10.1), 4.1 deg, 18.9 dB, 0.74, 0.48 px].
 turned_head:       {point_rms_px: 9.5, pose_deg: 6.5, face_psnr_db: 17.0, face_ssim: 0.68, jitter_px: 1.0}
