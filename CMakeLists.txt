@@ -65,10 +65,10 @@ endfunction()
 configure_file(app/version.h.in ${PROJECT_BINARY_DIR}/generated/app/version.h @ONLY)
 
 # The layers, each using only those above it here (tests/app/layers_test.cc checks the
-# includes): base, the framework, media I/O and the face domain, the stages (algorithms and
+# includes): base, the pipeline, media I/O and the face domain, the stages (algorithms and
 # their adapters), the application.
 add_subdirectory(base)
-add_subdirectory(framework)
+add_subdirectory(pipeline)
 add_subdirectory(media)
 add_subdirectory(face)
 add_subdirectory(stages)

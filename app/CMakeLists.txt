@@ -3,7 +3,7 @@ add_library(retarget_app config.cc job.cc cli.cc libav_log.cc rig_commands.cc re
   video_commands.cc segments.cc batch.cc pose_plot.cc debug_video.cc side_outputs.cc)
 retarget_target(retarget_app)
 target_include_directories(retarget_app PUBLIC ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(retarget_app PUBLIC retarget_framework retarget_media retarget_decode retarget_encode
+target_link_libraries(retarget_app PUBLIC retarget_pipeline retarget_media retarget_decode retarget_encode
   retarget_rig retarget_synthesize retarget_composite retarget_track retarget_fit retarget_orient
   PRIVATE CLI11::CLI11 PkgConfig::LIBAV opencv_imgproc nlohmann_json::nlohmann_json)
 

@@ -21,7 +21,7 @@
 #include "app/video_commands.h"
 #include "base/error.h"
 #include "base/safe_output.h"
-#include "framework/logging.h"
+#include "pipeline/logging.h"
 
 namespace retarget {
 namespace {

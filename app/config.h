@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "framework/config_loader.h"
-#include "framework/runner.h"
+#include "pipeline/config_loader.h"
+#include "pipeline/runner.h"
 #include "stages/composite/composite_stage.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/encode/encode_stage.h"

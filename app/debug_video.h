@@ -9,8 +9,8 @@
 #include <string>
 
 #include "base/safe_output.h"
-#include "framework/stage.h"
 #include "media/video_writer.h"
+#include "pipeline/stage.h"
 #include "stages/rig/rig.h"
 
 namespace retarget {

@@ -9,9 +9,9 @@
 #include "base/error.h"
 #include "base/safe_output.h"
 #include "base/text.h"
-#include "framework/logging.h"
-#include "framework/progress.h"
 #include "media/media_url.h"
+#include "pipeline/logging.h"
+#include "pipeline/progress.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/encode/encode_stage.h"
 

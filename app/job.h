@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "app/config.h"
-#include "framework/runner.h"
+#include "pipeline/runner.h"
 
 namespace retarget {
 

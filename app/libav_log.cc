@@ -7,7 +7,7 @@ extern "C" {
 #include <cstdio>
 #include <string>
 
-#include "framework/logging.h"
+#include "pipeline/logging.h"
 
 namespace retarget {
 namespace {

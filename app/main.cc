@@ -9,7 +9,7 @@
 
 #include "app/cli.h"
 #include "base/error.h"
-#include "framework/logging.h"
+#include "pipeline/logging.h"
 
 namespace {
 // The job frees and allocates frame-sized buffers (1-8 MB) on every frame and thread. glibc

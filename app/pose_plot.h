@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "base/stream_info.h"
-#include "framework/frame.h"
+#include "pipeline/frame.h"
 
 namespace retarget {
 

@@ -7,7 +7,7 @@
 #include "base/json.h"
 #include "base/safe_output.h"
 #include "base/stream_info.h"
-#include "framework/frame.h"
+#include "pipeline/frame.h"
 #include "stages/fit/expression_transfer.h"
 #include "stages/rig/rig.h"
 

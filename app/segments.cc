@@ -14,9 +14,9 @@
 #include "base/error.h"
 #include "base/fingerprint.h"
 #include "base/safe_output.h"
-#include "framework/logging.h"
 #include "media/video_concat.h"
 #include "media/video_reader.h"
+#include "pipeline/logging.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/rig/rig.h"
 

@@ -10,7 +10,7 @@
 
 #include "app/pose_plot.h"
 #include "app/report.h"
-#include "framework/stage.h"
+#include "pipeline/stage.h"
 #include "stages/track/track_io.h"
 
 namespace retarget {

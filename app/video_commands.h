@@ -7,8 +7,8 @@
 #include "app/config.h"
 #include "app/job.h"
 #include "app/side_outputs.h"
-#include "framework/runner.h"
 #include "media/output_container.h"
+#include "pipeline/runner.h"
 #include "stages/track/landmark_detector.h"
 
 namespace retarget {

@@ -1,5 +1,5 @@
 // Plain value types describing a video stream, shared by the decoder, the encoder and the
-// framework. No dependencies beyond the standard library.
+// pipeline. No dependencies beyond the standard library.
 #pragma once
 
 #include <cstdint>

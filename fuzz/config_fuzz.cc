@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "app/config.h"
-#include "framework/config_loader.h"
 #include "fuzz/fuzz_util.h"
+#include "pipeline/config_loader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace retarget;

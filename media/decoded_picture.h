@@ -1,4 +1,4 @@
-// The decoded picture a frame's image was converted from, as a frame slot (framework/frame.h)
+// The decoded picture a frame's image was converted from, as a frame slot (pipeline/frame.h)
 // the decode source puts: the encoder takes its pixels unchanged outside `changed`, which
 // spares converting the whole frame back and the rounding of a round trip. A stage that
 // draws into the frame's image adds what it drew to `changed`.

@@ -1,14 +1,14 @@
-# One library per stage folder: pure algorithm files (which know nothing of framework/) plus
-# a thin *_stage adapter that puts them behind the framework's interfaces.
+# One library per stage folder: pure algorithm files (which know nothing of pipeline/) plus
+# a thin *_stage adapter that puts them behind the pipeline's interfaces.
 
 # Decoding and encoding: the media library behind the source and stage interfaces.
 add_library(retarget_decode decode/decode_stage.cc)
 retarget_target(retarget_decode)
-target_link_libraries(retarget_decode PUBLIC retarget_framework retarget_media)
+target_link_libraries(retarget_decode PUBLIC retarget_pipeline retarget_media)
 
 add_library(retarget_encode encode/encode_stage.cc)
 retarget_target(retarget_encode)
-target_link_libraries(retarget_encode PUBLIC retarget_framework retarget_media)
+target_link_libraries(retarget_encode PUBLIC retarget_pipeline retarget_media)
 
 # The subject rig: .pts I/O, pose bases, head angles (shared by render, fit, orient and
 # synthesize).
@@ -48,7 +48,7 @@ add_library(retarget_track track/landmark_detector.cc track/shape_model.cc track
   track/track_stage.cc ${face_detector_data})
 retarget_target(retarget_track)
 retarget_unsanitized(track/landmark_detector.cc)
-target_link_libraries(retarget_track PUBLIC retarget_rig retarget_framework opencv_core opencv_dnn
+target_link_libraries(retarget_track PUBLIC retarget_rig retarget_pipeline opencv_core opencv_dnn
   PRIVATE dlib::dlib opencv_imgproc opencv_video opencv_calib3d nlohmann_json::nlohmann_json)
 # The landmark model compiled for mapping (track/shape_model.h), beside the build's binaries;
 # the library looks for it there and falls back to reading the model file.
@@ -76,10 +76,10 @@ add_custom_target(retarget_compiled_shape_model ALL DEPENDS ${compiled_shape_mod
 add_library(retarget_fit fit/expression_transfer.cc fit/frame_fitter.cc fit/expression_track.cc
   fit/fit_stage.cc fit/gaze_follower.cc fit/online_rest.cc)
 retarget_target(retarget_fit)
-target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_framework
+target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_pipeline
   PRIVATE Ceres::ceres opencv_calib3d)
 
 # Orientation per frame for blending, culling, depth order and the report.
 add_library(retarget_orient orient/head_orientation.cc orient/orient_stage.cc)
 retarget_target(retarget_orient)
-target_link_libraries(retarget_orient PUBLIC retarget_rig retarget_framework)
+target_link_libraries(retarget_orient PUBLIC retarget_rig retarget_pipeline)

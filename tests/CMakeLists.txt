@@ -21,7 +21,7 @@ target_compile_definitions(retarget_test_pch PRIVATE RETARGET_SOURCE_DIR="${PROJ
 target_precompile_headers(retarget_test_pch PRIVATE <catch2/catch.hpp> <opencv2/core.hpp>)
 
 # retarget_test(NAME LABEL source...): one Catch2 executable, its cases registered with CTest
-# under LABEL (unit: algorithms and framework, no video; video: the binary on clips). A case
+# under LABEL (unit: algorithms and pipeline, no video; video: the binary on clips). A case
 # that prints "SKIPPED: <reason>" (testing/test_photos.h: the research data is absent) is
 # reported as skipped.
 function(retarget_test name label)
@@ -52,7 +52,7 @@ function(retarget_test name label)
 endfunction()
 
 retarget_test(base_test unit base/safe_output_test.cc base/text_test.cc)
-retarget_test(framework_test unit framework/options_test.cc framework/runner_test.cc)
+retarget_test(pipeline_test unit pipeline/options_test.cc pipeline/runner_test.cc)
 retarget_test(app_test unit app/config_test.cc app/pose_plot_test.cc app/report_test.cc
   app/layers_test.cc app/plan_test.cc)
 target_link_libraries(app_test PRIVATE yaml-cpp)

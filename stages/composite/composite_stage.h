@@ -5,9 +5,9 @@
 
 #include <vector>
 
-#include "framework/options.h"
-#include "framework/stage.h"
 #include "media/picture_colour.h"
+#include "pipeline/options.h"
+#include "pipeline/stage.h"
 #include "stages/composite/compositor.h"
 
 namespace retarget {

@@ -5,10 +5,10 @@
 #include <memory>
 #include <string>
 
-#include "framework/options.h"
-#include "framework/stage.h"
 #include "media/decoded_picture.h"
 #include "media/video_reader.h"
+#include "pipeline/options.h"
+#include "pipeline/stage.h"
 
 namespace retarget {
 

@@ -8,10 +8,10 @@
 #include <string>
 
 #include "base/safe_output.h"
-#include "framework/options.h"
-#include "framework/stage.h"
 #include "media/picture_colour.h"
 #include "media/video_writer.h"
+#include "pipeline/options.h"
+#include "pipeline/stage.h"
 
 namespace retarget {
 

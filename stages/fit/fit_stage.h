@@ -7,8 +7,8 @@
 #include <string>
 
 #include "face/iris.h"
-#include "framework/options.h"
-#include "framework/stage.h"
+#include "pipeline/options.h"
+#include "pipeline/stage.h"
 #include "stages/fit/expression_track.h"
 #include "stages/fit/frame_fitter.h"
 #include "stages/fit/gaze_follower.h"

@@ -4,7 +4,7 @@
 // further than the rig's photos.
 #pragma once
 
-#include "framework/stage.h"
+#include "pipeline/stage.h"
 #include "stages/orient/head_orientation.h"
 
 namespace retarget {

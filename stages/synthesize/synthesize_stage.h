@@ -5,8 +5,8 @@
 
 #include <cstdint>
 
-#include "framework/options.h"
-#include "framework/stage.h"
+#include "pipeline/options.h"
+#include "pipeline/stage.h"
 #include "stages/synthesize/face_synthesizer.h"
 
 namespace retarget {

@@ -4,8 +4,8 @@
 #include <functional>
 #include <memory>
 
-#include "framework/options.h"
-#include "framework/stage.h"
+#include "pipeline/options.h"
+#include "pipeline/stage.h"
 #include "stages/track/face_tracker.h"
 #include "stages/track/track_backfill.h"
 #include "stages/track/track_io.h"

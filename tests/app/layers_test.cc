@@ -1,5 +1,5 @@
 // The layers as the code runs, checked on the sources' includes: each layer uses only the
-// layers below it, a stage folder's algorithms know nothing of the framework (only its
+// layers below it, a stage folder's algorithms know nothing of the pipeline (only its
 // *_stage adapter does), and no stage folder includes another but the rig they share. Prints the
 // include edges between layers (scripts/layers).
 #include <catch2/catch.hpp>
@@ -25,12 +25,12 @@ struct Layer {
 const std::vector<Layer>& Layers() {
   static const std::vector<Layer> layers = {
       {"base", {"base"}},
-      {"framework", {"base", "framework"}},
+      {"pipeline", {"base", "pipeline"}},
       {"media", {"base", "media"}},
       {"face", {"face"}},
       {"algorithms", {"base", "media", "face", "algorithms"}},
-      {"stages", {"base", "framework", "media", "face", "algorithms", "stages"}},
-      {"app", {"base", "framework", "media", "face", "algorithms", "stages", "app"}},
+      {"stages", {"base", "pipeline", "media", "face", "algorithms", "stages"}},
+      {"app", {"base", "pipeline", "media", "face", "algorithms", "stages", "app"}},
   };
   return layers;
 }
@@ -38,7 +38,7 @@ const std::vector<Layer>& Layers() {
 // The layer of a project path ("stages/fit/fit_stage.h" -> "stages"), "" for none.
 std::string LayerOf(const std::string& path) {
   const std::string top = path.substr(0, path.find('/'));
-  if (top == "base" || top == "framework" || top == "media" || top == "face" || top == "app")
+  if (top == "base" || top == "pipeline" || top == "media" || top == "face" || top == "app")
     return top;
   if (top != "stages") return "";
   const std::string file = fs::path(path).stem().string();
@@ -60,7 +60,7 @@ struct Include {
 std::vector<Include> ProjectIncludes(const fs::path& root) {
   static const std::regex include(R"re(^\s*#\s*include\s+"([^"]+)")re");
   std::vector<Include> out;
-  for (const char* top : {"base", "framework", "media", "face", "stages", "app"})
+  for (const char* top : {"base", "pipeline", "media", "face", "stages", "app"})
     for (const auto& entry : fs::recursive_directory_iterator(root / top)) {
       const std::string ext = entry.path().extension().string();
       if (ext != ".h" && ext != ".cc") continue;

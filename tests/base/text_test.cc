@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "base/text.h"
-#include "framework/progress.h"
+#include "pipeline/progress.h"
 
 namespace retarget {
 

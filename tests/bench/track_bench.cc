@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/config_loader.h"
+#include "pipeline/config_loader.h"
 #include "stages/track/face_tracker.h"
 #include "stages/track/landmark_detector.h"
 #include "stages/track/track_backfill.h"

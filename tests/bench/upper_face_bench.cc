@@ -24,7 +24,7 @@
 
 #include "face/face_layout.h"
 #include "face/iris.h"
-#include "framework/config_loader.h"
+#include "pipeline/config_loader.h"
 #include "stages/track/face_tracker.h"
 #include "stages/track/landmark_detector.h"
 #include "stages/track/track_stage.h"

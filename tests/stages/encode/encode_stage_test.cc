@@ -2,8 +2,8 @@
 // frame's decoded picture, and the encoder's file appears only when the run is committed.
 #include <catch2/catch.hpp>
 
-#include "framework/runner.h"
 #include "media/decoded_picture.h"
+#include "pipeline/runner.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/encode/encode_stage.h"
 #include "tests/testing/helpers.h"

@@ -2,7 +2,7 @@
 // them, frames it skips or puts outside the picture without a face, and what it counts.
 #include <catch2/catch.hpp>
 
-#include "framework/logging.h"
+#include "pipeline/logging.h"
 #include "stages/track/track_stage.h"
 
 namespace retarget {

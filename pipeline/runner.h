@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "framework/frame_range.h"
-#include "framework/options.h"
-#include "framework/stage.h"
+#include "pipeline/frame_range.h"
+#include "pipeline/options.h"
+#include "pipeline/stage.h"
 
 namespace retarget {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/options.h"
+#include "pipeline/options.h"
 
 namespace retarget {
 

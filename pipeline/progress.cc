@@ -1,11 +1,11 @@
-#include "framework/progress.h"
+#include "pipeline/progress.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "framework/logging.h"
+#include "pipeline/logging.h"
 
 namespace retarget {
 

@@ -1,4 +1,4 @@
-#include "framework/config_loader.h"
+#include "pipeline/config_loader.h"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "framework/frame.h"
+#include "pipeline/frame.h"
 
 #include <stdexcept>
 #include <string>

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "framework/frame.h"
-#include "framework/runner.h"
+#include "pipeline/frame.h"
+#include "pipeline/runner.h"
 
 namespace retarget {
 

@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "base/stream_info.h"
-#include "framework/frame.h"
-#include "framework/frame_range.h"
+#include "pipeline/frame.h"
+#include "pipeline/frame_range.h"
 
 namespace retarget {
 

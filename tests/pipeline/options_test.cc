@@ -3,8 +3,8 @@
 
 #include "base/error.h"
 #include "base/yaml_document.h"
-#include "framework/config_loader.h"
-#include "framework/options.h"
+#include "pipeline/config_loader.h"
+#include "pipeline/options.h"
 
 namespace retarget {
 namespace {

@@ -1,4 +1,4 @@
-#include "framework/logging.h"
+#include "pipeline/logging.h"
 
 #include <spdlog/sinks/base_sink.h>
 

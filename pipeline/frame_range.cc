@@ -1,4 +1,4 @@
-#include "framework/frame_range.h"
+#include "pipeline/frame_range.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "framework/runner.h"
+#include "pipeline/runner.h"
 
 #include <algorithm>
 #include <chrono>
@@ -9,8 +9,8 @@
 #include <thread>
 
 #include "base/error.h"
-#include "framework/bounded_queue.h"
-#include "framework/logging.h"
+#include "pipeline/bounded_queue.h"
+#include "pipeline/logging.h"
 
 namespace retarget {
 

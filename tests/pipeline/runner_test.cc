@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "base/error.h"
-#include "framework/runner.h"
+#include "pipeline/runner.h"
 
 namespace retarget {
 namespace {

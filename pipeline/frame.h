@@ -1,6 +1,6 @@
 // One video frame on its way through the pipeline, with what each stage found for it.
 //
-// The framework knows pixels and time, nothing of what the stages look for. What a stage
+// The pipeline knows pixels and time, nothing of what the stages look for. What a stage
 // finds rides on the frame in a typed slot: any copyable type T with
 //   static constexpr const char* kSlot = "name";
 // is put with frame.Put(value) and read with frame.Find<T>() / frame.Get<T>(). Stages declare
