@@ -79,3 +79,19 @@ if(RETARGET_TESTS)
   add_subdirectory(tests)
 endif()
 add_subdirectory(fuzz)
+
+# `cpack -G DEB`: a Debian package of what `cmake --install` puts in place, depending on the
+# Debian packages the executable links (dpkg-shlibdeps) and the data it reads.
+set(CPACK_PACKAGE_NAME retarget)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "retarget developers <retarget@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+  "re-targets a reference video's head pose and expression onto a subject from a few photos")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_PACKAGE_SECTION video)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# dpkg-shlibdeps sees what is linked; OpenCV's image codecs are loaded when first used
+# (media/image_io.h), and dlib's landmark model is read from libdlib-data.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libdlib-data, libopencv-imgcodecs406")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+include(CPack)

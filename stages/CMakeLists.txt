@@ -71,6 +71,12 @@ add_custom_command(OUTPUT ${compiled_shape_model}
   DEPENDS retarget_compile_shape_model ${RETARGET_LANDMARK_MODEL_FILE}
   COMMENT "Compiling dlib's 68-point landmark model for mapping" VERBATIM)
 add_custom_target(retarget_compiled_shape_model ALL DEPENDS ${compiled_shape_model})
+# Installed beside the executable's place (base/install_paths.h), where it finds them.
+include(GNUInstallDirs)
+install(FILES ${compiled_shape_model} DESTINATION ${CMAKE_INSTALL_DATADIR}/retarget)
+install(FILES ${PROJECT_SOURCE_DIR}/models/yunet/yunet_n_640_640.onnx
+  ${PROJECT_SOURCE_DIR}/models/yunet/LICENSE ${PROJECT_SOURCE_DIR}/models/yunet/README.md
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/retarget/models/yunet)
 
 # The per-frame fit of pose coefficients and expression weights (Ceres).
 add_library(retarget_fit fit/expression_transfer.cc fit/frame_fitter.cc fit/expression_track.cc

@@ -86,6 +86,7 @@ retarget_test(fit_test unit stages/fit/frame_fitter_test.cc stages/fit/fit_stage
 target_link_libraries(fit_test PRIVATE retarget_fit)
 retarget_test(generator_test cli app/generator_test.cc)
 retarget_test(live_test cli app/live_test.cc)
+retarget_test(install_test cli app/install_test.cc)
 target_link_libraries(generator_test PRIVATE retarget_track nlohmann_json::nlohmann_json)
 retarget_test(regression_test regression regression/regression_test.cc)
 target_link_libraries(regression_test PRIVATE yaml-cpp)

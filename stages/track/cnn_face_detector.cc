@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "base/error.h"
+#include "base/install_paths.h"
 
 namespace retarget {
 namespace {
@@ -28,7 +29,7 @@ const cv::Mat& Output(const std::vector<cv::Mat>& outs, const std::vector<std::s
 
 std::string FaceCnnModelPath() {
   const char* env = std::getenv("RETARGET_FACE_CNN_MODEL");
-  return env && *env ? env : kDefaultFaceCnnModel;
+  return env && *env ? env : DataFile("models/yunet/yunet_n_640_640.onnx", kDefaultFaceCnnModel);
 }
 
 CnnFaceDetector::CnnFaceDetector(const std::string& model_path) {

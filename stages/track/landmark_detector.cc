@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "base/error.h"
+#include "base/install_paths.h"
 #include "stages/track/shape_model.h"
 
 namespace retarget {
@@ -44,7 +45,9 @@ std::string LandmarkModelPath() {
   return env && *env ? env : kDefaultLandmarkModel;
 }
 
-std::string CompiledLandmarkModelPath() { return RETARGET_COMPILED_SHAPE_MODEL; }
+std::string CompiledLandmarkModelPath() {
+  return DataFile("shape_predictor_68_face_landmarks.rtsm", RETARGET_COMPILED_SHAPE_MODEL);
+}
 
 namespace {
 

@@ -4,6 +4,7 @@
 
 #include "base/error.h"
 #include "base/text.h"
+#include "stages/track/cnn_face_detector.h"
 
 namespace retarget {
 
@@ -84,6 +85,8 @@ void TrackStage::open(const StreamInfo&, StageContext& ctx) {
                     "give the rig's points with --track-file or --track-dir",
                     n_points_));
   detector_ = loading_.get();
+  ctx.log->debug("models: landmarks {} (compiled {}), face detector {}", LandmarkModelPath(),
+                 CompiledLandmarkModelPath(), FaceCnnModelPath());
   tracker_ = std::make_unique<FaceTracker>(*detector_, options_);
   if (backfill_mode_ == Backfill::kFollowBack) backfill_ = std::make_unique<TrackBackfill>();
 }
