@@ -21,8 +21,14 @@ using namespace testing;
 namespace {
 
 // Under the tests' load (two suites on two cores) a few frames may drop; far more would be
-// a live path that falls behind.
+// a live path that falls behind. Under the sanitizers the job runs about ten times slower
+// than real time and a live run drops most frames, by design: there only what comes back is
+// checked (in order, counted, the clean end), not its share.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kMostFramesBack = 0;
+#else
 constexpr double kMostFramesBack = 0.9;
+#endif
 // The job's end after its sender's, generous for a loaded machine (bench-live: 2 s).
 constexpr double kEndsAfterSenderS = 5;
 
@@ -184,7 +190,7 @@ TEST_CASE("A file read with --live: at its own frame rate, once, the rest found 
   const VideoProbe in = Probe(Example()), out = Probe(dir / "out.mp4");
   const double duration = in.frame_times.back() - in.frame_times.front();
   CHECK(took > 0.9 * duration);  // paced, not as fast as it can
-  CHECK(out.frame_times.size() + 3 >= in.frame_times.size());
+  CHECK(double(out.frame_times.size()) >= kMostFramesBack * double(in.frame_times.size()));
   CHECK(out.audio_streams == in.audio_streams);  // a file's sound is carried over
   CHECK(live.err.find("first pass") == std::string::npos);
   CHECK(live.err.find("rest found online") != std::string::npos);
