@@ -55,6 +55,11 @@ bool IsDeviceOutputFormat(const std::string& format) {
   return output && IsDeviceCategory(output->priv_class);
 }
 
+// The path a local url names: "file:" taken off.
+std::string LocalPathOf(const std::string& url) {
+  return ProtocolOf(url) == "file" ? url.substr(5) : url;
+}
+
 }  // namespace
 
 std::string FfmpegUrl(const std::string& url) { return url == "-" ? "pipe:0" : url; }
@@ -63,7 +68,7 @@ bool IsLocalFile(const InputSpec& spec) {
   if (spec.url == "-" || IsDeviceFormat(spec.format)) return false;
   const std::string protocol = ProtocolOf(spec.url);
   if (!protocol.empty() && protocol != "file") return false;
-  const std::string path = protocol == "file" ? spec.url.substr(5) : spec.url;
+  const std::string path = LocalPathOf(spec.url);
   struct stat st {};
   // A path that does not exist is a file not found, said by the open.
   return ::stat(path.c_str(), &st) != 0 || S_ISREG(st.st_mode) || S_ISDIR(st.st_mode);
@@ -112,7 +117,7 @@ namespace av {
 
 InputPtr OpenInput(const InputSpec& spec, MediaInterrupt* interrupt) {
   if (IsLocalFile(spec) && spec.format.empty() && spec.options.empty())
-    return OpenInput(ProtocolOf(spec.url) == "file" ? spec.url.substr(5) : spec.url);
+    return OpenInput(LocalPathOf(spec.url));
   const std::string url = FfmpegUrl(spec.url);
   const AVInputFormat* format = nullptr;
   if (!spec.format.empty()) {

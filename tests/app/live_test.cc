@@ -34,8 +34,6 @@ constexpr double kEndsAfterSenderS = 5;
 
 std::string Example() { return SourceDir() + "/examples/reference.mp4"; }
 std::string Subject() { return SourceDir() + "/examples/subject"; }
-std::string Listen(int port) { return fmt::format("tcp://127.0.0.1:{}?listen=1", port); }
-std::string Connect(int port) { return fmt::format("tcp://127.0.0.1:{}", port); }
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path);
@@ -58,12 +56,12 @@ TEST_CASE(
   TempDir dir;
   const StampedClip clip = WriteStampedClip(Example(), dir / "stamped.ts", 90);
   const int in = FreePort(), out = FreePort();
-  auto received = std::async(std::launch::async, ReceiveStream, Listen(out), 60.0);
+  auto received = std::async(std::launch::async, ReceiveStream, ListenUrl(out), 60.0);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  Child job({RetargetBinary(), "--input", Listen(in), "--rig", Subject(), "-o", Connect(out),
+  Child job({RetargetBinary(), "--input", ListenUrl(in), "--rig", Subject(), "-o", ConnectUrl(out),
              "--output-format", "mpegts"},
             dir / "job.log");
-  const SendLog sent = SendInRealTime(clip, Connect(in), 60);
+  const SendLog sent = SendInRealTime(clip, ConnectUrl(in), 60);
   const int code = job.Wait(30);
   const Clock::time_point ended = Clock::now();
   const ReceiveLog got = received.get();
@@ -92,14 +90,14 @@ TEST_CASE(
 TEST_CASE("A live stream's sound comes through, in time with the pictures", "[live]") {
   TempDir dir;
   const int in = FreePort();
-  Child job({RetargetBinary(), "--input", Listen(in), "--rig", Subject(), "-o", dir / "out.mp4"},
+  Child job({RetargetBinary(), "--input", ListenUrl(in), "--rig", Subject(), "-o", dir / "out.mp4"},
             dir / "job.log");
   // The job listens once its rig is loaded: the sender is started again until it connects.
   int sent = -1;
   for (int attempt = 0; attempt < 100 && sent != 0; ++attempt) {
     if (attempt) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     Child sender({"ffmpeg", "-nostdin", "-v", "quiet", "-re", "-i", Example(), "-c:v", "libx264",
-                  "-tune", "zerolatency", "-c:a", "aac", "-f", "mpegts", Connect(in)});
+                  "-tune", "zerolatency", "-c:a", "aac", "-f", "mpegts", ConnectUrl(in)});
     sent = sender.Wait(30);
   }
   REQUIRE(sent == 0);
@@ -124,12 +122,12 @@ TEST_CASE(
   TempDir dir;
   const StampedClip clip = WriteStampedClip(Example(), dir / "stamped.ts", 60);
   const int in = FreePort();
-  Child job({RetargetBinary(), "--input", Listen(in), "--rig", Subject(), "-o", dir / "out.mp4",
+  Child job({RetargetBinary(), "--input", ListenUrl(in), "--rig", Subject(), "-o", dir / "out.mp4",
              "--report", dir / "report.jsonl"},
             dir / "job.log");
   // The sender stays connected after its frames: only the signal ends the job.
-  auto sent =
-      std::async(std::launch::async, SendInRealTime, clip, Connect(in), 60.0, SendOptions{-1, 8.0});
+  auto sent = std::async(std::launch::async, SendInRealTime, clip, ConnectUrl(in), 60.0,
+                         SendOptions{-1, 8.0});
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   // Frames are flowing once the output's temporary file exists; then some more.
   for (int i = 0; i < 600 && dir.List().size() < 4; ++i)
@@ -158,10 +156,10 @@ TEST_CASE("A sender that stalls ends the job after --input-timeout, its output f
   TempDir dir;
   const StampedClip clip = WriteStampedClip(Example(), dir / "stamped.ts", 30);
   const int in = FreePort();
-  Child job({RetargetBinary(), "--input", Listen(in), "--rig", Subject(), "-o", dir / "out.mkv",
+  Child job({RetargetBinary(), "--input", ListenUrl(in), "--rig", Subject(), "-o", dir / "out.mkv",
              "--input-timeout", "1"},
             dir / "job.log");
-  const SendLog sent = SendInRealTime(clip, Connect(in), 60, SendOptions{-1, 10.0});
+  const SendLog sent = SendInRealTime(clip, ConnectUrl(in), 60, SendOptions{-1, 10.0});
   REQUIRE(sent.error.empty());
   // SendInRealTime returned after its silence: the job had ended well before.
   const int code = job.Wait(1);

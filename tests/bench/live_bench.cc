@@ -51,7 +51,7 @@ std::vector<std::string> Relay(int in, int out) {
           "-threads",
           "1",
           "-i",
-          fmt::format("tcp://127.0.0.1:{}?listen=1", in),
+          ListenUrl(in),
           "-an",
           "-fps_mode",
           "passthrough",
@@ -67,29 +67,28 @@ std::vector<std::string> Relay(int in, int out) {
           "mpegts",
           "-flush_packets",
           "1",
-          fmt::format("tcp://127.0.0.1:{}", out)};
+          ConnectUrl(out)};
 }
 
 std::vector<std::string> Retarget(int in, int out) {
   return {RetargetBinary(),
           "-q",
           "--input",
-          fmt::format("tcp://127.0.0.1:{}?listen=1", in),
+          ListenUrl(in),
           "--rig",
           SourceDir() + "/examples/subject",
           "-o",
-          fmt::format("tcp://127.0.0.1:{}", out),
+          ConnectUrl(out),
           "--output-format",
           "mpegts"};
 }
 
 Figures RunOnce(const StampedClip& clip, bool floor, const std::string& log) {
   const int in = FreePort(), out = FreePort();
-  auto received = std::async(std::launch::async, ReceiveStream,
-                             fmt::format("tcp://127.0.0.1:{}?listen=1", out), 60.0);
+  auto received = std::async(std::launch::async, ReceiveStream, ListenUrl(out), 60.0);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the reader listens
   Child child(floor ? Relay(in, out) : Retarget(in, out), log);
-  const SendLog sent = SendInRealTime(clip, fmt::format("tcp://127.0.0.1:{}", in), 60);
+  const SendLog sent = SendInRealTime(clip, ConnectUrl(in), 60);
   Figures f;
   f.exit_code = child.Wait(30);
   const Clock::time_point ended = Clock::now();

@@ -246,6 +246,9 @@ LatencyReport Compare(const SendLog& sent, const ReceiveLog& received, Clock::ti
   return report;
 }
 
+std::string ListenUrl(int port) { return fmt::format("tcp://127.0.0.1:{}?listen=1", port); }
+std::string ConnectUrl(int port) { return fmt::format("tcp://127.0.0.1:{}", port); }
+
 int FreePort() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in addr{};

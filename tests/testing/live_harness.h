@@ -79,5 +79,8 @@ LatencyReport Compare(const SendLog& sent, const ReceiveLog& received, Clock::ti
 
 // A free loopback TCP port.
 int FreePort();
+// tcp://127.0.0.1:P?listen=1 (wait for a sender there) and tcp://127.0.0.1:P (connect).
+std::string ListenUrl(int port);
+std::string ConnectUrl(int port);
 
 }  // namespace retarget::testing
