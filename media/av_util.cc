@@ -2,6 +2,11 @@
 
 #include <fmt/format.h>
 
+extern "C" {
+#include <libavutil/pixdesc.h>
+}
+
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +24,23 @@ std::string ErrorText(int errnum) {
 int Check(int errnum, const std::string& what) {
   if (errnum < 0) throw RunError(what + ": " + ErrorText(errnum));
   return errnum;
+}
+
+std::array<uint8_t*, 4> PlanesAt(int format, uint8_t* const data[], const int linesize[], int x,
+                                 int y) {
+  const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(format));
+  if (!desc) throw RunError(fmt::format("unknown pixel format {}", format));
+  std::array<uint8_t*, 4> at{nullptr, nullptr, nullptr, nullptr};
+  for (int plane = 0; plane < 4 && data[plane]; ++plane) {
+    int step = 0;  // bytes a pixel takes in this plane
+    for (int c = 0; c < desc->nb_components; ++c)
+      if (desc->comp[c].plane == plane) step = std::max(step, desc->comp[c].step);
+    const bool chroma = (plane == 1 || plane == 2) && !(desc->flags & AV_PIX_FMT_FLAG_RGB);
+    const int px = chroma ? x >> desc->log2_chroma_w : x;
+    const int py = chroma ? y >> desc->log2_chroma_h : y;
+    at[plane] = data[plane] + ptrdiff_t(py) * linesize[plane] + ptrdiff_t(px) * step;
+  }
+  return at;
 }
 
 FramePtr NewFrame() {

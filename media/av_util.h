@@ -9,6 +9,7 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include <array>
 #include <memory>
 #include <string>
 
@@ -44,6 +45,11 @@ using FramePtr = std::unique_ptr<AVFrame, FrameDeleter>;
 using PacketPtr = std::unique_ptr<AVPacket, PacketDeleter>;
 using SwsPtr = std::unique_ptr<SwsContext, SwsDeleter>;
 using SwrPtr = std::unique_ptr<SwrContext, SwrDeleter>;
+
+// Where pixel (x, y) starts in each plane of a picture of `format` (x, y on its chroma grid),
+// planar or packed, subsampled or not; null for the planes it does not have.
+std::array<uint8_t*, 4> PlanesAt(int format, uint8_t* const data[], const int linesize[], int x,
+                                 int y);
 
 FramePtr NewFrame();
 PacketPtr NewPacket();

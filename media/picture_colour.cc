@@ -73,16 +73,8 @@ cv::Rect PictureColour::Part(const AVFrame& p, cv::Rect rect, cv::Mat& bgr) {
   if (x + w > p.width) x = (p.width - w) / grid_x * grid_x;
   if (y + h > p.height) y = (p.height - h) / grid_y * grid_y;
   const cv::Rect part(x, y, std::min(w, p.width - x), std::min(h, p.height - y));
-  const uint8_t* src[4] = {nullptr, nullptr, nullptr, nullptr};
-  for (int plane = 0; plane < 4 && p.data[plane]; ++plane) {
-    int step = 0;  // bytes a pixel takes in this plane
-    for (int c = 0; c < desc->nb_components; ++c)
-      if (desc->comp[c].plane == plane) step = std::max(step, desc->comp[c].step);
-    const bool chroma = (plane == 1 || plane == 2) && !(desc->flags & AV_PIX_FMT_FLAG_RGB);
-    const int px = chroma ? x >> desc->log2_chroma_w : x;
-    const int py = chroma ? y >> desc->log2_chroma_h : y;
-    src[plane] = p.data[plane] + ptrdiff_t(py) * p.linesize[plane] + ptrdiff_t(px) * step;
-  }
+  const auto planes = av::PlanesAt(p.format, p.data, p.linesize, x, y);
+  const uint8_t* src[4] = {planes[0], planes[1], planes[2], planes[3]};
   // Into a spare buffer (swscale's SIMD may write past a row's end), then into place.
   cv::Mat converted(part.height + 1, part.width, CV_8UC3);
   uint8_t* dst[4] = {converted.data, nullptr, nullptr, nullptr};

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 extern "C" {
+#include <libavutil/imgutils.h>
 #include <libavutil/opt.h>
 #include <libavutil/pixdesc.h>
 }
@@ -199,16 +200,31 @@ void VideoWriter::ConvertRect(const cv::Mat& bgr, cv::Rect rect) {
   rect = RectConverted(rect);
   if (rect.empty()) return;
   const int x = rect.x, y = rect.y, w = rect.width, h = rect.height;
+  const int format = frame_->format;
   if (!rect_sws_ || rect_size_ != cv::Size(w, h)) {
     rect_sws_ = NewConverter(w, h);
     rect_size_ = {w, h};
+    rect_frame_ = av::NewFrame();
+    rect_frame_->format = format, rect_frame_->width = w, rect_frame_->height = h;
+    av::Check(av_frame_get_buffer(rect_frame_.get(), 0), "av_frame_get_buffer");
   }
   const uint8_t* src[4] = {bgr.ptr(y) + 3 * x, nullptr, nullptr, nullptr};
   const int src_stride[4] = {static_cast<int>(bgr.step), 0, 0, 0};
-  uint8_t* dst[4] = {frame_->data[0] + ptrdiff_t(y) * frame_->linesize[0] + x,
-                     frame_->data[1] + ptrdiff_t(y / 2) * frame_->linesize[1] + x / 2,
-                     frame_->data[2] + ptrdiff_t(y / 2) * frame_->linesize[2] + x / 2, nullptr};
-  sws_scale(rect_sws_.get(), src, src_stride, 0, h, dst, frame_->linesize);
+  // Into a frame of its own, then into place plane by plane: swscale's packed-to-packed
+  // shortcut converts whole rows, past the rectangle, when the two strides are in the ratio of
+  // the pixels' sizes (BGR into a lossless output's BGR0).
+  sws_scale(rect_sws_.get(), src, src_stride, 0, h, rect_frame_->data, rect_frame_->linesize);
+  const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(format));
+  const auto at = av::PlanesAt(format, frame_->data, frame_->linesize, x, y);
+  int bytes[4] = {0, 0, 0, 0};
+  av::Check(av_image_fill_linesizes(bytes, static_cast<AVPixelFormat>(format), w),
+            "av_image_fill_linesizes");
+  for (int plane = 0; plane < 4 && at[plane]; ++plane) {
+    const bool chroma = (plane == 1 || plane == 2) && !(desc->flags & AV_PIX_FMT_FLAG_RGB);
+    const int rows = chroma ? AV_CEIL_RSHIFT(h, desc->log2_chroma_h) : h;
+    av_image_copy_plane(at[plane], frame_->linesize[plane], rect_frame_->data[plane],
+                        rect_frame_->linesize[plane], bytes[plane], rows);
+  }
 }
 
 void VideoWriter::Write(const cv::Mat& bgr, int64_t pts, int64_t duration, const AVFrame* source,

@@ -381,4 +381,31 @@ TEST_CASE("SIGINT mid-run removes the partial output and keeps the old one",
   CHECK(fs::file_size(out) == 8);
 }
 
+TEST_CASE("An RGB input through the whole job, lossless out: the face lands in its own format",
+          "[video][row15]") {
+  // A lossless output takes the RGB input's frames as they are and converts only the face's
+  // rectangle into them: packed BGR, not the planes of yuv420p.
+  TempDir dir;
+  const std::string example = SourceDir() + "/examples";
+  const std::string rgb = dir / "rgb.mkv", yuv = dir / "yuv.mkv";
+  Ffmpeg({"-i", example + "/reference.mp4", "-frames:v", "12", "-pix_fmt", "bgr0", "-c:v", "ffv1",
+          rgb});
+  Ffmpeg({"-i", rgb, "-pix_fmt", "yuv444p", "-c:v", "ffv1", yuv});
+  for (const std::string& in : {rgb, yuv}) {
+    const CommandResult r = RunRetarget({"-q", "--input", in, "--rig", example + "/subject", "-o",
+                                         in + ".out.mkv", "--set", "encode.codec=ffv1"});
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+  }
+  const auto from_rgb = DecodeWithFfmpeg(rgb + ".out.mkv"),
+             from_yuv = DecodeWithFfmpeg(yuv + ".out.mkv");
+  REQUIRE(from_rgb.size() == 12);
+  REQUIRE(from_yuv.size() == 12);
+  // The two inputs differ only by rounding, and so do the two outputs.
+  for (size_t i = 0; i < from_rgb.size(); ++i) {
+    INFO("frame " << i);
+    CHECK(MeanAbsDiff(from_rgb[i], from_yuv[i]) < kPixelTolerance);
+  }
+}
+
 }  // namespace retarget
