@@ -20,6 +20,7 @@
 #include "stages/composite/composite_stage.h"
 #include "stages/decode/decode_stage.h"
 #include "stages/fit/fit_stage.h"
+#include "stages/fit/point_completion.h"
 #include "stages/orient/orient_stage.h"
 #include "stages/rig/factorization.h"
 #include "stages/rig/mean_face.h"
@@ -62,6 +63,41 @@ std::unique_ptr<TrackReader> OpenImportedTrack(const RetargetRequest& request) {
   if (!request.track_dir.empty()) return OpenTrack(request.track_dir, request.points_origin);
   return nullptr;
 }
+
+// An imported track whose faces give only some of the rig's points (the paper marks nine):
+// the others predicted from the rig (stages/fit/point_completion.h), so that the rest, the
+// fit and the compositor's outline all see whole faces.
+class CompletedTrack : public TrackReader {
+ public:
+  CompletedTrack(std::unique_ptr<TrackReader> track, const Rig& rig, const RigModel& model)
+      : track_(std::move(track)), completion_(rig, model) {}
+  std::optional<TrackedFace> ForFrame(int64_t frame) override {
+    return Completed(track_->ForFrame(frame));
+  }
+  std::optional<TrackedFace> Next() override { return Completed(track_->Next()); }
+  int points() const override { return track_->points(); }
+  std::string source() const override { return track_->source(); }
+
+ private:
+  std::optional<TrackedFace> Completed(std::optional<TrackedFace> face) {
+    if (!face || CountKnown(face->points) == static_cast<int>(face->points.size())) return face;
+    const CompletedPoints c = completion_.Complete(face->points, face->trust);
+    if (!c.ok) return face;
+    if (!said_)
+      StageLogger("track")->info(
+          "{}: frame {} gives {} of the rig's {} points; the others are predicted from the "
+          "rig's 3-D shapes and expressions fitted to them",
+          track_->source(), face->frame, face->points.size() - size_t(c.predicted),
+          face->points.size());
+    said_ = true;
+    face->points = c.points;
+    face->trust = c.trust;
+    return face;
+  }
+  std::unique_ptr<TrackReader> track_;
+  PointCompletion completion_;
+  bool said_ = false;
+};
 
 // The performer's rest from the whole track: estimated, or the named frame's face.
 PerformerNeutral NeutralOf(const Rig& rig, const RigModel& model,
@@ -202,6 +238,7 @@ RunSummary RunRetargetJob(const RetargetRequest& given, std::string* output) {
   log->info("{}: {} photos, {} expressions, angles from {}", rig->folder, rig->photos.size(),
             rig->expressions.size(), ToString(model->orientation_source));
   const FaceLayout layout = LayoutOf(*rig);
+  if (track) track = std::make_unique<CompletedTrack>(std::move(track), *rig, *model);
 
   std::unique_ptr<ExpressionTrack> expressions;
   if (!request.expression_track.empty())

@@ -80,7 +80,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/models/yunet/yunet_n_640_640.onnx
 
 # The per-frame fit of pose coefficients and expression weights (Ceres).
 add_library(retarget_fit fit/expression_transfer.cc fit/frame_fitter.cc fit/expression_track.cc
-  fit/fit_stage.cc fit/gaze_follower.cc fit/online_rest.cc)
+  fit/fit_stage.cc fit/gaze_follower.cc fit/online_rest.cc fit/point_completion.cc)
 retarget_target(retarget_fit)
 target_link_libraries(retarget_fit PUBLIC retarget_rig retarget_pipeline
   PRIVATE Ceres::ceres opencv_calib3d)

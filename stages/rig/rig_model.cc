@@ -122,6 +122,22 @@ std::vector<OrthoCamera> MeanFaceCameras(const Rig& rig) {
   return cameras;
 }
 
+// Photos of one head a few degrees apart fix its depth no better than the tracker's noise:
+// their rays meet at a glancing angle (a pixel's error is a depth error of 1 / sin(angle)).
+constexpr double kMinPoseSpreadDeg = 10;
+
+// The largest angle between two photos' rotations, in degrees.
+double PoseSpreadDeg(const std::vector<cv::Matx33d>& rotations) {
+  double widest = 0;
+  for (size_t i = 0; i < rotations.size(); ++i)
+    for (size_t j = i + 1; j < rotations.size(); ++j) {
+      const cv::Matx33d r = rotations[i] * rotations[j].t();
+      const double c = std::clamp((cv::trace(r) - 1) / 2, -1.0, 1.0);
+      widest = std::max(widest, std::acos(c) * 180 / CV_PI);
+    }
+  return widest;
+}
+
 // Step 1: every photo's camera, and where the angles come from.
 void PrepareCameras(const Rig& rig, RigModel* model) {
   const bool ibug = rig.scheme == PointScheme::kIbug68;
@@ -153,7 +169,22 @@ void PrepareCameras(const Rig& rig, RigModel* model) {
   FactorizationOptions options;
   if (!ibug) options.assumed_depth_ratio = TypicalFaceDepthRatio();
   const Factorization f = Factorize(rigid, options);
-  if (f.determined) {
+  // How far apart the photos' poses are, each as the mean face fitted to it says (the
+  // factorization's own rotations are noise where the poses barely differ).
+  std::vector<OrthoCamera> mean_face = ibug ? MeanFaceCameras(rig) : std::vector<OrthoCamera>{};
+  std::vector<cv::Matx33d> rotations;
+  for (const auto& c : mean_face) rotations.push_back(c.rotation);
+  const double spread = PoseSpreadDeg(rotations);
+  if (f.determined && ibug && spread < kMinPoseSpreadDeg) {
+    model->orientation_source = OrientationSource::kMeanFace;
+    model->cameras = mean_face;
+    model->depth_from_mean_face = true;
+    model->warnings.push_back(fmt::format(
+        "the rig's photos are all in nearly one pose (at most {:.0f} degrees apart), which does "
+        "not fix the 3-D shape: depth and head angles come from a mean face and are approximate "
+        "(a photo with the head turned 15 degrees or more makes them exact)",
+        spread));
+  } else if (f.determined) {
     model->orientation_source = OrientationSource::kFactorization;
     model->cameras =
         ibug ? MeanFaceFrameCameras(f, rig) : CamerasFromFactorization(f, MiddlePhotoFrame(f));
@@ -199,7 +230,8 @@ int PrepareShapes(const Rig& rig, RigModel* model) {
       std::vector<cv::Point2d> image;
       for (int i : photos) image.push_back(rig.photos[i].points[k]);
       const double fallback =
-          photos.size() == 1
+          model->depth_from_mean_face ? Ibug68MeanFace()[k].z
+          : photos.size() == 1
               ? (depth_source >= 0 ? model->shapes[depth_source][k].z : Ibug68MeanFace()[k].z)
               : NAN;
       model->shapes[e][k] = PointNearestToRays(cams, image, fallback);

@@ -47,6 +47,9 @@ struct RigModel {
   std::vector<cv::Point3d> control_xyz;          // their coordinates (head frame)
   double median_scale = 1;                       // px per head unit over the photos
   double reprojection_px = 0;                    // RMS of the cameras on the rigid points
+  // The photos are all in nearly one pose: every point's depth is the mean face's (their rays
+  // meet at too glancing an angle to fix it).
+  bool depth_from_mean_face = false;
   std::vector<std::string> warnings;
 };
 

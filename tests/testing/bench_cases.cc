@@ -136,13 +136,15 @@ bool Matches(const std::string& name, const std::vector<std::string>& words) {
   return true;
 }
 
-void RetargetLossless(const std::string& clip, const std::string& rig, const std::string& out) {
+void RetargetLossless(const std::string& clip, const std::string& rig, const std::string& out,
+                      const std::vector<std::string>& more) {
   std::vector<std::string> args{"-q",    "--input",           clip,         "--rig", rig, "-o", out,
                                 "--set", "encode.codec=ffv1", "--overwrite"};
   if (const char* extra = std::getenv("RETARGET_BENCH_ARGS")) {
     std::istringstream words(extra);
     for (std::string w; words >> w;) args.push_back(w);
   }
+  args.insert(args.end(), more.begin(), more.end());
   const CommandResult r = RunRetarget(args);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);

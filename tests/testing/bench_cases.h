@@ -55,8 +55,9 @@ struct Verdict {
 double EyeDistance68(const Points& p);
 
 // retarget on `clip` with `rig` into a lossless `out` (.mkv), with the words of
-// $RETARGET_BENCH_ARGS added (to compare settings: "--set composite.mode=poisson").
-void RetargetLossless(const std::string& clip, const std::string& rig, const std::string& out);
+// $RETARGET_BENCH_ARGS added (to compare settings: "--set composite.mode=poisson"), and `more`.
+void RetargetLossless(const std::string& clip, const std::string& rig, const std::string& out,
+                      const std::vector<std::string>& more = {});
 
 double Median(std::vector<double> v);
 double Mean(const std::vector<double>& v);

@@ -52,6 +52,20 @@ double Kernel(const cv::Point2d& a, const cv::Point2d& b) {
 
 }  // namespace
 
+cv::Mat FaceRegion(const Points& points, cv::Size size, int inset_px) {
+  std::vector<cv::Point2f> pts, hull;
+  for (const auto& p : points)
+    if (IsKnown(p)) pts.emplace_back(p);
+  cv::Mat mask = cv::Mat::zeros(size, CV_8U);
+  if (pts.size() < 3) return mask;
+  cv::convexHull(pts, hull);
+  std::vector<cv::Point> polygon;
+  for (const auto& p : hull) polygon.emplace_back(cv::Point(p));
+  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{polygon}, 255);
+  cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, {inset_px, inset_px}));
+  return mask;
+}
+
 double Psnr(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
   cv::Mat diff;
   cv::absdiff(a, b, diff);

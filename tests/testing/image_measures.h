@@ -30,6 +30,10 @@ class PointJitter {
   int n_ = 0;
 };
 
+// Where a face is measured: inside the convex hull of its points, `inset_px` in (an odd
+// size of the erosion's disc), on a mask of `size`.
+cv::Mat FaceRegion(const Points& points, cv::Size size, int inset_px = 9);
+
 // Peak signal-to-noise ratio in dB of a against b (8-bit, same size and type) over the
 // non-zero pixels of `mask` (empty: everywhere).
 double Psnr(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = {});

@@ -60,18 +60,6 @@ double Rms(const Points& a, const Points& b) {
   return std::sqrt(sum / static_cast<double>(a.size()));
 }
 
-// Inside the true points' outline, a few pixels in: where both methods must draw the face.
-cv::Mat FaceRegion(const Points& truth) {
-  std::vector<cv::Point2f> pts(truth.begin(), truth.end()), hull;
-  cv::convexHull(pts, hull);
-  std::vector<cv::Point> polygon;
-  for (const auto& p : hull) polygon.emplace_back(cv::Point(p));
-  cv::Mat mask = cv::Mat::zeros(kSize, CV_8U);
-  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{polygon}, 255);
-  cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, {9, 9}));
-  return mask;
-}
-
 void WriteRig(const fs::path& folder, const std::vector<View>& photos) {
   fs::create_directories(folder);
   std::ofstream yaml(folder / "rig.yaml");
@@ -147,7 +135,7 @@ TEST_CASE("Fig. 5: two photos and nine marked points give a third view, better t
     for (const auto& p : nearer.points) peer.push_back(forward(p));
     const cv::Mat warped = WarpThinPlate(nearer.image, nearer.points, marked, kSize);
 
-    const cv::Mat region = FaceRegion(third.points);
+    const cv::Mat region = FaceRegion(third.points, kSize);
     const double ours_rms = Rms(ours, third.points), all_rms = Rms(from_all, third.points),
                  peer_rms = Rms(peer, third.points);
     const double ours_db = Psnr(drawn, third.image, region),
