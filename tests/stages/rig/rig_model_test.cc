@@ -160,6 +160,34 @@ TEST_CASE("Photos all in one pose get their other views turned from the shape",
         1.6 * 2.0 * std::sin(25 * M_PI / 180) + kExactPx);
 }
 
+TEST_CASE("Photos a few degrees apart take their depth from the mean face, not from noise",
+          "[rig][model]") {
+  // Three neutral photos 3 degrees apart with a tracker's noise on their points: their rays
+  // meet at a glancing angle, and triangulating them turned a pixel's noise into a depth error
+  // tens of times larger (the face drawn at another pose came apart).
+  TempDir dir;
+  const auto written = WriteSyntheticRig(dir.path() / "r", {{"a.png", "neutral", {-3, 0, 0}},
+                                                            {"b.png", "neutral", {0, 0, 0}},
+                                                            {"c.png", "neutral", {3, 0, 0}}});
+  cv::RNG rng(7);
+  for (size_t i = 0; i < written.size(); ++i) {
+    Points noisy = written[i];
+    for (auto& p : noisy) p += cv::Point2d(rng.gaussian(0.5), rng.gaussian(0.5));
+    WritePts((dir.path() / "r" / std::string(1, char('a' + i))).string() + ".pts", noisy, 0);
+  }
+  const RigModel model = PrepareRig(LoadRig((dir.path() / "r").string()));
+  CHECK(model.depth_from_mean_face);
+  bool said = false;
+  for (const auto& w : model.warnings) said |= w.find("nearly one pose") != std::string::npos;
+  CHECK(said);
+  // The synthetic face is the mean face: at yaw 25 it is drawn within a twentieth of its width
+  // (about 220 px here; the depth triangulated from the rays put points 167 px off).
+  const Points control = ControlPointsAt(model, 68, {25, 0, 0}, 1.6, {160, 160});
+  const Points drawn = model.bases[0].Synthesize(model.bases[0].Fit(control));
+  CHECK(MaxError(drawn, ProjectFace(ExpressionFace("neutral"), {25, 0, 0}, 1.6, {160, 160})) <
+        11.0);
+}
+
 TEST_CASE("A one-photo expression is carried to other poses through the 3-D shape",
           "[rig][model]") {
   TempDir dir;
