@@ -283,6 +283,9 @@ double HighFrequency(const cv::Mat& image, const cv::Mat& mask) {
   return s[0];
 }
 
+// A blur below this sigma (px) leaves 8-bit pixels as they are; grain below this spread too.
+constexpr double kLeastBlurSigma = 0.2, kLeastGrain = 0.25;
+
 // Pulls `value` toward its previous one: a delay of about `lag` frames.
 template <class T>
 void Follow(T* previous, const T& value, double lag, bool primed) {
@@ -513,8 +516,11 @@ void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face
   const cv::Mat patch_mask = face_cheeks(face_box);
   const double want = HighFrequency(frame_grey, frame_cheeks(frame_box));
   const double have = HighFrequency(patch, patch_mask);
+  // Each amount is a continuous function of the two energies (0 where they agree) and
+  // follows its previous frame's: a decision that switched at a threshold made the face turn
+  // sharper or softer from one frame to the next.
   double blur = 0;
-  if (have > 1.1 * want) {
+  if (have > want) {
     // The blur that brings the energy down to the performer's: bracketed among a few, then
     // interpolated (the energy falls smoothly with the blur).
     double s0 = 0, e0 = have;
@@ -530,29 +536,32 @@ void MatchGrain(cv::Mat& face_bgr, const cv::Mat& frame_bgr, const cv::Mat& face
       s0 = s, e0 = e;
     }
   }
-  // A softer photo is sharpened first (its own detail brought up, an unsharp mask whose
-  // amount raises the energy about in proportion).
-  const double sharpen =
-      have < 0.9 * want ? std::clamp(want / std::max(have, 1e-6) - 1, 0.0, 1.5) : 0;
+  // A softer photo is sharpened (its own detail brought up, an unsharp mask whose amount
+  // raises the energy about in proportion).
+  const double sharpen = have < want ? std::clamp(want / std::max(have, 1e-6) - 1, 0.0, 1.5) : 0;
   Follow(&state->blur_sigma, blur, options.temporal_smoothing, primed);
   Follow(&state->sharpen, sharpen, options.temporal_smoothing, primed);
-  double now = have;
-  if (state->blur_sigma > 0.3) {  // a soft video is soft in colour too
+  // Both as followed (while one eases out the other eases in); a sigma this small is the
+  // identity, as is a sharpening of 0.
+  if (state->blur_sigma > kLeastBlurSigma) {
     cv::GaussianBlur(face_bgr, face_bgr, {0, 0}, state->blur_sigma);
-    now = want;
-  } else if (state->sharpen > 0.05) {
+    cv::GaussianBlur(patch, patch, {0, 0}, state->blur_sigma);
+  }
+  if (state->sharpen > 0) {
     cv::Mat soft;
     cv::GaussianBlur(face_bgr, soft, {0, 0}, 1.0);
     cv::addWeighted(face_bgr, 1 + state->sharpen, soft, -state->sharpen, 0, face_bgr);
-    now = have * (1 + state->sharpen);
   }
+  const double now =
+      (state->blur_sigma > kLeastBlurSigma ? HighFrequency(patch, patch_mask) : have) *
+      (1 + state->sharpen);
   // What detail cannot bring is sensor noise: grain, kept short of the video's (noise that
   // is not there would be worse than a little less of it). White noise keeps about 0.8 of its
   // spread through the high-pass above.
   const double goal = 0.85 * want;
-  const double grain = now < 0.7 * want ? std::sqrt(goal * goal - now * now) / 0.8 : 0.0;
+  const double grain = now < goal ? std::sqrt(goal * goal - now * now) / 0.8 : 0.0;
   Follow(&state->grain, grain, options.temporal_smoothing, primed);
-  if (state->grain > 0.5) {
+  if (state->grain > kLeastGrain) {
     cv::Mat noise(face_bgr.size(), CV_16S);
     cv::RNG rng(seed);
     rng.fill(noise, cv::RNG::NORMAL, 0, state->grain);

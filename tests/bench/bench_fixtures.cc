@@ -37,6 +37,10 @@ TEST_CASE("bench fixtures") {
   } else if (a.size() == 3 && a[0] == "bench-rig") {
     TempDir dir;
     std::filesystem::copy(BenchRig(dir, a[2]), a[1], std::filesystem::copy_options::recursive);
+  } else if (a.size() == 3 && a[0] == "bench-clip") {
+    TempDir dir;
+    std::filesystem::copy_file(GeneratedClip(dir, a[2]).video, a[1],
+                               std::filesystem::copy_options::overwrite_existing);
   } else if (a.size() == 4 && a[0] == "turning-clip") {
     const int frames = std::stoi(a[3]);
     const TurningHead head(a[2], frames);
@@ -47,7 +51,7 @@ TEST_CASE("bench fixtures") {
   } else {
     FAIL(
         "usage: bench_fixtures clip OUT PHOTO FRAMES W H FACE_PX | mirror-rig DIR PHOTO | "
-        "bench-rig DIR NAME | turning-clip OUT SPEC FRAMES");
+        "bench-rig DIR NAME | bench-clip OUT NAME | turning-clip OUT SPEC FRAMES");
   }
 }
 

@@ -8,10 +8,15 @@
 //   patch of 0.12 eye distances);
 // - seam: the mean gradient along the edge of the changed region (a band of 0.08 eye
 //   distances each way), output over input: 1 when the edge adds nothing;
-// - hf: high-frequency energy (what a blur of 1 px takes) on the cheeks, output over input.
+// - hf: high-frequency energy (what a blur of 1 px takes) on the cheeks, output over input;
+// - pops: frames where the output's face changes from the frame before by at least 3 times
+//   its clip's median change while the input's face changes by less than half that factor
+//   (over its own median) within 2 frames (mean |difference| inside the hull of the
+//   performer's points, every frame): the drawn face switching where the performer did not
+//   move.
 //   composite_bench [WORD...]   only the cases whose "clip rig" name contains every WORD
 //   RETARGET_BENCH_ARGS="--set composite.mode=poisson"   more arguments for every run
-// Targets: spill <= 1%, dE <= 3, seam <= 1.1, hf 0.8-1.25, on every clip and rig.
+// Targets: spill <= 1%, dE <= 3, seam <= 1.1, hf 0.8-1.25, no pops, on every clip and rig.
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
@@ -77,6 +82,47 @@ cv::Mat Gradient(const cv::Mat& bgr) {
   return mag;
 }
 
+constexpr double kSpike = 3;  // times the clip's median frame-to-frame change
+constexpr int kNear = 2;      // an input spike this many frames away explains an output one
+
+// Each frame's mean |change| from the frame before inside the face (NaN without a face).
+std::vector<double> FaceChange(const std::vector<cv::Mat>& video, const Track& performer) {
+  std::vector<double> change(video.size(), NAN);
+  for (size_t f = 1; f < video.size(); ++f) {
+    const auto it = performer.find(int64_t(f));
+    if (it == performer.end() || !performer.count(int64_t(f) - 1)) continue;
+    cv::Mat diff;
+    cv::absdiff(video[f], video[f - 1], diff);
+    change[f] = cv::mean(diff, HullMask(it->second, diff.size(), 0))[0];
+  }
+  return change;
+}
+
+// The frames whose output change spikes with no input spike near it: each change over its own
+// clip's median (the drawn face is smoother than the video, so its median is lower), and an
+// input change within kNear frames at least half the output's factor explains it.
+std::vector<size_t> UnexplainedPops(const std::vector<double>& out, const std::vector<double>& in) {
+  const auto relative = [](const std::vector<double>& c) {
+    std::vector<double> known;
+    for (double v : c)
+      if (std::isfinite(v)) known.push_back(v);
+    const double median = std::max(Median(known), 1e-6);
+    std::vector<double> r(c.size(), 0.0);
+    for (size_t f = 0; f < c.size(); ++f) r[f] = std::isfinite(c[f]) ? c[f] / median : 0.0;
+    return r;
+  };
+  const std::vector<double> o = relative(out), i = relative(in);
+  std::vector<size_t> pops;
+  for (size_t f = 0; f < o.size(); ++f) {
+    if (o[f] < kSpike) continue;
+    double near = 0;
+    for (size_t g = f >= kNear ? f - kNear : 0; g <= f + kNear && g < i.size(); ++g)
+      near = std::max(near, i[g]);
+    if (near < 0.5 * o[f]) pops.push_back(f);
+  }
+  return pops;
+}
+
 void Measure(const BenchClip& clip, const Track& performer, const std::string& rig_name,
              const std::string& rig, const TempDir& dir, Verdict* verdict) {
   const std::string out = dir / (clip.name + "." + rig_name + ".mkv");
@@ -121,10 +167,15 @@ void Measure(const BenchClip& clip, const Track& performer, const std::string& r
     const double before = cv::mean(Gradient(in), edge)[0], after = cv::mean(Gradient(o), edge)[0];
     if (before > 0) seam.push_back(after / before);
   }
+  const std::vector<size_t> pops =
+      UnexplainedPops(FaceChange(output, performer), FaceChange(input, performer));
+  std::string at;
+  for (size_t k = 0; k < pops.size() && k < 6; ++k) at += fmt::format(" {}", pops[k]);
   const double s = Mean(spill), d = Mean(de), sr = Mean(seam), h = Mean(hf);
-  const bool pass = s <= 0.01 && d <= 3 && sr <= 1.1 && h >= 0.8 && h <= 1.25;
-  fmt::print("{:<18} {:<10} {:>7.2f}% {:>6.2f} {:>6.2f} {:>6.2f}  {}\n", clip.name, rig_name,
-             100 * s, d, sr, h, pass ? "ok" : "MISSED");
+  const bool pass = s <= 0.01 && d <= 3 && sr <= 1.1 && h >= 0.8 && h <= 1.25 && pops.empty();
+  fmt::print("{:<18} {:<10} {:>7.2f}% {:>6.2f} {:>6.2f} {:>6.2f} {:>5}  {}{}\n", clip.name,
+             rig_name, 100 * s, d, sr, h, pops.size(), pass ? "ok" : "MISSED",
+             pops.empty() ? "" : "  (pops at" + at + (pops.size() > 6 ? " ..." : "") + ")");
   std::fflush(stdout);
   ++verdict->cases;
   verdict->passed += pass;
@@ -134,7 +185,8 @@ TEST_CASE("composite bench") {
   TempDir dir;
   const std::vector<std::string> rigs{"photo-ns", "glasses-n", "gen-nso"};
   const std::vector<BenchClip> clips = ClipsFor(dir, rigs, g_words);
-  fmt::print("{:<18} {:<10} {:>8} {:>6} {:>6} {:>6}\n", "clip", "rig", "spill", "dE", "seam", "hf");
+  fmt::print("{:<18} {:<10} {:>8} {:>6} {:>6} {:>6} {:>5}\n", "clip", "rig", "spill", "dE", "seam",
+             "hf", "pops");
   Verdict verdict;
   for (const auto& clip : clips) {
     const Track performer = TrackVideo(clip.video, dir, clip.name);
