@@ -77,7 +77,7 @@ PointCompletion::PointCompletion(const Rig& rig, const RigModel& model)
     : shapes_(model.shapes), point_weights_(PointWeights(rig)) {
   const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), "neutral");
   neutral_ = it == rig.expressions.end() ? 0 : static_cast<int>(it - rig.expressions.begin());
-  if (!shapes_.empty()) eye_distance_ = Size(shapes_[neutral_]);
+  if (!shapes_.empty()) face_size_ = Size(shapes_[neutral_]);
   if (static_cast<int>(model.bases.size()) > neutral_) basis_ = model.bases[neutral_].vectors();
   rigid_ = rig.rigid_points;
   rigid_conditioning_ = Conditioning(rigid_);
@@ -153,7 +153,7 @@ CompletedPoints PointCompletion::Complete(const Points& given, const PointTrust&
   }
   if (m > 0) {
     auto* prior = new ceres::DynamicAutoDiffCostFunction<WeightPrior>(
-        new WeightPrior{m, kWeightPrior * start.scale * eye_distance_});
+        new WeightPrior{m, kWeightPrior * start.scale * face_size_});
     prior->AddParameterBlock(m);
     prior->SetNumResiduals(m);
     problem.AddResidualBlock(prior, nullptr, w.data());

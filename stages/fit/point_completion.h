@@ -52,7 +52,7 @@ class PointCompletion {
   double rigid_conditioning_ = 0;  // of all the rigid points
   int neutral_ = 0;
   std::vector<double> point_weights_;  // the jaw's outline slides and counts less
-  double eye_distance_ = 1;            // of the neutral shape, head units (the prior's unit)
+  double face_size_ = 1;  // the neutral shape's RMS radius, head units (the prior's unit)
 };
 
 }  // namespace retarget
