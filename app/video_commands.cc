@@ -80,9 +80,9 @@ class CompletedTrack : public TrackReader {
 
  private:
   std::optional<TrackedFace> Completed(std::optional<TrackedFace> face) {
-    if (!face || CountKnown(face->points) == static_cast<int>(face->points.size())) return face;
+    if (!face) return face;
     const CompletedPoints c = completion_.Complete(face->points, face->trust);
-    if (!c.ok) return face;
+    if (!c.ok || c.predicted == 0) return face;
     if (!said_)
       StageLogger("track")->info(
           "{}: frame {} gives {} of the rig's {} points; the others are predicted from the "

@@ -214,17 +214,11 @@ void VideoWriter::ConvertRect(const cv::Mat& bgr, cv::Rect rect) {
   // shortcut converts whole rows, past the rectangle, when the two strides are in the ratio of
   // the pixels' sizes (BGR into a lossless output's BGR0).
   sws_scale(rect_sws_.get(), src, src_stride, 0, h, rect_frame_->data, rect_frame_->linesize);
-  const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(format));
-  const auto at = av::PlanesAt(format, frame_->data, frame_->linesize, x, y);
-  int bytes[4] = {0, 0, 0, 0};
-  av::Check(av_image_fill_linesizes(bytes, static_cast<AVPixelFormat>(format), w),
-            "av_image_fill_linesizes");
-  for (int plane = 0; plane < 4 && at[plane]; ++plane) {
-    const bool chroma = (plane == 1 || plane == 2) && !(desc->flags & AV_PIX_FMT_FLAG_RGB);
-    const int rows = chroma ? AV_CEIL_RSHIFT(h, desc->log2_chroma_h) : h;
-    av_image_copy_plane(at[plane], frame_->linesize[plane], rect_frame_->data[plane],
-                        rect_frame_->linesize[plane], bytes[plane], rows);
-  }
+  auto at = av::PlanesAt(format, frame_->data, frame_->linesize, x, y);
+  const uint8_t* from[4] = {rect_frame_->data[0], rect_frame_->data[1], rect_frame_->data[2],
+                            rect_frame_->data[3]};
+  av_image_copy(at.data(), frame_->linesize, from, rect_frame_->linesize,
+                static_cast<AVPixelFormat>(format), w, h);
 }
 
 void VideoWriter::Write(const cv::Mat& bgr, int64_t pts, int64_t duration, const AVFrame* source,

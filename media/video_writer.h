@@ -99,8 +99,8 @@ class VideoWriter {
   av::CodecPtr encoder_;
   AVStream* stream_ = nullptr;
   av::SwsPtr sws_;
-  av::SwsPtr rect_sws_;                       // for ConvertRect, rect_size_ large
-  av::FramePtr rect_frame_ = av::NewFrame();  // what it converts into, then copies into place
+  av::SwsPtr rect_sws_;      // for ConvertRect, rect_size_ large
+  av::FramePtr rect_frame_;  // what it converts into, then copies into place
   cv::Size rect_size_;
   av::FramePtr frame_ = av::NewFrame();
   av::PacketPtr packet_ = av::NewPacket();

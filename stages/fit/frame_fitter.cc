@@ -81,11 +81,6 @@ constexpr double kPoseNoise = 0.1;
 // change by well under this from frame to frame, a blink's by 0.05-0.1.
 constexpr double kExpressionNoise = 0.03;
 
-int NeutralExpression(const Rig& rig) {
-  const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), "neutral");
-  return it == rig.expressions.end() ? 0 : static_cast<int>(it - rig.expressions.begin());
-}
-
 // The x, y of a 3-D shape: its canonical view.
 Points Flat(const std::vector<cv::Point3d>& shape) {
   Points out;

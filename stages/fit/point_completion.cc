@@ -74,9 +74,7 @@ double Size(const std::vector<cv::Point3d>& shape) {
 }  // namespace
 
 PointCompletion::PointCompletion(const Rig& rig, const RigModel& model)
-    : shapes_(model.shapes), point_weights_(PointWeights(rig)) {
-  const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), "neutral");
-  neutral_ = it == rig.expressions.end() ? 0 : static_cast<int>(it - rig.expressions.begin());
+    : shapes_(model.shapes), neutral_(NeutralExpression(rig)), point_weights_(PointWeights(rig)) {
   if (!shapes_.empty()) face_size_ = Size(shapes_[neutral_]);
   if (static_cast<int>(model.bases.size()) > neutral_) basis_ = model.bases[neutral_].vectors();
   rigid_ = rig.rigid_points;

@@ -1,6 +1,7 @@
 #include "stages/rig/rig.h"
 
 #include <fmt/format.h>
+#include <algorithm>
 
 #include <filesystem>
 #include <fstream>
@@ -398,6 +399,11 @@ Rig LoadRig(const std::string& folder_arg, const RigLoadOptions& options) {
   ReadControlPoints(y, root, rig);
   ReadTriangles(y, root, rig);
   return rig;
+}
+
+int NeutralExpression(const Rig& rig) {
+  const auto it = std::find(rig.expressions.begin(), rig.expressions.end(), "neutral");
+  return it == rig.expressions.end() ? 0 : static_cast<int>(it - rig.expressions.begin());
 }
 
 std::vector<double> PointWeights(const Rig& rig, double jaw_weight) {

@@ -92,6 +92,8 @@ inline constexpr double kJawWeight = 0.2;
 // Per-point weights for fits: the jaw line follows the silhouette, not fixed skin points (it
 // slides as the head turns), so on ibug68 rigs it weighs `jaw_weight`; every other point 1.
 std::vector<double> PointWeights(const Rig& rig, double jaw_weight = kJawWeight);
+// The expression named "neutral", else the first: the subject's rest face.
+int NeutralExpression(const Rig& rig);
 
 // The default rigid points of a scheme: ibug68 the nose bridge and base and the eye corners
 // (jaw points slide along the silhouette as the head turns and are never rigid); custom:

@@ -190,7 +190,7 @@ void PrepareCameras(const Rig& rig, RigModel* model) {
         ibug ? MeanFaceFrameCameras(f, rig) : CamerasFromFactorization(f, MiddlePhotoFrame(f));
   } else if (ibug) {
     model->orientation_source = OrientationSource::kMeanFace;
-    model->cameras = MeanFaceCameras(rig);
+    model->cameras = mean_face;
     model->warnings.push_back(
         "the rig's photos show only two distinct poses, which do not fix the 3-D shape: head "
         "angles come from a mean face and are approximate (a photo in a third pose, or "

@@ -21,7 +21,6 @@ using namespace testing;
 
 namespace {
 
-const std::vector<int> kMarked = {36, 39, 42, 45, 33, 48, 54, 0, 16};
 // The issue's bars: nine points at least 1 dB above the spline, within 1.5 dB of all points.
 constexpr double kGainOverSplineDb = 1.0, kFromAllPointsDb = 1.5;
 constexpr int kHold = 8;  // each view held: the job smooths pose and expression over time
@@ -41,12 +40,6 @@ View Render(const FaceGenerator& face, const HeadAngles& pose, const FaceGenerat
   camera.scale = scale, camera.centre = centre, camera.focal_mm = 1500;  // a portrait's distance
   v.points = face.Render(v.image, pose, w, camera);
   return v;
-}
-
-Points Marked(const Points& all) {
-  Points marked(all.size(), cv::Point2d(NAN, NAN));
-  for (int k : kMarked) marked[k] = all[k];
-  return marked;
 }
 
 }  // namespace
@@ -104,7 +97,7 @@ TEST_CASE("Nine marked points drive the video job better than a spline, near all
       char name[32];
       std::snprintf(name, sizeof name, "f%03d.png", t);
       REQUIRE(cv::imwrite(dir / name, truth.back().image));
-      few << FormatTrackLine({t, Marked(truth.back().points), 1.0}) << "\n";
+      few << FormatTrackLine({t, PaperMarked(truth.back().points), 1.0}) << "\n";
       all << FormatTrackLine({t, truth.back().points, 1.0}) << "\n";
     }
   }
@@ -141,8 +134,8 @@ TEST_CASE("Nine marked points drive the video job better than a spline, near all
       if (std::abs(photo.pose.yaw_deg - truth[v].pose.yaw_deg) <
           std::abs(nearest->pose.yaw_deg - truth[v].pose.yaw_deg))
         nearest = &photo;
-    const cv::Mat warped =
-        WarpThinPlate(nearest->image, Marked(nearest->points), Marked(truth[v].points), kSize);
+    const cv::Mat warped = WarpThinPlate(nearest->image, PaperMarked(nearest->points),
+                                         PaperMarked(truth[v].points), kSize);
     const double a = Psnr(from_few[last], truth[v].image, region),
                  b = Psnr(from_all[last], truth[v].image, region),
                  c = Psnr(warped, truth[v].image, region);

@@ -34,8 +34,6 @@ namespace {
 
 std::vector<std::string> g_words;
 
-// The points the paper marks (ibug68): eye corners, nose base, mouth corners, jaw ends.
-const std::vector<int> kMarked = {36, 39, 42, 45, 33, 48, 54, 0, 16};
 constexpr int kDriving = 21;  // driving frames per clip
 constexpr int kHold = 8;      // each held this many frames: the job smooths over time
 constexpr int kApart = 10;    // driving frames at least this far from the rig's
@@ -58,12 +56,6 @@ Reading Read(const Points& p) {
     return cv::Point2d((cs * d.x + sn * d.y) / iod, (-sn * d.x + cs * d.y) / iod);
   };
   return {local(33).x, local(66).y - local(62).y, cv::norm(local(54) - local(48))};
-}
-
-Points Marked(const Points& all) {
-  Points marked(all.size(), cv::Point2d(NAN, NAN));
-  for (int k : kMarked) marked[k] = all[k];
-  return marked;
 }
 
 struct RigFrame {
@@ -163,7 +155,7 @@ void RunClip(const BenchClip& clip) {
       char name[32];
       std::snprintf(name, sizeof name, "d%04d.png", t);
       REQUIRE(cv::imwrite(dir / name, frames[f]));
-      few << FormatTrackLine({t, Marked(track.at(f)), 1.0}) << "\n";
+      few << FormatTrackLine({t, PaperMarked(track.at(f)), 1.0}) << "\n";
       all << FormatTrackLine({t, track.at(f), 1.0}) << "\n";
     }
   few.close(), all.close();
@@ -193,7 +185,7 @@ void RunClip(const BenchClip& clip) {
       }
     }
   for (int64_t f : driving) {
-    const Points marked = Marked(track.at(f));
+    const Points marked = PaperMarked(track.at(f));
     const double yaw = Read(track.at(f)).yaw;
     const RigFrame* nearest = &rig.front();
     for (const auto& r : rig)
@@ -202,7 +194,7 @@ void RunClip(const BenchClip& clip) {
         nearest = &r;
     const cv::Mat& photo = frames[nearest->frame];
     const cv::Mat warped =
-        WarpThinPlate(photo, Marked(track.at(nearest->frame)), marked, photo.size());
+        WarpThinPlate(photo, PaperMarked(track.at(nearest->frame)), marked, photo.size());
     scores["tps few"].Add(warped, frames[f], FaceRegion(track.at(f), photo.size()));
     if (std::getenv("RETARGET_BENCH_KEEP"))
       cv::imwrite(dir / fmt::format("tps{:02d}.png", scores["tps few"].db.size() - 1), warped);

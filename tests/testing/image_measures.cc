@@ -52,6 +52,13 @@ double Kernel(const cv::Point2d& a, const cv::Point2d& b) {
 
 }  // namespace
 
+Points PaperMarked(const Points& all) {
+  Points marked(all.size(), cv::Point2d(NAN, NAN));
+  for (int k : {36, 39, 42, 45, 33, 48, 54, 0, 16})
+    if (k < static_cast<int>(all.size())) marked[k] = all[k];
+  return marked;
+}
+
 cv::Mat FaceRegion(const Points& points, cv::Size size, int inset_px) {
   std::vector<cv::Point2f> pts, hull;
   for (const auto& p : points)

@@ -54,6 +54,10 @@ class ThinPlateSpline {
   cv::Mat coefficients_;  // (n + 3) x 2: the kernels' weights, then the affine part
 };
 
+// The points the paper marks to drive a rig (Fig. 5; iBUG numbering): eye corners, nose base,
+// mouth corners, jaw ends. `all` with only those kept, the others NaN.
+Points PaperMarked(const Points& all);
+
 // `image` warped so that its points `from` land on `to` (a thin-plate spline through the
 // known points of both), on a canvas of `size`.
 cv::Mat WarpThinPlate(const cv::Mat& image, const Points& from, const Points& to, cv::Size size);

@@ -25,8 +25,6 @@ using namespace testing;
 namespace {
 
 constexpr int kPoints = 60;  // the iBUG points without the inner lips
-// The representative points the paper marks: eye corners, nose base, mouth corners, jaw ends.
-const std::vector<int> kMarked = {36, 39, 42, 45, 33, 48, 54, 0, 16};
 // The paper's bars: points below 0.7 of the peer's error, the face 1 dB and 0.03
 // SSIM above it, nine points within 1.3 of all points' error.
 constexpr double kPointRatio = 0.7, kPsnrGainDb = 1.0, kSsimGain = 0.03, kFewPointRatio = 1.3;
@@ -84,12 +82,6 @@ std::vector<View> RigPhotos(const FaceGenerator& subject) {
 }
 const std::vector<HeadAngles> kThirdViews = {{0, 0, 0}, {12, -6, 4}, {-18, 8, -3}, {20, 5, 0}};
 
-Points Marked(const Points& all) {
-  Points marked(all.size(), cv::Point2d(NAN, NAN));
-  for (int k : kMarked) marked[k] = all[k];
-  return marked;
-}
-
 std::string FrameName(int t) {
   char name[32];
   std::snprintf(name, sizeof name, "f%03d.png", t);
@@ -114,7 +106,7 @@ TEST_CASE("Fig. 5: two photos and nine marked points give a third view, better t
   for (const HeadAngles& pose : kThirdViews) {
     const View third = Generate(subject, pose, 2.3, {330, 250});
     INFO("third view at yaw " << pose.yaw_deg << ", pitch " << pose.pitch_deg);
-    const Points marked = Marked(third.points);
+    const Points marked = PaperMarked(third.points);
 
     // Ours: the rig's bases fitted to the marked points, the face drawn from both photos.
     const Points ours = synthesizer.PointsFor(marked, {1.0});
@@ -183,7 +175,7 @@ TEST_CASE("Fig. 5 through the video job: nine imported points per frame fit like
     for (int i = 0; i < kHold; ++i) {
       const int t = static_cast<int>(frames.size());
       REQUIRE(cv::imwrite(dir / FrameName(t), view.image));
-      few << FormatTrackLine({t, Marked(view.points), 1.0, std::nullopt}) << "\n";
+      few << FormatTrackLine({t, PaperMarked(view.points), 1.0, std::nullopt}) << "\n";
       all << FormatTrackLine({t, view.points, 1.0, std::nullopt}) << "\n";
       frames.push_back(view);
     }
