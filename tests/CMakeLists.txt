@@ -72,7 +72,7 @@ target_link_libraries(orient_test PRIVATE retarget_orient retarget_synthesize)
 
 retarget_test(track_test unit stages/track/landmark_detector_test.cc stages/track/track_io_test.cc
   stages/track/cnn_face_detector_test.cc
-  stages/track/face_tracker_test.cc stages/track/shape_model_test.cc
+  stages/track/face_tracker_test.cc stages/track/point_fusion_test.cc stages/track/shape_model_test.cc
   stages/track/track_backfill_test.cc stages/track/track_stage_test.cc)
 target_link_libraries(track_test PRIVATE retarget_track retarget_decode dlib::dlib)
 # It instantiates dlib's detector too, and the linker may keep its copy for the library's.

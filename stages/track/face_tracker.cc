@@ -11,6 +11,7 @@
 #include "face/face_layout.h"
 #include "stages/rig/factorization.h"
 #include "stages/rig/mean_face.h"
+#include "stages/track/point_fusion.h"
 
 namespace retarget {
 
@@ -130,10 +131,9 @@ double Overlap(const cv::Rect& a, const cv::Rect& b) {
 // lie from where the flow carried them: RMS, a share of the face's size; 0 when the flow
 // holds too few of them to say.
 double RigidDisagreement(const Points& predicted, const Points& flowed) {
-  static const int kRigid[] = {0, 16, 27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
   double sum = 0;
   int n = 0;
-  for (int k : kRigid) {
+  for (int k : kIbug68RigidPoints) {
     if (!IsKnown(flowed[k])) continue;
     const cv::Point2d d = predicted[k] - flowed[k];
     sum += d.dot(d), ++n;
@@ -423,21 +423,15 @@ Points FaceTracker::Predict(const cv::Mat& gray, const Points& flowed, int flow_
   return predicted;
 }
 
-// Where flow and predictor agree, mostly the flow; else toward the predictor, all the way
-// while it is reliable at the head's pose.
+// The two readings joined (point_fusion.h), parted points taken toward the predictor all the
+// way while it is reliable at the head's pose.
 Points FaceTracker::Fuse(const Points& predicted, const Points& flowed) const {
-  const double size = FaceSize(predicted);
-  Points fused = predicted;
-  if (flowed.empty()) return fused;
-  const double apart_pull =
+  FusionOptions fusion;
+  fusion.agree_frac = options_.agree_frac;
+  fusion.pull = options_.detector_pull;
+  fusion.apart_pull =
       kUnreliablePull + (1 - kUnreliablePull) * PredictorReliability(previous_angles_);
-  for (size_t k = 0; k < fused.size(); ++k) {
-    if (!IsKnown(flowed[k])) continue;
-    const cv::Point2d d = predicted[k] - flowed[k];
-    const bool agree = cv::norm(d) < options_.agree_frac * size;
-    fused[k] = flowed[k] + (agree ? options_.detector_pull : apart_pull) * d;
-  }
-  return fused;
+  return FusePoints(previous_, predicted, flowed, FaceSize(predicted), fusion);
 }
 
 TrackResult FaceTracker::Track(const cv::Mat& image) {

@@ -11,6 +11,8 @@
 //   predictor is reliable); where the predictor's rigid points leave the flow's,
 //   the flow, and after two such frames a detection decides (while the head is turned little
 //   enough for it to); at once when they are so far apart that the track (or the seed) slid.
+//   A point no expression moves that the predictor alone moves away from the others (an eye
+//   corner dragged by the iris) is fused as if the two agreed (point_fusion.h).
 // - Each point's trust, from the head's pose (the mean face fitted to the points): lowered as
 //   a jaw point's surface turns toward the outline, hidden behind it. (The flow's and the
 //   predictor's agreement is no measure of it: they part most where the mouth moves fast.)

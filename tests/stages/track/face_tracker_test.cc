@@ -245,6 +245,7 @@ TEST_CASE("A face that leaves is lost, and found again when it returns",
 #include <opencv2/imgcodecs.hpp>
 
 #include "media/video_reader.h"
+#include "tests/testing/bench_cases.h"
 #include "tests/testing/helpers.h"
 #include "tests/testing/test_photos.h"
 
@@ -310,6 +311,45 @@ TEST_CASE("A real face keeps its size through a wide-open mouth", "[track][track
     INFO("frame " << f);
     CHECK(widths[f] > 0.85 * median);
     CHECK(widths[f] < 1.15 * median);
+  }
+}
+
+TEST_CASE("Real eye corners and nose hold still with the head through saccades",
+          "[track][tracker]") {
+  // d0: a performer whose eyes flick left and right (frame 28) while the head holds; the
+  // flow's windows at the inner eye corners followed the irises, the corners 12-14 px off for
+  // the rest of the glance and the fitted head turning with them. d12 moves the eyes and
+  // head together. Every frame, each inner rigid point's move departs from their common move
+  // by at most kStray of the eyes' distance (before: 0.117 on d0, 0.146 on d12; now 0.065 and
+  // 0.080; a tracker's own noise is about 0.01).
+  SKIP_WITHOUT_RESEARCH_VIDEOS();
+  constexpr double kStray = 0.09;
+  const int inner[] = {27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
+  const LandmarkDetector68 detector;
+  for (const char* clip : {"d0", "d12"}) {
+    FaceTracker tracker(detector, {});
+    VideoReader reader(testing::ResearchVideosDir() + "/" + clip + ".mp4", {});
+    DecodedFrame frame;
+    Points previous;
+    for (int f = 0; reader.Read(&frame); ++f) {
+      const TrackResult r = tracker.Track(frame.bgr);
+      if (!r.found) {
+        previous.clear();
+        continue;
+      }
+      if (!previous.empty()) {
+        std::vector<double> dx, dy;
+        for (int k : inner)
+          dx.push_back(r.points[k].x - previous[k].x), dy.push_back(r.points[k].y - previous[k].y);
+        const cv::Point2d common(testing::Median(dx), testing::Median(dy));
+        const double eyes = cv::norm(r.points[36] - r.points[45]);
+        for (int k : inner) {
+          INFO(clip << " frame " << f << " point " << k);
+          CHECK(cv::norm(r.points[k] - previous[k] - common) <= kStray * eyes);
+        }
+      }
+      previous = r.points;
+    }
   }
 }
 

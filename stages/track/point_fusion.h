@@ -1,0 +1,36 @@
+// How the tracker joins a frame's two readings of the 68 points: the previous points carried
+// by optical flow, and the landmark predictor's fresh ones.
+//
+// - Where they agree (within agree_frac of the face's size), the flow pulled a little toward
+//   the predictor (no jitter, no drift).
+// - Where they part, toward the predictor by `apart_pull` (all the way while the head is
+//   turned little: it follows a blink or a fast mouth that the flow lags).
+// - Except the points no expression moves (eye corners, nose, temples): the head carries them
+//   together from the last frame, so where one reading moves one of them away from the
+//   others' common motion, that reading misread it (the flow's window at an eye corner
+//   dragged by the iris in a saccade, the predictor's corner pulled the same way, a nose tip
+//   moved by a shadow): its point is carried by the common motion instead. A predictor's
+//   point that strayed still pulls as where the two agree, so that were it right after all
+//   (the last frame's point was the wrong one), the point gets there within a few frames.
+#pragma once
+
+#include "face/points.h"
+
+namespace retarget {
+
+// The ibug68 points no expression moves: temples, the nose's bridge and base, eye corners.
+inline constexpr int kIbug68RigidPoints[] = {0, 16, 27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
+
+struct FusionOptions {
+  double agree_frac = 0.04;  // agreement, a share of the face's size
+  double pull = 0.2;         // where they agree: share of the way to the predictor
+  double apart_pull = 1.0;   // where they part: share of the way to the predictor
+};
+
+// `previous`: the last frame's points; `predicted`: the predictor's now; `flowed`: the
+// previous carried by the flow (NaN where it failed; empty when it did not run); `size`: the
+// face's size in pixels.
+Points FusePoints(const Points& previous, const Points& predicted, const Points& flowed,
+                  double size, const FusionOptions& options);
+
+}  // namespace retarget

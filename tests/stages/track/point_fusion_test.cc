@@ -1,0 +1,82 @@
+// The tracker's fusion of flow and predictor on made-up readings: a rigid point one reading
+// alone moves away from the others is not taken from that reading.
+#include <catch2/catch.hpp>
+
+#include "stages/track/point_fusion.h"
+
+namespace retarget {
+
+namespace {
+
+// A face of 68 points on a grid, 200 px across.
+Points Face() {
+  Points p;
+  for (int k = 0; k < 68; ++k) p.emplace_back(100 + 25 * (k % 9), 100 + 25 * (k / 9));
+  return p;
+}
+
+Points Moved(Points p, cv::Point2d by) {
+  for (auto& q : p) q += by;
+  return p;
+}
+
+constexpr double kSize = 200;  // the face's size: reach 0.04 of it, 8 px
+constexpr double kTolerancePx = 1e-9;
+
+}  // namespace
+
+TEST_CASE("A rigid point the flow alone drags away is the predictor's", "[track][fusion]") {
+  // An eye corner (39) whose flow window the iris dragged 12 px in a saccade; the head moved
+  // 3 px, which both readings see.
+  const Points previous = Face(), now = Moved(Face(), {3, 0});
+  Points flowed = now;
+  flowed[39].x -= 12;
+  const Points fused = FusePoints(previous, now, flowed, kSize, {});
+  CHECK(cv::norm(fused[39] - now[39]) < kTolerancePx);
+  CHECK(cv::norm(fused[45] - now[45]) < kTolerancePx);
+}
+
+TEST_CASE(
+    "A rigid point the flow carried wrongly on a frame without a prediction is carried "
+    "with the head, the reading pulling only a little",
+    "[track][fusion]") {
+  // Between predictions both readings are the flow's.
+  const Points previous = Face(), now = Moved(Face(), {0, 2});
+  Points flowed = now;
+  flowed[45].x -= 14;
+  const Points fused = FusePoints(previous, flowed, flowed, kSize, {});
+  // The common motion, with a fifth of the stray reading.
+  CHECK(cv::norm(fused[45] - (now[45] + cv::Point2d(-14 * 0.2, 0))) < 1e-6);
+}
+
+TEST_CASE(
+    "A rigid point the predictor alone misreads moves a fifth of the way, and a lasting "
+    "reading is reached",
+    "[track][fusion]") {
+  const Points previous = Face();
+  Points predicted = previous;
+  predicted[30].y += 12;  // the nose tip moved by a shadow
+  const Points fused = FusePoints(previous, predicted, previous, kSize, {});
+  CHECK(fused[30].y - previous[30].y == Approx(0.2 * 12));
+  // The predictor keeps saying so: within its reach after two frames, then pulled as any
+  // agreeing point, a fifth of the way each frame (12 * 0.8^12 = 0.8 px).
+  Points track = previous;
+  for (int frame = 0; frame < 12; ++frame) track = FusePoints(track, predicted, track, kSize, {});
+  CHECK(cv::norm(track[30] - predicted[30]) < 1.0);
+}
+
+TEST_CASE("Points an expression moves follow the predictor where the two part", "[track][fusion]") {
+  // A blink's lid (38) and a fast mouth (57) that the flow lags.
+  const Points previous = Face();
+  Points predicted = previous;
+  predicted[38].y += 10, predicted[57].y += 15;
+  const Points fused = FusePoints(previous, predicted, previous, kSize, {});
+  CHECK(cv::norm(fused[38] - predicted[38]) < kTolerancePx);
+  CHECK(cv::norm(fused[57] - predicted[57]) < kTolerancePx);
+  // A head moving fast, which the flow lags on every rigid point alike: the predictor's.
+  const Points ahead = Moved(previous, {15, 0});
+  const Points moved = FusePoints(previous, ahead, previous, kSize, {});
+  for (int k : kIbug68RigidPoints) CHECK(cv::norm(moved[k] - ahead[k]) < kTolerancePx);
+}
+
+}  // namespace retarget
