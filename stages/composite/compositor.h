@@ -16,6 +16,12 @@
 //   frames, a dark strand of hair, a microphone) inside the skin areas, the frame's pixels win.
 //   Things of skin colour (a hand) are not caught.
 // Poisson blending (cv::seamlessClone of the toned face) is the alternative mode.
+//
+// compositor.cc is the order of these steps; each part decides in a file of its own:
+// face_masks (outline, skin areas, cheeks), skin_colour (Lab, a skin's colour model),
+// work_scale (the low-frequency working copy), tone, grain (the look), brows (the
+// performer's, set apart and filled), covers (what stays in front), blend (alpha, the blend,
+// Poisson).
 #pragma once
 
 #include <opencv2/core.hpp>
