@@ -52,6 +52,7 @@ composite:
   match_grain: true        # match the face's sharpness and grain to the performer's skin
   occlusion: true          # keep the frame where something far from the performer's skin colour covers it
   occlusion_sigmas: 4.0    # distance from the performer's skin colour, in spreads, that counts as cover
+  glasses: keep            # the performer's glasses (with occlusion): their frames kept whole over the face, or left out of it; either way the lenses show the subject's eyes (keep, remove)
   temporal_smoothing: 4.0  # video: the tone's statistics follow the frames with a delay of about this many frames (no flicker)
   fade_frames: 6           # video: frames over which the face fades back in after frames without one
 

@@ -27,7 +27,7 @@ target_link_libraries(retarget_synthesize PUBLIC retarget_rig opencv_core PRIVAT
 # Compositing the synthesized face into a reference image.
 add_library(retarget_composite composite/compositor.cc composite/face_masks.cc
   composite/skin_colour.cc composite/work_scale.cc composite/tone.cc composite/grain.cc
-  composite/brows.cc composite/covers.cc composite/blend.cc composite/composite_stage.cc)
+  composite/brows.cc composite/covers.cc composite/glasses.cc composite/blend.cc composite/composite_stage.cc)
 retarget_target(retarget_composite)
 target_link_libraries(retarget_composite PUBLIC retarget_synthesize retarget_media opencv_core
   PRIVATE opencv_imgproc opencv_photo)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
+#include <vector>
 
 namespace retarget::composite {
 
@@ -111,6 +112,20 @@ void BlendInto(cv::Mat& target, const cv::Mat& synthesized, const cv::Mat& alpha
       for (int c = 0; c < 3; ++c)
         d[3 * x + c] = cv::saturate_cast<uchar>(a[x] * s[3 * x + c] + (1.f - a[x]) * d[3 * x + c]);
   }
+}
+
+cv::Mat WithHolesFilled(const cv::Mat& mask) {
+  std::vector<std::vector<cv::Point>> outer;
+  cv::findContours(mask.clone(), outer, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::Mat filled = cv::Mat::zeros(mask.size(), CV_8U);
+  cv::drawContours(filled, outer, -1, 255, cv::FILLED);
+  return filled | mask;
+}
+
+cv::Mat WithHolesPainted(const cv::Mat& bgr, const cv::Mat& holes) {
+  cv::Mat painted;
+  cv::inpaint(bgr, holes, painted, 3, cv::INPAINT_TELEA);
+  return painted;
 }
 
 }  // namespace retarget::composite

@@ -33,4 +33,9 @@ cv::v_uint8x16 Blend16(const cv::v_float32x4 (&a)[4], const cv::v_uint8x16& s,
 // leaves the target as it is), 16 pixels at a time.
 void BlendInto(cv::Mat& target, const cv::Mat& synthesized, const cv::Mat& alpha);
 
+// `mask` (8-bit) with every hole inside it filled: what its outer edges enclose.
+cv::Mat WithHolesFilled(const cv::Mat& mask);
+// A copy of `bgr` with the pixels of `holes` painted from around them (inpainting).
+cv::Mat WithHolesPainted(const cv::Mat& bgr, const cv::Mat& holes);
+
 }  // namespace retarget::composite

@@ -25,6 +25,10 @@ const OptionTable<CompositeOptions>& TableOf(const CompositeOptions&) {
                 "keep the frame where something far from the performer's skin colour covers it")
           .Real("occlusion_sigmas", &CompositeOptions::occlusion_sigmas, 1.0, 20.0,
                 "distance from the performer's skin colour, in spreads, that counts as cover")
+          .Choice("glasses", &CompositeOptions::glasses,
+                  {{"keep", GlassesMode::kKeep}, {"remove", GlassesMode::kRemove}},
+                  "the performer's glasses (with occlusion): their frames kept whole over the "
+                  "face, or left out of it; either way the lenses show the subject's eyes")
           .Real("temporal_smoothing", &CompositeOptions::temporal_smoothing, 0.0, 100.0,
                 "video: the tone's statistics follow the frames with a delay of about this many "
                 "frames (no flicker)")

@@ -10,6 +10,8 @@
 #include "stages/composite/brows.h"
 #include "stages/composite/covers.h"
 #include "stages/composite/face_masks.h"
+#include "stages/composite/follow.h"
+#include "stages/composite/glasses.h"
 #include "stages/composite/grain.h"
 #include "stages/composite/skin_colour.h"
 #include "stages/composite/tone.h"
@@ -24,20 +26,36 @@ namespace {
 // The share of the face's own fade (its opacity from 1 down to 0) that is shown fully opaque.
 constexpr double kOpaqueShare = 0.6;
 
+// Whether the performer wears glasses follows the frames with a delay of about this many
+// (glasses do not come and go; a frame that sees less of them must not drop them).
+constexpr double kGlassesLag = 8;
+
 // Where the face goes, as its opacity: inside its outline where it was textured, feathered,
 // times its own opacity (the forehead band's fade, 1 to 0 up the band) held at 1 over the
 // band's lower part, so that brows raised higher than the subject's stay covered. Empty when
 // nothing would show. `mask`, `textured`: the hard masks.
 cv::Mat FaceAlpha(const SynthesizedFace& face, const cv::Rect& roi, const cv::Rect& local,
-                  double unit, const CompositeOptions& options, cv::Mat* mask, cv::Mat* textured) {
+                  double unit, const CompositeOptions& options, cv::Mat* mask, cv::Mat* textured,
+                  cv::Mat* holes) {
   cv::compare(face.mask(local), 0, *textured, cv::CMP_GT);
   cv::bitwise_and(OutlineMask(face.points, face.outline, roi), *textured, *mask);
   if (cv::countNonZero(*mask) == 0) return {};
+  // Gaps inside the face that no triangle textured (a sliver along a closing lid) are part
+  // of it: feathered as edges, each made a hole the size of the feather, and the performer's
+  // eye showed through the subject's.
+  *holes = WithHolesFilled(*mask) & ~*mask;
+  *mask |= *holes;
+  *textured |= *holes;
   float peak = 0;
   cv::Mat alpha = FeatherAlpha(*mask, int(std::lround(options.feather_frac * unit)), &peak);
   if (peak <= 0) return {};  // too small to show
   cv::Mat opaque;
-  face.mask(local).convertTo(opaque, CV_32F, 1.0 / (255 * kOpaqueShare));
+  cv::Mat own = face.mask(local);
+  if (cv::countNonZero(*holes) > 0) {
+    cv::dilate(own, own, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+    own = face.mask(local) | (own & *holes);
+  }
+  own.convertTo(opaque, CV_32F, 1.0 / (255 * kOpaqueShare));
   cv::min(opaque, 1.0, opaque);
   return alpha.mul(opaque);
 }
@@ -128,6 +146,43 @@ cv::Mat SetFrameBrowsApart(const cv::Mat& image, const Points& theirs, const Fac
   return frame_brows;
 }
 
+// The performer's glasses are not their skin: a lens's reflection (green, white) would tint
+// the face's tone and pass for cover. Taken out of the skin areas and their colour measured
+// again.
+void SetGlassesApart(const GlassesFound& glasses, const CompositeOptions& options,
+                     FaceAndFrame* s) {
+  WorkScale& w = s->w;
+  cv::Mat on_glasses = cv::max(glasses.lenses, glasses.rims) > 0.5f;
+  s->frame_sure &= ~on_glasses;
+  cv::Mat any;
+  cv::resize(on_glasses(s->whole), any, s->small, 0, 0, cv::INTER_AREA);
+  const cv::Mat touched = any > 0;
+  w.frame_skin &= ~touched;
+  w.frame_sure &= ~touched;
+  if (cv::countNonZero(w.frame_sure) >= 10)
+    RobustStats(w.frame, w.frame_sure, &w.frame_colour.centre, &w.frame_colour.spread);
+  w.frame_colour.sigmas = options.occlusion_sigmas;
+}
+
+// What stays in front of the face, 0..1 over the roi. The performer's: what covers their skin
+// (colour), their glasses' frames kept whole (or left out) and nothing on the lenses. The
+// subject's: what covers the photo's forehead (hair) is not pasted; below the brows, what is
+// dark or not of skin colour is the subject's own (a beard, a moustache, glasses), and stays.
+cv::Mat Covers(const FaceAndFrame& s, const GlassesFound& glasses, double presence,
+               const cv::Rect& roi, double unit, const CompositeOptions& options) {
+  const double u = unit * s.w.scale;
+  cv::Mat performer =
+      Upscaled(Occlusion(s.w.frame, s.w.frame_cover, s.w.frame_colour, u), s.factor, roi.size());
+  if (presence > 0) {
+    performer = performer.mul(1.0 - presence * cv::max(glasses.lenses, glasses.around));
+    if (options.glasses == GlassesMode::kKeep)
+      performer = cv::max(performer, presence * glasses.rims);
+  }
+  const cv::Mat subject =
+      Upscaled(Occlusion(s.w.face, s.w.face_band, s.w.face_colour, u), s.factor, roi.size());
+  return cv::max(performer, subject);
+}
+
 }  // namespace
 
 cv::Rect CompositeReads(const SynthesizedFace& face, const Points& performer,
@@ -153,16 +208,20 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   const cv::Rect local(roi.x - face.roi.x, roi.y - face.roi.y, roi.width, roi.height);
   const double unit = FaceUnit(face.points, layout);
   cv::Mat mask, textured;
-  cv::Mat alpha = FaceAlpha(face, roi, local, unit, options, &mask, &textured);
+  cv::Mat holes;
+  cv::Mat alpha = FaceAlpha(face, roi, local, unit, options, &mask, &textured, &holes);
   if (alpha.empty()) return result;
 
-  cv::Mat frame_brows;  // the performer's brows as the frame shows them, when looked for
+  cv::Mat frame_brows;   // the performer's brows as the frame shows them, when looked for
+  GlassesFound glasses;  // and their glasses, acted on by their presence
+  double glasses_presence = 0;
   std::optional<SkinColour> frame_skin_colour;
   CompositeState scratch;
   if (!state) state = &scratch;
   const bool primed = state->primed;
   cv::Mat target = image(roi);
   cv::Mat synthesized = face.bgr(local);
+  if (cv::countNonZero(holes) > 0) synthesized = WithHolesPainted(synthesized, holes);
   const Points theirs = PerformerFace(face, performer, layout, unit);
   if (options.color_correct || options.match_grain || options.occlusion) {
     FaceAndFrame s =
@@ -171,6 +230,12 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
       if (layout.has_features() && !performer.empty() && s.usable) {
         frame_skin_colour = s.w.frame_colour;
         frame_brows = SetFrameBrowsApart(image, theirs, layout, roi, unit, &s);
+        if (options.occlusion) {
+          glasses = FindGlasses(target, theirs, layout, roi, unit, frame_brows);
+          Follow(&state->glasses, glasses.ring, kGlassesLag, primed);
+          glasses_presence = GlassesPresence(state->glasses);
+          if (glasses_presence > 0) SetGlassesApart(glasses, options, &s);
+        }
       }
       if (options.color_correct && s.usable)
         synthesized = ApplyTone(synthesized, Tone(s.w, unit, options, state, primed), s.factor);
@@ -180,15 +245,8 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
                    CheekMask(theirs, layout, roi, s.frame_sure), options, state, primed,
                    static_cast<uint64_t>(roi.x * 7919 + roi.y * 104729 + state->grain * 1e3));
       }
-      if (options.occlusion && layout.has_features() && s.usable) {
-        // The performer's: what covers their skin stays in front. The subject's: what covers
-        // the photo's forehead (hair) is not pasted; below the brows, what is dark or not of
-        // skin colour is the subject's own (a beard, a moustache, glasses), and stays.
-        const double u = unit * s.w.scale;
-        cv::Mat cover = cv::max(Occlusion(s.w.frame, s.w.frame_cover, s.w.frame_colour, u),
-                                Occlusion(s.w.face, s.w.face_band, s.w.face_colour, u));
-        alpha = alpha.mul(1.0 - Upscaled(cover, s.factor, roi.size()));
-      }
+      if (options.occlusion && layout.has_features() && s.usable)
+        alpha = alpha.mul(1.0 - Covers(s, glasses, glasses_presence, roi, unit, options));
       state->primed = true;
     }
   }

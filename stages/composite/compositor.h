@@ -14,7 +14,8 @@
 //   falls short).
 // - Occlusion: where the frame departs far from the performer's own skin in colour (glasses'
 //   frames, a dark strand of hair, a microphone) inside the skin areas, the frame's pixels win.
-//   Things of skin colour (a hand) are not caught.
+//   Things of skin colour (a hand) are not caught. The performer's glasses: their thin frames
+//   found as rings about the eyes and kept whole; on the lenses nothing is cover.
 // Poisson blending (cv::seamlessClone of the toned face) is the alternative mode.
 //
 // compositor.cc is the order of these steps; each part decides in a file of its own:
@@ -34,6 +35,8 @@
 namespace retarget {
 
 enum class BlendMode { kFeather, kPoisson };
+// The performer's glasses: their frames kept whole over the face, or left out of it.
+enum class GlassesMode { kKeep, kRemove };
 
 struct CompositeOptions {
   BlendMode mode = BlendMode::kFeather;
@@ -43,8 +46,9 @@ struct CompositeOptions {
   bool match_grain = true;        // the performer's sharpness and grain
   bool occlusion = true;          // the frame wins where something covers the performer's skin
   double occlusion_sigmas = 4.0;  // how far from the performer's skin colour counts as cover
-  double temporal_smoothing = 4;  // tone statistics: delay of about this many frames
-  int fade_frames = 6;            // video: frames over which a face fades back in after a loss
+  GlassesMode glasses = GlassesMode::kKeep;  // the performer's glasses (with occlusion)
+  double temporal_smoothing = 4;             // tone statistics: delay of about this many frames
+  int fade_frames = 6;  // video: frames over which a face fades back in after a loss
 };
 
 struct CompositeResult {
@@ -58,6 +62,7 @@ struct CompositeState {
   bool primed = false;
   cv::Vec3d subject_std, performer_std;  // robust spreads of L, a, b on skin
   double blur_sigma = 0, sharpen = 0, grain = 0;
+  double glasses = 0;  // the share of a ring of glasses found about the performer's eyes
 };
 
 // Composites `face` into `image` (8-bit BGR, modified in place). `performer`: the frame's

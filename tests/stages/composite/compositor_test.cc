@@ -3,6 +3,7 @@
 
 #include "face/face_layout.h"
 #include "stages/composite/compositor.h"
+#include "stages/composite/glasses.h"
 #include "stages/rig/mean_face.h"
 #include "stages/rig/triangulation.h"
 #include "stages/synthesize/texture_mapper.h"
@@ -266,6 +267,135 @@ TEST_CASE("The performer's brows above their points do not show beside the subje
                               int(points[19].y - lift - 0.1 * unit));
     CHECK(cv::norm(cv::Vec3d(image.at<cv::Vec3b>(in_fringe)), cv::Vec3d(40, 45, 60)) < 30);
   }
+}
+
+}  // namespace retarget
+
+namespace retarget {
+namespace {
+
+// Glasses drawn on a performer: a rim about each eye (an ellipse 1.0 by 0.85 eye widths,
+// `thickness` px, `colour`) and a bridge between them at the eyes' height, with a
+// reflection on each lens (a pale green patch below the eye). `rims`: where the frames are.
+void DrawGlasses(cv::Mat& image, const Points& p, cv::Scalar colour, int thickness, cv::Mat* rims) {
+  *rims = cv::Mat::zeros(image.size(), CV_8U);
+  std::array<cv::Point2d, 2> centres;
+  double width = 0;
+  for (int e = 0; e < 2; ++e) {
+    const int first = e == 0 ? 36 : 42;
+    centres[e] = 0.5 * (p[first] + p[first + 3]);
+    width = cv::norm(p[first + 3] - p[first]);
+    const cv::Point2d below = centres[e] + cv::Point2d(0, 0.5 * width);
+    cv::rectangle(image,
+                  cv::Rect(cv::Point(below - cv::Point2d(0.4 * width, 0.1 * width)),
+                           cv::Size(int(0.8 * width), int(0.2 * width))),
+                  cv::Scalar(150, 200, 150), -1);
+  }
+  for (int e = 0; e < 2; ++e)
+    cv::ellipse(*rims, cv::Point(centres[e]), cv::Size(int(1.0 * width), int(0.85 * width)), 0, 0,
+                360, 255, thickness);
+  const double inner = 1.0 * width;
+  cv::line(*rims, cv::Point(centres[0] + cv::Point2d(inner, 0)),
+           cv::Point(centres[1] - cv::Point2d(inner, 0)), 255, thickness);
+  image.setTo(colour, *rims);
+}
+
+// The mean absolute difference of two images over `where`, per channel.
+double MeanDifference(const cv::Mat& a, const cv::Mat& b, const cv::Mat& where) {
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  const cv::Scalar m = cv::mean(diff, where);
+  return (m[0] + m[1] + m[2]) / 3;
+}
+
+// Frames kept whole: within this many levels of the input on them (the issue's bound).
+constexpr double kKeptWhole = 4;
+// The subject's face where nothing covers it: within this many levels of it.
+constexpr double kSubjectShows = 12;
+
+// A performer's skin with sensor noise, and the subject's flat face on the mean face's points.
+struct GlassesScene {
+  cv::Size canvas{400, 400};
+  Points points = ProjectFace(Ibug68MeanFace(), {}, 2.0, {200, 210});
+  cv::Scalar face_colour{90, 120, 190};
+  SynthesizedFace face = FlatFace(points, canvas, face_colour);
+  cv::Mat performer;
+  GlassesScene() {
+    performer.create(canvas, CV_8UC3);
+    cv::randn(performer, cv::Scalar(150, 160, 200), cv::Scalar::all(4));
+  }
+  // The face composited `frames` times over `image` (the glasses' presence is followed).
+  cv::Mat Composited(const cv::Mat& image, const CompositeOptions& options = {},
+                     int frames = 3) const {
+    CompositeState state;
+    cv::Mat out;
+    for (int f = 0; f < frames; ++f) {
+      out = image.clone();
+      CompositeFace(out, face, points, Ibug68Layout(), options, 1.0, &state);
+    }
+    return out;
+  }
+  // The rims below the eyes' line, inside the face and clear of its edge: what must be kept.
+  cv::Mat Checked(const cv::Mat& rims) const {
+    cv::Mat lower = rims.clone();
+    lower(cv::Rect(0, 0, canvas.width, int(points[41].y + 4))) = 0;
+    return lower;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("The performer's glasses are kept whole over the subject's face, the lenses clear",
+          "[composite][glasses]") {
+  const FaceLayout layout = Ibug68Layout();
+  for (const auto& [colour, thickness] :
+       {std::pair{cv::Scalar(30, 30, 35), 2}, std::pair{cv::Scalar(60, 150, 200), 2},
+        std::pair{cv::Scalar(225, 225, 230), 3}}) {
+    GlassesScene scene;
+    cv::Mat rims;
+    DrawGlasses(scene.performer, scene.points, colour, thickness, &rims);
+    INFO("rims " << colour << ", " << thickness << " px");
+    const cv::Mat image = scene.Composited(scene.performer);
+    const cv::Mat kept = scene.Checked(rims);
+    CHECK(MeanDifference(image, scene.performer, kept) <= kKeptWhole);
+    // The reflections on the lenses are not cover: the subject's face shows there as it does
+    // over a performer without glasses.
+    cv::Mat reflection;
+    cv::inRange(scene.performer, cv::Scalar(140, 190, 140), cv::Scalar(160, 210, 160), reflection);
+    cv::erode(reflection, reflection, cv::Mat(), {-1, -1}, 2);
+    REQUIRE(cv::countNonZero(reflection) > 50);
+    const cv::Mat bare = GlassesScene().Composited(GlassesScene().performer);
+    CHECK(MeanDifference(image, bare, reflection) <= kSubjectShows);
+
+    SECTION("composite.glasses: remove leaves them out of the face") {
+      CompositeOptions options;
+      options.glasses = GlassesMode::kRemove;
+      CHECK(MeanDifference(scene.Composited(scene.performer, options), bare, kept) <=
+            kSubjectShows);
+    }
+  }
+}
+
+TEST_CASE("Wrinkles and lashes about a performer's eyes are not taken for glasses",
+          "[composite][glasses]") {
+  // Short thin dark lines: crow's feet beside the eyes, a crease under each.
+  GlassesScene scene;
+  cv::Mat lines = cv::Mat::zeros(scene.canvas, CV_8U);
+  const Points& p = scene.points;
+  for (const auto& [corner, out] : {std::pair{36, -1.0}, std::pair{45, 1.0}})
+    for (double dy : {-6.0, 0.0, 6.0})
+      cv::line(lines, cv::Point(p[corner] + cv::Point2d(out * 6, dy * 0.5)),
+               cv::Point(p[corner] + cv::Point2d(out * 20, dy * 1.5)), 255, 1);
+  for (int e : {40, 47})
+    cv::line(lines, cv::Point(p[e] + cv::Point2d(-10, 9)), cv::Point(p[e] + cv::Point2d(10, 9)),
+             255, 1);
+  scene.performer.setTo(cv::Scalar(90, 95, 120), lines);
+  CompositeState state;
+  for (int frame = 0; frame < 3; ++frame) {
+    cv::Mat image = scene.performer.clone();
+    CompositeFace(image, scene.face, scene.points, Ibug68Layout(), {}, 1.0, &state);
+  }
+  CHECK(composite::GlassesPresence(state.glasses) == 0);
 }
 
 }  // namespace retarget
