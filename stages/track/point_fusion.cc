@@ -24,13 +24,13 @@ Points CarryStrayRigid(const Points& previous, const Points& reading, double rea
   if (previous.size() != 68 || reading.size() != 68) return reading;
   auto known = [&](int k) { return IsKnown(previous[k]) && IsKnown(reading[k]); };
   std::vector<double> dx, dy;
-  for (int k : kIbug68RigidPoints)
+  for (int k : kIbug68InnerRigidPoints)
     if (known(k))
       dx.push_back(reading[k].x - previous[k].x), dy.push_back(reading[k].y - previous[k].y);
   if (int(dx.size()) < kLeastRigid) return reading;
   const cv::Point2d common(Median(dx), Median(dy));
   Points carried = reading;
-  for (int k : kIbug68RigidPoints)
+  for (int k : kIbug68InnerRigidPoints)
     if (known(k) && cv::norm(reading[k] - previous[k] - common) > reach) {
       carried[k] = previous[k] + common;
       (*strayed)[k] = true;

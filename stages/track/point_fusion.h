@@ -5,8 +5,9 @@
 //   the predictor (no jitter, no drift).
 // - Where they part, toward the predictor by `apart_pull` (all the way while the head is
 //   turned little: it follows a blink or a fast mouth that the flow lags).
-// - Except the points no expression moves (eye corners, nose, temples): the head carries them
-//   together from the last frame, so where one reading moves one of them away from the
+// - Except the inner points no expression moves (eye corners, nose): the head carries them
+//   together from the last frame (the temples are left out: they are the outline's, and slide
+//   along it as the head turns), so where one reading moves one of them away from the
 //   others' common motion, that reading misread it (the flow's window at an eye corner
 //   dragged by the iris in a saccade, the predictor's corner pulled the same way, a nose tip
 //   moved by a shadow): its point is carried by the common motion instead. A predictor's
@@ -20,6 +21,8 @@ namespace retarget {
 
 // The ibug68 points no expression moves: temples, the nose's bridge and base, eye corners.
 inline constexpr int kIbug68RigidPoints[] = {0, 16, 27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
+// Of them, those inside the outline, which a turn of the head moves together.
+inline constexpr int kIbug68InnerRigidPoints[] = {27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
 
 struct FusionOptions {
   double agree_frac = 0.04;  // agreement, a share of the face's size

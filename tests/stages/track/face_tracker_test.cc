@@ -321,7 +321,7 @@ TEST_CASE("Real eye corners and nose hold still with the head through saccades",
   // the rest of the glance and the fitted head turning with them. d12 moves the eyes and
   // head together. Every frame, each inner rigid point's move departs from their common move
   // by at most kStray of the eyes' distance (before: 0.117 on d0, 0.146 on d12; now 0.065 and
-  // 0.080; a tracker's own noise is about 0.01).
+  // 0.075; a tracker's own noise is about 0.01).
   SKIP_WITHOUT_RESEARCH_VIDEOS();
   constexpr double kStray = 0.09;
   const int inner[] = {27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
