@@ -29,6 +29,9 @@ constexpr double kOpaqueShare = 0.6;
 // Whether the performer wears glasses follows the frames with a delay of about this many
 // (glasses do not come and go; a frame that sees less of them must not drop them).
 constexpr double kGlassesLag = 8;
+// Where none have been seen, they are looked for on one frame in this many (found within a
+// fifth of a second; looking costs a few milliseconds a frame at 720p).
+constexpr int kGlassesLookEvery = 5;
 
 // Where the face goes, as its opacity: inside its outline where it was textured, feathered,
 // times its own opacity (the forehead band's fade, 1 to 0 up the band) held at 1 over the
@@ -171,16 +174,14 @@ void SetGlassesApart(const GlassesFound& glasses, const CompositeOptions& option
 cv::Mat Covers(const FaceAndFrame& s, const GlassesFound& glasses, double presence,
                const cv::Rect& roi, double unit, const CompositeOptions& options) {
   const double u = unit * s.w.scale;
-  cv::Mat performer =
-      Upscaled(Occlusion(s.w.frame, s.w.frame_cover, s.w.frame_colour, u), s.factor, roi.size());
-  if (presence > 0) {
-    performer = performer.mul(1.0 - presence * cv::max(glasses.lenses, glasses.around));
-    if (options.glasses == GlassesMode::kKeep)
-      performer = cv::max(performer, presence * glasses.rims);
-  }
-  const cv::Mat subject =
-      Upscaled(Occlusion(s.w.face, s.w.face_band, s.w.face_colour, u), s.factor, roi.size());
-  return cv::max(performer, subject);
+  const cv::Mat performer = Occlusion(s.w.frame, s.w.frame_cover, s.w.frame_colour, u);
+  const cv::Mat subject = Occlusion(s.w.face, s.w.face_band, s.w.face_colour, u);
+  if (presence <= 0) return Upscaled(cv::max(performer, subject), s.factor, roi.size());
+  // The glasses are drawn at full size (their frames are thin).
+  cv::Mat theirs = Upscaled(performer, s.factor, roi.size());
+  theirs = theirs.mul(1.0 - presence * cv::max(glasses.lenses, glasses.around));
+  if (options.glasses == GlassesMode::kKeep) theirs = cv::max(theirs, presence * glasses.rims);
+  return cv::max(theirs, Upscaled(subject, s.factor, roi.size()));
 }
 
 }  // namespace
@@ -230,9 +231,11 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
       if (layout.has_features() && !performer.empty() && s.usable) {
         frame_skin_colour = s.w.frame_colour;
         frame_brows = SetFrameBrowsApart(image, theirs, layout, roi, unit, &s);
-        if (options.occlusion) {
+        if (options.occlusion &&
+            (!primed || GlassesPresence(state->glasses) > 0 || --state->glasses_wait <= 0)) {
           glasses = FindGlasses(target, theirs, layout, roi, unit, frame_brows);
           Follow(&state->glasses, glasses.ring, kGlassesLag, primed);
+          state->glasses_wait = kGlassesLookEvery;
           glasses_presence = GlassesPresence(state->glasses);
           if (glasses_presence > 0) SetGlassesApart(glasses, options, &s);
         }

@@ -62,7 +62,8 @@ struct CompositeState {
   bool primed = false;
   cv::Vec3d subject_std, performer_std;  // robust spreads of L, a, b on skin
   double blur_sigma = 0, sharpen = 0, grain = 0;
-  double glasses = 0;  // the share of a ring of glasses found about the performer's eyes
+  double glasses = 0;    // the share of a ring of glasses found about the performer's eyes
+  int glasses_wait = 0;  // frames until they are looked for again (none seen)
 };
 
 // Composites `face` into `image` (8-bit BGR, modified in place). `performer`: the frame's
