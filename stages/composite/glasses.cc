@@ -240,19 +240,24 @@ std::pair<double, double> RingAbout(const EyeFrame& e, const cv::Mat& rims, cons
   return {shares[shares.size() - 2], radius};
 }
 
+// The pixels of the pieces `labels` names (CV_32S) whose `keep` is set, as a mask.
+cv::Mat PiecesKept(const cv::Mat& labels, const std::vector<uchar>& keep) {
+  cv::Mat out(labels.size(), CV_8U);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    uchar* o = out.ptr<uchar>(y);
+    for (int x = 0; x < labels.cols; ++x) o[x] = keep[l[x]];
+  }
+  return out;
+}
+
 // `mask` without its 8-connected pieces smaller than `least` pixels.
 cv::Mat WithoutSpecks(const cv::Mat& mask, double least) {
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
   std::vector<uchar> keep(n, 0);
   for (int i = 1; i < n; ++i) keep[i] = stats.at<int>(i, cv::CC_STAT_AREA) >= least ? 255 : 0;
-  cv::Mat out(mask.size(), CV_8U);
-  for (int y = 0; y < mask.rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    uchar* o = out.ptr<uchar>(y);
-    for (int x = 0; x < mask.cols; ++x) o[x] = keep[l[x]];
-  }
-  return out;
+  return PiecesKept(labels, keep);
 }
 
 // The pieces of `weak` (8-connected) that hold a pixel of `strong`.
@@ -266,13 +271,7 @@ cv::Mat Followed(const cv::Mat& strong, const cv::Mat& weak) {
     for (int x = 0; x < weak.cols; ++x)
       if (s[x] && l[x] > 0) keep[l[x]] = 255;
   }
-  cv::Mat out(weak.size(), CV_8U);
-  for (int y = 0; y < weak.rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    uchar* o = out.ptr<uchar>(y);
-    for (int x = 0; x < weak.cols; ++x) o[x] = keep[l[x]];
-  }
-  return out;
+  return PiecesKept(labels, keep);
 }
 
 }  // namespace
