@@ -169,6 +169,7 @@ std::pair<double, double> RingAbout(const EyeFrame& e, const cv::Mat& rims, cons
   struct Ray {
     std::vector<double> radii;  // the samples', normalised
     std::vector<bool> seen, line;
+    std::vector<double> lines;  // the radii of the samples on a line
   };
   std::vector<Ray> rays(kRays);
   for (int r = 0; r < kRays; ++r) {
@@ -184,6 +185,7 @@ std::pair<double, double> RingAbout(const EyeFrame& e, const cv::Mat& rims, cons
       ray.radii.push_back(rho);
       ray.seen.push_back(in);
       ray.line.push_back(in && rims.at<uchar>(at));
+      if (ray.line.back()) ray.lines.push_back(rho);
     }
   }
   // The ring's radius: where the most rays meet a line within kRingSpread of it (the first
@@ -193,11 +195,9 @@ std::pair<double, double> RingAbout(const EyeFrame& e, const cv::Mat& rims, cons
   for (double candidate = 0.3; candidate <= 1.0; candidate += 0.02) {
     int meeting = 0;
     for (const Ray& ray : rays)
-      for (size_t i = 0; i < ray.radii.size(); ++i)
-        if (ray.line[i] && std::abs(ray.radii[i] - candidate) <= kRingSpread) {
-          ++meeting;
-          break;
-        }
+      meeting += std::any_of(ray.lines.begin(), ray.lines.end(), [candidate](double rho) {
+        return std::abs(rho - candidate) <= kRingSpread;
+      });
     if (meeting > most) most = meeting, radius = candidate;
   }
   if (most == 0) return {0.0, NAN};
