@@ -36,7 +36,8 @@ constexpr int kGlassesLookEvery = 5;
 // Where the face goes, as its opacity: inside its outline where it was textured, feathered,
 // times its own opacity (the forehead band's fade, 1 to 0 up the band) held at 1 over the
 // band's lower part, so that brows raised higher than the subject's stay covered. Empty when
-// nothing would show. `mask`, `textured`: the hard masks.
+// nothing would show. `mask`, `textured`: the hard masks; `holes`: the gaps inside the face
+// they were filled over (empty when none).
 cv::Mat FaceAlpha(const SynthesizedFace& face, const cv::Rect& roi, const cv::Rect& local,
                   double unit, const CompositeOptions& options, cv::Mat* mask, cv::Mat* textured,
                   cv::Mat* holes) {
@@ -47,16 +48,20 @@ cv::Mat FaceAlpha(const SynthesizedFace& face, const cv::Rect& roi, const cv::Re
   // of it: feathered as edges, each made a hole the size of the feather, and the performer's
   // eye showed through the subject's.
   *holes = WithHolesFilled(*mask) & ~*mask;
-  *mask |= *holes;
-  *textured |= *holes;
+  if (cv::countNonZero(*holes) == 0) {
+    holes->release();  // none
+  } else {
+    *mask |= *holes;
+    *textured |= *holes;
+  }
   float peak = 0;
   cv::Mat alpha = FeatherAlpha(*mask, int(std::lround(options.feather_frac * unit)), &peak);
   if (peak <= 0) return {};  // too small to show
-  cv::Mat opaque;
-  cv::Mat own = face.mask(local);
-  if (cv::countNonZero(*holes) > 0) {
-    cv::dilate(own, own, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
-    own = face.mask(local) | (own & *holes);
+  cv::Mat opaque, own = face.mask(local);
+  if (!holes->empty()) {  // the holes as opaque as the face around them
+    cv::Mat around;
+    cv::dilate(own, around, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+    own = own | (around & *holes);
   }
   own.convertTo(opaque, CV_32F, 1.0 / (255 * kOpaqueShare));
   cv::min(opaque, 1.0, opaque);
@@ -152,8 +157,7 @@ cv::Mat SetFrameBrowsApart(const cv::Mat& image, const Points& theirs, const Fac
 // The performer's glasses are not their skin: a lens's reflection (green, white) would tint
 // the face's tone and pass for cover. Taken out of the skin areas and their colour measured
 // again.
-void SetGlassesApart(const GlassesFound& glasses, const CompositeOptions& options,
-                     FaceAndFrame* s) {
+void SetGlassesApart(const GlassesFound& glasses, FaceAndFrame* s) {
   WorkScale& w = s->w;
   cv::Mat on_glasses = cv::max(glasses.lenses, glasses.rims) > 0.5f;
   s->frame_sure &= ~on_glasses;
@@ -164,7 +168,6 @@ void SetGlassesApart(const GlassesFound& glasses, const CompositeOptions& option
   w.frame_sure &= ~touched;
   if (cv::countNonZero(w.frame_sure) >= 10)
     RobustStats(w.frame, w.frame_sure, &w.frame_colour.centre, &w.frame_colour.spread);
-  w.frame_colour.sigmas = options.occlusion_sigmas;
 }
 
 // What stays in front of the face, 0..1 over the roi. The performer's: what covers their skin
@@ -222,7 +225,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   const bool primed = state->primed;
   cv::Mat target = image(roi);
   cv::Mat synthesized = face.bgr(local);
-  if (cv::countNonZero(holes) > 0) synthesized = WithHolesPainted(synthesized, holes);
+  if (!holes.empty()) synthesized = WithHolesPainted(synthesized, holes);
   const Points theirs = PerformerFace(face, performer, layout, unit);
   if (options.color_correct || options.match_grain || options.occlusion) {
     FaceAndFrame s =
@@ -237,7 +240,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
           Follow(&state->glasses, glasses.ring, kGlassesLag, primed);
           state->glasses_wait = kGlassesLookEvery;
           glasses_presence = GlassesPresence(state->glasses);
-          if (glasses_presence > 0) SetGlassesApart(glasses, options, &s);
+          if (glasses_presence > 0) SetGlassesApart(glasses, &s);
         }
       }
       if (options.color_correct && s.usable)

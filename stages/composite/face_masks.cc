@@ -60,10 +60,6 @@ Points WithForehead(const Points& p, const FaceLayout& l, double unit) {
   return out;
 }
 
-// The eyes' surround that is never skin nor cover, across the eye over its width (along it,
-// 1.7 widths: past each corner by a third of the width).
-constexpr double kSurround = 0.9;
-
 cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLayout& l,
                  const cv::Rect& roi, double unit, const cv::Mat& also) {
   cv::Mat skin = OutlineMask(p, outline, roi);
@@ -85,7 +81,8 @@ cv::Mat SkinMask(const Points& p, const std::vector<int>& outline, const FaceLay
     const double width = cv::norm(b - a);
     if (width > 0)
       cv::ellipse(skin,
-                  cv::RotatedRect(0.5 * (a + b), cv::Size2d(1.7 * width, kSurround * width),
+                  cv::RotatedRect(0.5 * (a + b),
+                                  cv::Size2d(kSurroundAlong * width, kSurroundAcross * width),
                                   float(std::atan2(b.y - a.y, b.x - a.x) * 180 / M_PI)),
                   0, -1);
   }

@@ -12,6 +12,10 @@
 
 namespace retarget::composite {
 
+// The eyes' surround that is never skin nor cover, an ellipse about each eye in its widths:
+// along it 1.7 (past each corner by a third of the width), across it 0.9.
+constexpr double kSurroundAlong = 1.7, kSurroundAcross = 0.9;
+
 std::vector<cv::Point> Polygon(const Points& points, const std::vector<int>& idx, cv::Point2d at);
 
 cv::Mat OutlineMask(const Points& points, const std::vector<int>& outline, const cv::Rect& roi);

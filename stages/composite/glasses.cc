@@ -17,8 +17,8 @@ namespace {
 // from its centre: out to this ellipse (along the eye, across it; large round lenses reach
 // about 1.2 and 1.0)...
 constexpr double kReachAlong = 1.6, kReachAcross = 1.4;
-// ...from past the eye and its lashes (the skin mask's surround: 0.85 along, 0.45 across).
-constexpr double kInnerAlong = 0.85, kInnerAcross = 0.45;
+// ...from past the eye and its lashes (the skin mask's surround; semi-axes).
+constexpr double kInnerAlong = 0.5 * kSurroundAlong, kInnerAcross = 0.5 * kSurroundAcross;
 // The brows along their points (a share of the eyes' distance wide) are left out: their
 // hairs are thin and dark.
 constexpr double kBrowWidth = 0.3;
@@ -308,12 +308,12 @@ GlassesFound FindGlasses(const cv::Mat& frame, const Points& p, const FaceLayout
   const double width = 0.5 * (eyes[0].width + eyes[1].width);
   rims = WithoutSpecks(rims, kLeastPiece * width * width);
   // A ring about each eye: glasses have two.
-  cv::Mat rims_full = cv::Mat::zeros(roi.size(), CV_8U), seen_full = search.clone();
+  cv::Mat rims_full = cv::Mat::zeros(roi.size(), CV_8U);
   rims.copyTo(rims_full(box));
   found.ring = 1.0;
   cv::Mat lenses = cv::Mat::zeros(roi.size(), CV_8U);
   for (const auto& e : eyes) {
-    const auto [share, radius] = RingAbout(e, rims_full, seen_full);
+    const auto [share, radius] = RingAbout(e, rims_full, search);
     found.ring = std::min(found.ring, share);
     const double out = radius + 0.5 * kRingSpread;  // the ring's line may lie past its radius
     if (!std::isnan(radius)) FillEllipse(lenses, e, out * kReachAlong, out * kReachAcross, 255);

@@ -1,7 +1,8 @@
 #include "stages/track/point_fusion.h"
 
-#include <algorithm>
 #include <vector>
+
+#include "base/statistics.h"
 
 namespace retarget {
 
@@ -9,11 +10,6 @@ namespace {
 
 // Fewer rigid points than this known in a reading leave its common motion unknown.
 constexpr int kLeastRigid = 6;
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 // `reading` with each rigid point that it moved from `previous` away from the rigid points'
 // common (median) motion by more than `reach` px carried by that common motion instead;

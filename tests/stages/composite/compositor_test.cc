@@ -364,7 +364,8 @@ TEST_CASE("The performer's glasses are kept whole over the subject's face, the l
     cv::inRange(scene.performer, cv::Scalar(140, 190, 140), cv::Scalar(160, 210, 160), reflection);
     cv::erode(reflection, reflection, cv::Mat(), {-1, -1}, 2);
     REQUIRE(cv::countNonZero(reflection) > 50);
-    const cv::Mat bare = GlassesScene().Composited(GlassesScene().performer);
+    const GlassesScene without;
+    const cv::Mat bare = without.Composited(without.performer);
     CHECK(MeanDifference(image, bare, reflection) <= kSubjectShows);
 
     SECTION("composite.glasses: remove leaves them out of the face") {
