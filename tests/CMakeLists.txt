@@ -65,7 +65,8 @@ retarget_test(rig_test unit stages/rig/geometry_test.cc stages/rig/pts_io_test.c
 target_link_libraries(rig_test PRIVATE retarget_rig)
 retarget_test(synthesize_test unit stages/synthesize/texture_mapper_test.cc
   stages/synthesize/reference_render_test.cc stages/synthesize/synthesize_stage_test.cc
-  stages/synthesize/two_views_test.cc stages/synthesize/lid_painter_test.cc)
+  stages/synthesize/two_views_test.cc stages/synthesize/lid_painter_test.cc
+  stages/synthesize/mouth_inside_test.cc stages/synthesize/added_photo_test.cc)
 target_link_libraries(synthesize_test PRIVATE retarget_synthesize retarget_orient)
 retarget_test(orient_test unit stages/orient/orient_stage_test.cc)
 target_link_libraries(orient_test PRIVATE retarget_orient retarget_synthesize)

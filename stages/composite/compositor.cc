@@ -170,15 +170,38 @@ void SetGlassesApart(const GlassesFound& glasses, FaceAndFrame* s) {
     RobustStats(w.frame, w.frame_sure, &w.frame_colour.centre, &w.frame_colour.spread);
 }
 
+// What counts as cover follows the skins' colour models with this delay, in frames: it
+// glides, follows a change of light within a few frames, and forgets where a run started
+// (a segment's warm-up) far below a level's rounding.
+constexpr double kCoverLag = 2;
+
+// The two skins' colour models as what covers them is told by: followed over frames.
+SkinColour FollowedColour(const SkinColour& now, cv::Vec3d* centre, cv::Vec3d* spread,
+                          bool primed) {
+  Follow(centre, now.centre, kCoverLag, primed);
+  Follow(spread, now.spread, kCoverLag, primed);
+  SkinColour followed = now;
+  followed.centre = *centre, followed.spread = *spread;
+  return followed;
+}
+
 // What stays in front of the face, 0..1 over the roi. The performer's: what covers their skin
 // (colour), their glasses' frames kept whole (or left out) and nothing on the lenses. The
 // subject's: what covers the photo's forehead (hair) is not pasted; below the brows, what is
 // dark or not of skin colour is the subject's own (a beard, a moustache, glasses), and stays.
 cv::Mat Covers(const FaceAndFrame& s, const GlassesFound& glasses, double presence,
-               const cv::Rect& roi, double unit, const CompositeOptions& options) {
+               const cv::Rect& roi, double unit, const CompositeOptions& options,
+               CompositeState* state) {
   const double u = unit * s.w.scale;
-  const cv::Mat performer = Occlusion(s.w.frame, s.w.frame_cover, s.w.frame_colour, u);
-  const cv::Mat subject = Occlusion(s.w.face, s.w.face_band, s.w.face_colour, u);
+  const bool primed = state->colours_primed;
+  state->colours_primed = true;
+  const cv::Mat performer = Occlusion(
+      s.w.frame, s.w.frame_cover,
+      FollowedColour(s.w.frame_colour, &state->performer_centre, &state->performer_spread, primed),
+      u);
+  const cv::Mat subject = Occlusion(
+      s.w.face, s.w.face_band,
+      FollowedColour(s.w.face_colour, &state->subject_centre, &state->subject_spread, primed), u);
   if (presence <= 0) return Upscaled(cv::max(performer, subject), s.factor, roi.size());
   // The glasses are drawn at full size (their frames are thin).
   cv::Mat theirs = Upscaled(performer, s.factor, roi.size());
@@ -252,7 +275,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
                    static_cast<uint64_t>(roi.x * 7919 + roi.y * 104729 + state->grain * 1e3));
       }
       if (options.occlusion && layout.has_features() && s.usable)
-        alpha = alpha.mul(1.0 - Covers(s, glasses, glasses_presence, roi, unit, options));
+        alpha = alpha.mul(1.0 - Covers(s, glasses, glasses_presence, roi, unit, options, state));
       state->primed = true;
     }
   }

@@ -61,6 +61,10 @@ struct CompositeResult {
 struct CompositeState {
   bool primed = false;
   cv::Vec3d subject_std, performer_std;  // robust spreads of L, a, b on skin
+  // The skins' colour models that tell what covers them, followed over frames: what counts
+  // as cover changes smoothly, not with each frame's estimate.
+  cv::Vec3d subject_centre, subject_spread, performer_centre, performer_spread;
+  bool colours_primed = false;  // the models hold a frame's (a frame may prime the rest only)
   double blur_sigma = 0, sharpen = 0, grain = 0;
   double glasses = 0;    // the share of a ring of glasses found about the performer's eyes
   int glasses_wait = 0;  // frames until they are looked for again (none seen)

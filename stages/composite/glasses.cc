@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "base/statistics.h"
 #include "stages/composite/face_masks.h"
 
 namespace retarget::composite {
@@ -333,9 +334,6 @@ GlassesFound FindGlasses(const cv::Mat& frame, const Points& p, const FaceLayout
   return found;
 }
 
-double GlassesPresence(double ring) {
-  const double t = std::clamp((ring - kNoGlasses) / (kGlasses - kNoGlasses), 0.0, 1.0);
-  return t * t * (3 - 2 * t);
-}
+double GlassesPresence(double ring) { return Smoothstep(kNoGlasses, kGlasses, ring); }
 
 }  // namespace retarget::composite

@@ -43,13 +43,25 @@ PointBlend BlendPointWeights(const std::vector<double>& photo_angles_deg,
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return total[a] > total[b]; });
+  // The heaviest photos are kept, each less the weight of the first one left out: a photo
+  // leaves (or joins) the kept ones at no weight, so its texture fades out instead of
+  // switching off as it changes places with another.
+  const size_t kept = std::min(n, static_cast<size_t>(std::max(0, options.max_sources)));
+  double cut = kept < n ? total[order[kept]] : 0, above = 0, all = 0;
+  for (size_t r = 0; r < kept; ++r) above += std::max(0.0, total[order[r]] - cut);
+  for (size_t r = 0; r < n; ++r) all += total[r];
+  if (above <= 1e-9 * all) cut = 0;  // as heavy as the first left out: the kept ones as they are
   PointBlend out;
   double sum = 0;
-  for (size_t i : order) {
-    if (total[i] <= 0 || static_cast<int>(out.sources.size()) >= options.max_sources) break;
-    out.sources.push_back({static_cast<int>(i), total[i]});
+  for (size_t r = 0; r < kept; ++r) {
+    const size_t i = order[r];
+    const double weight = total[i] - cut;
+    if (weight <= 0) break;
+    const float scale = static_cast<float>(weight / total[i]);
+    for (float& w : weights[i]) w *= scale;
+    out.sources.push_back({static_cast<int>(i), weight});
     out.point_weights.push_back(std::move(weights[i]));
-    sum += total[i];
+    sum += weight;
   }
   if (out.sources.empty()) {  // every expression weight <= 0: the nearest photo alone
     const size_t best = std::max_element(pose.begin(), pose.end()) - pose.begin();

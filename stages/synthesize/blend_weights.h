@@ -3,7 +3,8 @@
 // view and the target's (between their orientations, or where angles are not known, between
 // their views in the pose basis's own coefficients); each expression's share of the total is its
 // mixing weight b_j (negative weights give no texture), split among its photos by pose weight. The
-// `max_sources` heaviest photos are kept and renormalised.
+// `max_sources` heaviest photos are kept, each less the weight of the first one left out (so a
+// photo joins and leaves them at no weight, never switched), and renormalised.
 #pragma once
 
 #include <opencv2/core.hpp>

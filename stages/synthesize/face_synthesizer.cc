@@ -5,16 +5,29 @@
 #include <algorithm>
 
 #include "base/error.h"
+#include "base/statistics.h"
 #include "stages/rig/factorization.h"
 
 namespace retarget {
 
 namespace {
 
-// An open mouth (inner lips apart by this share of the eyes' distance) needs an inside.
-constexpr double kOpenMouth = 0.04;
-// A photo gives the inside of a mouth open at least this share as wide as the frame's.
-constexpr double kInsideShare = 0.5;
+// An open mouth (inner lips apart by this share of the eyes' distance) needs an inside: the
+// rule below eases in between these openings.
+constexpr double kOpenMouthFrom = 0.03, kOpenMouthTo = 0.05;
+// A photo gives the inside of a mouth open about as wide as its own: all of its weight from
+// this share of the frame's opening, none below that one, eased between (a switch at one
+// share popped the inside from one photo's to another's, or to the cavity).
+constexpr double kInsideFullShare = 0.65, kInsideNoShare = 0.35;
+
+// How much of its weight a photo whose mouth opens `photo_opening` gives to the inside of a
+// mouth that opens `opening`.
+float InsideShare(double photo_opening, double opening) {
+  const double rule = Smoothstep(kOpenMouthFrom, kOpenMouthTo, opening);
+  const double own =
+      opening > 0 ? Smoothstep(kInsideNoShare, kInsideFullShare, photo_opening / opening) : 1;
+  return static_cast<float>(1 - rule * (1 - own));
+}
 
 std::vector<TexturePhoto> Photos(const Rig& rig) {
   std::vector<TexturePhoto> photos;
@@ -202,17 +215,15 @@ SynthesizedFace FaceSynthesizer::Render(const FaceShape& shape, cv::Size canvas,
   request.point_weights = std::move(blend.point_weights);
   request.interior_points = std::move(interior);
   request.point_alpha = std::move(alpha);
-  // An open mouth takes its inside only from photos open about as wide.
+  // An open mouth takes its inside only from photos open about as wide; what they do not
+  // give of it is the cavity's.
   const double opening = MouthOpening(shape.points, layout_);
-  if (opening > kOpenMouth) {
-    request.excluded.assign(blend.sources.size(), std::vector<bool>(triangles_.size(), false));
-    for (size_t s = 0; s < blend.sources.size(); ++s)
-      if (photo_mouth_opening_[blend.sources[s].photo] < kInsideShare * opening)
-        request.excluded[s] = mouth_inside_;
-  }
+  double inside_given = 1;
+  if (opening > kOpenMouthFrom)
+    request.shares = InsideShares(request.sources, request.point_weights, opening, &inside_given);
   SynthesizedFace face = mapper_->Synthesize(request);
   face.sources = blend.sources;
-  if (opening > kOpenMouth) PaintCavity(&face, shape.points);
+  if (opening > kOpenMouthFrom) PaintCavity(&face, shape.points, 1 - inside_given);
   if (irises_) irises_->Paint(&face, drawn, placement, shape.gaze_shift, blend.sources);
   if (lids_) lids_->Paint(&face, drawn, shape.rest, blend.sources, canvas);
   // The outline: the jaw, then the forehead's top back (or the rig's outline, if any).
@@ -224,16 +235,39 @@ SynthesizedFace FaceSynthesizer::Render(const FaceShape& shape, cv::Size canvas,
   return face;
 }
 
-void FaceSynthesizer::PaintCavity(SynthesizedFace* face, const Points& points) const {
+std::vector<std::vector<float>> FaceSynthesizer::InsideShares(
+    const std::vector<BlendSource>& sources, const std::vector<std::vector<float>>& point_weights,
+    double opening, double* given) const {
+  std::vector<std::vector<float>> shares(sources.size(),
+                                         std::vector<float>(triangles_.size(), 1.f));
+  double total = 0, giving = 0;
+  for (size_t s = 0; s < sources.size(); ++s) {
+    const float share = InsideShare(photo_mouth_opening_[sources[s].photo], opening);
+    for (size_t t = 0; t < triangles_.size(); ++t)
+      if (mouth_inside_[t]) shares[s][t] = share;
+    // The source's weight about the mouth: its weight at the inner lips' points.
+    double weight = 0;
+    for (int k : layout_.inner_lips)
+      weight += point_weights.empty() ? sources[s].weight : point_weights[s][k];
+    total += weight, giving += share * weight;
+  }
+  *given = total > 0 ? giving / total : 0;
+  return shares;
+}
+
+void FaceSynthesizer::PaintCavity(SynthesizedFace* face, const Points& points,
+                                  double over_texture) const {
   if (face->roi.empty()) return;
-  // The pixels of the mouth's inside that no photo textured.
+  // The pixels of the mouth's inside: 255 where no photo textured them, else how much of
+  // the cavity goes over the photos' texture there.
+  const uchar over = cv::saturate_cast<uchar>(255 * over_texture);
   cv::Mat cavity = cv::Mat::zeros(face->roi.size(), CV_8U);
   for (int y = 0; y < cavity.rows; ++y) {
     const int* t = face->triangles.ptr<int>(y);
     const uchar* m = face->mask.ptr<uchar>(y);
     uchar* c = cavity.ptr<uchar>(y);
     for (int x = 0; x < cavity.cols; ++x)
-      c[x] = t[x] >= 0 && mouth_inside_[t[x]] && !m[x] ? 255 : 0;
+      c[x] = t[x] >= 0 && mouth_inside_[t[x]] ? (m[x] ? over : 255) : 0;
   }
   if (cv::countNonZero(cavity) == 0) return;
   // Darker away from the lips: the mouth's depth in shadow, smooth (a blurred distance, so no
@@ -255,7 +289,8 @@ void FaceSynthesizer::PaintCavity(SynthesizedFace* face, const Points& points) c
     for (int x = 0; x < cavity.cols; ++x) {
       if (!c[x]) continue;
       const float a = std::sqrt(std::min(1.f, d[x]));
-      const cv::Vec3f v = (1 - a) * edge + a * deep;
+      const float share = c[x] / 255.f;
+      const cv::Vec3f v = share * ((1 - a) * edge + a * deep) + (1 - share) * cv::Vec3f(p[x]);
       p[x] = cv::Vec3b(cv::saturate_cast<uchar>(v[0]), cv::saturate_cast<uchar>(v[1]),
                        cv::saturate_cast<uchar>(v[2]));
       m[x] = 255;

@@ -80,8 +80,15 @@ class FaceSynthesizer {
   std::unique_ptr<TextureMapper> mapper_;
   std::unique_ptr<IrisPainter> irises_;  // GazeMode::kFollow, a layout with eyes
   std::unique_ptr<LidPainter> lids_;     // a layout with eyes
-  // The inside of the mouth where no photo has it: shaded dark toward the middle.
-  void PaintCavity(SynthesizedFace* face, const Points& points) const;
+  // Per source and triangle, the share of its weight it gives there: about an open mouth's
+  // inside, by how wide its photo's mouth opens (`opening` over the eyes' distance); `given`
+  // takes the share of the weight about the mouth that the photos give to its inside.
+  std::vector<std::vector<float>> InsideShares(const std::vector<BlendSource>& sources,
+                                               const std::vector<std::vector<float>>& point_weights,
+                                               double opening, double* given) const;
+  // The inside of the mouth shaded dark toward the middle: where no photo has it, and
+  // `over_texture` (0..1) of the way over where the photos have it.
+  void PaintCavity(SynthesizedFace* face, const Points& points, double over_texture) const;
   // The forehead's points above the brows for a head turned `rotation` at `scale` px per
   // head unit, appended to `points` (the brows' points taken from it).
   void AddForehead(Points* points, const cv::Matx33d& rotation, double scale) const;

@@ -100,12 +100,13 @@ SourceWarps WarpsOfSources(const FaceRequest& request, const std::vector<Texture
     const Points& src = photos[photo].points;
     for (int t : order) {
       if (request.cull && !front[photo][t]) continue;
-      if (!request.excluded.empty() && request.excluded[s][t]) continue;
+      const float share = request.shares.empty() ? 1.f : request.shares[s][t];
+      if (share <= 0) continue;
       const Triangle& tri = triangles[t];
       cv::Vec3f corner;
       for (int i = 0; i < 3; ++i)
-        corner[i] = request.point_weights.empty() ? float(request.sources[s].weight)
-                                                  : request.point_weights[s][tri[i]];
+        corner[i] = share * (request.point_weights.empty() ? float(request.sources[s].weight)
+                                                           : request.point_weights[s][tri[i]]);
       if (corner[0] <= 0 && corner[1] <= 0 && corner[2] <= 0) continue;
       const auto from = CornersAt(targets.Of(t), tri, origin);
       const cv::Point2f to[3] = {cv::Point2f(src[tri[0]]), cv::Point2f(src[tri[1]]),

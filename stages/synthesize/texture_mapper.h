@@ -49,8 +49,9 @@ struct FaceRequest {
   // Per source and point, the weight there; empty: each source's weight everywhere.
   std::vector<std::vector<float>> point_weights;
   Points interior_points;  // where layer-0 triangles are drawn; empty: `points`
-  // Per source and triangle: true where it must give no texture; empty: none.
-  std::vector<std::vector<bool>> excluded;
+  // Per source and triangle: the share of its weight it gives there (0..1, 0: no texture);
+  // empty: all of it. A share eased to 0 lets a source leave a triangle without a switch.
+  std::vector<std::vector<float>> shares;
   // Per point, how opaque the face is there (0..1), interpolated into the mask; empty: 1.
   std::vector<float> point_alpha;
 };

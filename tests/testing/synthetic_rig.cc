@@ -79,6 +79,31 @@ std::vector<Points> WriteSyntheticRig(const std::filesystem::path& folder,
   return written;
 }
 
+void PaintSmoothFaces(const std::filesystem::path& folder,
+                      const std::vector<SyntheticPhoto>& photos, const std::vector<Points>& points,
+                      const std::vector<cv::Scalar>& tints) {
+  const auto polygon = [](const Points& p, int from, int to) {
+    std::vector<cv::Point> poly;
+    for (int k = from; k < to; ++k) poly.emplace_back(cvRound(p[k].x), cvRound(p[k].y));
+    return std::vector<std::vector<cv::Point>>{poly};
+  };
+  for (size_t i = 0; i < photos.size(); ++i) {
+    const cv::Mat first = cv::imread((folder / photos[i].file).string());
+    cv::Mat image(first.size(), CV_8UC3);
+    for (int y = 0; y < image.rows; ++y)
+      for (int x = 0; x < image.cols; ++x)
+        image.at<cv::Vec3b>(y, x) = cv::Vec3b(uchar(100 + y / 8), uchar(130 + x / 8), 190);
+    if (i < tints.size()) image += tints[i];
+    const Points& p = points[i];
+    for (int eye : {36, 42})
+      cv::circle(image, (p[eye] + p[eye + 3]) * 0.5, 6, {60, 40, 30}, -1, cv::LINE_AA);
+    cv::fillPoly(image, polygon(p, 48, 60), {60, 60, 170}, cv::LINE_AA);
+    if (photos[i].expression == "open")
+      cv::fillPoly(image, polygon(p, 60, 68), {215, 220, 225}, cv::LINE_AA);
+    cv::imwrite((folder / photos[i].file).string(), image);
+  }
+}
+
 void MakeCustomScheme(const std::filesystem::path& folder) {
   const auto path = folder / "rig.yaml";
   std::stringstream text;

@@ -164,6 +164,38 @@ TEST_CASE("Blending weights follow pose and expression similarity", "[synthesize
   for (const auto& s : w) CHECK(expressions[s.photo] == 0);
 }
 
+TEST_CASE("A photo joins and leaves the heaviest few at no weight", "[synthesize][blend]") {
+  // Four photos, three kept: as the head turns, the fourth heaviest changes, and the photo
+  // that leaves must fade out, not switch off (its texture popped out of the face).
+  const std::vector<cv::Matx33d> rotations = {
+      RotationFromAngles({-30, 0, 0}), RotationFromAngles({-10, 0, 0}),
+      RotationFromAngles({10, 0, 0}), RotationFromAngles({30, 0, 0})};
+  const std::vector<int> expressions = {0, 0, 0, 0};
+  BlendOptions options;
+  options.max_sources = 3;
+  constexpr double kStepDeg = 0.25;
+  // Smooth weights move by about a hundredth per quarter degree here; a switch moved by 0.1.
+  constexpr double kMaxChange = 0.03;
+  std::vector<double> before;
+  double worst = 0;
+  for (double yaw = -35; yaw <= 35; yaw += kStepDeg) {
+    const auto w =
+        BlendWeights(rotations, expressions, RotationFromAngles({yaw, 0, 0}), {1.0}, options);
+    REQUIRE(w.size() <= 3);
+    std::vector<double> each(4, 0.0);
+    for (const auto& s : w) each[s.photo] = s.weight;
+    if (!before.empty())
+      for (int i = 0; i < 4; ++i) worst = std::max(worst, std::abs(each[i] - before[i]));
+    before = each;
+  }
+  CHECK(worst <= kMaxChange);
+  // Where one photo is far heavier than the rest, it is nearly alone as before.
+  const auto at =
+      BlendWeights(rotations, expressions, RotationFromAngles({30, 0, 0}), {1.0}, options);
+  CHECK(at[0].photo == 3);
+  CHECK(at[0].weight > 0.9);
+}
+
 TEST_CASE("Without angles, two photos blend by where the view lies between theirs",
           "[synthesize][blend]") {
   TempDir dir;
