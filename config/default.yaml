@@ -38,7 +38,7 @@ fit:
   max_iterations: 25         # solver iterations per frame
 
 synthesize:
-  max_sources: 4        # rig photos blended into each face
+  max_sources: 4        # rig photos blended into each face (a photo fades in and out of them)
   cull_backfaces: true  # leave out triangles turned away from the camera
   pose_floor_deg: 2.0   # pose weights are 1 / (angle^power + floor^power)
   pose_power: 2.0       # how fast a photo's weight falls with its angle to the target (paper: 2)
