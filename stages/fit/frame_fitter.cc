@@ -104,14 +104,9 @@ std::vector<Triangle> WithoutOpenings(const std::vector<Triangle>& mesh, const F
   return out;
 }
 
-// Whether `motion` turns a triangle over that `rest` has facing the camera.
-bool Folds(const Points& rest, const Points& moved, const std::vector<Triangle>& mesh) {
-  for (const auto& t : mesh) {
-    const double before = SignedArea(rest, t), after = SignedArea(moved, t);
-    if (before * after < 0 && std::abs(before) > 1.0) return true;
-  }
-  return false;
-}
+// Motion beyond the rig may squeeze a triangle to this share of its area at rest, no further:
+// past it the triangle would soon turn over (a fold), and the motion is held there.
+constexpr double kLeastAreaShare = 0.05;
 
 }  // namespace
 
@@ -322,18 +317,14 @@ void FrameFitter::Place(Solution* solution) const {
     const cv::Point2d& m = solution->expression.motion[k];
     motion[k] = {camera(0, 0) * m.x + camera(0, 1) * m.y, camera(1, 0) * m.x + camera(1, 1) * m.y};
   }
-  // Motion that would fold the mesh is scaled back until it does not.
-  for (double share = 1.0; share > 0.05; share *= 0.5) {
-    Points moved = r.rest_points;
-    for (int k = 0; k < n; ++k) moved[k] += share * motion[k];
-    if (!Folds(r.rest_points, moved, foldable_)) {
-      r.points = moved;
-      double sum = 0;
-      for (int k = 0; k < n; ++k) sum += share * share * motion[k].dot(motion[k]);
-      r.motion_px = std::sqrt(sum / n);
-      return;
-    }
+  // Motion that would fold the mesh is held where it would start to.
+  const double share = UnfoldedShare(r.rest_points, motion, foldable_, kLeastAreaShare);
+  double sum = 0;
+  for (int k = 0; k < n; ++k) {
+    r.points[k] += share * motion[k];
+    sum += share * share * motion[k].dot(motion[k]);
   }
+  r.motion_px = std::sqrt(sum / n);
 }
 
 double FrameFitter::PoseChange(const Solution& solution) const {

@@ -28,6 +28,48 @@ double SignedArea(const Points& p, const Triangle& t) {
   return 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
 }
 
+namespace {
+
+// The 2-D cross product.
+double Cross(cv::Point2d u, cv::Point2d v) { return u.x * v.y - u.y * v.x; }
+
+// The smallest root of c0 + c1 s + c2 s^2 in (0, 1], or 1 when there is none (c0 > 0).
+double FirstRootInUnit(double c0, double c1, double c2) {
+  double first = 1;
+  const auto take = [&](double s) {
+    if (s > 0 && s < first) first = s;
+  };
+  if (std::abs(c2) < 1e-12 * (std::abs(c0) + std::abs(c1))) {
+    if (c1 < 0) take(-c0 / c1);
+    return first;
+  }
+  const double d = c1 * c1 - 4 * c2 * c0;
+  if (d < 0) return first;
+  const double r = std::sqrt(d);
+  take((-c1 - r) / (2 * c2));
+  take((-c1 + r) / (2 * c2));
+  return first;
+}
+
+}  // namespace
+
+double UnfoldedShare(const Points& rest, const Points& motion, const std::vector<Triangle>& mesh,
+                     double least) {
+  double share = 1;
+  for (const Triangle& t : mesh) {
+    const double area = SignedArea(rest, t);
+    if (std::abs(area) <= 1.0) continue;
+    // Twice the signed area along the way: cross(u0 + s u1, v0 + s v1).
+    const cv::Point2d u0 = rest[t[1]] - rest[t[0]], v0 = rest[t[2]] - rest[t[0]];
+    const cv::Point2d u1 = motion[t[1]] - motion[t[0]], v1 = motion[t[2]] - motion[t[0]];
+    const double a0 = 2 * area;
+    // (area(s) / area - least), with area(0) / area = 1.
+    const double c1 = (Cross(u0, v1) + Cross(u1, v0)) / a0, c2 = Cross(u1, v1) / a0;
+    share = std::min(share, FirstRootInUnit(1 - least, c1, c2));
+  }
+  return share;
+}
+
 double MeshCoverage(const Points& points, const std::vector<Triangle>& mesh, int* known) {
   double area = 0, x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   int count = 0;
