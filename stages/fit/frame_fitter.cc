@@ -104,9 +104,14 @@ std::vector<Triangle> WithoutOpenings(const std::vector<Triangle>& mesh, const F
   return out;
 }
 
-// Motion beyond the rig may squeeze a triangle to this share of its area at rest, no further:
-// past it the triangle would soon turn over (a fold), and the motion is held there.
-constexpr double kLeastAreaShare = 0.05;
+// Motion beyond the rig is eased off as it nears a fold (a triangle turned over): all of it
+// while a fold would take this many times as much, less toward a fold in proportion, and at
+// the fold 1/kFoldMargin of it. Halving it at the fold and not before, as was done, made the
+// face jump back between two frames as a mouth opened past one (d18 frame 121: the drawn
+// opening fell from 49 px to 29 while the performer's grew); holding it right at the fold
+// kept too much of a motion that folds (d18's mouth-width correlation 0.81 -> 0.49), a margin
+// of 2 too little (its opening's amplitude 0.59 -> 0.44).
+constexpr double kFoldMargin = 1.5;
 
 }  // namespace
 
@@ -317,8 +322,9 @@ void FrameFitter::Place(Solution* solution) const {
     const cv::Point2d& m = solution->expression.motion[k];
     motion[k] = {camera(0, 0) * m.x + camera(0, 1) * m.y, camera(1, 0) * m.x + camera(1, 1) * m.y};
   }
-  // Motion that would fold the mesh is held where it would start to.
-  const double share = UnfoldedShare(r.rest_points, motion, foldable_, kLeastAreaShare);
+  // Motion nearing a fold of the mesh is eased off (kFoldMargin).
+  const double share =
+      FoldingShare(r.rest_points, motion, foldable_, 0.0, kFoldMargin) / kFoldMargin;
   double sum = 0;
   for (int k = 0; k < n; ++k) {
     r.points[k] += share * motion[k];

@@ -14,8 +14,8 @@
 //   robust solve (so real motion is never discounted as an outlier): a one-pole filter whose
 //   delay is about pose_smoothing / expression_smoothing frames.
 // - Safety: warm start from the previous frame, Ceres silent, termination and finiteness
-//   checked, motion that would fold the mesh held where it would start to (continuously); a
-//   failed frame falls back to the last good solution.
+//   checked, motion eased off continuously as it nears a fold of the mesh; a failed frame
+//   falls back to the last good solution.
 #pragma once
 
 #include <optional>
@@ -111,7 +111,7 @@ class FrameFitter {
   std::vector<cv::Point3d> performer_shape_;  // 3-D, head frame: takes the pose out
   Solution last_good_;
   double mesh_sign_ = 0;            // the sign of MeshCoverage on the rig's photos (0: no mesh)
-  std::vector<Triangle> foldable_;  // the mesh but inside the openings that close (UnfoldedShare)
+  std::vector<Triangle> foldable_;  // the mesh but inside the openings that close (FoldingShare)
 };
 
 }  // namespace retarget

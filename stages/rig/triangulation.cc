@@ -33,9 +33,9 @@ namespace {
 // The 2-D cross product.
 double Cross(cv::Point2d u, cv::Point2d v) { return u.x * v.y - u.y * v.x; }
 
-// The smallest root of c0 + c1 s + c2 s^2 in (0, 1], or 1 when there is none (c0 > 0).
-double FirstRootInUnit(double c0, double c1, double c2) {
-  double first = 1;
+// The smallest root of c0 + c1 s + c2 s^2 in (0, reach], or reach when there is none (c0 > 0).
+double FirstRootUpTo(double c0, double c1, double c2, double reach) {
+  double first = reach;
   const auto take = [&](double s) {
     if (s > 0 && s < first) first = s;
   };
@@ -53,9 +53,9 @@ double FirstRootInUnit(double c0, double c1, double c2) {
 
 }  // namespace
 
-double UnfoldedShare(const Points& rest, const Points& motion, const std::vector<Triangle>& mesh,
-                     double least) {
-  double share = 1;
+double FoldingShare(const Points& rest, const Points& motion, const std::vector<Triangle>& mesh,
+                    double least, double reach) {
+  double share = reach;
   for (const Triangle& t : mesh) {
     const double area = SignedArea(rest, t);
     if (std::abs(area) <= 1.0) continue;
@@ -65,7 +65,7 @@ double UnfoldedShare(const Points& rest, const Points& motion, const std::vector
     const double a0 = 2 * area;
     // (area(s) / area - least), with area(0) / area = 1.
     const double c1 = (Cross(u0, v1) + Cross(u1, v0)) / a0, c2 = Cross(u1, v1) / a0;
-    share = std::min(share, FirstRootInUnit(1 - least, c1, c2));
+    share = std::min(share, FirstRootUpTo(1 - least, c1, c2, reach));
   }
   return share;
 }

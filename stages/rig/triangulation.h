@@ -19,14 +19,13 @@ using Triangle = cv::Vec3i;  // point indices, counter-clockwise on screen (y do
 // clockwise in x-right/y-up terms).
 double SignedArea(const Points& points, const Triangle& t);
 
-// The largest share s of `motion` (0..1) that shrinks no triangle of `mesh` below `least` of
-// its signed area on `rest` (so none turns over) when every point moves by s times its motion.
-// Each triangle's area along the way is a quadratic in s, so the share is exact, and it
-// changes continuously with the motion (halving the motion until nothing folded made the face
-// jump back as the motion grew past a fold). Triangles under an area of 1 on `rest` are left
-// out (they have no side to face).
-double UnfoldedShare(const Points& rest, const Points& motion, const std::vector<Triangle>& mesh,
-                     double least);
+// The share s of `motion` (0..`reach`) at which a triangle of `mesh` first shrinks to `least`
+// of its signed area on `rest` (0: turns over) as every point moves by s times its motion;
+// `reach` when none does by then. Each triangle's area along the way is a quadratic in s, so
+// the share is exact and changes continuously with the motion. Triangles under an area of 1
+// on `rest` are left out (they have no side to face).
+double FoldingShare(const Points& rest, const Points& motion, const std::vector<Triangle>& mesh,
+                    double least, double reach);
 
 // Whether every corner of `t` is one of `polygon`'s points.
 bool AllIn(const Triangle& t, const std::vector<int>& polygon);

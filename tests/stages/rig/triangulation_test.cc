@@ -85,30 +85,36 @@ TEST_CASE("Triangle files and mesh checks name what is wrong", "[rig][triangles]
   CHECK(problems[1] == "triangle 3 (0 4 1): degenerate (no area)");
 }
 
-TEST_CASE("Motion is held where a triangle would fold, and the hold moves with the motion",
+TEST_CASE("The share of a motion at which a triangle folds is exact and moves with the motion",
           "[rig][triangles]") {
   // One triangle, its apex pushed down through its base: the area goes 1 -> 0 at 10 px.
   const Points rest = {{0, 0}, {20, 0}, {10, -10}};
   const std::vector<Triangle> mesh = {{0, 1, 2}};
   const auto down = [](double px) { return Points{{0, 0}, {0, 0}, {0, px}}; };
-  // Within the triangle's own height and above the least area: all of it.
-  CHECK(UnfoldedShare(rest, down(5), mesh, 0.05) == Approx(1.0));
-  // Past it: held at 95% of the height, 9.5 px, whatever the motion asks.
-  for (const double px : {10.0, 12.0, 20.0, 40.0})
-    CHECK(UnfoldedShare(rest, down(px), mesh, 0.05) * px == Approx(9.5));
-  // The share changes continuously with the motion (halving it made the drawn motion fall
-  // from 9.5 to 6 px as the asked one went from 9.9 to 12).
-  double before = 9.0 * UnfoldedShare(rest, down(9.0), mesh, 0.05);
-  for (double px = 9.0; px <= 30.0; px += 0.1) {
-    const double drawn = px * UnfoldedShare(rest, down(px), mesh, 0.05);
-    CHECK(drawn >= before - 1e-9);  // never falls back as the motion grows
-    before = drawn;
+  // Folding at 10 px: a motion of 5 px gets there at twice itself, one of 40 at a quarter;
+  // a least area of 5% is reached at 9.5 px.
+  CHECK(FoldingShare(rest, down(5), mesh, 0.0, 3.0) == Approx(2.0));
+  CHECK(FoldingShare(rest, down(40), mesh, 0.0, 3.0) == Approx(0.25));
+  CHECK(FoldingShare(rest, down(40), mesh, 0.05, 3.0) * 40 == Approx(9.5));
+  CHECK(FoldingShare(rest, down(2), mesh, 0.0, 3.0) == Approx(3.0));  // not within reach
+  // Eased as the fitter eases a motion (all of it while a fold takes 1.5 times as much, in
+  // proportion nearer): the drawn motion never falls back as the asked one grows (halving it
+  // at the fold made it fall from 9.9 to 6 px as the asked went from 9.9 to 12).
+  const auto drawn = [&](double px) {
+    return px * FoldingShare(rest, down(px), mesh, 0.0, 1.5) / 1.5;
+  };
+  double before = drawn(1.0);
+  for (double px = 1.0; px <= 40.0; px += 0.1) {
+    CHECK(drawn(px) >= before - 1e-9);
+    before = drawn(px);
   }
-  // A motion that grows the triangle, or slides it whole, is all kept.
-  CHECK(UnfoldedShare(rest, down(-30), mesh, 0.05) == Approx(1.0));
-  CHECK(UnfoldedShare(rest, Points(3, {7, 3}), mesh, 0.05) == Approx(1.0));
+  CHECK(drawn(5) == Approx(5));
+  CHECK(drawn(40) == Approx(10 / 1.5));
+  // A motion that grows the triangle, or slides it whole, never folds it.
+  CHECK(FoldingShare(rest, down(-30), mesh, 0.0, 3.0) == Approx(3.0));
+  CHECK(FoldingShare(rest, Points(3, {7, 3}), mesh, 0.0, 3.0) == Approx(3.0));
   // Degenerate triangles on the rest shape have no side to keep.
-  CHECK(UnfoldedShare({{0, 0}, {1, 0}, {2, 0}}, down(50), mesh, 0.05) == Approx(1.0));
+  CHECK(FoldingShare({{0, 0}, {1, 0}, {2, 0}}, down(50), mesh, 0.0, 3.0) == Approx(3.0));
 }
 
 }  // namespace retarget
