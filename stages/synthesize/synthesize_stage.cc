@@ -10,7 +10,7 @@ const OptionTable<SynthesizeOptions>& TableOf(const SynthesizeOptions&) {
   static const auto table =
       OptionTable<SynthesizeOptions>("synthesize")
           .Int("max_sources", &SynthesizeOptions::max_sources, 1, 16,
-               "rig photos blended into each face")
+               "rig photos blended into each face (a photo fades in and out of them)")
           .Bool("cull_backfaces", &SynthesizeOptions::cull_backfaces,
                 "leave out triangles turned away from the camera")
           .Real("pose_floor_deg", &SynthesizeOptions::pose_floor_deg, 0.1, 90.0,
