@@ -81,15 +81,14 @@ std::vector<Points> WriteSyntheticRig(const std::filesystem::path& folder,
 
 void PaintSmoothFaces(const std::filesystem::path& folder,
                       const std::vector<SyntheticPhoto>& photos, const std::vector<Points>& points,
-                      const std::vector<cv::Scalar>& tints) {
+                      const std::vector<cv::Scalar>& tints, cv::Size size) {
   const auto polygon = [](const Points& p, int from, int to) {
     std::vector<cv::Point> poly;
     for (int k = from; k < to; ++k) poly.emplace_back(cvRound(p[k].x), cvRound(p[k].y));
     return std::vector<std::vector<cv::Point>>{poly};
   };
   for (size_t i = 0; i < photos.size(); ++i) {
-    const cv::Mat first = cv::imread((folder / photos[i].file).string());
-    cv::Mat image(first.size(), CV_8UC3);
+    cv::Mat image(size, CV_8UC3);
     for (int y = 0; y < image.rows; ++y)
       for (int x = 0; x < image.cols; ++x)
         image.at<cv::Vec3b>(y, x) = cv::Vec3b(uchar(100 + y / 8), uchar(130 + x / 8), 190);

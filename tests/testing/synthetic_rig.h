@@ -46,14 +46,14 @@ std::vector<Points> WriteSyntheticRig(const std::filesystem::path& folder,
                                       const std::string& extra_yaml = "",
                                       cv::Size size = {320, 320}, double scale = 1.6);
 
-// Rewrites each photo of a synthetic rig (as WriteSyntheticRig wrote it, `points` its
-// return) with a smooth face a small move of the points changes little: skin shaded across
+// Rewrites each photo of a synthetic rig (as WriteSyntheticRig wrote it at `size`, `points`
+// its return) with a smooth face a small move of the points changes little: skin shaded across
 // the image, tinted per photo by `tints` (BGR offsets; empty: none) so the photos can be told
 // apart in what is drawn from them, dark eyes, red lips and, for the expression "open", pale
 // teeth inside the lips.
 void PaintSmoothFaces(const std::filesystem::path& folder,
                       const std::vector<SyntheticPhoto>& photos, const std::vector<Points>& points,
-                      const std::vector<cv::Scalar>& tints = {});
+                      const std::vector<cv::Scalar>& tints = {}, cv::Size size = {320, 320});
 
 // The rig at `folder` re-declared as `scheme: custom` (its 68 points without iBUG's meaning:
 // no mean face, no features, every point rigid).
