@@ -305,6 +305,30 @@ Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irise
   return out;
 }
 
+Points WithLidsClosingTogether(const Points& points, const FaceLayout& layout,
+                               const std::array<double, 2>& rest_openness) {
+  Points out = points;
+  if (!layout.has_features()) return out;
+  for (int e = 0; e < 2; ++e) {
+    const Points eye = PickPoints(points, layout.eyes[e]);
+    const double width = CountKnown(eye) == 6 ? cv::norm(eye[3] - eye[0]) : NAN;
+    if (!(width > 0) || !(rest_openness[e] > 0)) continue;
+    std::array<double, 2> gap{};
+    for (int i = 0; i < 2; ++i)
+      gap[i] = cv::norm(points[layout.lower_lids[e][i]] - points[layout.upper_lids[e][i]]);
+    const double least = std::min(gap[0], gap[1]);
+    const double together =
+        Ramp(1 - least / (rest_openness[e] * width), kTogetherFrom, kTogetherAt);
+    if (together <= 0) continue;
+    for (int i = 0; i < 2; ++i) {
+      if (!(gap[i] > least)) continue;
+      const int upper = layout.upper_lids[e][i], lower = layout.lower_lids[e][i];
+      out[upper] += together * (1 - least / gap[i]) * (points[lower] - points[upper]);
+    }
+  }
+  return out;
+}
+
 void IrisReliability::Add(const Points& points, const std::array<Iris, 2>& irises,
                           const FaceLayout& layout, const std::array<double, 2>& rest_openness) {
   if (!layout.has_features()) return;

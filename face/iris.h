@@ -58,6 +58,18 @@ Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irise
                           const FaceLayout& layout, const std::array<double, 2>& rest_openness,
                           const std::array<double, 2>& reliability);
 
+// A closing upper lid is one fold of skin: its points close together. A landmark tracker
+// on a closing eye often leaves one of them on the lashes, still open, while the other
+// follows the lid down (d0's blinks: one point at 0.9 of the rest opening, its neighbour at
+// 0.35), which draws the lid as a zigzag with the eye showing through. The points with each
+// eye's upper lid points moved toward their lower partners as far as the most closed of them
+// reads: not at all while that point is closed less than kTogetherFrom of the eye's
+// `rest_openness` (an open eye's lid takes the shape of the gaze, its points apart), wholly
+// from kTogetherAt on.
+inline constexpr double kTogetherFrom = 0.3, kTogetherAt = 0.6;
+Points WithLidsClosingTogether(const Points& points, const FaceLayout& layout,
+                               const std::array<double, 2>& rest_openness);
+
 // Learns, eye by eye, how surely the iris is found while the eye is open (its openness at
 // least kOpenShare of its rest): the share of such frames with an iris at kSeenIris or more,
 // as 0..1 from kUnreliableShare to kReliableShare; 0 until kOpenFramesToJudge open frames.

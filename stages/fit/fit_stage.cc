@@ -130,8 +130,9 @@ void FitStage::process(Frame& frame, StageContext&) {
   }
   if (online_ && online_->Add(frame.index, track.points)) UseRest(online_->rest());
   iris_reliability_.Add(track.points, track.irises, fitter_.layout(), rest_openness_);
-  const Points tracked = WithShutEyesClosed(track.points, track.irises, fitter_.layout(),
-                                            rest_openness_, iris_reliability_.Of());
+  const Points tracked =
+      WithShutEyesClosed(WithLidsClosingTogether(track.points, fitter_.layout(), rest_openness_),
+                         track.irises, fitter_.layout(), rest_openness_, iris_reliability_.Of());
   FitResult& r = frame.Put(
       expressions_ ? fitter_.FitWithWeights(tracked, expressions_->At(frame.index), track.trust)
                    : fitter_.Fit(tracked, track.trust));

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/statistics.h"
+
 namespace retarget {
 namespace {
 
@@ -14,12 +16,19 @@ constexpr double kLashSearch = 0.35, kMinLash = 0.04, kMaxLash = 0.25;
 constexpr double kLashRise = 0.6;
 // The skin strip's top: this share of the way from the lashes' top to the brow's line as
 // drawn; it is drawn whole up to kSkinWhole of its height, then fades out (the mesh's
-// stretched band, lashes included, lies under its lower part). Its texture: the skin under
-// the lower lid from these shares of the eye's width below it (past the lower lashes).
-constexpr double kSkinTop = 0.6, kSkinWhole = 0.7;
-constexpr double kUnderEye[3] = {0.12, 0.24, 0.34};
+// stretched band, lashes included, lies under it).
+constexpr double kSkinTop = 0.8, kSkinWhole = 0.7;
+// The lashes' dark: this share of the way up the lash band's greys (0: the darkest).
+constexpr double kLashGrey = 0.15;
+// The skin under the lower lid is read from these shares of the eye's width below it (past
+// the lower lashes), as its middle grey.
+constexpr double kUnderFrom = 0.12, kUnderTo = 0.34;
+// Across the lash strip, from the lid up: wholly the lashes' dark, then to skin.
+constexpr double kLashDarkTo = 0.4;
 // The strips are drawn from this share of the eye's opening closed, wholly from the second.
 constexpr double kLidsFrom = 0.1, kLidsWhole = 0.4;
+// The lid's line takes the lower lid's shape from this share closed, wholly from the second.
+constexpr double kShutFrom = 0.5, kShutAt = 0.85;
 
 double Ramp(double v, double lo, double hi) { return std::clamp((v - lo) / (hi - lo), 0.0, 1.0); }
 
@@ -82,20 +91,51 @@ Points BrowOf(const Points& face, const FaceLayout& l, int e) {
   return Points(face.begin() + l.brows[5 * e], face.begin() + l.brows[5 * e] + 5);
 }
 
-// Per eye 5 rows of 6 points (beyond the corner, corner, lid, lid, corner, beyond): the lid,
-// the lashes' top, the skin's start (drawn at the lashes' top), the skin drawn whole, the
-// skin's top (faded out). The columns beyond the corners, faded out, cover the mesh's
-// stretched lashes there too and soften the strips' sides.
-constexpr int kColumns = 6, kRows = 5, kPerEye = kColumns * kRows;
-constexpr double kBeyondCorner = 0.3;  // of the eye's width, along its axis
+// Per eye 4 rows of kColumns points: the lid, the lashes' top, the skin drawn whole, the
+// skin's top (faded out). Along a row: a column beyond the corner, the corner, the lid's
+// curve between the corners, the other corner, a column beyond it. The columns beyond the
+// corners, faded out, cover the mesh's stretched lashes there too and soften the strips'
+// sides; the curve's columns follow a spline through the lid's points, so that a shut lid is
+// an arc, not a polyline bent at its two points.
+constexpr int kPerSpan = 3;  // columns per span of the lid's 3 (corner to point to ...)
+constexpr int kColumns = 3 * kPerSpan + 3, kRows = 4, kPerEye = kColumns * kRows;
+constexpr double kBeyondCorner = 0.5;  // of the eye's width, along its axis
+// How opaque the strips are at the corners (past them none, inside them whole): they fade
+// out into the face as drawn beyond the corners.
+constexpr double kCornerAlpha = 0.6;
+// How opaque each row is: whole along the lid and the lashes, fading out toward the brow all
+// the way up the skin, so that the skin's top shows no line.
+constexpr double kRowAlpha[] = {1.0, 1.0, 0.85, 0.0};
 
-// A row's columns beyond the eye's corners, and a column's share of the lash band's height.
-Points Widened(const Points& four, const Points& eye) {
+// A Catmull-Rom spline through `p` (ends mirrored), at t in [0, p.size() - 1].
+cv::Point2d Spline(const Points& p, double t) {
+  const int n = static_cast<int>(p.size());
+  const int i = std::clamp(static_cast<int>(std::floor(t)), 0, n - 2);
+  const double f = t - i;
+  auto at = [&](int k) {
+    return k < 0 ? 2 * p[0] - p[1] : k >= n ? 2 * p[n - 1] - p[n - 2] : p[k];
+  };
+  const cv::Point2d a = at(i - 1), b = at(i), c = at(i + 1), d = at(i + 2);
+  return 0.5 * (2 * b + (c - a) * f + (2 * a - 5 * b + 4 * c - d) * f * f +
+                (3 * b - a - 3 * c + d) * f * f * f);
+}
+
+// A row along a lid (`four`: corner, lid, lid, corner) with the columns beyond the corners.
+Points LidRow(const Points& four, const Points& eye) {
   const cv::Point2d out = (eye[0] - eye[3]) * kBeyondCorner;
-  return {four[0] + out, four[0], four[1], four[2], four[3], four[3] - out};
+  Points row{four[0] + out};
+  for (int i = 0; i <= 3 * kPerSpan; ++i) row.push_back(Spline(four, double(i) / kPerSpan));
+  row.push_back(four[3] - out);
+  return row;
+}
+
+// Where a column lies along the eye, 0 at a corner and 1 in the middle, and its share of the
+// lash band's height: a fifth beyond the corners, thinning toward them.
+double AlongEye(int i) {
+  return std::sin(M_PI * std::clamp(double(i - 1) / (kColumns - 3), 0.0, 1.0));
 }
 double ColumnHeight(int i) {
-  return i == 0 || i == kColumns - 1 ? 0.2 : i == 1 || i == 4 ? 0.5 : 1.0;
+  return i == 0 || i == kColumns - 1 ? 0.2 : 0.5 + 0.5 * std::sqrt(AlongEye(i));
 }
 
 std::vector<Triangle> StripTriangles() {
@@ -120,95 +160,190 @@ struct EyeRows {
   Points lid, lashes;
 };
 
-EyeRows EyeRowsOf(const Points& face, const FaceLayout& layout, int e, double lash_share) {
+// The lid's row shaped, by `shut` (0..1), as the lower lid's curve at the lids' mean gap: a
+// shutting lid lies along the lower one, where its own two points, a few px apart, would bend
+// the lash line into an S.
+Points ShutShape(const Points& upper, const Points& lower, double shut) {
+  if (shut <= 0) return upper;
+  cv::Point2d gap(0, 0);
+  double along = 0;
+  for (int i = 1; i + 1 < kColumns; ++i) gap += upper[i] - lower[i], along += AlongEye(i);
+  gap *= 1.0 / std::max(along, 1e-9);
+  Points out = upper;
+  for (int i = 0; i < kColumns; ++i) out[i] += shut * (lower[i] + AlongEye(i) * gap - upper[i]);
+  return out;
+}
+
+EyeRows EyeRowsOf(const Points& face, const FaceLayout& layout, int e, double lash_share,
+                  double shut = 0) {
   EyeRows r;
   r.eye = EyeOf(face, layout, e);
   r.brow = BrowOf(face, layout, e);
   r.up = Up(r.eye, r.brow);
   r.width = cv::norm(r.eye[3] - r.eye[0]);
-  r.lid = Widened({r.eye[0], r.eye[1], r.eye[2], r.eye[3]}, r.eye);
+  r.lid = ShutShape(LidRow({r.eye[0], r.eye[1], r.eye[2], r.eye[3]}, r.eye),
+                    LidRow({r.eye[0], r.eye[5], r.eye[4], r.eye[3]}, r.eye), shut);
   // Thinner toward the corners, where the lid's edge runs into them.
   for (int i = 0; i < kColumns; ++i)
     r.lashes.push_back(r.lid[i] + lash_share * r.width * ColumnHeight(i) * r.up);
   return r;
 }
 
+// The brow's line at a strip column.
+cv::Point2d BrowAt(const EyeRows& r, int i) { return Along(r.brow, 4.0 * i / (kColumns - 1)); }
+
 void Append(Points* out, const std::vector<Points>& rows) {
   for (const Points& row : rows) out->insert(out->end(), row.begin(), row.end());
 }
 
-}  // namespace
+cv::Vec3f ColourAt(const cv::Mat& bgr, cv::Point2d p) {
+  cv::Mat patch;
+  cv::getRectSubPix(bgr, {1, 1}, cv::Point2f(p), patch, CV_32FC3);
+  return patch.at<cv::Vec3f>(0, 0);
+}
 
-Points LidPainter::StripPoints(const Points& face, const std::array<double, 2>& lash_share) const {
-  Points out;
-  for (int e = 0; e < 2; ++e) {
-    const EyeRows r = EyeRowsOf(face, layout_, e, lash_share[e]);
-    Points whole, top;
-    for (int i = 0; i < kColumns; ++i) {
-      const cv::Point2d b = Along(r.brow, 4.0 * i / (kColumns - 1));
-      // The skin's top above the lashes' whatever the brow does (a frown lowers it).
-      const double rise = std::max((b - r.lashes[i]).dot(r.up) * kSkinTop, 0.05 * r.width);
-      whole.push_back(r.lashes[i] + kSkinWhole * rise * r.up);
-      top.push_back(r.lashes[i] + rise * r.up);
-    }
-    // The skin strip starts at the lashes' top (a row of its own: its source lies elsewhere).
-    Append(&out, {r.lid, r.lashes, r.lashes, whole, top});
+// The colour at `share` of `samples` ordered by grey (0: the darkest).
+cv::Vec3f ByGrey(std::vector<cv::Vec3f> samples, double share) {
+  if (samples.empty()) return {0, 0, 0};
+  auto grey = [](const cv::Vec3f& c) { return 0.114f * c[0] + 0.587f * c[1] + 0.299f * c[2]; };
+  const auto at = samples.begin() + static_cast<long>(share * double(samples.size() - 1) + 0.5);
+  std::nth_element(samples.begin(), at, samples.end(),
+                   [&](const cv::Vec3f& a, const cv::Vec3f& b) { return grey(a) < grey(b); });
+  return *at;
+}
+
+// The colour at `share` by grey of what lies along a segment.
+constexpr int kSamples = 9;
+cv::Vec3f AlongSegment(const cv::Mat& bgr, cv::Point2d from, cv::Point2d to, double share) {
+  std::vector<cv::Vec3f> samples;
+  for (int s = 0; s < kSamples; ++s)
+    samples.push_back(ColourAt(bgr, from + (to - from) * (s / (kSamples - 1.0))));
+  return ByGrey(std::move(samples), share);
+}
+
+// A photo's lashes' dark: the darker end of what lies across its upper lid's lash band.
+cv::Vec3f LashColourOf(const cv::Mat& bgr, const EyeRows& r) {
+  std::vector<cv::Vec3f> lashes;
+  for (int i = 1; i + 1 < kColumns; ++i)
+    for (int s = 0; s < kSamples; ++s)
+      lashes.push_back(ColourAt(bgr, r.lid[i] + (r.lashes[i] - r.lid[i]) * (s / (kSamples - 1.0))));
+  return ByGrey(std::move(lashes), kLashGrey);
+}
+
+// The skin's colours at the strip's points (row by row, as StripPoints): the skin under the
+// lower lid as drawn, column by column. A shut lid is skin that catches the light, as under
+// the eye (the open eye's surround, under the brow, is often in shadow or eye shadow); the
+// strips fade out to what is drawn at their top and beyond the corners.
+std::vector<cv::Vec3f> SkinColours(const cv::Mat& face, cv::Point2d origin, const EyeRows& drawn) {
+  const Points lower = LidRow({drawn.eye[0], drawn.eye[5], drawn.eye[4], drawn.eye[3]}, drawn.eye);
+  std::vector<cv::Vec3f> under;
+  for (int i = 0; i < kColumns; ++i) {
+    const cv::Point2d down = -drawn.up * (drawn.width * std::max(0.5, ColumnHeight(i)));
+    under.push_back(AlongSegment(face, lower[i] + kUnderFrom * down - origin,
+                                 lower[i] + kUnderTo * down - origin, 0.5));
   }
+  std::vector<cv::Vec3f> out;
+  for (int row = 0; row < kRows; ++row) out.insert(out.end(), under.begin(), under.end());
   return out;
 }
 
-Points LidPainter::SourcePoints(const Points& photo,
-                                const std::array<double, 2>& lash_share) const {
+// The strips' texture for one eye: a cell of kCell px square between each two neighbouring
+// points, the skin's colours interpolated across it, and the first row of cells (the lid to
+// the lashes' top) the lashes' dark, turning to skin toward their top and at the corners.
+constexpr int kCell = 8;
+void PaintStrip(const std::vector<cv::Vec3f>& skin, const cv::Vec3f& lashes, cv::Mat3b into) {
+  for (int y = 0; y < into.rows; ++y) {
+    const double v = double(y) / kCell;
+    const int row = std::clamp(static_cast<int>(v), 0, kRows - 2);
+    const float fv = float(v - row);
+    const double lash_dark = 1 - Smoothstep(kLashDarkTo, 1.0, v);
+    for (int x = 0; x < into.cols; ++x) {
+      const double u = double(x) / kCell;
+      const int i = std::clamp(static_cast<int>(u), 0, kColumns - 2);
+      const float fu = float(u - i);
+      auto node = [&](int r, int c) { return skin[kColumns * r + c]; };
+      const cv::Vec3f colour = (1 - fv) * ((1 - fu) * node(row, i) + fu * node(row, i + 1)) +
+                               fv * ((1 - fu) * node(row + 1, i) + fu * node(row + 1, i + 1));
+      const double lash = lash_dark * Smoothstep(0.5, 1.5, std::min(u, kColumns - 1 - u));
+      into(y, x) = colour + float(lash) * (lashes - colour);
+    }
+  }
+}
+
+}  // namespace
+
+Points LidPainter::StripPoints(const Points& face, const std::array<double, 2>& lash_share,
+                               const std::array<double, 2>& shut) const {
   Points out;
   for (int e = 0; e < 2; ++e) {
-    const EyeRows r = EyeRowsOf(photo, layout_, e, lash_share[e]);
-    // The skin under the lower lid, past its lashes, mirrored: the open eye's own lid skin
-    // lies folded under the brow, often too thin to stretch (a low brow meets the lashes).
-    const Points lower = Widened({r.eye[0], r.eye[5], r.eye[4], r.eye[3]}, r.eye);
-    std::vector<Points> below(3);
-    for (int row = 0; row < 3; ++row)
-      for (int i = 0; i < kColumns; ++i)
-        below[row].push_back(lower[i] -
-                             r.up * (r.width * kUnderEye[row] * std::max(0.5, ColumnHeight(i))));
-    Append(&out, {r.lid, r.lashes, below[0], below[1], below[2]});
+    const EyeRows r = EyeRowsOf(face, layout_, e, lash_share[e], shut[e]);
+    Points whole, top;
+    for (int i = 0; i < kColumns; ++i) {
+      // The skin's top above the lashes' whatever the brow does (a frown lowers it).
+      const double rise =
+          std::max((BrowAt(r, i) - r.lashes[i]).dot(r.up) * kSkinTop, 0.05 * r.width);
+      whole.push_back(r.lashes[i] + kSkinWhole * rise * r.up);
+      top.push_back(r.lashes[i] + rise * r.up);
+    }
+    Append(&out, {r.lid, r.lashes, whole, top});
   }
   return out;
 }
 
 LidPainter::LidPainter(const std::vector<TexturePhoto>& photos, const FaceLayout& layout)
     : layout_(layout) {
-  std::vector<TexturePhoto> strips;
   for (const TexturePhoto& p : photos) {
     cv::Mat gray;
     cv::cvtColor(p.image, gray, cv::COLOR_BGR2GRAY);
     std::array<double, 2> share{};
-    for (int e = 0; e < 2; ++e)
+    std::array<cv::Vec3f, 2> lashes;
+    for (int e = 0; e < 2; ++e) {
       share[e] = LashShare(gray, EyeOf(p.points, layout_, e), BrowOf(p.points, layout_, e));
+      lashes[e] = LashColourOf(p.image, EyeRowsOf(p.points, layout_, e, share[e]));
+    }
     lash_share_.push_back(share);
-    strips.push_back({p.image, SourcePoints(p.points, share)});
+    lash_colour_.push_back(lashes);
   }
-  mapper_ = std::make_unique<TextureMapper>(std::move(strips), StripTriangles());
 }
 
 void LidPainter::Paint(SynthesizedFace* face, const Points& drawn, const Points& rest,
                        const std::vector<BlendSource>& sources, cv::Size canvas) const {
   if (face->roi.empty() || sources.empty() || rest.empty()) return;
-  std::array<double, 2> closed{}, share{};
+  std::array<double, 2> closed{}, shut{}, share{};
+  std::array<cv::Vec3f, 2> lashes{};
   for (int e = 0; e < 2; ++e) {
     const double at_rest = EyeOpening(rest, layout_, e);
-    closed[e] = at_rest > 0
-                    ? Ramp(1 - EyeOpening(drawn, layout_, e) / at_rest, kLidsFrom, kLidsWhole)
-                    : 0.0;
-    for (const BlendSource& s : sources) share[e] += s.weight * lash_share_[s.photo][e];
+    const double closure = at_rest > 0 ? 1 - EyeOpening(drawn, layout_, e) / at_rest : 0.0;
+    closed[e] = Ramp(closure, kLidsFrom, kLidsWhole);
+    shut[e] = Ramp(closure, kShutFrom, kShutAt);
+    for (const BlendSource& s : sources) {
+      share[e] += s.weight * lash_share_[s.photo][e];
+      lashes[e] += float(s.weight) * lash_colour_[s.photo][e];
+    }
   }
   if (closed[0] <= 0 && closed[1] <= 0) return;
-  FaceRequest request(StripPoints(drawn, share), {}, sources, canvas, false);
+  // The texture: the eyes' strips side by side, a cell apart, each cell kCell px square.
+  const int eye_width = kCell * (kColumns - 1) + 1, height = kCell * (kRows - 1) + 1;
+  cv::Mat3b texture(height, 2 * eye_width + kCell, cv::Vec3b(0, 0, 0));
+  const Points strip = StripPoints(drawn, share, shut);
+  const cv::Point2d origin(face->roi.x, face->roi.y);
+  Points source;
+  for (int e = 0; e < 2; ++e) {
+    const int left = e * (eye_width + kCell);
+    PaintStrip(SkinColours(face->bgr, origin, EyeRowsOf(drawn, layout_, e, share[e])), lashes[e],
+               texture(cv::Rect(left, 0, eye_width, height)));
+    for (int row = 0; row < kRows; ++row)
+      for (int i = 0; i < kColumns; ++i) source.emplace_back(left + kCell * i, kCell * row);
+  }
+  const TextureMapper mapper({{texture, source}}, StripTriangles());
+  FaceRequest request(strip, {}, {{0, 1.0}}, canvas, false);
   request.point_alpha.assign(2 * kPerEye, 0.f);
   for (int e = 0; e < 2; ++e)
     for (int row = 0; row + 1 < kRows; ++row)
       for (int i = 1; i + 1 < kColumns; ++i)
-        request.point_alpha[kPerEye * e + kColumns * row + i] = float(closed[e]);
-  const SynthesizedFace lids = mapper_->Synthesize(request);
+        request.point_alpha[kPerEye * e + kColumns * row + i] =
+            float(closed[e] * kRowAlpha[row] * (i == 1 || i == kColumns - 2 ? kCornerAlpha : 1.0));
+  const SynthesizedFace lids = mapper.Synthesize(request);
   const cv::Rect both = lids.roi & face->roi;
   if (both.empty()) return;
   cv::Mat into = face->bgr(both - face->roi.tl());

@@ -1,22 +1,25 @@
-// A closing eye covered by its own lid's skin, its lashes kept thin.
+// A closing eye covered by lid skin, its lashes a thin dark line along the lid.
 //
 // The mesh closes an eye by stretching the band between the brow and the upper lid down over
 // it. That band holds the lashes and the lid's dark edge along its lower side, and the stretch
-// widens them into a dark wedge over the shut eye (a real photo's lashes are 10-20% of the
-// eye's width high; the band above them as little again). So each photo's lash band is
-// measured once (how far above the upper lid its dark edge gives way to skin), and where a
-// drawn eye is more closed than at rest, the band is drawn again in two strips: the lashes at
-// their own height along the drawn lid, and above them skin, fading out toward the brow. The
-// skin comes from under the lower lid: an open eye's lid skin lies folded under the brow,
-// often too thin to stretch (a low brow meets the lashes). Texture and blend as the face's (a
-// TextureMapper over the photos the face is drawn from, by their weights), by how closed the eye
-// is.
+// widens them into a dark wedge over the shut eye, streaked where the band's texture is drawn
+// out (a real photo's lashes are 10-20% of the eye's width high; the band above them as little
+// again). So where a drawn eye is more closed than at rest it is drawn again, as much as it is
+// closed, in two strips: the lashes at their own height along the drawn lid, and above them
+// skin, fading out toward the brow.
+//
+// Both are painted, not mapped from a photo: no photo shows a shut lid's skin, and every patch
+// of an open eye's surround holds lashes, a crease or a corner that a stretch turns to streaks.
+// The skin is the face's as drawn under the lower lid: a shut lid catches the light as that
+// skin does, where an open eye's surround under the brow is often in shadow or eye shadow.
+// The strips fade out toward the brow and past the corners into the face as drawn, and the
+// compositor's grain match gives the skin its grain.
+// The lashes' dark is measured once in each photo, and blended by the face's weights.
 #pragma once
 
 #include <opencv2/core.hpp>
 
 #include <array>
-#include <memory>
 #include <vector>
 
 #include "face/face_layout.h"
@@ -44,16 +47,15 @@ class LidPainter {
              const std::vector<BlendSource>& sources, cv::Size canvas) const;
 
  private:
-  // The strips' points as drawn: per eye, rows of 4 (corner, lid, lid, corner): the upper
-  // lid, the lashes' top above it (twice: the lashes' strip ends there, the skin's starts),
-  // the skin drawn whole, and the skin's top toward the brow. And the same rows in a photo:
-  // the lid and its lashes, then the skin under the lower lid.
-  Points StripPoints(const Points& face, const std::array<double, 2>& lash_share) const;
-  Points SourcePoints(const Points& photo, const std::array<double, 2>& lash_share) const;
+  // The strips' points as drawn: per eye, rows of the strip's columns: the upper lid, the
+  // lashes' top above it, the skin drawn whole, and the skin's top toward the brow; the lid
+  // shaped as the lower lid as far as each eye is `shut` (0..1).
+  Points StripPoints(const Points& face, const std::array<double, 2>& lash_share,
+                     const std::array<double, 2>& shut) const;
 
   FaceLayout layout_;
-  std::vector<std::array<double, 2>> lash_share_;  // per photo, per eye
-  std::unique_ptr<TextureMapper> mapper_;
+  std::vector<std::array<double, 2>> lash_share_;      // per photo, per eye
+  std::vector<std::array<cv::Vec3f, 2>> lash_colour_;  // per photo, per eye: the lashes' dark
 };
 
 }  // namespace retarget

@@ -152,4 +152,45 @@ TEST_CASE("An eye closing with no iris in sight is taken for shut; one showing i
   CHECK(reliability.Of()[1] == 1);
 }
 
+TEST_CASE("A closing upper lid closes as one: a point left on the lashes follows the other") {
+  const FaceLayout layout = Ibug68Layout();
+  const Points rest = Generated(0, 0).points;
+  const std::array<double, 2> rest_openness{EyeOpenness(Eye(rest, 0)), EyeOpenness(Eye(rest, 1))};
+  auto closing = [&](const Points& p, int e, int i) {
+    const int upper = layout.upper_lids[e][i], lower = layout.lower_lids[e][i];
+    return 1 - cv::norm(p[lower] - p[upper]) / cv::norm(rest[lower] - rest[upper]);
+  };
+  auto closed_by = [&](Points p, int e, std::array<double, 2> share) {
+    for (int i = 0; i < 2; ++i) {
+      const int upper = layout.upper_lids[e][i], lower = layout.lower_lids[e][i];
+      p[upper] += share[i] * (rest[lower] - rest[upper]);
+    }
+    return p;
+  };
+  // As a tracker reads a blink: one point 0.8 closed, its neighbour still 0.1.
+  const Points blink = closed_by(rest, 0, {0.8, 0.1});
+  const Points together = WithLidsClosingTogether(blink, layout, rest_openness);
+  CHECK(closing(together, 0, 0) == Approx(0.8).margin(0.01));
+  CHECK(closing(together, 0, 1) == Approx(0.8).margin(0.03));
+  // The other eye, open, is left as it reads, and so is an open eye whose lid takes the
+  // gaze's shape (one point a little lower than the other) or a squint closing evenly.
+  for (int k : layout.eyes[1]) CHECK(together[k] == blink[k]);
+  const Points aside = closed_by(rest, 0, {0.2, -0.1});
+  CHECK(WithLidsClosingTogether(aside, layout, rest_openness) == aside);
+  const Points squint = closed_by(rest, 0, {0.5, 0.5});
+  const Points squint_after = WithLidsClosingTogether(squint, layout, rest_openness);
+  for (int k : layout.eyes[0]) CHECK(cv::norm(squint_after[k] - squint[k]) < 1e-6);
+  // Between, as far as the most closed point reads: no switch.
+  double last = 0.1;  // the second point's own closing
+  for (double c = 0.2; c <= 0.9; c += 0.01) {
+    const Points p = WithLidsClosingTogether(closed_by(rest, 0, {c, 0.1}), layout, rest_openness);
+    const double now = closing(p, 0, 1);
+    CHECK(now >= last - 1e-9);
+    CHECK(now - last < 0.1);
+    last = now;
+  }
+  const std::array<double, 2> unknown{NAN, NAN};
+  CHECK(WithLidsClosingTogether(blink, layout, unknown) == blink);
+}
+
 }  // namespace retarget::testing

@@ -35,39 +35,94 @@ TEST_CASE("The lash band's height is read where its dark gives way to skin", "[s
   CHECK(LashShare(plain, eye, brow) == kDefaultLashShare);
 }
 
-TEST_CASE("A shut eye is drawn with skin over it, its lashes as thin as in the photo",
-          "[synthesize][lids]") {
-  // A photo: skin 190, lashes 30 for 12 px above the upper lid, a dark brow, the eye white
-  // 230 between the lids and the skin under the lower lid 180.
+namespace {
+
+// A photo: skin 190, lashes 30 for 12 px above the upper lid, a dark brow, the eye white
+// 230 between the lids and the skin under the lower lid 180; its 68 points.
+cv::Mat EyePhoto(Points* points) {
   Points eye, brow;
   cv::Mat gray = EyeImage(12, &eye, &brow);
   cv::rectangle(gray, cv::Rect(50, 100, 100, 20), 230, cv::FILLED);
   cv::rectangle(gray, cv::Rect(30, 121, 140, 60), 180, cv::FILLED);
   cv::Mat bgr;
   cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
-  Points photo_points(68, cv::Point2d(100, 150));
-  for (int i = 0; i < 6; ++i) photo_points[36 + i] = eye[i], photo_points[42 + i] = eye[i];
-  for (int i = 0; i < 5; ++i) photo_points[17 + i] = brow[i], photo_points[22 + i] = brow[i];
-  const LidPainter painter({{bgr, photo_points}}, Ibug68Layout());
-  // Drawn shut: the upper lid down on the lower (20 px lower than at rest), over a face that
-  // shows the mesh's stretched dark band there (filled dark here).
-  Points drawn = photo_points;
-  for (int k : {37, 38, 43, 44}) drawn[k].y = 120;
+  *points = Points(68, cv::Point2d(100, 150));
+  for (int i = 0; i < 6; ++i) (*points)[36 + i] = eye[i], (*points)[42 + i] = eye[i];
+  for (int i = 0; i < 5; ++i) (*points)[17 + i] = brow[i], (*points)[22 + i] = brow[i];
+  return bgr;
+}
+
+// The face as the mesh draws it shut: the photo, with the band the mesh stretches over the
+// eye (lashes and all) dark from the brow down to the lower lid.
+SynthesizedFace MeshDrawnShut(const cv::Mat& photo) {
   SynthesizedFace face;
-  face.roi = {0, 0, 200, 200};
-  face.bgr = cv::Mat(200, 200, CV_8UC3, cv::Scalar(30, 30, 30));
-  painter.Paint(&face, drawn, photo_points, {{0, 1.0}}, {200, 200});
+  face.roi = {0, 0, photo.cols, photo.rows};
+  face.bgr = photo.clone();
+  cv::rectangle(face.bgr, cv::Rect(45, 55, 110, 65), cv::Scalar(30, 30, 30), cv::FILLED);
+  return face;
+}
+
+cv::Mat Gray(const SynthesizedFace& face) {
   cv::Mat out;
   cv::cvtColor(face.bgr, out, cv::COLOR_BGR2GRAY);
-  // Above the drawn lashes (120 - 12 px) the lid is skin (from under the eye, 180), not the
-  // stretched band; the lashes stay a thin dark line along the lid.
-  CHECK(cv::mean(out(cv::Rect(85, 92, 30, 10)))[0] > 150);
-  CHECK(cv::mean(out(cv::Rect(85, 112, 30, 6)))[0] < 80);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("A shut eye is drawn with skin over it and its lashes a thin line",
+          "[synthesize][lids]") {
+  Points photo_points;
+  const cv::Mat photo = EyePhoto(&photo_points);
+  const LidPainter painter({{photo, photo_points}}, Ibug68Layout());
+  // Drawn shut: the upper lid down on the lower (20 px lower than at rest).
+  Points drawn = photo_points;
+  for (int k : {37, 38, 43, 44}) drawn[k].y = 120;
+  SynthesizedFace face = MeshDrawnShut(photo);
+  painter.Paint(&face, drawn, photo_points, {{0, 1.0}}, photo.size());
+  const cv::Mat out = Gray(face);
+  // Above the lashes the lid is skin as under the eye (180), not the stretched band (30).
+  CHECK(cv::mean(out(cv::Rect(85, 96, 30, 10)))[0] > 160);
+  // The lashes: a dark line along the lid, as high as the photo's (12 px, the lid to the
+  // lashes' top), the skin beneath as drawn.
+  for (int x : {80, 100, 120}) {
+    INFO("column " << x);
+    int dark = 0;
+    for (int y = 100; y < 121; ++y) dark += out.at<uchar>(y, x) < 100;
+    CHECK(dark >= 2);
+    CHECK(dark <= 12);
+  }
   // At rest nothing is painted.
-  SynthesizedFace open = face;
-  open.bgr = cv::Mat(200, 200, CV_8UC3, cv::Scalar(30, 30, 30));
-  painter.Paint(&open, photo_points, photo_points, {{0, 1.0}}, {200, 200});
-  CHECK(cv::countNonZero(open.bgr.reshape(1) != 30) == 0);
+  SynthesizedFace open = MeshDrawnShut(photo);
+  painter.Paint(&open, photo_points, photo_points, {{0, 1.0}}, photo.size());
+  CHECK(cv::countNonZero(Gray(open) != Gray(MeshDrawnShut(photo))) == 0);
+}
+
+TEST_CASE("A shut lid's line is an arc along the lower lid, its two points' difference gone",
+          "[synthesize][lids]") {
+  Points photo_points;
+  const cv::Mat photo = EyePhoto(&photo_points);
+  const LidPainter painter({{photo, photo_points}}, Ibug68Layout());
+  // Shut, the two upper points 4 px apart in height (as a fit leaves them), the lower lid level.
+  Points drawn = photo_points;
+  for (int k : {37, 43}) drawn[k].y = 116;
+  for (int k : {38, 44}) drawn[k].y = 120;
+  SynthesizedFace face = MeshDrawnShut(photo);
+  painter.Paint(&face, drawn, photo_points, {{0, 1.0}}, photo.size());
+  const cv::Mat out = Gray(face);
+  // The lash line's middle height in a column (its darkest run's centre).
+  auto line_at = [&](int x) {
+    double sum = 0;
+    int n = 0;
+    for (int y = 95; y < 125; ++y)
+      if (out.at<uchar>(y, x) < 100) sum += y, ++n;
+    return n ? sum / n : NAN;
+  };
+  // Symmetric as the lower lid is, within a px; the points alone would bend it by 4.
+  CHECK(std::abs(line_at(83) - line_at(117)) < 1.0);
+  // And it runs as an arc: lowest in the middle, rising toward the corners.
+  CHECK(line_at(100) > line_at(70));
+  CHECK(line_at(100) > line_at(130));
 }
 
 }  // namespace retarget
