@@ -290,12 +290,20 @@ Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irise
                           const std::array<double, 2>& reliability) {
   Points out = points;
   if (!layout.has_features()) return out;
+  // How surely each eye's iris is hidden: its absence, as far as the eye's iris is found
+  // while open (an unreliable eye's says nothing: it reads hidden).
+  std::array<double, 2> hidden{};
+  for (int e = 0; e < 2; ++e)
+    hidden[e] = 1 - std::clamp(reliability[e], 0.0, 1.0) *
+                        Ramp(irises[e].found() ? irises[e].confidence : 0, 0, kSeenIris);
   for (int e = 0; e < 2; ++e) {
     const double share = OpennessShare(points, layout, e, rest_openness[e]);
     if (std::isnan(share)) continue;
     const double closing = Ramp(kClosingFrom - share, 0, kClosingFrom - kClosingAt);
-    const double hidden = 1 - Ramp(irises[e].found() ? irises[e].confidence : 0, 0, kSeenIris);
-    const double shut = closing * hidden * std::clamp(reliability[e], 0.0, 1.0);
+    // Eyes blink together: an iris missed in one eye while the other's shows is the finder's
+    // miss (a squint, glare on glasses), not a wink, which would flicker from frame to frame.
+    const double both_hidden = std::min(hidden[e], hidden[1 - e]);
+    const double shut = closing * both_hidden * std::clamp(reliability[e], 0.0, 1.0);
     if (shut <= 0) continue;
     for (int i = 0; i < 2; ++i) {
       const int upper = layout.upper_lids[e][i], lower = layout.lower_lids[e][i];

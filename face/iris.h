@@ -50,9 +50,12 @@ std::optional<cv::Point2d> FaceGaze(const std::array<Iris, 2>& irises, const Poi
 // blinks), which alone would draw the subject's eye half open, the iris showing. The points
 // with each such eye's upper lid moved onto its lower lid, as far as the readings are sure:
 // closing from kClosingFrom to kClosingAt of the eye's `rest_openness` (EyeOpenness; NaN:
-// unknown, the eye left), no iris from kSeenIris confidence down to none, and the eye's
-// `reliability` (0..1: how surely its iris is found while it is open; behind glasses' glare
-// an iris may be missed in an open eye, and its absence says little).
+// unknown, the eye left), no iris in either eye from kSeenIris confidence down to none (eyes
+// blink together; an iris missed in one eye while the other's shows is the finder's miss, and
+// taken alone it drew winks that flickered on a squinting performer behind glasses), and the
+// eye's `reliability` (0..1: how surely its iris is found while it is open; behind glasses'
+// glare an iris may be missed in an open eye, and its absence says little; an unreliable
+// eye's iris neither shuts its own eye nor keeps the other open).
 inline constexpr double kClosingFrom = 0.8, kClosingAt = 0.6, kSeenIris = 0.3;
 Points WithShutEyesClosed(const Points& points, const std::array<Iris, 2>& irises,
                           const FaceLayout& layout, const std::array<double, 2>& rest_openness,

@@ -128,12 +128,19 @@ TEST_CASE("An eye closing with no iris in sight is taken for shut; one showing i
   seen.confidence = 0.9;
   const std::array<Iris, 2> none{}, right_seen{Iris{}, seen};
   const std::array<double, 2> reliable{1, 1};
-  const Points closed = WithShutEyesClosed(half, right_seen, layout, rest_openness, reliable);
+  // Neither eye shows an iris: both upper lids lie on the lower.
+  const Points closed = WithShutEyesClosed(half, none, layout, rest_openness, reliable);
+  for (int e = 0; e < 2; ++e)
+    for (int i = 0; i < 2; ++i)
+      CHECK(cv::norm(closed[layout.upper_lids[e][i]] - half[layout.lower_lids[e][i]]) < 1e-9);
+  // The right eye's iris shows: half-closed eyes (a squint, a look down), left as they read,
+  // the left eye's missing iris taken for the finder's miss, not a wink.
+  CHECK(WithShutEyesClosed(half, right_seen, layout, rest_openness, reliable) == half);
+  // Unless the right eye's iris is seldom found while open: then it says nothing of the left.
+  const Points left_shut = WithShutEyesClosed(half, right_seen, layout, rest_openness, {1.0, 0.0});
   for (int i = 0; i < 2; ++i) {
-    // The left eye shows none: its upper lid lies on its lower.
-    CHECK(cv::norm(closed[layout.upper_lids[0][i]] - half[layout.lower_lids[0][i]]) < 1e-9);
-    // The right eye's iris shows: a half-closed eye, looking down, left as it reads.
-    CHECK(closed[layout.upper_lids[1][i]] == half[layout.upper_lids[1][i]]);
+    CHECK(cv::norm(left_shut[layout.upper_lids[0][i]] - half[layout.lower_lids[0][i]]) < 1e-9);
+    CHECK(left_shut[layout.upper_lids[1][i]] == half[layout.upper_lids[1][i]]);
   }
   // Open eyes are never closed, iris or none; and without a rest nothing is known.
   CHECK(WithShutEyesClosed(rest, none, layout, rest_openness, reliable) == rest);
