@@ -11,27 +11,48 @@ namespace {
 // Fewer rigid points than this known in a reading leave its common motion unknown.
 constexpr int kLeastRigid = 6;
 
-// `reading` with each rigid point that it moved from `previous` away from the rigid points'
-// common (median) motion by more than `reach` px carried by that common motion instead;
-// `strayed` marks them. Unchanged when too few rigid points are known to tell.
-Points CarryStrayRigid(const Points& previous, const Points& reading, double reach,
-                       std::vector<bool>* strayed) {
-  strayed->assign(reading.size(), false);
-  if (previous.size() != 68 || reading.size() != 68) return reading;
-  auto known = [&](int k) { return IsKnown(previous[k]) && IsKnown(reading[k]); };
+// The rigid points' common (median) motion from `previous` in `reading`; NaN when too few of
+// them are known to tell.
+cv::Point2d CommonMotion(const Points& previous, const Points& reading) {
   std::vector<double> dx, dy;
-  for (int k : kIbug68InnerRigidPoints)
-    if (known(k))
-      dx.push_back(reading[k].x - previous[k].x), dy.push_back(reading[k].y - previous[k].y);
-  if (int(dx.size()) < kLeastRigid) return reading;
-  const cv::Point2d common(Median(dx), Median(dy));
+  if (previous.size() == 68 && reading.size() == 68)
+    for (int k : kIbug68InnerRigidPoints)
+      if (IsKnown(previous[k]) && IsKnown(reading[k]))
+        dx.push_back(reading[k].x - previous[k].x), dy.push_back(reading[k].y - previous[k].y);
+  if (int(dx.size()) < kLeastRigid) return {NAN, NAN};
+  return {Median(dx), Median(dy)};
+}
+
+// `reading` with each rigid point that it moved from `previous` away from the rigid points'
+// `common` motion by more than `reach` px carried by that common motion instead; `strayed`
+// marks them. Unchanged when the common motion is unknown.
+Points CarryStrayRigid(const Points& previous, const Points& reading, cv::Point2d common,
+                       double reach, std::vector<bool>* strayed) {
+  strayed->assign(reading.size(), false);
+  if (!IsKnown(common)) return reading;
   Points carried = reading;
   for (int k : kIbug68InnerRigidPoints)
-    if (known(k) && cv::norm(reading[k] - previous[k] - common) > reach) {
+    if (IsKnown(previous[k]) && IsKnown(reading[k]) &&
+        cv::norm(reading[k] - previous[k] - common) > reach) {
       carried[k] = previous[k] + common;
       (*strayed)[k] = true;
     }
   return carried;
+}
+
+// Whether the predictor misread the mouth: its upper lip moved against the head, past
+// `reach`, where the flow's did not. The upper lip hangs from the skull and moves little
+// between two frames (speech moves the lower lip, with the jaw); a predictor that reads it
+// jumping, while the flow follows it with the head, has taken another edge for the lips (a
+// closed, pale mouth's chin fold: d19's track dropped the whole mouth 16 px there).
+bool MouthMisread(const Points& previous, const Points& predicted, cv::Point2d predicted_common,
+                  const Points& flowed, cv::Point2d flowed_common, double reach) {
+  if (!IsKnown(predicted_common) || !IsKnown(flowed_common)) return false;
+  std::vector<double> apart;
+  for (int k : kIbug68UpperLip)
+    if (IsKnown(previous[k]) && IsKnown(predicted[k]) && IsKnown(flowed[k]))
+      apart.push_back(cv::norm((predicted[k] - predicted_common) - (flowed[k] - flowed_common)));
+  return apart.size() * 2 > std::size(kIbug68UpperLip) && Median(apart) > reach;
 }
 
 }  // namespace
@@ -40,9 +61,15 @@ Points FusePoints(const Points& previous, const Points& predicted, const Points&
                   double size, const FusionOptions& options) {
   if (flowed.size() != predicted.size()) return predicted;
   const double reach = options.agree_frac * size;
+  const cv::Point2d flow_common = CommonMotion(previous, flowed),
+                    predicted_common = CommonMotion(previous, predicted);
   std::vector<bool> flow_strayed, predictor_strayed;
-  const Points flow = CarryStrayRigid(previous, flowed, reach, &flow_strayed);
-  const Points prediction = CarryStrayRigid(previous, predicted, reach, &predictor_strayed);
+  const Points flow = CarryStrayRigid(previous, flowed, flow_common, reach, &flow_strayed);
+  const Points prediction =
+      CarryStrayRigid(previous, predicted, predicted_common, reach, &predictor_strayed);
+  // A misread mouth is the predictor's stray reading, point by point.
+  if (MouthMisread(previous, predicted, predicted_common, flowed, flow_common, reach))
+    for (int k = kIbug68Mouth[0]; k <= kIbug68Mouth[1]; ++k) predictor_strayed[k] = true;
   Points fused = prediction;
   for (size_t k = 0; k < fused.size(); ++k) {
     if (!IsKnown(flow[k])) continue;

@@ -13,6 +13,9 @@
 //   moved by a shadow): its point is carried by the common motion instead. A predictor's
 //   point that strayed still pulls as where the two agree, so that were it right after all
 //   (the last frame's point was the wrong one), the point gets there within a few frames.
+// - And the mouth, where the predictor's upper lip jumps against the head while the flow's
+//   moves with it: the upper lip hangs from the skull and moves little in a frame, so the
+//   predictor took another edge for the lips, and its mouth pulls as a strayed point does.
 #pragma once
 
 #include "face/points.h"
@@ -23,6 +26,10 @@ namespace retarget {
 inline constexpr int kIbug68RigidPoints[] = {0, 16, 27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
 // Of them, those inside the outline, which a turn of the head moves together.
 inline constexpr int kIbug68InnerRigidPoints[] = {27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
+// The upper lip's outer middle, which hangs from the skull (its inner edge rolls up as the
+// lips part fast: a child's surprised "O", d11); the mouth's points.
+inline constexpr int kIbug68UpperLip[] = {50, 51, 52};
+inline constexpr int kIbug68Mouth[] = {48, 67};  // first and last
 
 struct FusionOptions {
   double agree_frac = 0.04;  // agreement, a share of the face's size

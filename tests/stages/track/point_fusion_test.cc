@@ -79,4 +79,30 @@ TEST_CASE("Points an expression moves follow the predictor where the two part", 
   for (int k : kIbug68RigidPoints) CHECK(cv::norm(moved[k] - ahead[k]) < kTolerancePx);
 }
 
+TEST_CASE("A mouth the predictor reads jumping with its upper lip is its misreading",
+          "[track][fusion]") {
+  // The predictor drops the whole mouth 16 px onto the chin's fold while the head moves 2 px
+  // and the flow follows the lips with it.
+  const Points previous = Face(), now = Moved(Face(), {2, 0});
+  Points predicted = now;
+  for (int k = kIbug68Mouth[0]; k <= kIbug68Mouth[1]; ++k) predicted[k].y += 16;
+  const Points fused = FusePoints(previous, predicted, now, kSize, {});
+  // Pulled a fifth of the way, as a strayed point: a glide, were the predictor right.
+  for (int k = kIbug68Mouth[0]; k <= kIbug68Mouth[1]; ++k)
+    CHECK(cv::norm(fused[k] - (now[k] + cv::Point2d(0, 0.2 * 16))) < 1e-6);
+  // A mouth opening fast, which the flow lags: the lower lip and jaw dropping and the upper
+  // lip's inner edge rolling up, its outer edge staying; the predictor's to follow.
+  Points speaking = now;
+  for (int k : {56, 57, 58, 65, 66, 67}) speaking[k].y += 16;
+  for (int k : {61, 62, 63}) speaking[k].y -= 10;
+  const Points opened = FusePoints(previous, speaking, now, kSize, {});
+  for (int k : {56, 57, 58, 61, 62, 63, 65, 66, 67})
+    CHECK(cv::norm(opened[k] - speaking[k]) < kTolerancePx);
+  // So is a head moving fast, the lips with it, which the flow lags everywhere alike.
+  const Points ahead = Moved(previous, {0, 15});
+  const Points moved = FusePoints(previous, ahead, previous, kSize, {});
+  for (int k = kIbug68Mouth[0]; k <= kIbug68Mouth[1]; ++k)
+    CHECK(cv::norm(moved[k] - ahead[k]) < kTolerancePx);
+}
+
 }  // namespace retarget
