@@ -102,7 +102,7 @@ constexpr int kColumns = 3 * kPerSpan + 3, kRows = 4, kPerEye = kColumns * kRows
 constexpr double kBeyondCorner = 0.5;  // of the eye's width, along its axis
 // How opaque the strips are at the corners (past them none, inside them whole): they fade
 // out into the face as drawn beyond the corners.
-constexpr double kCornerAlpha = 0.6;
+constexpr double kCornerAlpha = 1.0;
 // How opaque each row is: whole along the lid and the lashes, fading out toward the brow all
 // the way up the skin, so that the skin's top shows no line.
 constexpr double kRowAlpha[] = {1.0, 1.0, 0.85, 0.0};
@@ -230,11 +230,13 @@ cv::Vec3f LashColourOf(const cv::Mat& bgr, const EyeRows& r) {
   return ByGrey(std::move(lashes), kLashGrey);
 }
 
-// The skin's colours at the strip's points (row by row, as StripPoints): the skin under the
-// lower lid as drawn, column by column. A shut lid is skin that catches the light, as under
-// the eye (the open eye's surround, under the brow, is often in shadow or eye shadow); the
-// strips fade out to what is drawn at their top and beyond the corners.
-std::vector<cv::Vec3f> SkinColours(const cv::Mat& face, cv::Point2d origin, const EyeRows& drawn) {
+// The skin's colours at the strip's points (row by row, as StripPoints): along the eye, the
+// skin under the lower lid as drawn, column by column (a shut lid is skin that catches the
+// light as that skin does; the open eye's surround under the brow is often in shadow or eye
+// shadow); toward the columns beyond the corners, what is drawn there, row by row (a Coons
+// patch between them), so that the strips' sides meet the face without an edge.
+std::vector<cv::Vec3f> SkinColours(const cv::Mat& face, cv::Point2d origin, const Points& strip,
+                                   const EyeRows& drawn) {
   const Points lower = LidRow({drawn.eye[0], drawn.eye[5], drawn.eye[4], drawn.eye[3]}, drawn.eye);
   std::vector<cv::Vec3f> under;
   for (int i = 0; i < kColumns; ++i) {
@@ -243,7 +245,14 @@ std::vector<cv::Vec3f> SkinColours(const cv::Mat& face, cv::Point2d origin, cons
                                  lower[i] + kUnderTo * down - origin, 0.5));
   }
   std::vector<cv::Vec3f> out;
-  for (int row = 0; row < kRows; ++row) out.insert(out.end(), under.begin(), under.end());
+  for (int row = 0; row < kRows; ++row) {
+    const cv::Vec3f left = ColourAt(face, strip[kColumns * row] - origin),
+                    right = ColourAt(face, strip[kColumns * row + kColumns - 1] - origin);
+    for (int i = 0; i < kColumns; ++i) {
+      const float u = float(i) / (kColumns - 1);
+      out.push_back(under[i] + (1 - u) * (left - under.front()) + u * (right - under.back()));
+    }
+  }
   return out;
 }
 
@@ -330,8 +339,9 @@ void LidPainter::Paint(SynthesizedFace* face, const Points& drawn, const Points&
   Points source;
   for (int e = 0; e < 2; ++e) {
     const int left = e * (eye_width + kCell);
-    PaintStrip(SkinColours(face->bgr, origin, EyeRowsOf(drawn, layout_, e, share[e])), lashes[e],
-               texture(cv::Rect(left, 0, eye_width, height)));
+    const Points eye_strip(strip.begin() + kPerEye * e, strip.begin() + kPerEye * (e + 1));
+    PaintStrip(SkinColours(face->bgr, origin, eye_strip, EyeRowsOf(drawn, layout_, e, share[e])),
+               lashes[e], texture(cv::Rect(left, 0, eye_width, height)));
     for (int row = 0; row < kRows; ++row)
       for (int i = 0; i < kColumns; ++i) source.emplace_back(left + kCell * i, kCell * row);
   }
