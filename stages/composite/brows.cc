@@ -106,7 +106,8 @@ cv::Mat FrameBrows(const cv::Mat& image, const Points& p, const FaceLayout& l, c
 
 void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const cv::Mat& seen,
                          const FaceLayout& l, const cv::Rect& roi, const cv::Mat& alpha,
-                         const cv::Mat& inside, double unit, const SkinColour* skin) {
+                         const cv::Mat& inside, double unit, const SkinColour* skin,
+                         const cv::Mat& kept) {
   // Only the brows' neighbourhood is looked at (as far as `seen` reaches above them).
   const int reach = std::max(4, int((kBrowRunStart + kBrowRunLongest) * unit));
   const cv::Rect near = Around(PickPoints(performer, l.brows), reach, roi) - roi.tl();
@@ -119,7 +120,8 @@ void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const cv::Mat
   if (!seen.empty()) uncovered |= seen(near);
   uncovered &= alpha(near) < 0.9f;
   cv::dilate(uncovered, uncovered, cv::Mat(), {-1, -1}, 1);
-  uncovered &= inside(near);  // nothing outside the face's outline changes
+  uncovered &= inside(near);                          // nothing outside the face's outline changes
+  if (!kept.empty()) uncovered &= kept(near) < 0.5f;  // a rim in front of a brow stays
   if (cv::countNonZero(uncovered) == 0) return;
   // Only around what is filled.
   const int margin = std::max(4, int(0.08 * unit));

@@ -43,9 +43,12 @@ cv::Mat FrameBrows(const cv::Mat& image, const Points& p, const FaceLayout& l, c
 // The performer's brows where the face does not cover them (brows raised above the subject's,
 // or where the photo's forehead is hair and shows the frame): filled from the skin around, so
 // one pair of brows shows, the subject's. The performer's brows: along their points, and
-// `seen`, as the frame shows them (empty when not looked for).
+// `seen`, as the frame shows them (empty when not looked for). `kept`: roi-sized float 0..1,
+// what is kept in front of the brows (glasses' rims that cross them), which stays (empty:
+// nothing).
 void EraseUncoveredBrows(cv::Mat& target, const Points& performer, const cv::Mat& seen,
                          const FaceLayout& l, const cv::Rect& roi, const cv::Mat& alpha,
-                         const cv::Mat& inside, double unit, const SkinColour* skin);
+                         const cv::Mat& inside, double unit, const SkinColour* skin,
+                         const cv::Mat& kept = {});
 
 }  // namespace retarget::composite

@@ -185,6 +185,13 @@ SkinColour FollowedColour(const SkinColour& now, cv::Vec3d* centre, cv::Vec3d* s
   return followed;
 }
 
+// The glasses' rims kept in front of the face (composite.glasses: keep), by their presence;
+// empty when none are.
+cv::Mat KeptRims(const GlassesFound& glasses, double presence, const CompositeOptions& options) {
+  if (presence <= 0 || options.glasses != GlassesMode::kKeep || glasses.rims.empty()) return {};
+  return presence * glasses.rims;
+}
+
 // What stays in front of the face, 0..1 over the roi. The performer's: what covers their skin
 // (colour), their glasses' frames kept whole (or left out) and nothing on the lenses. The
 // subject's: what covers the photo's forehead (hair) is not pasted; below the brows, what is
@@ -206,7 +213,8 @@ cv::Mat Covers(const FaceAndFrame& s, const GlassesFound& glasses, double presen
   // The glasses are drawn at full size (their frames are thin).
   cv::Mat theirs = Upscaled(performer, s.factor, roi.size());
   theirs = theirs.mul(1.0 - presence * cv::max(glasses.lenses, glasses.around));
-  if (options.glasses == GlassesMode::kKeep) theirs = cv::max(theirs, presence * glasses.rims);
+  if (const cv::Mat kept = KeptRims(glasses, presence, options); !kept.empty())
+    theirs = cv::max(theirs, kept);
   return cv::max(theirs, Upscaled(subject, s.factor, roi.size()));
 }
 
@@ -283,7 +291,8 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     return result;
   if (layout.has_features() && !performer.empty() && opacity >= 1)
     EraseUncoveredBrows(target, theirs, frame_brows, layout, roi, alpha, mask, unit,
-                        frame_skin_colour ? &*frame_skin_colour : nullptr);
+                        frame_skin_colour ? &*frame_skin_colour : nullptr,
+                        KeptRims(glasses, glasses_presence, options));
   if (opacity != 1) alpha *= opacity;
   BlendInto(target, synthesized, alpha);
   result.roi = roi;

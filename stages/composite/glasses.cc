@@ -275,6 +275,77 @@ cv::Mat Followed(const cv::Mat& strong, const cv::Mat& weak) {
   return PiecesKept(labels, keep);
 }
 
+// A ring's rim completed where the search left it out (by the brows, whose hairs are thin
+// and dark too, and where the top rim runs in front of or under them): an ellipse fitted to
+// the rim found about the eye (within kRingSpread of its `radius`: the sides and the bottom
+// hold it), and the thin lines (`weak`, box coordinates at `box`) along it that join that
+// rim. Nothing when too little of a rim is found to fit one.
+constexpr int kLeastFitted = 20;
+// A lens is at most this much taller than wide (across the eye against along it).
+constexpr double kTallestLens = 1.05;
+
+// An ellipse fitted to a lens's rim `points` about eye `e`, no taller than kTallestLens of
+// its width: the sides and the bottom, which the rim found holds, leave its height loose, and
+// a fit to them alone reaches up past the brows. Kept to the bottom, which they fix.
+cv::RotatedRect LensFitted(const std::vector<cv::Point2f>& points, const EyeFrame& e) {
+  cv::RotatedRect ring = cv::fitEllipse(points);
+  const double a = ring.angle * M_PI / 180;
+  const bool width_along = std::abs(std::cos(a) * e.along.x + std::sin(a) * e.along.y) > M_SQRT1_2;
+  float& along = width_along ? ring.size.width : ring.size.height;
+  float& across = width_along ? ring.size.height : ring.size.width;
+  const float tallest = float(kTallestLens) * along;
+  if (across > tallest) {
+    ring.center += cv::Point2f(e.across * (0.5 * (across - tallest)));
+    across = tallest;
+  }
+  return ring;
+}
+cv::RotatedRect LensFitted(const std::vector<cv::Point>& points, const EyeFrame& e) {
+  return LensFitted(std::vector<cv::Point2f>(points.begin(), points.end()), e);
+}
+// How far from the fitted ellipse its lines are looked for to refit it (a share of the eyes'
+// distance), and how wide the path along the refitted one is taken, in px (a thin rim's).
+constexpr double kFitReach = 0.06;
+constexpr int kPathPx = 3;
+cv::Mat CompletedRing(const EyeFrame& e, double radius, const cv::Mat& rims, const cv::Mat& weak,
+                      const cv::Rect& box, double unit) {
+  cv::Mat out = cv::Mat::zeros(rims.size(), CV_8U);
+  if (std::isnan(radius)) return out;
+  std::vector<cv::Point2f> on;
+  for (int y = 0; y < rims.rows; ++y)
+    for (int x = 0; x < rims.cols; ++x) {
+      if (!rims.at<uchar>(y, x)) continue;
+      const cv::Point2d d = cv::Point2d(x, y) - e.centre;
+      const double a = d.dot(e.along) / (kReachAlong * e.width),
+                   c = d.dot(e.across) / (kReachAcross * e.width);
+      if (std::abs(std::hypot(a, c) - radius) <= kRingSpread) on.emplace_back(float(x), float(y));
+    }
+  if (int(on.size()) < kLeastFitted) return out;
+  // Fitted to the rim found, then again with the lines along it: the sides and bottom alone
+  // leave the top a few px off.
+  cv::RotatedRect ring = LensFitted(on, e);
+  for (const bool last : {false, true}) {
+    // A lens about the eye, as large as lenses are.
+    const double big = std::max(ring.size.width, ring.size.height),
+                 small = std::min(ring.size.width, ring.size.height);
+    if (cv::norm(cv::Point2d(ring.center) - e.centre) > 0.6 * e.width || big > 3.5 * e.width ||
+        small < 1.0 * e.width)
+      return cv::Mat::zeros(rims.size(), CV_8U);
+    cv::Mat path = cv::Mat::zeros(rims.size(), CV_8U);
+    cv::ellipse(path, ring, 255, last ? kPathPx : 2 * int(std::lround(kFitReach * unit)) + 1);
+    out.setTo(0);
+    Followed(rims(box) & path(box), weak & path(box)).copyTo(out(box));
+    // The refit takes only what is thin (past a brow the lines merge with its hairs); the last
+    // path is as thin as a rim.
+    if (last) break;
+    std::vector<cv::Point> along;
+    cv::findNonZero(OnlyThin(out, unit), along);
+    if (int(along.size()) < kLeastFitted) break;
+    ring = LensFitted(along, e);
+  }
+  return out;
+}
+
 }  // namespace
 
 GlassesFound FindGlasses(const cv::Mat& frame, const Points& p, const FaceLayout& l,
@@ -305,7 +376,8 @@ GlassesFound FindGlasses(const cv::Mat& frame, const Points& p, const FaceLayout
   const cv::Mat lines = ThinLines(frame(box), unit);
   const cv::Mat where = search(box);
   const RimLevels level = RimLevelsOf(lines, where);
-  cv::Mat rims = OnlyThin(Followed(lines > level.strong, (lines > level.weak) & where), unit);
+  const cv::Mat weak = lines > level.weak;
+  cv::Mat rims = OnlyThin(Followed(lines > level.strong, weak & where), unit);
   const double width = 0.5 * (eyes[0].width + eyes[1].width);
   rims = WithoutSpecks(rims, kLeastPiece * width * width);
   // A ring about each eye: glasses have two.
@@ -313,12 +385,15 @@ GlassesFound FindGlasses(const cv::Mat& frame, const Points& p, const FaceLayout
   rims.copyTo(rims_full(box));
   found.ring = 1.0;
   cv::Mat lenses = cv::Mat::zeros(roi.size(), CV_8U);
+  cv::Mat completed = cv::Mat::zeros(roi.size(), CV_8U);
   for (const auto& e : eyes) {
     const auto [share, radius] = RingAbout(e, rims_full, search);
     found.ring = std::min(found.ring, share);
     const double out = radius + 0.5 * kRingSpread;  // the ring's line may lie past its radius
     if (!std::isnan(radius)) FillEllipse(lenses, e, out * kReachAlong, out * kReachAcross, 255);
+    if (share > 0) completed |= CompletedRing(e, radius, rims_full, weak, box, unit);
   }
+  rims_full |= completed;
   // Around the frames, as far as the colour rule's cover of them spreads.
   const int halo = std::max(1, int(std::ceil(kHalo * unit)));
   cv::Mat around;

@@ -277,7 +277,8 @@ namespace {
 // Glasses drawn on a performer: a rim about each eye (an ellipse 1.0 by 0.85 eye widths,
 // `thickness` px, `colour`) and a bridge between them at the eyes' height, with a
 // reflection on each lens (a pale green patch below the eye). `rims`: where the frames are.
-void DrawGlasses(cv::Mat& image, const Points& p, cv::Scalar colour, int thickness, cv::Mat* rims) {
+void DrawGlasses(cv::Mat& image, const Points& p, cv::Scalar colour, int thickness, cv::Mat* rims,
+                 double tall = 0.85) {
   *rims = cv::Mat::zeros(image.size(), CV_8U);
   std::array<cv::Point2d, 2> centres;
   double width = 0;
@@ -292,7 +293,7 @@ void DrawGlasses(cv::Mat& image, const Points& p, cv::Scalar colour, int thickne
                   cv::Scalar(150, 200, 150), -1);
   }
   for (int e = 0; e < 2; ++e)
-    cv::ellipse(*rims, cv::Point(centres[e]), cv::Size(int(1.0 * width), int(0.85 * width)), 0, 0,
+    cv::ellipse(*rims, cv::Point(centres[e]), cv::Size(int(1.0 * width), int(tall * width)), 0, 0,
                 360, 255, thickness);
   const double inner = 1.0 * width;
   cv::line(*rims, cv::Point(centres[0] + cv::Point2d(inner, 0)),
@@ -397,6 +398,31 @@ TEST_CASE("Wrinkles and lashes about a performer's eyes are not taken for glasse
     CompositeFace(image, scene.face, scene.points, Ibug68Layout(), {}, 1.0, &state);
   }
   CHECK(composite::GlassesPresence(state.glasses) == 0);
+}
+
+TEST_CASE("A rim that runs in front of a performer's brows is kept there too",
+          "[composite][glasses]") {
+  // Low lenses whose tops cross thick dark brows: the performer's brows are erased where the
+  // subject's face leaves them uncovered, and the rims in front of them must stay.
+  GlassesScene scene;
+  const Points& p = scene.points;
+  const double unit = cv::norm(0.5 * (p[36] + p[39]) - 0.5 * (p[42] + p[45]));
+  cv::Mat brows = cv::Mat::zeros(scene.canvas, CV_8U), rims;
+  for (int first : {17, 22}) {
+    std::vector<cv::Point> line;
+    for (int k = first; k < first + 5; ++k) line.emplace_back(p[k]);
+    cv::polylines(brows, std::vector<std::vector<cv::Point>>{line}, false, 255, int(0.12 * unit));
+  }
+  scene.performer.setTo(cv::Scalar(40, 45, 60), brows);
+  const double eye_to_brow = 0.5 * (p[37].y + p[44].y) - 0.5 * (p[19].y + p[24].y);
+  const double width = cv::norm(p[39] - p[36]);
+  DrawGlasses(scene.performer, scene.points, cv::Scalar(200, 200, 205), 2, &rims,
+              (eye_to_brow + 0.15 * width) / width);
+  const cv::Mat image = scene.Composited(scene.performer);
+  // The rims where they run in front of the brows: kept whole.
+  const cv::Mat top = rims & brows;
+  REQUIRE(cv::countNonZero(top) > 30);
+  CHECK(MeanDifference(image, scene.performer, top) <= kKeptWhole);
 }
 
 }  // namespace retarget
