@@ -68,19 +68,26 @@ cv::Mat Gray(const SynthesizedFace& face) {
   return out;
 }
 
+// The lid painter's output (grey) over the mesh's shut face, the photo's upper lids drawn at
+// `first_y` (37, 43) and `second_y` (38, 44); at rest they lie at 100.
+cv::Mat PaintedShut(double first_y, double second_y) {
+  Points photo_points;
+  const cv::Mat photo = EyePhoto(&photo_points);
+  const LidPainter painter({{photo, photo_points}}, Ibug68Layout());
+  Points drawn = photo_points;
+  for (int k : {37, 43}) drawn[k].y = first_y;
+  for (int k : {38, 44}) drawn[k].y = second_y;
+  SynthesizedFace face = MeshDrawnShut(photo);
+  painter.Paint(&face, drawn, photo_points, {{0, 1.0}}, photo.size());
+  return Gray(face);
+}
+
 }  // namespace
 
 TEST_CASE("A shut eye is drawn with skin over it and its lashes a thin line",
           "[synthesize][lids]") {
-  Points photo_points;
-  const cv::Mat photo = EyePhoto(&photo_points);
-  const LidPainter painter({{photo, photo_points}}, Ibug68Layout());
   // Drawn shut: the upper lid down on the lower (20 px lower than at rest).
-  Points drawn = photo_points;
-  for (int k : {37, 38, 43, 44}) drawn[k].y = 120;
-  SynthesizedFace face = MeshDrawnShut(photo);
-  painter.Paint(&face, drawn, photo_points, {{0, 1.0}}, photo.size());
-  const cv::Mat out = Gray(face);
+  const cv::Mat out = PaintedShut(120, 120);
   // Above the lashes the lid is skin as under the eye (180), not the stretched band (30).
   CHECK(cv::mean(out(cv::Rect(85, 96, 30, 10)))[0] > 160);
   // The lashes: a dark line along the lid, as high as the photo's (12 px, the lid to the
@@ -93,23 +100,15 @@ TEST_CASE("A shut eye is drawn with skin over it and its lashes a thin line",
     CHECK(dark <= 12);
   }
   // At rest nothing is painted.
-  SynthesizedFace open = MeshDrawnShut(photo);
-  painter.Paint(&open, photo_points, photo_points, {{0, 1.0}}, photo.size());
-  CHECK(cv::countNonZero(Gray(open) != Gray(MeshDrawnShut(photo))) == 0);
+  Points photo_points;
+  const cv::Mat photo = EyePhoto(&photo_points);
+  CHECK(cv::countNonZero(PaintedShut(100, 100) != Gray(MeshDrawnShut(photo))) == 0);
 }
 
 TEST_CASE("A shut lid's line is an arc along the lower lid, its two points' difference gone",
           "[synthesize][lids]") {
-  Points photo_points;
-  const cv::Mat photo = EyePhoto(&photo_points);
-  const LidPainter painter({{photo, photo_points}}, Ibug68Layout());
   // Shut, the two upper points 4 px apart in height (as a fit leaves them), the lower lid level.
-  Points drawn = photo_points;
-  for (int k : {37, 43}) drawn[k].y = 116;
-  for (int k : {38, 44}) drawn[k].y = 120;
-  SynthesizedFace face = MeshDrawnShut(photo);
-  painter.Paint(&face, drawn, photo_points, {{0, 1.0}}, photo.size());
-  const cv::Mat out = Gray(face);
+  const cv::Mat out = PaintedShut(116, 120);
   // The lash line's middle height in a column (its darkest run's centre).
   auto line_at = [&](int x) {
     double sum = 0;
