@@ -23,6 +23,9 @@ constexpr double kLashGrey = 0.15;
 // The skin under the lower lid is read from these shares of the eye's width below it (past
 // the lower lashes), as its middle grey.
 constexpr double kUnderFrom = 0.12, kUnderTo = 0.34;
+// How far in from each side (a share of the strip's length) the colours drawn beyond the
+// corners reach into the skin.
+constexpr double kSidesReach = 0.4;
 // Across the lash strip, from the lid up: wholly the lashes' dark, then to skin.
 constexpr double kLashDarkTo = 0.4;
 // The strips are drawn from this share of the eye's opening closed, wholly from the second.
@@ -160,17 +163,19 @@ struct EyeRows {
   Points lid, lashes;
 };
 
-// The lid's row shaped, by `shut` (0..1), as the lower lid's curve at the lids' mean gap: a
-// shutting lid lies along the lower one, where its own two points, a few px apart, would bend
-// the lash line into an S.
-Points ShutShape(const Points& upper, const Points& lower, double shut) {
+// The lid's row shaped, by `shut` (0..1), as an even arc from corner to corner that sags as
+// far as the lid's points do on average: a shut lid lies along the lower one in one curve,
+// where its points, each a few px off, would bend the lash line into an S.
+Points ShutShape(const Points& upper, double shut) {
   if (shut <= 0) return upper;
-  cv::Point2d gap(0, 0);
+  const cv::Point2d from = upper[1], to = upper[kColumns - 2];
+  auto chord = [&](int i) { return from + (to - from) * (double(i - 1) / (kColumns - 3)); };
+  cv::Point2d sag(0, 0);
   double along = 0;
-  for (int i = 1; i + 1 < kColumns; ++i) gap += upper[i] - lower[i], along += AlongEye(i);
-  gap *= 1.0 / std::max(along, 1e-9);
+  for (int i = 1; i + 1 < kColumns; ++i) sag += upper[i] - chord(i), along += AlongEye(i);
+  sag *= 1.0 / std::max(along, 1e-9);
   Points out = upper;
-  for (int i = 0; i < kColumns; ++i) out[i] += shut * (lower[i] + AlongEye(i) * gap - upper[i]);
+  for (int i = 0; i < kColumns; ++i) out[i] += shut * (chord(i) + AlongEye(i) * sag - upper[i]);
   return out;
 }
 
@@ -181,8 +186,7 @@ EyeRows EyeRowsOf(const Points& face, const FaceLayout& layout, int e, double la
   r.brow = BrowOf(face, layout, e);
   r.up = Up(r.eye, r.brow);
   r.width = cv::norm(r.eye[3] - r.eye[0]);
-  r.lid = ShutShape(LidRow({r.eye[0], r.eye[1], r.eye[2], r.eye[3]}, r.eye),
-                    LidRow({r.eye[0], r.eye[5], r.eye[4], r.eye[3]}, r.eye), shut);
+  r.lid = ShutShape(LidRow({r.eye[0], r.eye[1], r.eye[2], r.eye[3]}, r.eye), shut);
   // Thinner toward the corners, where the lid's edge runs into them.
   for (int i = 0; i < kColumns; ++i)
     r.lashes.push_back(r.lid[i] + lash_share * r.width * ColumnHeight(i) * r.up);
@@ -233,8 +237,8 @@ cv::Vec3f LashColourOf(const cv::Mat& bgr, const EyeRows& r) {
 // The skin's colours at the strip's points (row by row, as StripPoints): along the eye, the
 // skin under the lower lid as drawn, column by column (a shut lid is skin that catches the
 // light as that skin does; the open eye's surround under the brow is often in shadow or eye
-// shadow); toward the columns beyond the corners, what is drawn there, row by row (a Coons
-// patch between them), so that the strips' sides meet the face without an edge.
+// shadow); toward the columns beyond the corners, what is drawn there, row by row, fading out
+// before the eye's middle, so that the strips' sides meet the face without an edge.
 std::vector<cv::Vec3f> SkinColours(const cv::Mat& face, cv::Point2d origin, const Points& strip,
                                    const EyeRows& drawn) {
   const Points lower = LidRow({drawn.eye[0], drawn.eye[5], drawn.eye[4], drawn.eye[3]}, drawn.eye);
@@ -249,8 +253,13 @@ std::vector<cv::Vec3f> SkinColours(const cv::Mat& face, cv::Point2d origin, cons
     const cv::Vec3f left = ColourAt(face, strip[kColumns * row] - origin),
                     right = ColourAt(face, strip[kColumns * row + kColumns - 1] - origin);
     for (int i = 0; i < kColumns; ++i) {
-      const float u = float(i) / (kColumns - 1);
-      out.push_back(under[i] + (1 - u) * (left - under.front()) + u * (right - under.back()));
+      // The sides' colours reach in only as far as the corners' columns: a linear blend kept
+      // half of a dark surround's colour in the lid's middle (d10).
+      const double u = double(i) / (kColumns - 1);
+      const float from_left = float(1 - Smoothstep(0.0, kSidesReach, u)),
+                  from_right = float(1 - Smoothstep(0.0, kSidesReach, 1 - u));
+      out.push_back(under[i] + from_left * (left - under.front()) +
+                    from_right * (right - under.back()));
     }
   }
   return out;

@@ -49,7 +49,7 @@ class LidPainter {
  private:
   // The strips' points as drawn: per eye, rows of the strip's columns: the upper lid, the
   // lashes' top above it, the skin drawn whole, and the skin's top toward the brow; the lid
-  // shaped as the lower lid as far as each eye is `shut` (0..1).
+  // shaped as an even arc from corner to corner as far as each eye is `shut` (0..1).
   Points StripPoints(const Points& face, const std::array<double, 2>& lash_share,
                      const std::array<double, 2>& shut) const;
 
