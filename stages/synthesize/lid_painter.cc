@@ -30,7 +30,7 @@ constexpr double kSidesReach = 0.4;
 constexpr double kLashDarkTo = 0.4;
 // The strips are drawn from this share of the eye's opening closed, wholly from the second.
 constexpr double kLidsFrom = 0.1, kLidsWhole = 0.4;
-// The lid's line takes the lower lid's shape from this share closed, wholly from the second.
+// The lid's line becomes an even arc from this share closed, wholly from the second.
 constexpr double kShutFrom = 0.5, kShutAt = 0.85;
 
 double Ramp(double v, double lo, double hi) { return std::clamp((v - lo) / (hi - lo), 0.0, 1.0); }
@@ -97,15 +97,12 @@ Points BrowOf(const Points& face, const FaceLayout& l, int e) {
 // Per eye 4 rows of kColumns points: the lid, the lashes' top, the skin drawn whole, the
 // skin's top (faded out). Along a row: a column beyond the corner, the corner, the lid's
 // curve between the corners, the other corner, a column beyond it. The columns beyond the
-// corners, faded out, cover the mesh's stretched lashes there too and soften the strips'
-// sides; the curve's columns follow a spline through the lid's points, so that a shut lid is
-// an arc, not a polyline bent at its two points.
+// corners, faded out (the strips are whole from the corners in), cover the mesh's stretched
+// lashes there too and soften the strips' sides; the curve's columns follow a spline through the
+// lid's points, so that a shut lid is an arc, not a polyline bent at its two points.
 constexpr int kPerSpan = 3;  // columns per span of the lid's 3 (corner to point to ...)
 constexpr int kColumns = 3 * kPerSpan + 3, kRows = 4, kPerEye = kColumns * kRows;
 constexpr double kBeyondCorner = 0.5;  // of the eye's width, along its axis
-// How opaque the strips are at the corners (past them none, inside them whole): they fade
-// out into the face as drawn beyond the corners.
-constexpr double kCornerAlpha = 1.0;
 // How opaque each row is: whole along the lid and the lashes, fading out toward the brow all
 // the way up the skin, so that the skin's top shows no line.
 constexpr double kRowAlpha[] = {1.0, 1.0, 0.85, 0.0};
@@ -360,8 +357,7 @@ void LidPainter::Paint(SynthesizedFace* face, const Points& drawn, const Points&
   for (int e = 0; e < 2; ++e)
     for (int row = 0; row + 1 < kRows; ++row)
       for (int i = 1; i + 1 < kColumns; ++i)
-        request.point_alpha[kPerEye * e + kColumns * row + i] =
-            float(closed[e] * kRowAlpha[row] * (i == 1 || i == kColumns - 2 ? kCornerAlpha : 1.0));
+        request.point_alpha[kPerEye * e + kColumns * row + i] = float(closed[e] * kRowAlpha[row]);
   const SynthesizedFace lids = mapper.Synthesize(request);
   const cv::Rect both = lids.roi & face->roi;
   if (both.empty()) return;
