@@ -193,12 +193,12 @@ cv::Mat KeptRims(const GlassesFound& glasses, double presence, const CompositeOp
 }
 
 // What stays in front of the face, 0..1 over the roi. The performer's: what covers their skin
-// (colour), their glasses' frames kept whole (or left out) and nothing on the lenses. The
+// (colour), their glasses' frames kept whole (`kept_rims`; empty: left out) and nothing on the
+// lenses. The
 // subject's: what covers the photo's forehead (hair) is not pasted; below the brows, what is
 // dark or not of skin colour is the subject's own (a beard, a moustache, glasses), and stays.
 cv::Mat Covers(const FaceAndFrame& s, const GlassesFound& glasses, double presence,
-               const cv::Rect& roi, double unit, const CompositeOptions& options,
-               CompositeState* state) {
+               const cv::Mat& kept_rims, const cv::Rect& roi, double unit, CompositeState* state) {
   const double u = unit * s.w.scale;
   const bool primed = state->colours_primed;
   state->colours_primed = true;
@@ -213,8 +213,7 @@ cv::Mat Covers(const FaceAndFrame& s, const GlassesFound& glasses, double presen
   // The glasses are drawn at full size (their frames are thin).
   cv::Mat theirs = Upscaled(performer, s.factor, roi.size());
   theirs = theirs.mul(1.0 - presence * cv::max(glasses.lenses, glasses.around));
-  if (const cv::Mat kept = KeptRims(glasses, presence, options); !kept.empty())
-    theirs = cv::max(theirs, kept);
+  if (!kept_rims.empty()) theirs = cv::max(theirs, kept_rims);
   return cv::max(theirs, Upscaled(subject, s.factor, roi.size()));
 }
 
@@ -250,6 +249,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
   cv::Mat frame_brows;   // the performer's brows as the frame shows them, when looked for
   GlassesFound glasses;  // and their glasses, acted on by their presence
   double glasses_presence = 0;
+  cv::Mat kept_rims;  // their frames kept in front of the face (KeptRims)
   std::optional<SkinColour> frame_skin_colour;
   CompositeState scratch;
   if (!state) state = &scratch;
@@ -272,6 +272,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
           state->glasses_wait = kGlassesLookEvery;
           glasses_presence = GlassesPresence(state->glasses);
           if (glasses_presence > 0) SetGlassesApart(glasses, &s);
+          kept_rims = KeptRims(glasses, glasses_presence, options);
         }
       }
       if (options.color_correct && s.usable)
@@ -283,7 +284,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
                    static_cast<uint64_t>(roi.x * 7919 + roi.y * 104729 + state->grain * 1e3));
       }
       if (options.occlusion && layout.has_features() && s.usable)
-        alpha = alpha.mul(1.0 - Covers(s, glasses, glasses_presence, roi, unit, options, state));
+        alpha = alpha.mul(1.0 - Covers(s, glasses, glasses_presence, kept_rims, roi, unit, state));
       state->primed = true;
     }
   }
@@ -291,8 +292,7 @@ CompositeResult CompositeFace(cv::Mat& image, const SynthesizedFace& face, const
     return result;
   if (layout.has_features() && !performer.empty() && opacity >= 1)
     EraseUncoveredBrows(target, theirs, frame_brows, layout, roi, alpha, mask, unit,
-                        frame_skin_colour ? &*frame_skin_colour : nullptr,
-                        KeptRims(glasses, glasses_presence, options));
+                        frame_skin_colour ? &*frame_skin_colour : nullptr, kept_rims);
   if (opacity != 1) alpha *= opacity;
   BlendInto(target, synthesized, alpha);
   result.roi = roi;

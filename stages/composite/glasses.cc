@@ -275,19 +275,18 @@ cv::Mat Followed(const cv::Mat& strong, const cv::Mat& weak) {
   return PiecesKept(labels, keep);
 }
 
-// A ring's rim completed where the search left it out (by the brows, whose hairs are thin
-// and dark too, and where the top rim runs in front of or under them): an ellipse fitted to
-// the rim found about the eye (within kRingSpread of its `radius`: the sides and the bottom
-// hold it), and the thin lines (`weak`, box coordinates at `box`) along it that join that
-// rim. Nothing when too little of a rim is found to fit one.
-constexpr int kLeastFitted = 20;
+constexpr int kLeastFitted = 20;  // rim pixels to fit a lens's ellipse to
 // A lens is at most this much taller than wide (across the eye against along it).
 constexpr double kTallestLens = 1.05;
+// How far from the fitted ellipse its lines are looked for to refit it (a share of the eyes'
+// distance), and how wide the path along the refitted one is taken, in px (a thin rim's).
+constexpr double kFitReach = 0.06;
+constexpr int kPathPx = 3;
 
 // An ellipse fitted to a lens's rim `points` about eye `e`, no taller than kTallestLens of
 // its width: the sides and the bottom, which the rim found holds, leave its height loose, and
 // a fit to them alone reaches up past the brows. Kept to the bottom, which they fix.
-cv::RotatedRect LensFitted(const std::vector<cv::Point2f>& points, const EyeFrame& e) {
+cv::RotatedRect LensFitted(const std::vector<cv::Point>& points, const EyeFrame& e) {
   cv::RotatedRect ring = cv::fitEllipse(points);
   const double a = ring.angle * M_PI / 180;
   const bool width_along = std::abs(std::cos(a) * e.along.x + std::sin(a) * e.along.y) > M_SQRT1_2;
@@ -300,26 +299,24 @@ cv::RotatedRect LensFitted(const std::vector<cv::Point2f>& points, const EyeFram
   }
   return ring;
 }
-cv::RotatedRect LensFitted(const std::vector<cv::Point>& points, const EyeFrame& e) {
-  return LensFitted(std::vector<cv::Point2f>(points.begin(), points.end()), e);
-}
-// How far from the fitted ellipse its lines are looked for to refit it (a share of the eyes'
-// distance), and how wide the path along the refitted one is taken, in px (a thin rim's).
-constexpr double kFitReach = 0.06;
-constexpr int kPathPx = 3;
+
+// A ring's rim completed where the search left it out (by the brows, whose hairs are thin
+// and dark too, and where the top rim runs in front of or under them): an ellipse fitted to
+// the rim found about the eye (within kRingSpread of its `radius`: the sides and the bottom
+// hold it), and the thin lines (`weak`, box coordinates at `box`) along it that join that
+// rim. Nothing when too little of a rim is found to fit one.
 cv::Mat CompletedRing(const EyeFrame& e, double radius, const cv::Mat& rims, const cv::Mat& weak,
                       const cv::Rect& box, double unit) {
   cv::Mat out = cv::Mat::zeros(rims.size(), CV_8U);
   if (std::isnan(radius)) return out;
-  std::vector<cv::Point2f> on;
-  for (int y = 0; y < rims.rows; ++y)
-    for (int x = 0; x < rims.cols; ++x) {
-      if (!rims.at<uchar>(y, x)) continue;
-      const cv::Point2d d = cv::Point2d(x, y) - e.centre;
-      const double a = d.dot(e.along) / (kReachAlong * e.width),
-                   c = d.dot(e.across) / (kReachAcross * e.width);
-      if (std::abs(std::hypot(a, c) - radius) <= kRingSpread) on.emplace_back(float(x), float(y));
-    }
+  std::vector<cv::Point> found, on;
+  cv::findNonZero(rims, found);
+  for (const cv::Point& q : found) {
+    const cv::Point2d d = cv::Point2d(q) - e.centre;
+    const double a = d.dot(e.along) / (kReachAlong * e.width),
+                 c = d.dot(e.across) / (kReachAcross * e.width);
+    if (std::abs(std::hypot(a, c) - radius) <= kRingSpread) on.push_back(q);
+  }
   if (int(on.size()) < kLeastFitted) return out;
   // Fitted to the rim found, then again with the lines along it: the sides and bottom alone
   // leave the top a few px off.

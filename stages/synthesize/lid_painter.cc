@@ -213,25 +213,29 @@ cv::Vec3f ByGrey(std::vector<cv::Vec3f> samples, double share) {
   return *at;
 }
 
-// The colour at `share` by grey of what lies along a segment.
+// The colours along a segment, kSamples of them, appended to `samples`.
 constexpr int kSamples = 9;
+void AppendSamples(const cv::Mat& bgr, cv::Point2d from, cv::Point2d to,
+                   std::vector<cv::Vec3f>* samples) {
+  for (int s = 0; s < kSamples; ++s)
+    samples->push_back(ColourAt(bgr, from + (to - from) * (s / (kSamples - 1.0))));
+}
+
+// The colour at `share` by grey of what lies along a segment.
 cv::Vec3f AlongSegment(const cv::Mat& bgr, cv::Point2d from, cv::Point2d to, double share) {
   std::vector<cv::Vec3f> samples;
-  for (int s = 0; s < kSamples; ++s)
-    samples.push_back(ColourAt(bgr, from + (to - from) * (s / (kSamples - 1.0))));
+  AppendSamples(bgr, from, to, &samples);
   return ByGrey(std::move(samples), share);
 }
 
 // A photo's lashes' dark: the darker end of what lies across its upper lid's lash band.
 cv::Vec3f LashColourOf(const cv::Mat& bgr, const EyeRows& r) {
   std::vector<cv::Vec3f> lashes;
-  for (int i = 1; i + 1 < kColumns; ++i)
-    for (int s = 0; s < kSamples; ++s)
-      lashes.push_back(ColourAt(bgr, r.lid[i] + (r.lashes[i] - r.lid[i]) * (s / (kSamples - 1.0))));
+  for (int i = 1; i + 1 < kColumns; ++i) AppendSamples(bgr, r.lid[i], r.lashes[i], &lashes);
   return ByGrey(std::move(lashes), kLashGrey);
 }
 
-// The skin's colours at the strip's points (row by row, as StripPoints): along the eye, the
+// The skin's colours at the strip's points (row by row, as StripOf): along the eye, the
 // skin under the lower lid as drawn, column by column (a shut lid is skin that catches the
 // light as that skin does; the open eye's surround under the brow is often in shadow or eye
 // shadow); toward the columns beyond the corners, what is drawn there, row by row, fading out
@@ -266,6 +270,7 @@ std::vector<cv::Vec3f> SkinColours(const cv::Mat& face, cv::Point2d origin, cons
 // points, the skin's colours interpolated across it, and the first row of cells (the lid to
 // the lashes' top) the lashes' dark, turning to skin toward their top and at the corners.
 constexpr int kCell = 8;
+constexpr int kStripWidth = kCell * (kColumns - 1) + 1, kStripHeight = kCell * (kRows - 1) + 1;
 void PaintStrip(const std::vector<cv::Vec3f>& skin, const cv::Vec3f& lashes, cv::Mat3b into) {
   for (int y = 0; y < into.rows; ++y) {
     const double v = double(y) / kCell;
@@ -285,25 +290,21 @@ void PaintStrip(const std::vector<cv::Vec3f>& skin, const cv::Vec3f& lashes, cv:
   }
 }
 
-}  // namespace
-
-Points LidPainter::StripPoints(const Points& face, const std::array<double, 2>& lash_share,
-                               const std::array<double, 2>& shut) const {
-  Points out;
-  for (int e = 0; e < 2; ++e) {
-    const EyeRows r = EyeRowsOf(face, layout_, e, lash_share[e], shut[e]);
-    Points whole, top;
-    for (int i = 0; i < kColumns; ++i) {
-      // The skin's top above the lashes' whatever the brow does (a frown lowers it).
-      const double rise =
-          std::max((BrowAt(r, i) - r.lashes[i]).dot(r.up) * kSkinTop, 0.05 * r.width);
-      whole.push_back(r.lashes[i] + kSkinWhole * rise * r.up);
-      top.push_back(r.lashes[i] + rise * r.up);
-    }
-    Append(&out, {r.lid, r.lashes, whole, top});
+// One eye's strip points as drawn, row by row: the upper lid, the lashes' top above it, the
+// skin drawn whole, and the skin's top toward the brow.
+Points StripOf(const EyeRows& r) {
+  Points whole, top, out;
+  for (int i = 0; i < kColumns; ++i) {
+    // The skin's top above the lashes' whatever the brow does (a frown lowers it).
+    const double rise = std::max((BrowAt(r, i) - r.lashes[i]).dot(r.up) * kSkinTop, 0.05 * r.width);
+    whole.push_back(r.lashes[i] + kSkinWhole * rise * r.up);
+    top.push_back(r.lashes[i] + rise * r.up);
   }
+  Append(&out, {r.lid, r.lashes, whole, top});
   return out;
 }
+
+}  // namespace
 
 LidPainter::LidPainter(const std::vector<TexturePhoto>& photos, const FaceLayout& layout)
     : layout_(layout) {
@@ -319,6 +320,12 @@ LidPainter::LidPainter(const std::vector<TexturePhoto>& photos, const FaceLayout
     lash_share_.push_back(share);
     lash_colour_.push_back(lashes);
   }
+  // The texture's grid: the eyes' strips side by side, a cell apart.
+  for (int e = 0; e < 2; ++e)
+    for (int row = 0; row < kRows; ++row)
+      for (int i = 0; i < kColumns; ++i)
+        texture_points_.emplace_back(e * (kStripWidth + kCell) + kCell * i, kCell * row);
+  triangles_ = StripTriangles();
 }
 
 void LidPainter::Paint(SynthesizedFace* face, const Points& drawn, const Points& rest,
@@ -337,21 +344,18 @@ void LidPainter::Paint(SynthesizedFace* face, const Points& drawn, const Points&
     }
   }
   if (closed[0] <= 0 && closed[1] <= 0) return;
-  // The texture: the eyes' strips side by side, a cell apart, each cell kCell px square.
-  const int eye_width = kCell * (kColumns - 1) + 1, height = kCell * (kRows - 1) + 1;
-  cv::Mat3b texture(height, 2 * eye_width + kCell, cv::Vec3b(0, 0, 0));
-  const Points strip = StripPoints(drawn, share, shut);
+  // The strips' texture, painted for this frame on the grid of texture_points_.
+  cv::Mat3b texture(kStripHeight, 2 * kStripWidth + kCell, cv::Vec3b(0, 0, 0));
   const cv::Point2d origin(face->roi.x, face->roi.y);
-  Points source;
+  Points strip;
   for (int e = 0; e < 2; ++e) {
-    const int left = e * (eye_width + kCell);
-    const Points eye_strip(strip.begin() + kPerEye * e, strip.begin() + kPerEye * (e + 1));
-    PaintStrip(SkinColours(face->bgr, origin, eye_strip, EyeRowsOf(drawn, layout_, e, share[e])),
-               lashes[e], texture(cv::Rect(left, 0, eye_width, height)));
-    for (int row = 0; row < kRows; ++row)
-      for (int i = 0; i < kColumns; ++i) source.emplace_back(left + kCell * i, kCell * row);
+    const EyeRows rows = EyeRowsOf(drawn, layout_, e, share[e], shut[e]);
+    const Points eye_strip = StripOf(rows);
+    PaintStrip(SkinColours(face->bgr, origin, eye_strip, rows), lashes[e],
+               texture(cv::Rect(e * (kStripWidth + kCell), 0, kStripWidth, kStripHeight)));
+    strip.insert(strip.end(), eye_strip.begin(), eye_strip.end());
   }
-  const TextureMapper mapper({{texture, source}}, StripTriangles());
+  const TextureMapper mapper({{texture, texture_points_}}, triangles_);
   FaceRequest request(strip, {}, {{0, 1.0}}, canvas, false);
   request.point_alpha.assign(2 * kPerEye, 0.f);
   for (int e = 0; e < 2; ++e)

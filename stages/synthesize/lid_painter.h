@@ -47,15 +47,11 @@ class LidPainter {
              const std::vector<BlendSource>& sources, cv::Size canvas) const;
 
  private:
-  // The strips' points as drawn: per eye, rows of the strip's columns: the upper lid, the
-  // lashes' top above it, the skin drawn whole, and the skin's top toward the brow; the lid
-  // shaped as an even arc from corner to corner as far as each eye is `shut` (0..1).
-  Points StripPoints(const Points& face, const std::array<double, 2>& lash_share,
-                     const std::array<double, 2>& shut) const;
-
   FaceLayout layout_;
   std::vector<std::array<double, 2>> lash_share_;      // per photo, per eye
   std::vector<std::array<cv::Vec3f, 2>> lash_colour_;  // per photo, per eye: the lashes' dark
+  Points texture_points_;            // the strips' points in the texture painted each frame
+  std::vector<Triangle> triangles_;  // the strips' mesh
 };
 
 }  // namespace retarget
