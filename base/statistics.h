@@ -16,6 +16,11 @@ inline double Median(std::vector<double> v) {
   return *mid;
 }
 
+// 0 up to `lo`, 1 from `hi`, linear between (lo < hi).
+inline double Ramp(double v, double lo, double hi) {
+  return std::clamp((v - lo) / (hi - lo), 0.0, 1.0);
+}
+
 // 0 up to `from`, 1 from `to`, and the cubic smoothstep between (from < to): a rule eased
 // in over a range instead of switched at a threshold.
 inline double Smoothstep(double from, double to, double x) {

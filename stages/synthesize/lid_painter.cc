@@ -33,8 +33,6 @@ constexpr double kLidsFrom = 0.1, kLidsWhole = 0.4;
 // The lid's line becomes an even arc from this share closed, wholly from the second.
 constexpr double kShutFrom = 0.5, kShutAt = 0.85;
 
-double Ramp(double v, double lo, double hi) { return std::clamp((v - lo) / (hi - lo), 0.0, 1.0); }
-
 // A point of a polyline at parameter t (0 at its first point, 1 at the next, ...).
 cv::Point2d Along(const Points& line, double t) {
   const int i = std::clamp(static_cast<int>(std::floor(t)), 0, static_cast<int>(line.size()) - 2);

@@ -319,6 +319,7 @@ void FaceTracker::Start(const cv::Mat& image, const Points& points) {
   previous_gray_ = OwnedGrayImage(image);
   previous_ = points;
   previous_angles_ = MeanFaceAngles(points);
+  previous_irises_ = {};
   last_box_ = BoxOf(points);
   last_seen_ = frame_;
   since_detection_ = 0;
@@ -425,13 +426,28 @@ Points FaceTracker::Predict(const cv::Mat& gray, const Points& flowed, int flow_
 
 // The two readings joined (point_fusion.h), parted points taken toward the predictor all the
 // way while it is reliable at the head's pose.
-Points FaceTracker::Fuse(const Points& predicted, const Points& flowed) const {
+Points FaceTracker::Fuse(const cv::Mat& gray, const Points& predicted, const Points& flowed) const {
   FusionOptions fusion;
   fusion.agree_frac = options_.agree_frac;
   fusion.pull = options_.detector_pull;
-  fusion.apart_pull =
-      kUnreliablePull + (1 - kUnreliablePull) * PredictorReliability(previous_angles_);
-  return FusePoints(previous_, predicted, flowed, FaceSize(predicted), fusion);
+  const double reliability = PredictorReliability(previous_angles_);
+  fusion.apart_pull = kUnreliablePull + (1 - kUnreliablePull) * reliability;
+  fusion.corner_carry = reliability;
+  return FusePoints(previous_, predicted, flowed, FaceSize(predicted), fusion,
+                    IrisesMoved(gray, flowed));
+}
+
+// How each eye's iris moved from the last frame: found there and, now, inside the eye's
+// contour as the flow carried it (NaN where either is missing).
+IrisMotion FaceTracker::IrisesMoved(const cv::Mat& gray, const Points& flowed) const {
+  IrisMotion moved = kIrisesUnseen;
+  if (flowed.size() != previous_.size()) return moved;
+  for (int e = 0; e < 2; ++e) {
+    if (!previous_irises_[e].found()) continue;
+    const Iris now = LocateIris(gray, PickPoints(flowed, kLayout.eyes[e]));
+    if (now.found()) moved[e] = now.centre - previous_irises_[e].centre;
+  }
+  return moved;
 }
 
 TrackResult FaceTracker::Track(const cv::Mat& image) {
@@ -473,12 +489,13 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   if (disagree)
     for (size_t k = 0; k < predicted.size(); ++k)
       if (IsKnown(flowed[k])) predicted[k] = flowed[k];
-  const Points fused = Fuse(predicted, flowed);
+  const Points fused = Fuse(gray, predicted, flowed);
   const double shape_error = ShapeError(fused);
   const bool flow_failed = tracking && !flowed.empty() && flow_ok < int(fused.size()) / 3;
   if (shape_error > options_.max_shape_error || (flow_failed && !out.detected)) {
     previous_.clear();
     previous_angles_.reset();
+    previous_irises_ = {};
     previous_gray_ = gray;
     out.found = false;
     return out;
@@ -488,6 +505,7 @@ TrackResult FaceTracker::Track(const cv::Mat& image) {
   if (const auto pose = FitMeanFace(fused)) out.trust = pose->trust, out.angles = pose->angles;
   for (int e = 0; e < 2; ++e) out.irises[e] = LocateIris(gray, PickPoints(fused, kLayout.eyes[e]));
   previous_angles_ = out.angles;
+  previous_irises_ = out.irises;
   last_box_ = BoxOf(fused);
   last_seen_ = frame_;
   const double flow_share = flowed.empty() ? 1.0 : double(flow_ok) / double(fused.size());

@@ -34,6 +34,7 @@
 
 #include "face/face_results.h"
 #include "stages/track/landmark_detector.h"
+#include "stages/track/point_fusion.h"
 
 namespace retarget {
 
@@ -77,13 +78,15 @@ class FaceTracker {
   Points Flow(const cv::Mat& gray, int* held) const;
   Points Predict(const cv::Mat& gray, const Points& flowed, int flow_ok, TrackResult* out,
                  bool* seeded);
-  Points Fuse(const Points& predicted, const Points& flowed) const;
+  Points Fuse(const cv::Mat& gray, const Points& predicted, const Points& flowed) const;
+  IrisMotion IrisesMoved(const cv::Mat& gray, const Points& flowed) const;
 
   const LandmarkDetector68& detector_;
   TrackerOptions options_;
   cv::Mat previous_gray_;
   Points previous_;                            // last frame's points, empty when lost
   std::optional<HeadAngles> previous_angles_;  // and the head's angles the mean face reads
+  std::array<Iris, 2> previous_irises_;        // and its irises
   int64_t frame_ = 0, since_detection_ = 0;
   int disagreeing_ = 0;    // seeded predictions in a row that the flow's rigid points disagree with
   cv::Rect last_box_;      // where the face was last seen

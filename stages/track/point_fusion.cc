@@ -1,5 +1,7 @@
 #include "stages/track/point_fusion.h"
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "base/statistics.h"
@@ -55,16 +57,43 @@ bool MouthMisread(const Points& previous, const Points& predicted, cv::Point2d p
   return apart.size() * 2 > std::size(kIbug68UpperLip) && Median(apart) > reach;
 }
 
+// An iris moving along its eye by this share of the eye's width in a frame, against the
+// head, is in a saccade: from the first, all the way from the second. A fixation's tremor,
+// the locator's own wander and a turning head (whose irises, behind the nose, lag it) stay
+// mostly under the first (the generated head turning to 70 degrees: median 0.008, 95th
+// percentile 0.05); d0's saccades move 0.1-0.2.
+constexpr double kSaccadeFrom = 0.04, kSaccadeAt = 0.1;
+
+// Each eye's corners carried by the head's `common` motion instead of their own flow, by
+// `carry` of the way in as far as that eye's iris moves against the head in a saccade. The
+// eyes move together: an iris the locator missed in one frame (a saccade's blur) moved as
+// the other. (Against the corners' own flow the iris hardly moves: they are dragged with it.)
+void CarryEyeCornersInSaccade(const Points& previous, cv::Point2d common, const IrisMotion& irises,
+                              double carry, Points* flow) {
+  if (!IsKnown(common) || carry <= 0) return;
+  for (int e = 0; e < 2; ++e) {
+    const auto [outer, inner] = kIbug68EyeCorners[e];
+    const cv::Point2d line = previous[inner] - previous[outer];
+    const cv::Point2d moved = IsKnown(irises[e]) ? irises[e] : irises[1 - e];
+    const double width = cv::norm(line);
+    if (!IsKnown(line) || !IsKnown(moved) || width < 1) continue;
+    const double along = std::abs((moved - common).dot(line)) / (width * width);
+    const double share = carry * Ramp(along, kSaccadeFrom, kSaccadeAt);
+    for (int k : {outer, inner}) (*flow)[k] += share * (previous[k] + common - (*flow)[k]);
+  }
+}
+
 }  // namespace
 
 Points FusePoints(const Points& previous, const Points& predicted, const Points& flowed,
-                  double size, const FusionOptions& options) {
+                  double size, const FusionOptions& options, const IrisMotion& irises) {
   if (flowed.size() != predicted.size()) return predicted;
   const double reach = options.agree_frac * size;
   const cv::Point2d flow_common = CommonMotion(previous, flowed),
                     predicted_common = CommonMotion(previous, predicted);
   std::vector<bool> flow_strayed, predictor_strayed;
-  const Points flow = CarryStrayRigid(previous, flowed, flow_common, reach, &flow_strayed);
+  Points flow = CarryStrayRigid(previous, flowed, flow_common, reach, &flow_strayed);
+  CarryEyeCornersInSaccade(previous, flow_common, irises, options.corner_carry, &flow);
   const Points prediction =
       CarryStrayRigid(previous, predicted, predicted_common, reach, &predictor_strayed);
   // A misread mouth is the predictor's stray reading, point by point.

@@ -16,7 +16,15 @@
 // - And the mouth, where the predictor's upper lip jumps against the head while the flow's
 //   moves with it: the upper lip hangs from the skull and moves little in a frame, so the
 //   predictor took another edge for the lips, and its mouth pulls as a strayed point does.
+// - And the eye corners in a saccade: their flow windows hold part of the eyeball, which
+//   drags them a few pixels a frame, under the reach, while the iris moves along the eye
+//   (d0: 12 px there and back while the predictor's corners held within 2). Then the head's
+//   common motion carries them (`corner_carry` of the way), the predictor pulling as ever.
+//   Only then: in a blink the lids cover the iris, and the corners' own flow holds them
+//   where a misread closing eye pulls the predictor's.
 #pragma once
+
+#include <array>
 
 #include "face/points.h"
 
@@ -26,6 +34,8 @@ namespace retarget {
 inline constexpr int kIbug68RigidPoints[] = {0, 16, 27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
 // Of them, those inside the outline, which a turn of the head moves together.
 inline constexpr int kIbug68InnerRigidPoints[] = {27, 28, 29, 30, 31, 35, 36, 39, 42, 45};
+// Each eye's corners (outer, inner), whose flow windows hold part of the eyeball.
+inline constexpr int kIbug68EyeCorners[][2] = {{36, 39}, {45, 42}};
 // The upper lip's outer middle, which hangs from the skull (its inner edge rolls up as the
 // lips part fast: a child's surprised "O", d11); the mouth's points.
 inline constexpr int kIbug68UpperLip[] = {50, 51, 52};
@@ -35,12 +45,19 @@ struct FusionOptions {
   double agree_frac = 0.04;  // agreement, a share of the face's size
   double pull = 0.2;         // where they agree: share of the way to the predictor
   double apart_pull = 1.0;   // where they part: share of the way to the predictor
+  // In a saccade, the share of the eye corners' flow taken by the head's motion instead.
+  double corner_carry = 0;
 };
+
+// Each eye's iris motion from the last frame (image px; NaN where it was not seen in both).
+using IrisMotion = std::array<cv::Point2d, 2>;
+inline const IrisMotion kIrisesUnseen = {cv::Point2d(NAN, NAN), cv::Point2d(NAN, NAN)};
 
 // `previous`: the last frame's points; `predicted`: the predictor's now; `flowed`: the
 // previous carried by the flow (NaN where it failed; empty when it did not run); `size`: the
-// face's size in pixels.
+// face's size in pixels; `irises`: how each eye's iris moved.
 Points FusePoints(const Points& previous, const Points& predicted, const Points& flowed,
-                  double size, const FusionOptions& options);
+                  double size, const FusionOptions& options,
+                  const IrisMotion& irises = kIrisesUnseen);
 
 }  // namespace retarget

@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -351,6 +353,40 @@ TEST_CASE("Real eye corners and nose hold still with the head through saccades",
       previous = r.points;
     }
   }
+}
+
+TEST_CASE("Real eye corners do not drift with the irises over a glance", "[track][tracker]") {
+  // d0's head holds still while the eyes look left for a dozen frames (27-40) and back. The
+  // flow's windows at the eye corners hold part of the eyeball, and it dragged them 2-4 px a
+  // frame, under the per-frame check above, 8-12 px in all: the fitted head turned 12 degrees
+  // there and back. Each corner's place across from the nose's bridge, over the eyes' width,
+  // stays within kDrift of its median over the 61 frames about it (before the corners were
+  // carried with the head in saccades: 0.072; now 0.042).
+  SKIP_WITHOUT_RESEARCH_VIDEOS();
+  constexpr double kDrift = 0.055;
+  constexpr int kAbout = 30;
+  const LandmarkDetector68 detector;
+  FaceTracker tracker(detector, {});
+  VideoReader reader(testing::ResearchVideosDir() + "/d0.mp4", {});
+  DecodedFrame frame;
+  std::array<std::vector<double>, 4> across;  // per corner, a frame's place
+  const int corners[] = {36, 39, 42, 45};
+  while (reader.Read(&frame)) {
+    const TrackResult r = tracker.Track(frame.bgr);
+    REQUIRE(r.found);
+    const double width = r.points[45].x - r.points[36].x;
+    for (int c = 0; c < 4; ++c)
+      across[c].push_back((r.points[corners[c]].x - r.points[27].x) / width);
+  }
+  for (int c = 0; c < 4; ++c)
+    for (size_t f = 0; f < across[c].size(); ++f) {
+      const size_t from = f > kAbout ? f - kAbout : 0,
+                   to = std::min(across[c].size(), f + kAbout + 1);
+      const double median = testing::Median(
+          std::vector<double>(across[c].begin() + long(from), across[c].begin() + long(to)));
+      INFO("corner " << corners[c] << " frame " << f);
+      CHECK(std::abs(across[c][f] - median) <= kDrift);
+    }
 }
 
 TEST_CASE("With two faces the track stays on one person", "[track][tracker][row11]") {

@@ -36,6 +36,44 @@ TEST_CASE("A rigid point the flow alone drags away is the predictor's", "[track]
   CHECK(cv::norm(fused[45] - now[45]) < kTolerancePx);
 }
 
+TEST_CASE("An eye corner the iris drags a little each frame in a saccade stays with the head",
+          "[track][fusion]") {
+  // A saccade's iris, 8 px a frame along the eye (0.11 of its 75 px width), drags the flow's
+  // inner corner (39) 3 px a frame, under the reach, while the head holds still and the
+  // predictor reads the corner where it is, 1 px to either side.
+  FusionOptions carried;
+  carried.corner_carry = 1;
+  const IrisMotion saccade = {cv::Point2d(-8, 0), cv::Point2d(-8, 0)};
+  const Points truth = Face();
+  const auto dragged = [](Points p) {
+    p[39].x -= 3;
+    return p;
+  };
+  // The corner's largest distance from the truth over a dozen frames of this.
+  const auto drift = [&](const FusionOptions& options, const IrisMotion& irises) {
+    Points track = truth;
+    double off = 0;
+    for (int frame = 0; frame < 12; ++frame) {
+      Points predicted = truth;
+      predicted[39].x += frame % 2 ? 1 : -1;
+      track = FusePoints(track, predicted, dragged(track), kSize, options, irises);
+      off = std::max(off, cv::norm(track[39] - truth[39]));
+    }
+    return off;
+  };
+  CHECK(drift(carried, saccade) < 1.0);
+  // The eyes move together: where the locator missed one iris, the other's motion tells.
+  CHECK(drift(carried, {cv::Point2d(-8, 0), cv::Point2d(NAN, NAN)}) < 1.0);
+  // Its own flow taken, the corner drifts until the two readings part and it jumps back:
+  // without the carry, and with it where the irises were not seen (a blink, whose lids
+  // cover them, and where the corners' flow is the better reading) or hold still.
+  CHECK(drift({}, saccade) > 5);
+  CHECK(drift(carried, kIrisesUnseen) > 5);
+  CHECK(drift(carried, {cv::Point2d(0, 0), cv::Point2d(0.3, 0)}) > 5);
+  // An iris moving across the eye, along the lids, does not drag the corners along it.
+  CHECK(drift(carried, {cv::Point2d(0, -8), cv::Point2d(0, -8)}) > 5);
+}
+
 TEST_CASE(
     "A rigid point the flow carried wrongly on a frame without a prediction is carried "
     "with the head, the reading pulling only a little",
