@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "base/statistics.h"
-
 namespace retarget {
 namespace {
 
@@ -210,6 +208,8 @@ double Contrast(const cv::Mat& gray, const cv::Mat& mask, cv::Point2d centre, do
   if (brightest < 0) return 0;
   return std::max(0.0, (brightest - in / n_in) / 255.0);
 }
+
+double Ramp(double v, double lo, double hi) { return std::clamp((v - lo) / (hi - lo), 0.0, 1.0); }
 
 }  // namespace
 

@@ -58,27 +58,45 @@ bool MouthMisread(const Points& previous, const Points& predicted, cv::Point2d p
 }
 
 // An iris moving along its eye by this share of the eye's width in a frame, against the
-// head, is in a saccade: from the first, all the way from the second. A fixation's tremor,
-// the locator's own wander and a turning head (whose irises, behind the nose, lag it) stay
-// mostly under the first (the generated head turning to 70 degrees: median 0.008, 95th
-// percentile 0.05); d0's saccades move 0.1-0.2.
+// brows, is in a saccade: from the first, all the way from the second. A fixation's tremor
+// and the locator's own wander stay under the first (the generated head turning to 70
+// degrees: 95% of frames under 0.05); d0's saccades move 0.1-0.2.
 constexpr double kSaccadeFrom = 0.04, kSaccadeAt = 0.1;
+// A head moving this fast (its common motion over the eye's width, a frame) blurs the brows'
+// and the irises' readings as much as a saccade moves them (d12: the brows' flow lost 10 of a
+// 12 px move): no saccade is told from it, from the first, at all from the second.
+constexpr double kBlurringFrom = 0.1, kBlurringAt = 0.3;
+
+// The brows' common (median) motion in the flow: they sit at the eyes' depth, so a turning
+// head moves them as it moves the eyes, and no eye's motion drags them (the nose, ahead of
+// the eyes, moves further in a turn; the corners' own flow is what the iris drags).
+cv::Point2d BrowsMotion(const Points& previous, const Points& flowed) {
+  std::vector<double> dx, dy;
+  for (int k = kIbug68Brows[0]; k <= kIbug68Brows[1]; ++k)
+    if (IsKnown(previous[k]) && IsKnown(flowed[k]))
+      dx.push_back(flowed[k].x - previous[k].x), dy.push_back(flowed[k].y - previous[k].y);
+  if (int(dx.size()) < kLeastRigid) return {NAN, NAN};
+  return {Median(dx), Median(dy)};
+}
 
 // Each eye's corners carried by the head's `common` motion instead of their own flow, by
-// `carry` of the way in as far as that eye's iris moves against the head in a saccade. The
-// eyes move together: an iris the locator missed in one frame (a saccade's blur) moved as
-// the other. (Against the corners' own flow the iris hardly moves: they are dragged with it.)
-void CarryEyeCornersInSaccade(const Points& previous, cv::Point2d common, const IrisMotion& irises,
-                              double carry, Points* flow) {
-  if (!IsKnown(common) || carry <= 0) return;
+// `carry` of the way in as far as that eye's iris moves along it against the brows in a
+// saccade. The eyes move together: an iris the locator missed in one frame (a saccade's
+// blur) moved as the other.
+void CarryEyeCornersInSaccade(const Points& previous, const Points& flowed, cv::Point2d common,
+                              const IrisMotion& irises, double carry, Points* flow) {
+  const cv::Point2d brows = BrowsMotion(previous, flowed);
+  if (!IsKnown(common) || !IsKnown(brows) || carry <= 0) return;
   for (int e = 0; e < 2; ++e) {
     const auto [outer, inner] = kIbug68EyeCorners[e];
     const cv::Point2d line = previous[inner] - previous[outer];
     const cv::Point2d moved = IsKnown(irises[e]) ? irises[e] : irises[1 - e];
     const double width = cv::norm(line);
     if (!IsKnown(line) || !IsKnown(moved) || width < 1) continue;
-    const double along = std::abs((moved - common).dot(line)) / (width * width);
-    const double share = carry * Ramp(along, kSaccadeFrom, kSaccadeAt);
+    const double along = std::abs((moved - brows).dot(line)) / (width * width);
+    const double speed = cv::norm(common) / width;
+    const double share = carry * Ramp(along, kSaccadeFrom, kSaccadeAt) *
+                         (1 - Ramp(speed, kBlurringFrom, kBlurringAt));
     for (int k : {outer, inner}) (*flow)[k] += share * (previous[k] + common - (*flow)[k]);
   }
 }
@@ -93,7 +111,7 @@ Points FusePoints(const Points& previous, const Points& predicted, const Points&
                     predicted_common = CommonMotion(previous, predicted);
   std::vector<bool> flow_strayed, predictor_strayed;
   Points flow = CarryStrayRigid(previous, flowed, flow_common, reach, &flow_strayed);
-  CarryEyeCornersInSaccade(previous, flow_common, irises, options.corner_carry, &flow);
+  CarryEyeCornersInSaccade(previous, flowed, flow_common, irises, options.corner_carry, &flow);
   const Points prediction =
       CarryStrayRigid(previous, predicted, predicted_common, reach, &predictor_strayed);
   // A misread mouth is the predictor's stray reading, point by point.

@@ -361,7 +361,7 @@ TEST_CASE("Real eye corners do not drift with the irises over a glance", "[track
   // frame, under the per-frame check above, 8-12 px in all: the fitted head turned 12 degrees
   // there and back. Each corner's place across from the nose's bridge, over the eyes' width,
   // stays within kDrift of its median over the 61 frames about it (before the corners were
-  // carried with the head in saccades: 0.072; now 0.042).
+  // carried with the head in saccades: 0.072; now 0.046).
   SKIP_WITHOUT_RESEARCH_VIDEOS();
   constexpr double kDrift = 0.055;
   constexpr int kAbout = 30;

@@ -72,6 +72,12 @@ TEST_CASE("An eye corner the iris drags a little each frame in a saccade stays w
   CHECK(drift(carried, {cv::Point2d(0, 0), cv::Point2d(0.3, 0)}) > 5);
   // An iris moving across the eye, along the lids, does not drag the corners along it.
   CHECK(drift(carried, {cv::Point2d(0, -8), cv::Point2d(0, -8)}) > 5);
+  // A head moving fast (0.4 of the eye's width a frame) blurs what tells a saccade: the
+  // corner's own flow is kept, pulled a fifth of the way to the predictor's.
+  const Points ahead = Moved(truth, {30, 0});
+  const Points fast = FusePoints(truth, ahead, dragged(ahead), kSize, carried,
+                                 {cv::Point2d(22, 0), cv::Point2d(22, 0)});
+  CHECK(fast[39].x == Approx(ahead[39].x - 3 * 0.8));
 }
 
 TEST_CASE(
