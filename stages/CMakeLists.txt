@@ -46,7 +46,8 @@ add_custom_command(OUTPUT ${face_detector_data}
   DEPENDS retarget_embed_face_detector
   COMMENT "Serializing dlib's frontal face detector" VERBATIM)
 add_library(retarget_track track/landmark_detector.cc track/shape_model.cc track/track_io.cc
-  track/cnn_face_detector.cc track/face_tracker.cc track/point_fusion.cc track/track_backfill.cc
+  track/cnn_face_detector.cc track/face_tracker.cc track/point_fusion.cc track/posed_start.cc
+  track/track_backfill.cc
   track/track_stage.cc ${face_detector_data})
 retarget_target(retarget_track)
 retarget_unsanitized(track/landmark_detector.cc)

@@ -12,6 +12,7 @@
 #include "stages/rig/factorization.h"
 #include "stages/rig/mean_face.h"
 #include "stages/track/point_fusion.h"
+#include "stages/track/posed_start.h"
 
 namespace retarget {
 
@@ -53,12 +54,6 @@ constexpr int kSearchEvery = 5;
 constexpr double kReliableYawDeg = 30, kUnreliableYawDeg = 45;
 constexpr double kReliablePitchDeg = 20, kUnreliablePitchDeg = 30;
 constexpr double kUnreliablePull = 0.5;
-// A track started from the CNN detector's five points keeps its 68 points only when their
-// features lie this near the five (over the eyes' distance; the marks themselves are within
-// 0.4 on small real faces, cnn_face_detector_test.cc).
-constexpr double kMarksAgreement = 0.5;
-// The face frame's size in the mean face's millimetres (about the eyes' outer corners apart).
-constexpr double kFaceFrameMm = 100;
 
 // The side of the known points' box (a point the flow lost is NaN, and would make it anything).
 double FaceSize(const Points& p) {
@@ -68,40 +63,6 @@ double FaceSize(const Points& p) {
   if (f.empty()) return 1.0;
   const cv::Rect2f box = cv::boundingRect(f);
   return std::max(1.0f, std::max(box.width, box.height));
-}
-
-// A square box around the points' extent.
-cv::Rect BoxOf(const Points& p) {
-  std::vector<cv::Point2f> f(p.begin(), p.end());
-  const cv::Rect2f b = cv::boundingRect(f);
-  const float side = std::max(b.width, b.height);
-  const cv::Point2f c(b.x + b.width / 2, b.y + b.height / 2);
-  return {cvRound(c.x - side / 2), cvRound(c.y - side / 2), cvRound(side), cvRound(side)};
-}
-
-// Where the face is and how large, for seeding the predictor: with 68 points, from the eyes
-// and nose alone, which the optical flow follows on the skin's texture and no expression
-// moves (the jaw's outline slides over the skin as the head turns, and the flow drifts
-// there; the brows, mouth and chin would move the seed, and so the predictor's reading, with
-// the expression). The size is the mean face's scale in the image, which turning the head
-// leaves alone (the eyes' width would shrink with the yaw); for other schemes, the box.
-struct FaceFrame {
-  cv::Point2d centre;
-  double size = 1;
-};
-FaceFrame FaceFrameOf(const Points& p) {
-  if (p.size() == 68) {
-    Points rigid(p.size(), cv::Point2d(NAN, NAN));
-    cv::Point2d sum(0, 0);
-    for (int k = 27; k <= 47; ++k) rigid[k] = p[k], sum += p[k];
-    try {
-      const OrthoCamera camera = FitOrthoCamera(Ibug68MeanFace(), rigid);
-      return {sum * (1.0 / 21), camera.scale * kFaceFrameMm};
-    } catch (const RunError&) {
-    }
-  }
-  const cv::Rect b = BoxOf(p);
-  return {cv::Point2d(b.x + b.width / 2.0, b.y + b.height / 2.0), double(std::max(1, b.width))};
 }
 
 // Whether the head, at these angles (the mean face's reading of the track's points), is turned
@@ -252,43 +213,6 @@ bool FaceTracker::StartInMirror(const cv::Mat& gray, TrackResult* out) const {
   return true;
 }
 
-namespace {
-
-// The mean face posed by the five points a face detector gives (the eyes' centres, the nose's
-// tip, the mouth's corners): its 68 points; none when no camera fits them.
-// The five features a face detector marks, of ibug68 points (2-D or 3-D), in CnnFace's order.
-template <class P>
-std::vector<P> FiveMarksOf(const std::vector<P>& points) {
-  constexpr int kNoseTip = 30;
-  return {Centroid(points, kLayout.eyes[0]), Centroid(points, kLayout.eyes[1]), points[kNoseTip],
-          points[kLayout.mouth_corners[0]], points[kLayout.mouth_corners[1]]};
-}
-
-std::optional<Points> PosedMeanFace(const std::array<cv::Point2d, 5>& marks) {
-  const auto& mean = Ibug68MeanFace();
-  const std::vector<cv::Point3d> world = FiveMarksOf(mean);
-  try {
-    const OrthoCamera camera = FitOrthoCamera(world, Points(marks.begin(), marks.end()));
-    Points posed;
-    for (const auto& x : mean) posed.push_back(camera.Project(x));
-    return posed;
-  } catch (const RunError&) {
-    return std::nullopt;
-  }
-}
-
-// The largest distance of the 68 points' five features from the detector's five points, over
-// the marks' eyes' distance.
-double MarksDisagreement(const Points& points, const std::array<cv::Point2d, 5>& marks) {
-  const Points features = FiveMarksOf(points);
-  const double eyes = std::max(1e-9, cv::norm(marks[1] - marks[0]));
-  double worst = 0;
-  for (int m = 0; m < 5; ++m) worst = std::max(worst, cv::norm(features[m] - marks[m]) / eyes);
-  return worst;
-}
-
-}  // namespace
-
 bool FaceTracker::StartAtAnyPose(const cv::Mat& gray, TrackResult* out) const {
   const std::vector<CnnFace> faces = detector_.DetectAnyPose(gray);
   if (faces.empty()) return false;
@@ -297,22 +221,14 @@ bool FaceTracker::StartAtAnyPose(const cv::Mat& gray, TrackResult* out) const {
   SortByChoice(&boxes, gray.size());
   const auto chosen = std::find_if(faces.begin(), faces.end(),
                                    [&](const CnnFace& f) { return cv::Rect(f.box) == boxes[0]; });
-  // The predictor started from the mean face posed by the five points: a turned face's box
-  // alone would start it frontal. A shape whose features leave the five points is refused.
-  const std::optional<Points> posed = PosedMeanFace(chosen->marks);
-  if (!posed) return false;
-  const Points points = detector_.Landmarks(gray, SeedBox(*posed), *posed);
-  if (MarksDisagreement(points, chosen->marks) > kMarksAgreement) return false;
-  out->points = points;
+  const std::optional<Points> points = detector_.LandmarksFromMarks(gray, *chosen, box_relation_);
+  if (!points) return false;
+  out->points = *points;
   return true;
 }
 
 cv::Rect FaceTracker::SeedBox(const Points& points) const {
-  const FaceFrame f = FaceFrameOf(points);
-  const double side = box_relation_[2] * f.size;
-  const double cx = f.centre.x + box_relation_[0] * f.size;
-  const double cy = f.centre.y + box_relation_[1] * f.size;
-  return {cvRound(cx - side / 2), cvRound(cy - side / 2), cvRound(side), cvRound(side)};
+  return SeedBoxOf(points, box_relation_);
 }
 
 void FaceTracker::Start(const cv::Mat& image, const Points& points) {

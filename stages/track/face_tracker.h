@@ -35,6 +35,7 @@
 #include "face/face_results.h"
 #include "stages/track/landmark_detector.h"
 #include "stages/track/point_fusion.h"
+#include "stages/track/posed_start.h"
 
 namespace retarget {
 
@@ -93,7 +94,7 @@ class FaceTracker {
   int64_t last_seen_ = 0;  // and when (frames since then, less one: frames without a face)
   // The detector's box relative to the face's frame (centre offset x, y and side, in units of
   // the frame's size), learnt where a track starts; until then, as on real photos.
-  cv::Vec3d box_relation_{0, 0.17, 1.64};
+  cv::Vec3d box_relation_ = kPhotoBoxRelation;
 };
 
 }  // namespace retarget

@@ -13,6 +13,7 @@
 
 #include "base/error.h"
 #include "base/install_paths.h"
+#include "stages/track/posed_start.h"
 #include "stages/track/shape_model.h"
 
 namespace retarget {
@@ -141,10 +142,26 @@ Points LandmarkDetector68::Landmarks(const cv::Mat& bgr, const cv::Rect& box,
   return impl_->predictor.Predict(GrayImage(bgr), box, start);
 }
 
+std::optional<Points> LandmarkDetector68::LandmarksFromMarks(const cv::Mat& bgr,
+                                                             const CnnFace& face,
+                                                             const cv::Vec3d& relation) const {
+  const std::optional<Points> posed = PosedMeanFace(face.marks);
+  if (!posed) return std::nullopt;
+  const Points points = Landmarks(bgr, SeedBoxOf(*posed, relation), *posed);
+  if (MarksDisagreement(points, face.marks) > kMarksAgreement) return std::nullopt;
+  return points;
+}
+
 Points LandmarkDetector68::DetectLargest(const cv::Mat& bgr) const {
-  const auto boxes = DetectFaces(bgr, 800, Effort::kHarder);
-  if (boxes.empty()) throw RunError("no face found");
-  return Landmarks(bgr, boxes.front());
+  if (const auto boxes = DetectFaces(bgr, 800, Effort::kHarder); !boxes.empty())
+    return Landmarks(bgr, boxes.front());
+  // A face turned past the frontal detector's reach: the CNN's largest.
+  std::vector<CnnFace> faces = DetectAnyPose(bgr);
+  std::sort(faces.begin(), faces.end(),
+            [](const CnnFace& a, const CnnFace& b) { return a.box.area() > b.box.area(); });
+  if (!faces.empty())
+    if (auto points = LandmarksFromMarks(bgr, faces.front(), kPhotoBoxRelation)) return *points;
+  throw RunError("no face found");
 }
 
 }  // namespace retarget

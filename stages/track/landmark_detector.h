@@ -6,6 +6,7 @@
 
 #include <future>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,8 +59,15 @@ class LandmarkDetector68 {
   // Faces at any pose (YuNet, cnn_face_detector.h), best first, with their five points: where
   // the frontal detector finds none. About 50 ms a frame on two cores: for starting a track.
   std::vector<CnnFace> DetectAnyPose(const cv::Mat& image) const;
-  // The 68 points of the largest face, trying harder; RunError "no face found" when there is
-  // none.
+  // The 68 points of a face the CNN detector found, the cascade started from the mean face
+  // posed by its five points in the box `relation` places about it (posed_start.h): a turned
+  // face's box alone would start it frontal. None when no pose fits the five, or the points'
+  // features leave them.
+  std::optional<Points> LandmarksFromMarks(const cv::Mat& bgr, const CnnFace& face,
+                                           const cv::Vec3d& relation) const;
+  // The 68 points of the largest face, trying harder, and where the frontal detector finds
+  // none (a face turned past about 45 degrees), the CNN's; RunError "no face found" when
+  // there is none.
   Points DetectLargest(const cv::Mat& bgr) const;
 
  private:
