@@ -36,9 +36,9 @@ TEST_CASE("A photo of a face turned past the frontal detector's reach gets its 6
           "[track][landmarks]") {
   // `rig landmarks` on a three-quarter or profile photo: dlib's detector finds no face there;
   // the CNN's five points pose the mean face the cascade starts from (before: "no face
-  // found"). Errors over the true box's diagonal: 0.073 and 0.066 at yaw 60 and -60, 0.077 on
-  // 300-VW 401; seeded the same way from the true points, the predictor itself is 0.075-0.08
-  // off at 55 degrees (face_tracker.cc).
+  // found"). Errors over the true box's diagonal: 0.073 and 0.066 at yaw 60 and -60; seeded
+  // the same way from the true points, the predictor itself is 0.075-0.08 off at 55 degrees
+  // (face_tracker.cc).
   const LandmarkDetector68 detector;
   for (const char* spec : {"yaw=60", "yaw=-60"}) {
     INFO(spec);
@@ -50,8 +50,13 @@ TEST_CASE("A photo of a face turned past the frontal detector's reach gets its 6
     REQUIRE(got.size() == 68);
     CHECK(NormalisedPointError(got, truth) < 0.1);
   }
-  // A real video frame: 300-VW 401, a bowed, turned, backlit head.
+}
+
+TEST_CASE("A real video frame of a turned head, which dlib finds no face in, gets its 68 points",
+          "[track][landmarks]") {
+  // 300-VW 401: a bowed, turned, backlit head (0.077 of the true box's diagonal off).
   SKIP_WITHOUT_RESEARCH_FACES();
+  const LandmarkDetector68 detector;
   const std::string base = testing::ResearchFacesDir() + "/300vw/401";
   const cv::Mat frame = cv::imread(base + "/imgs/000731.jpg");
   REQUIRE(detector.DetectFaces(frame, 800, LandmarkDetector68::Effort::kHarder).empty());
