@@ -349,8 +349,10 @@ Points FaceTracker::Fuse(const cv::Mat& gray, const Points& predicted, const Poi
   const double reliability = PredictorReliability(previous_angles_);
   fusion.apart_pull = kUnreliablePull + (1 - kUnreliablePull) * reliability;
   fusion.corner_carry = reliability;
+  // The irises are looked for only where the corners may be carried (two more searches a
+  // frame).
   return FusePoints(previous_, predicted, flowed, FaceSize(predicted), fusion,
-                    IrisesMoved(gray, flowed));
+                    fusion.corner_carry > 0 ? IrisesMoved(gray, flowed) : kIrisesUnseen);
 }
 
 // How each eye's iris moved from the last frame: found there and, now, inside the eye's

@@ -5,6 +5,7 @@
 #include <dlib/opencv.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <future>
@@ -156,11 +157,12 @@ Points LandmarkDetector68::DetectLargest(const cv::Mat& bgr) const {
   if (const auto boxes = DetectFaces(bgr, 800, Effort::kHarder); !boxes.empty())
     return Landmarks(bgr, boxes.front());
   // A face turned past the frontal detector's reach: the CNN's largest.
-  std::vector<CnnFace> faces = DetectAnyPose(bgr);
-  std::sort(faces.begin(), faces.end(),
-            [](const CnnFace& a, const CnnFace& b) { return a.box.area() > b.box.area(); });
-  if (!faces.empty())
-    if (auto points = LandmarksFromMarks(bgr, faces.front(), kPhotoBoxRelation)) return *points;
+  const std::vector<CnnFace> faces = DetectAnyPose(bgr);
+  const auto largest = std::max_element(
+      faces.begin(), faces.end(),
+      [](const CnnFace& a, const CnnFace& b) { return a.box.area() < b.box.area(); });
+  if (largest != faces.end())
+    if (auto points = LandmarksFromMarks(bgr, *largest, kPhotoBoxRelation)) return *points;
   throw RunError("no face found");
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include "base/statistics.h"
@@ -10,19 +11,25 @@ namespace retarget {
 
 namespace {
 
-// Fewer rigid points than this known in a reading leave its common motion unknown.
+// Fewer points than this known in a reading leave their common motion unknown.
 constexpr int kLeastRigid = 6;
 
-// The rigid points' common (median) motion from `previous` in `reading`; NaN when too few of
+// The median motion of the points `indices` from `previous` in `reading`; NaN when too few of
 // them are known to tell.
-cv::Point2d CommonMotion(const Points& previous, const Points& reading) {
+cv::Point2d MedianMotion(const Points& previous, const Points& reading,
+                         std::span<const int> indices) {
   std::vector<double> dx, dy;
   if (previous.size() == 68 && reading.size() == 68)
-    for (int k : kIbug68InnerRigidPoints)
+    for (int k : indices)
       if (IsKnown(previous[k]) && IsKnown(reading[k]))
         dx.push_back(reading[k].x - previous[k].x), dy.push_back(reading[k].y - previous[k].y);
   if (int(dx.size()) < kLeastRigid) return {NAN, NAN};
   return {Median(dx), Median(dy)};
+}
+
+// The rigid points' common motion.
+cv::Point2d CommonMotion(const Points& previous, const Points& reading) {
+  return MedianMotion(previous, reading, kIbug68InnerRigidPoints);
 }
 
 // `reading` with each rigid point that it moved from `previous` away from the rigid points'
@@ -67,26 +74,18 @@ constexpr double kSaccadeFrom = 0.04, kSaccadeAt = 0.1;
 // 12 px move): no saccade is told from it, from the first, at all from the second.
 constexpr double kBlurringFrom = 0.1, kBlurringAt = 0.3;
 
-// The brows' common (median) motion in the flow: they sit at the eyes' depth, so a turning
-// head moves them as it moves the eyes, and no eye's motion drags them (the nose, ahead of
-// the eyes, moves further in a turn; the corners' own flow is what the iris drags).
-cv::Point2d BrowsMotion(const Points& previous, const Points& flowed) {
-  std::vector<double> dx, dy;
-  for (int k = kIbug68Brows[0]; k <= kIbug68Brows[1]; ++k)
-    if (IsKnown(previous[k]) && IsKnown(flowed[k]))
-      dx.push_back(flowed[k].x - previous[k].x), dy.push_back(flowed[k].y - previous[k].y);
-  if (int(dx.size()) < kLeastRigid) return {NAN, NAN};
-  return {Median(dx), Median(dy)};
-}
-
 // Each eye's corners carried by the head's `common` motion instead of their own flow, by
 // `carry` of the way in as far as that eye's iris moves along it against the brows in a
 // saccade. The eyes move together: an iris the locator missed in one frame (a saccade's
 // blur) moved as the other.
 void CarryEyeCornersInSaccade(const Points& previous, const Points& flowed, cv::Point2d common,
                               const IrisMotion& irises, double carry, Points* flow) {
-  const cv::Point2d brows = BrowsMotion(previous, flowed);
-  if (!IsKnown(common) || !IsKnown(brows) || carry <= 0) return;
+  if (!IsKnown(common) || carry <= 0) return;
+  // The brows sit at the eyes' depth, so a turning head moves them as it moves the eyes, and
+  // no eye's motion drags them (the nose, ahead of the eyes, moves further in a turn; the
+  // corners' own flow is what the iris drags).
+  const cv::Point2d brows = MedianMotion(previous, flowed, kIbug68Brows);
+  if (!IsKnown(brows)) return;
   for (int e = 0; e < 2; ++e) {
     const auto [outer, inner] = kIbug68EyeCorners[e];
     const cv::Point2d line = previous[inner] - previous[outer];

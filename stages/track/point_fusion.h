@@ -40,7 +40,7 @@ inline constexpr int kIbug68EyeCorners[][2] = {{36, 39}, {45, 42}};
 // lips part fast: a child's surprised "O", d11); the mouth's points.
 inline constexpr int kIbug68UpperLip[] = {50, 51, 52};
 inline constexpr int kIbug68Mouth[] = {48, 67};  // first and last
-inline constexpr int kIbug68Brows[] = {17, 26};  // first and last
+inline constexpr int kIbug68Brows[] = {17, 18, 19, 20, 21, 22, 23, 24, 25, 26};
 
 struct FusionOptions {
   double agree_frac = 0.04;  // agreement, a share of the face's size
